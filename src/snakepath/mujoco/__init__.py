@@ -1,0 +1,51 @@
+"""An independent check against MuJoCo, and MJCF export of any snake robot (issue 6).
+
+:func:`export_mjcf` and the state maps need only NumPy; everything that steps MuJoCo
+(:class:`MujocoPlant`, :func:`passive_friction`, :func:`run_validation`) imports ``mujoco``
+on first use (``pip install -e '.[mujoco]'``).
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+
+from .export import export_mjcf
+from .mapping import (
+    ctrl_to_tau,
+    mujoco_to_paper,
+    qacc_to_xddot,
+    qpos_to_x,
+    qvel_to_xdot,
+    tau_to_ctrl,
+    x_to_qpos,
+    xdot_to_qvel,
+)
+
+_LAZY = {
+    "LinkFriction": "friction",
+    "passive_friction": "friction",
+    "MujocoPlant": "plant",
+    "ReferencePlant": "plant",
+    "ValidationRow": "validate",
+    "format_table": "validate",
+    "run_validation": "validate",
+}
+
+__all__ = [
+    "ctrl_to_tau",
+    "export_mjcf",
+    "mujoco_to_paper",
+    "qacc_to_xddot",
+    "qpos_to_x",
+    "qvel_to_xdot",
+    "tau_to_ctrl",
+    "x_to_qpos",
+    "xdot_to_qvel",
+    *sorted(_LAZY),
+]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        return getattr(import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,0 +1,194 @@
+"""A MuJoCo plant of a :class:`~snakepath.SnakeRobot` with the paper's friction, in the paper's
+coordinates, and snakepath's own reference plant with the same stepping interface.
+
+Both plants hold the joint torques constant over each step (zero-order hold), so driving them
+with the same torque sequence compares the two integrations of eq. (11) and nothing else.
+"""
+
+from __future__ import annotations
+
+import contextlib
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import mapping
+from .export import export_mjcf
+from .friction import passive_friction
+
+__all__ = ["MujocoPlant", "ReferencePlant"]
+
+
+class MujocoPlant:
+    """The exported MJCF of ``robot`` stepped by MuJoCo, friction applied at every stage.
+
+    Parameters
+    ----------
+    robot : SnakeRobot
+        Parameters and friction law (any :class:`FrictionModel`).
+    timestep : float
+        MuJoCo timestep, s.
+    integrator : str
+        MuJoCo integrator; ``"RK4"`` evaluates the friction in each of its four stages.
+
+    Notes
+    -----
+    Use the plant as a context manager around a stepping loop to keep the passive callback
+    installed; outside one, each call installs it for its own duration.
+    """
+
+    def __init__(self, robot, *, timestep: float = 1e-3, integrator: str = "RK4"):
+        import mujoco
+
+        self._mj = mujoco
+        self.robot = robot
+        self.timestep = float(timestep)
+        self.model = mujoco.MjModel.from_xml_string(export_mjcf(robot, timestep=timestep, integrator=integrator))
+        self.data = mujoco.MjData(self.model)
+        self.body_ids = mapping.link_body_ids(self.model)
+        self._stack = contextlib.ExitStack()
+        self._depth = 0
+
+    # -- friction context ---------------------------------------------------------------
+    def __enter__(self) -> MujocoPlant:
+        if self._depth == 0:
+            self._stack.enter_context(passive_friction(self.model, self.robot))
+        self._depth += 1
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._depth -= 1
+        if self._depth == 0:
+            self._stack.close()
+
+    # -- state ----------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def set_state(self, x, xdot, t: float = 0.0) -> None:
+        """Set MuJoCo's ``qpos, qvel`` from the paper's ``(x, xdot)`` and run ``mj_forward``."""
+        x = self.robot.check_state(x)
+        xdot = self.robot.check_state(xdot, "xdot")
+        l = self.robot.half_length
+        self.data.qpos[:] = mapping.x_to_qpos(x, l)
+        self.data.qvel[:] = mapping.xdot_to_qvel(x, xdot, l)
+        self.data.time = float(t)
+        self.data.ctrl[:] = 0.0
+        with self:
+            self._mj.mj_forward(self.model, self.data)
+
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(x, xdot)`` in the paper's coordinates."""
+        return mapping.mujoco_to_paper(self.data.qpos.copy(), self.data.qvel.copy(), self.robot.half_length)
+
+    def step(self, tau, n_steps: int = 1) -> None:
+        """Advance ``n_steps`` timesteps holding ``ctrl = tau`` (eq. 10), N m."""
+        self.data.ctrl[:] = mapping.tau_to_ctrl(tau)
+        with self:
+            for _ in range(n_steps):
+                self._mj.mj_step(self.model, self.data)
+
+    def accelerations(self, x, xdot, tau) -> np.ndarray:
+        """The paper's ``xddot`` computed by MuJoCo (``mj_forward`` with friction), (N+2,)."""
+        self.set_state(x, xdot, self.time)
+        self.data.ctrl[:] = mapping.tau_to_ctrl(tau)
+        with self:
+            self._mj.mj_forward(self.model, self.data)
+        d = self.data
+        return mapping.qacc_to_xddot(d.qpos, d.qvel, d.qacc, self.robot.half_length)
+
+    # -- observations (MuJoCo's own kinematics) ---------------------------------------------
+    def refresh(self) -> None:
+        """Recompute MuJoCo's derived quantities (positions, energy) at the current state.
+
+        After ``mj_step`` with RK4 they belong to the last stage, not to the new state.
+        """
+        with self:
+            self._mj.mj_forward(self.model, self.data)
+
+    def link_positions(self) -> np.ndarray:
+        """Link centres from MuJoCo's ``xpos`` (call :meth:`refresh` after stepping), m, (N, 2)."""
+        return self.data.xpos[self.body_ids, :2].copy()
+
+    def kinetic_energy(self) -> float:
+        """MuJoCo's kinetic energy ``data.energy[1]`` (call :meth:`refresh` first), J."""
+        return float(self.data.energy[1])
+
+
+class ReferencePlant:
+    """snakepath's own plant: ``robot.forward_dynamics`` (eq. 11) integrated by DOP853.
+
+    Each :meth:`step` is one ``solve_ivp`` over ``[t, t + timestep]`` with the torque held,
+    so the integrator restarts at every torque change (no error from the discontinuity).
+
+    Parameters
+    ----------
+    robot : SnakeRobot
+    timestep : float
+        Hold interval, s.
+    rtol, atol : float
+        DOP853 tolerances.
+    """
+
+    def __init__(self, robot, *, timestep: float = 1e-3, rtol: float = 1e-12, atol: float = 1e-12):
+        self.robot = robot
+        self.timestep = float(timestep)
+        self.rtol, self.atol = float(rtol), float(atol)
+        self._y = np.zeros(2 * robot.n_coordinates)
+        self._t = 0.0
+        self._steps = 0
+        self._t0 = 0.0
+
+    def __enter__(self) -> ReferencePlant:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+    @property
+    def time(self) -> float:
+        return self._t
+
+    def set_state(self, x, xdot, t: float = 0.0) -> None:
+        self._y = np.concatenate([self.robot.check_state(x), self.robot.check_state(xdot, "xdot")])
+        self._t = self._t0 = float(t)
+        self._steps = 0
+
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        n = self.robot.n_coordinates
+        return self._y[:n].copy(), self._y[n:].copy()
+
+    def step(self, tau, n_steps: int = 1) -> None:
+        tau = np.asarray(tau, dtype=float)
+        n = self.robot.n_coordinates
+        robot = self.robot
+        from ..model.dynamics import forward_dynamics
+
+        def rhs(_t, y):
+            return np.concatenate([y[n:], forward_dynamics(y[:n], y[n:], tau, robot)])
+
+        for _ in range(n_steps):
+            # Step boundaries from an integer count, so they match MuJoCo's clock without drift.
+            t1 = self._t0 + (self._steps + 1) * self.timestep
+            sol = solve_ivp(
+                rhs, (self._t, t1), self._y, method="DOP853", rtol=self.rtol, atol=self.atol,
+                first_step=t1 - self._t,
+            )
+            if not sol.success:
+                raise RuntimeError(f"reference integration failed at t={self._t}: {sol.message}")
+            self._y = sol.y[:, -1]
+            self._t = t1
+            self._steps += 1
+
+    def refresh(self) -> None:
+        return None
+
+    def accelerations(self, x, xdot, tau) -> np.ndarray:
+        return self.robot.forward_dynamics(x, xdot, tau)
+
+    def link_positions(self) -> np.ndarray:
+        return self.robot.link_positions(self.state()[0])
+
+    def kinetic_energy(self) -> float:
+        return self.robot.kinetic_energy(*self.state())
