@@ -1,6 +1,14 @@
-"""snakepath: planar snake robots, exact dynamics, and VHC path following."""
+"""snakepath: planar snake robots, exact dynamics, and VHC path following.
 
-from .model import (
+The layers, each importing only those before it: ``model`` (robot, kinematics, dynamics,
+friction) -> ``paths`` -> ``control`` (gait, guidance, VHC) -> ``sim`` (closed loop, results)
+-> ``scenario`` / ``runner`` -> ``viz`` / ``cli``.
+"""
+
+__version__ = "0.1.0"
+
+from .control import Controller, LOSGuidance, ReferenceFilter, Serpenoid, VHCController, VHCGains  # noqa: E402
+from .model import (  # noqa: E402
     CoulombFriction,
     FrictionModel,
     FrictionSum,
@@ -9,16 +17,42 @@ from .model import (
     SnakeRobot,
     ViscousFriction,
 )
+from .paths import Path, StraightLine  # noqa: E402
+from .runner import simulate  # noqa: E402
+from .scenario import Scenario, ScenarioError  # noqa: E402
+from .sim import Result, SolverOptions, simulate_system  # noqa: E402
 
-__version__ = "0.1.0"
+
+def __getattr__(name):
+    if name == "export_mjcf":  # needs the optional mujoco extra only when used
+        from .mujoco.export import export_mjcf
+
+        return export_mjcf
+    raise AttributeError(f"module 'snakepath' has no attribute {name!r}")
+
 
 __all__ = [
+    "Controller",
     "CoulombFriction",
     "FrictionModel",
     "FrictionSum",
+    "LOSGuidance",
     "NoFriction",
     "PartialLinearization",
+    "Path",
+    "ReferenceFilter",
+    "Result",
+    "Scenario",
+    "ScenarioError",
+    "Serpenoid",
     "SnakeRobot",
+    "SolverOptions",
+    "StraightLine",
+    "VHCController",
+    "VHCGains",
     "ViscousFriction",
     "__version__",
+    "export_mjcf",
+    "simulate",
+    "simulate_system",
 ]

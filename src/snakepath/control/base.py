@@ -1,0 +1,63 @@
+"""The controller interface shared by the paper's VHC and the baselines.
+
+A controller is separate from the plant (STYLE: dm_control's physics/task split). It owns
+its internal states ``z`` and is a pure function of ``(t, x, xdot, z)``: the simulator
+integrates ``z`` beside the plant and can re-evaluate every output afterwards.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class ControlOutput:
+    """What a controller computes at one instant.
+
+    Attributes
+    ----------
+    tau : (N-1,) joint torques, N m.
+    zdot : time derivative of the controller states.
+    y, ydot : (N,) outputs of eq. (47) and (49) (joint errors, then the head-angle error).
+    cross_track : signed cross-track error e, m.
+    los_angle : LOS head-angle reference Phi_N(x) of eq. (44), rad.
+    path_s : arc length of the CM's projection on the path, m.
+    extras : controller-specific diagnostics (e.g. ``phi0_ddot``, ``beta_sum``).
+    """
+
+    tau: np.ndarray
+    zdot: np.ndarray
+    y: np.ndarray
+    ydot: np.ndarray
+    cross_track: float
+    los_angle: float
+    path_s: float
+    extras: dict = field(default_factory=dict)
+
+
+class ControllerError(RuntimeError):
+    """The control law is undefined at this state (e.g. ``sum(beta) = 0`` in eq. 58)."""
+
+
+class Controller(ABC):
+    """Extension point for controllers: states, their initial values, and :meth:`evaluate`."""
+
+    #: names of the controller states, in the order of ``z``
+    state_names: tuple[str, ...] = ()
+    #: identifier used in result files and ``snakepath compare``
+    name: str = "controller"
+
+    @property
+    def n_states(self) -> int:
+        return len(self.state_names)
+
+    @abstractmethod
+    def initial_state(self, x0: np.ndarray, xdot0: np.ndarray) -> np.ndarray:
+        """Controller states at ``t = 0`` for the plant state ``(x0, xdot0)``."""
+
+    @abstractmethod
+    def evaluate(self, t: float, x: np.ndarray, xdot: np.ndarray, z: np.ndarray) -> ControlOutput:
+        """Torques, state derivatives and diagnostics at one instant."""

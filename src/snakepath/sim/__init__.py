@@ -1,0 +1,14 @@
+"""Closed-loop simulation and its results."""
+
+from .result import Result, Status
+from .simulate import Divergence, SolverOptions, closed_loop_rhs, integrate, simulate_system
+
+__all__ = [
+    "Divergence",
+    "Result",
+    "SolverOptions",
+    "Status",
+    "closed_loop_rhs",
+    "integrate",
+    "simulate_system",
+]
