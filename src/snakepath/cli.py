@@ -123,16 +123,17 @@ def _report(scenario: Scenario, result, sim_seconds: float) -> str:
         for k, v in m.items()
     )
     names = ", ".join(result.state_names)
+    r, g, c = scenario.robot, scenario.gait, scenario.controller
     return f"""# Reproduction of Rezapour et al., Section V
 
 Scenario `{scenario.name}`: {scenario.description or "(no description)"}
 
-Robot: N = {scenario.robot.n_links}, m = {scenario.robot.mass} kg, l = {scenario.robot.half_length} m,
-J = {scenario.robot.inertia} kg m². Gait: α = {scenario.gait.amplitude:.6g} rad,
-ω = {scenario.gait.frequency:.6g} rad/s, δ = {scenario.gait.phase_shift:.6g} rad. Gains: k_p = {scenario.controller.kp},
-k_d = {scenario.controller.kd}, k_pθN = {scenario.controller.kp_head}, k_dθN = {scenario.controller.kd_head},
-Δ = {scenario.controller.look_ahead} m, ω_n = {scenario.controller.filter_natural_frequency},
-ψ_f = {scenario.controller.filter_damping}; head reference: {scenario.controller.head_reference}.
+Robot: N = {r.n_links}, m = {r.mass} kg, l = {r.half_length} m,
+J = {r.inertia} kg m². Gait: α = {g.amplitude:.6g} rad,
+ω = {g.frequency:.6g} rad/s, δ = {g.phase_shift:.6g} rad.
+Gains: k_p = {c.kp}, k_d = {c.kd}, k_pθN = {c.kp_head}, k_dθN = {c.kd_head},
+Δ = {c.look_ahead} m, ω_n = {c.filter_natural_frequency},
+ψ_f = {c.filter_damping}; head reference: {c.head_reference}.
 
 ## Initial state (not given in the paper; the canonical choice)
 

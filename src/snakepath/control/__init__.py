@@ -1,6 +1,6 @@
 """Controllers: the serpenoid gait, LOS guidance, the paper's VHC controller."""
 
-from .base import ControlOutput, Controller, ControllerError
+from .base import Controller, ControllerError, ControlOutput
 from .gait import Serpenoid
 from .guidance import LOSGuidance, LOSReference, ReferenceFilter
 from .vhc import VHCController, VHCGains

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model import SnakeRobot
-from .base import ControlOutput, Controller, ControllerError
+from .base import Controller, ControllerError, ControlOutput
 from .gait import Serpenoid
 from .guidance import LOSGuidance, ReferenceFilter
 

@@ -14,7 +14,7 @@ import csv
 import json
 import math
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from pathlib import Path as FilePath
 
 import numpy as np
@@ -24,7 +24,7 @@ JOINT_ERROR_AFTER_S = 20.0
 ARRAYS = ("t", "x", "xdot", "z", "tau", "y", "ydot", "cross_track", "los_angle", "path_s")
 
 
-class Status(str, Enum):
+class Status(StrEnum):
     COMPLETED = "completed"
     DIVERGED = "diverged"
     CONTROLLER_ERROR = "controller_error"
