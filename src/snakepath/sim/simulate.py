@@ -67,15 +67,6 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False):
 
     Returns ``(t, S, status, message)``; on failure the samples up to the failure are kept.
     """
-    solver = METHODS[options.method](
-        rhs,
-        0.0,
-        np.asarray(s0, dtype=float),
-        t_final,
-        rtol=options.rtol,
-        atol=options.atol,
-        max_step=options.max_step,
-    )
     n_samples = int(math.floor(t_final / options.sample_dt + 1e-9)) + 1
     t_grid = np.arange(n_samples) * options.sample_dt
     if t_grid[-1] < t_final - 1e-12:
@@ -85,16 +76,19 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False):
     k = 1
     status, message = Status.COMPLETED, "reached t_final"
     bar = _progress_bar(t_final) if progress else None
+    solver = None
     try:
+        solver = METHODS[options.method](
+            rhs,
+            0.0,
+            np.asarray(s0, dtype=float),
+            t_final,
+            rtol=options.rtol,
+            atol=options.atol,
+            max_step=options.max_step,
+        )
         while solver.status == "running":
-            try:
-                solver.step()
-            except ControllerError as exc:
-                status, message = Status.CONTROLLER_ERROR, f"{exc} near t = {solver.t:.6g} s"
-                break
-            except Divergence as exc:
-                status, message = Status.DIVERGED, str(exc)
-                break
+            solver.step()
             if solver.status == "failed":
                 status, message = (
                     Status.SOLVER_FAILED,
@@ -103,11 +97,14 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False):
                 break
             j = np.searchsorted(t_grid, solver.t, side="right")
             if j > k:
-                dense = solver.dense_output()
-                samples[k:j] = dense(t_grid[k:j]).T
+                samples[k:j] = solver.dense_output()(t_grid[k:j]).T
                 k = j
             if bar is not None:
                 bar.update(solver.t - bar.n)
+    except ControllerError as exc:
+        status, message = Status.CONTROLLER_ERROR, f"{exc} near t = {solver.t if solver else 0.0:.6g} s"
+    except Divergence as exc:
+        status, message = Status.DIVERGED, str(exc)
     finally:
         if bar is not None:
             bar.close()

@@ -1,0 +1,103 @@
+"""Scenario files: the shipped paper scenario, and malformed files that must name the field."""
+
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from snakepath import Scenario, ScenarioError
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_shipped_paper_scenario_equals_the_builtin():
+    assert Scenario.from_toml(ROOT / "scenarios" / "paper.toml") == Scenario.paper()
+
+
+def test_paper_scenario_values():
+    sc = Scenario.paper()
+    assert (sc.robot.n_links, sc.robot.mass, sc.robot.half_length, sc.robot.inertia) == (4, 0.5, 0.15, 0.0016)
+    assert sc.robot.friction.viscous.ct == 1 and sc.robot.friction.viscous.cn == 10
+    assert sc.robot.friction.coulomb is None
+    c = sc.controller
+    assert (c.kp, c.kd, c.kp_head, c.kd_head, c.look_ahead) == (5, 4, 5, 5, 3)
+    assert (c.filter_natural_frequency, c.filter_damping) == (0.8, 0.8)
+    x0, xdot0 = sc.initial_state()
+    assert list(x0) == [0, 0, 0, 0, 0, 1] and not xdot0.any()
+    assert sc.simulation.t_final == 300
+
+
+def test_toml_round_trip(tmp_path):
+    sc = Scenario.paper()
+    f = tmp_path / "s.toml"
+    f.write_text(sc.to_toml())
+    assert Scenario.from_toml(f) == sc
+
+
+def test_friction_sections_build_the_sum(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text(
+        textwrap.dedent("""
+        [robot.friction.viscous]
+        ct = 1.0
+        cn = 5.0
+        [robot.friction.coulomb]
+        mu_t = 0.1
+        mu_n = 0.3
+        smoothing = 0.01
+    """)
+    )
+    robot = Scenario.from_toml(f).build_plant()
+    assert len(robot.friction.models) == 2
+
+
+MALFORMED = [
+    ("robot.n_links", "[robot]\nn_links = 1\n"),
+    ("robot.n_links", "[robot]\nn_links = 4.5\n"),
+    ("robot.n_links", "[robot]\nn_links = 'four'\n"),
+    ("robot.mass", "[robot]\nmass = -0.5\n"),
+    ("robot.mass", "[robot]\nmass = nan\n"),
+    ("robot.half_length", "[robot]\nhalf_length = 0\n"),
+    ("robot.inertia", "[robot]\ninertia = inf\n"),
+    ("robot.masss", "[robot]\nmasss = 0.5\n"),
+    ("robot.friction.viscous.cn", "[robot.friction.viscous]\nct = 1.0\ncn = -10.0\n"),
+    ("robot.friction.viscous.ct", "[robot.friction.viscous]\ncn = 10.0\n"),
+    (
+        "robot.friction.coulomb.smoothing",
+        "[robot.friction.coulomb]\nmu_t = 0.1\nmu_n = 0.2\nsmoothing = -1\n",
+    ),
+    ("controller.kp", "[controller]\nkp = 0\n"),
+    ("controller.look_ahead", "[controller]\nlook_ahead = -3\n"),
+    ("controller.head_reference", "[controller]\nhead_reference = 'smooth'\n"),
+    ("controller.type", "[controller]\ntype = 'pid'\n"),
+    ("gait.amplitude", "[gait]\namplitude = 'big'\n"),
+    ("path.origin", "[path]\norigin = [1.0]\n"),
+    ("path.type", "[path]\ntype = 'spiral'\n"),
+    ("initial.q", "[initial]\nq = [0.1, 0.2]\n"),
+    ("initial.p", "[initial]\np = [0.0, 1.0, 2.0]\n"),
+    ("simulation.t_final", "[simulation]\nt_final = 0\n"),
+    ("simulation.method", "[simulation]\nmethod = 'Euler'\n"),
+    ("simulation.rtol", "[simulation]\nrtol = 2.0\n"),
+    ("simulation.sample_dt", "[simulation]\nt_final = 1.0\nsample_dt = 5.0\n"),
+    ("simulaton", "[simulaton]\nt_final = 10\n"),
+]
+
+
+@pytest.mark.parametrize("field, text", MALFORMED, ids=[m[0] + str(i) for i, m in enumerate(MALFORMED)])
+def test_malformed_scenario_names_the_field(tmp_path, field, text):
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    with pytest.raises(ScenarioError) as info:
+        Scenario.from_toml(f)
+    message = str(info.value)
+    assert field in message, message
+    assert "\n" not in message
+
+
+def test_invalid_toml_and_missing_file(tmp_path):
+    f = tmp_path / "bad.toml"
+    f.write_text("[robot\nn_links = 4")
+    with pytest.raises(ScenarioError, match="not valid TOML"):
+        Scenario.from_toml(f)
+    with pytest.raises(ScenarioError, match="cannot read"):
+        Scenario.from_toml(tmp_path / "missing.toml")
