@@ -43,7 +43,8 @@ class MujocoPlant:
         self._mj = mujoco
         self.robot = robot
         self.timestep = float(timestep)
-        self.model = mujoco.MjModel.from_xml_string(export_mjcf(robot, timestep=timestep, integrator=integrator))
+        xml = export_mjcf(robot, timestep=timestep, integrator=integrator)
+        self.model = mujoco.MjModel.from_xml_string(xml)
         self.data = mujoco.MjData(self.model)
         self.body_ids = mapping.link_body_ids(self.model)
         self._stack = contextlib.ExitStack()
