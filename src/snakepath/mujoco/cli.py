@@ -1,0 +1,142 @@
+"""``snakepath validate`` and ``snakepath export-mjcf``, registered on the main CLI.
+
+Importing this module never imports ``mujoco``; the handlers do, and a missing install is a
+one-line user error (exit code 2).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path as FilePath
+
+__all__ = ["add_subcommands", "cmd_export_mjcf", "cmd_validate"]
+
+MISSING_MUJOCO = "MuJoCo is not installed; install it with: pip install -e '.[mujoco]'"
+
+
+def _user_error(command: str, message: str):
+    print(f"snakepath {command}: error: {message}", file=sys.stderr)
+    raise SystemExit(2)
+
+
+def _require_mujoco(command: str) -> None:
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        _user_error(command, MISSING_MUJOCO)
+
+
+def cmd_validate(args) -> int:
+    """Run :func:`~snakepath.mujoco.validate.run_validation`; 1 if any case exceeds tolerance."""
+    _require_mujoco("validate")
+    from .validate import CASES, format_table, run_validation, summary_line
+
+    if any(n < 2 for n in args.links):
+        _user_error("validate", f"--links: every N must be >= 2 (got {args.links})")
+    if not args.timestep > 0:
+        _user_error("validate", f"--timestep must be > 0 (got {args.timestep})")
+    cases = tuple(args.cases) if args.cases else tuple(CASES)
+
+    def show(row):
+        if not args.json:
+            print(
+                f"  {row.case} N={row.n_links}: {row.max_position_deviation:.2e} m, "
+                f"{row.max_energy_deviation:.2e} J ({row.wall_time:.1f} s)",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    rows = run_validation(args.links, cases=cases, timestep=args.timestep, progress=show)
+    if args.json:
+        print(json.dumps({"rows": [r.to_dict() for r in rows], "summary": summary_line(rows)}))
+    else:
+        print(format_table(rows))
+    return 0 if all(r.passed for r in rows) else 1
+
+
+def _robot_from(path):
+    """The plant of a scenario file, or the paper's robot without one."""
+    from ..model import SnakeRobot
+
+    if path is None:
+        return SnakeRobot.paper()
+    try:
+        from ..scenario import Scenario, ScenarioError
+    except ImportError:  # scenarios not available in this build
+        _user_error("export-mjcf", "scenario files are not supported by this version; omit SCENARIO.toml")
+    try:
+        scenario = Scenario.from_toml(path)
+    except ScenarioError as exc:
+        _user_error("export-mjcf", str(exc))
+    robot = scenario.robot
+    return robot if isinstance(robot, SnakeRobot) else scenario.build_plant()
+
+
+def cmd_export_mjcf(args) -> int:
+    """Write the MJCF of a scenario's robot (or the paper's) to ``--out`` or stdout."""
+    from .export import export_mjcf
+
+    if not args.timestep > 0:
+        _user_error("export-mjcf", f"--timestep must be > 0 (got {args.timestep})")
+    robot = _robot_from(args.scenario)
+    xml = export_mjcf(robot, gravity=args.gravity, contact=args.contact, timestep=args.timestep)
+    try:  # check that it loads when MuJoCo is there; the export itself does not need it
+        import mujoco
+    except ImportError:
+        mujoco = None
+    if mujoco is not None:
+        mujoco.MjModel.from_xml_string(xml)
+    if args.out in (None, "-"):
+        sys.stdout.write(xml)
+        return 0
+    out = FilePath(args.out)
+    try:
+        out.write_text(xml)
+    except OSError as exc:
+        _user_error("export-mjcf", f"cannot write {out}: {exc.strerror}")
+    print(f"wrote {out} ({robot.n_links} links, nq = nv = {robot.n_links + 2}, nu = {robot.n_links - 1})")
+    return 0
+
+
+def add_subcommands(subparsers) -> None:
+    """Register ``validate`` and ``export-mjcf`` on an ``argparse`` subparsers object."""
+    from .validate import CASES
+
+    p = subparsers.add_parser(
+        "validate",
+        help="compare snakepath's dynamics with MuJoCo (needs the mujoco extra)",
+        description="Run free, viscous, Coulomb and closed-loop cases in snakepath and in MuJoCo and "
+        "print the largest link-centre and energy deviations. Exit code 1 if any exceeds its tolerance.",
+    )
+    p.add_argument(
+        "--links",
+        type=int,
+        nargs="+",
+        default=[3, 4, 8],
+        metavar="N",
+        help="numbers of links to check (default: 3 4 8)",
+    )
+    p.add_argument(
+        "--cases", nargs="+", choices=list(CASES), default=None, help="subset of the cases (default: all)"
+    )
+    p.add_argument(
+        "--timestep", type=float, default=1e-3, help="MuJoCo step and torque hold, s (default 1e-3)"
+    )
+    p.add_argument("--json", action="store_true", help="print the rows as one JSON object")
+    p.set_defaults(func=cmd_validate)
+
+    p = subparsers.add_parser(
+        "export-mjcf",
+        help="write a MuJoCo MJCF model of the robot",
+        description="The robot of SCENARIO.toml (default: the paper's) as a head-rooted planar MJCF "
+        "chain: qpos = [head centre x, y, theta_N, q_{N-1} .. q_1], motors tau1 .. tau{N-1}.",
+    )
+    p.add_argument(
+        "scenario", nargs="?", metavar="SCENARIO.toml", help="scenario file (default: the paper's)"
+    )
+    p.add_argument("--out", default=None, help="output file (default: standard output)")
+    p.add_argument("--timestep", type=float, default=1e-3, help="option/timestep, s (default 1e-3)")
+    p.add_argument("--gravity", action="store_true", help="standard gravity along -z")
+    p.add_argument("--contact", action="store_true", help="enable contacts and add a ground plane")
+    p.set_defaults(func=cmd_export_mjcf)
