@@ -1,0 +1,213 @@
+"""The compiled fast path (snakepath.fast) against the readable reference model and SciPy."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from conftest import random_robot, random_state
+from snakepath import CoulombFriction, FrictionModel, NoFriction, SnakeRobot, ViscousFriction
+from snakepath.control import LOSGuidance, ReferenceFilter, Serpenoid, VHCController, VHCGains
+from snakepath.fast import FastModel, pack_robot, supports
+from snakepath.fast.closed_loop import FastClosedLoop, pack_gains, supports_controller
+from snakepath.fast.integrator import integrate_closed_loop, run_closed_loop, sample_grid
+from snakepath.paths import StraightLine
+from snakepath.sim import SolverOptions
+from snakepath.sim import closed_loop_rhs as reference_rhs
+
+FRICTIONS = {
+    "none": NoFriction(),
+    "viscous": ViscousFriction(ct=1.3, cn=8.0),
+    "coulomb": CoulombFriction(mu_t=0.2, mu_n=0.7),
+    "coulomb-smooth": CoulombFriction(mu_t=0.3, mu_n=0.5, smoothing=0.05, g=9.7),
+    "sum": ViscousFriction(0.5, 4.0) + CoulombFriction(0.1, 0.4, 0.02) + CoulombFriction(0.2, 0.3)
+    + ViscousFriction(0.2, 1.0),
+}
+SIZES = [2, 3, 4, 5, 8, 13, 20]
+
+
+def close(actual, expected, rtol=1e-10):
+    """Normwise relative agreement: ``max|a - e| <= rtol max|e|``."""
+    actual, expected = np.asarray(actual, float), np.asarray(expected, float)
+    assert actual.shape == expected.shape
+    scale = max(np.max(np.abs(expected)), 1e-300)
+    err = np.max(np.abs(actual - expected)) / scale
+    assert err <= rtol, f"relative error {err:.3e} > {rtol:.1e}"
+
+
+class Sticky(FrictionModel):
+    def link_forces(self, v_tangential, v_normal, link_mass):
+        return 2.0 * v_tangential, 3.0 * v_normal
+
+
+def paper_start(plant, controller):
+    x0 = plant.straight_state(0.0, (0.0, 1.0))
+    xdot0 = np.zeros(plant.n_coordinates)
+    return np.concatenate([x0, xdot0, controller.initial_state(x0, xdot0)])
+
+
+# -- support and packing ---------------------------------------------------------------------
+def test_supports_builtin_friction_only():
+    for friction in FRICTIONS.values():
+        assert supports(SnakeRobot(4, 0.5, 0.15, 0.0016, friction))
+    custom = SnakeRobot(4, 0.5, 0.15, 0.0016, Sticky())
+    assert not supports(custom)
+    assert not supports(SnakeRobot(4, 0.5, 0.15, 0.0016, ViscousFriction(1, 2) + Sticky()))
+    with pytest.raises(TypeError, match="cannot be compiled"):
+        pack_robot(custom)
+
+
+def test_friction_sum_packs_one_viscous_and_each_coulomb():
+    p = pack_robot(SnakeRobot(3, 1.0, 0.1, 0.01, FRICTIONS["sum"]))
+    np.testing.assert_allclose(p[:6], [1.0, 0.1, 0.01, 0.7, 5.0, 2.0])
+    np.testing.assert_allclose(p[6:], [0.1, 0.4, 0.02, 9.81, 0.2, 0.3, 0.0, 9.81])
+
+
+def test_supports_controller():
+    plant = SnakeRobot.paper()
+    assert supports_controller(VHCController(plant))
+    assert not supports_controller(VHCController(plant.replace(friction=Sticky())))
+
+    class Swing(VHCController):
+        def head_swing(self, eta):
+            return 0.1 * math.sin(eta), 0.1 * math.cos(eta), -0.1 * math.sin(eta)
+
+    assert not supports_controller(Swing(plant))
+
+
+# -- model kernels -----------------------------------------------------------------------------
+@pytest.mark.parametrize("friction", list(FRICTIONS), ids=list(FRICTIONS))
+def test_model_equals_reference(rng, friction):
+    for n in SIZES:
+        for _ in range(3):
+            robot = random_robot(rng, n, FRICTIONS[friction])
+            fast = FastModel(robot)
+            x, xdot = random_state(rng, robot)
+            tau = rng.normal(size=n - 1)
+            vartheta = rng.normal(size=n - 1)
+            close(fast.mass_matrix(x), robot.mass_matrix(x))
+            close(fast.bias_forces(x, xdot), robot.bias_forces(x, xdot))
+            close(fast.forward_dynamics(x, xdot, tau), robot.forward_dynamics(x, xdot, tau))
+            pl, ref = fast.partial_linearization(x, xdot), robot.partial_linearization(x, xdot)
+            close([pl.f_theta, pl.f_x, pl.f_y], [ref.f_theta, ref.f_x, ref.f_y])
+            close(pl.beta, ref.beta)
+            close(fast.linearizing_torque(x, xdot, vartheta), robot.linearizing_torque(x, xdot, vartheta))
+
+
+def test_forward_dynamics_inverts_inverse_dynamics(rng):
+    robot = random_robot(rng, 50, FRICTIONS["sum"])
+    x, xdot = random_state(rng, robot)
+    tau = rng.normal(size=49)
+    xddot = FastModel(robot).forward_dynamics(x, xdot, tau)
+    q = robot.inverse_dynamics(x, xdot, xddot)
+    close(q, np.concatenate([tau, np.zeros(3)]), rtol=1e-9)
+
+
+def test_model_rejects_bad_shapes():
+    fast = FastModel(SnakeRobot.paper())
+    with pytest.raises(ValueError):
+        fast.forward_dynamics(np.zeros(6), np.zeros(6), np.zeros(4))
+    with pytest.raises(ValueError):
+        fast.mass_matrix(np.zeros(5))
+
+
+# -- fused closed-loop RHS -------------------------------------------------------------------
+@pytest.mark.parametrize("head", ["filtered", "exact"])
+def test_closed_loop_rhs_equals_reference_controller(rng, head):
+    for n in SIZES:
+        for friction in FRICTIONS.values():
+            plant = random_robot(rng, n, friction)
+            model = random_robot(rng, n, FRICTIONS["viscous"])  # the controller's own, different model
+            path = StraightLine((rng.normal(), rng.normal()), rng.uniform(-3, 3))
+            controller = VHCController(
+                model,
+                Serpenoid(rng.uniform(0.1, 1), rng.uniform(0.2, 3), rng.uniform(0, 2)),
+                VHCGains(*rng.uniform(0.5, 8, 4)),
+                LOSGuidance(rng.uniform(0.5, 5), path),
+                ReferenceFilter(rng.uniform(0.2, 2), rng.uniform(0.3, 1.2)),
+                head_reference=head,
+            )
+            fast = FastClosedLoop(plant, controller)
+            ref = reference_rhs(plant, controller)
+            x, xdot = random_state(rng, plant)
+            s = np.concatenate([x, xdot, rng.normal(size=5)])
+            close(fast.rhs(0.7, s), ref(0.7, s))
+
+
+def test_closed_loop_rhs_flags():
+    plant = SnakeRobot.paper()
+    s = paper_start(plant, VHCController(plant))
+    fast = FastClosedLoop(plant, VHCController(plant, beta_tolerance=1e9))
+    out = np.empty(17)
+    assert fast.rhs_into(0.0, s, out) == 3 and np.isnan(out).all()
+    fast = FastClosedLoop(plant, VHCController(plant), max_state=0.5)
+    assert fast.rhs_into(0.0, s, out) == 2
+    s[3] = np.nan
+    assert fast.rhs_into(0.0, s, out) == 1
+
+
+# -- integrator ----------------------------------------------------------------------------------
+def paper_loop(head="filtered"):
+    plant = SnakeRobot.paper()
+    controller = VHCController(plant, head_reference=head)
+    return plant, controller, FastClosedLoop(plant, controller), paper_start(plant, controller)
+
+
+def test_integrator_equals_scipy_dop853():
+    for head in ("filtered", "exact"):
+        _, _, loop, s0 = paper_loop(head)
+        info = {}
+        t, S, status, message = integrate_closed_loop(
+            loop.pp, loop.pc, loop.cp, s0, 5.0, 0.05, 1e-8, 1e-9, info=info
+        )
+        grid = sample_grid(5.0, 0.05)
+        sol = solve_ivp(loop.rhs, (0, 5.0), s0, method="DOP853", rtol=1e-8, atol=1e-9, t_eval=grid)
+        assert status == "completed" and message == "reached t_final"
+        assert info["nfev"] == sol.nfev
+        np.testing.assert_array_equal(t, sol.t)
+        np.testing.assert_allclose(S, sol.y.T, rtol=0, atol=1e-11)
+
+
+def test_fast_run_matches_reference_model_with_scipy():
+    plant, controller, loop, s0 = paper_loop()
+    t, S, status, _ = integrate_closed_loop(loop.pp, loop.pc, loop.cp, s0, 10.0, 0.05, 1e-8, 1e-9)
+    sol = solve_ivp(reference_rhs(plant, controller), (0, 10.0), s0, method="DOP853", rtol=1e-8, atol=1e-9,
+                    t_eval=t)  # fmt: skip
+    assert status == "completed"
+    np.testing.assert_allclose(S, sol.y.T, rtol=0, atol=1e-7)
+
+
+def test_paper_scenario_converged():
+    """300 s at rtol 1e-8 against rtol 1e-11: the final CM agrees to 1e-6 m."""
+    _, _, loop, s0 = paper_loop()
+    p = (loop.pp, loop.pc, loop.cp)
+    runs = [integrate_closed_loop(*p, s0, 300.0, 0.5, r, r / 10) for r in (1e-8, 1e-11)]
+    for t, _, status, _ in runs:
+        assert status == "completed" and t[-1] == 300.0
+    (_, coarse, _, _), (_, fine, _, _) = runs
+    assert np.max(np.abs(coarse[-1, 4:6] - fine[-1, 4:6])) < 1e-6
+    assert abs(fine[-1, 5]) < 0.05  # on the path (cross-track error p_y)
+    assert fine[-1, 4] > 5.0  # and moving along it
+
+
+def test_run_closed_loop_uses_solver_options():
+    plant, controller, _, s0 = paper_loop()
+    t, S, status, message = run_closed_loop(plant, controller, s0, 2.0, SolverOptions(sample_dt=0.1))
+    assert status.value == "completed" and len(t) == 21
+    with pytest.raises(ValueError, match="DOP853"):
+        run_closed_loop(plant, controller, s0, 2.0, SolverOptions(method="RK45"))
+
+
+def test_failures_keep_samples():
+    plant, controller, loop, s0 = paper_loop()
+    t_ok, S_ok, _, _ = integrate_closed_loop(loop.pp, loop.pc, loop.cp, s0, 3.0, 0.05)
+    # eta = omega t passes max_state = 2 near t = 1.43 s.
+    small = pack_gains(max_state=2.0)
+    t, S, status, message = integrate_closed_loop(loop.pp, loop.pc, small, s0, 3.0, 0.05)
+    assert status == "diverged" and message.startswith("state exceeded 2 at t = ")
+    assert 1.0 < t[-1] < 2.0 / loop.cp[1]
+    np.testing.assert_allclose(S, S_ok[: len(t)], rtol=0, atol=1e-12)
+    vanishing = pack_gains(beta_tolerance=1e9)
+    t, S, status, message = integrate_closed_loop(loop.pp, loop.pc, vanishing, s0, 3.0, 0.05)
+    assert status == "controller_error" and "sum of beta vanished" in message and len(t) == 0
