@@ -1,0 +1,219 @@
+"""Benchmarks of the compiled fast path (issue 5) against the reference model and MuJoCo.
+
+Usage::
+
+    /work/venv/bin/python benchmarks/run.py [--quick] [--out benchmarks/RESULTS.md]
+
+Every number is a median over repeats (the machine is shared: expect noise). Columns:
+
+* forward dynamics ``x_ddot(x, xdot, tau)``: fast kernel, reference NumPy model, MuJoCo's
+  ``mj_forward`` and ``mj_step`` (RK4, 4 evaluations) on a plain MJCF chain of the same links;
+* closed-loop RHS (plant + VHC controller): the fused kernel vs :func:`snakepath.sim.closed_loop_rhs`;
+* the paper scenario (300 s, DOP853, rtol 1e-8, atol 1e-9, samples every 0.05 s): the compiled
+  integrator vs :func:`snakepath.sim.integrate` (SciPy) on the reference model. The reference
+  is run for 300 s at N = 4 and for 20 s otherwise, scaled by 15 (marked ``*``);
+* a fitted growth exponent ``cost ~ N^k`` (least squares in log-log over N = 4 ... 100);
+* first and second process start: a fresh interpreter with an empty Numba cache, then another.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+
+# One BLAS thread: on a shared 2-core machine a multithreaded OpenBLAS makes the reference
+# model's 100 x 100 solves ~250x slower (threads spin against other processes).
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+import timeit
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from mujoco_chain import make_chain  # noqa: E402
+from snakepath import SnakeRobot  # noqa: E402
+from snakepath.control import VHCController  # noqa: E402
+from snakepath.fast import FastClosedLoop, integrate_closed_loop, pack_robot  # noqa: E402
+from snakepath.fast.closed_loop import closed_loop_rhs as fast_rhs  # noqa: E402
+from snakepath.fast.plant import N_WORK, forward_dynamics_kernel  # noqa: E402
+from snakepath.sim import SolverOptions, closed_loop_rhs, integrate  # noqa: E402
+
+SIZES = (4, 10, 20, 50, 100)
+T_FINAL, RTOL, ATOL, DT = 300.0, 1e-8, 1e-9, 0.05
+
+
+def per_call(fn, budget=0.25, repeat=7) -> float:
+    """Median seconds per call of ``fn()``."""
+    fn()
+    number = 1
+    while True:
+        t = timeit.timeit(fn, number=number)
+        if t > budget / repeat / 4 or number > 1e6:
+            break
+        number *= 4
+    number = max(1, int(number * (budget / repeat) / max(t, 1e-9)))
+    return float(np.median(timeit.repeat(fn, number=number, repeat=repeat))) / number
+
+
+def wall(fn, repeat) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
+def paper_setup(n):
+    plant = SnakeRobot.paper().replace(n_links=n)
+    controller = VHCController(plant)
+    x0 = plant.straight_state(0.0, (0.0, 1.0))
+    xdot0 = np.zeros(n + 2)
+    s0 = np.concatenate([x0, xdot0, controller.initial_state(x0, xdot0)])
+    return plant, controller, s0
+
+
+def bench_size(n, quick):
+    plant, controller, s0 = paper_setup(n)
+    loop = FastClosedLoop(plant, controller)
+    p = (loop.pp, loop.pc, loop.cp)
+    # A state from the middle of a run, for the per-call timings.
+    _, S, _, _ = integrate_closed_loop(*p, s0, 10.0, 10.0, RTOL, ATOL)
+    s = S[-1].copy()
+    x, xdot = s[: n + 2].copy(), s[n + 2 : 2 * n + 4].copy()
+    tau = np.linspace(-0.1, 0.1, n - 1)
+    out = np.empty(2 * n + 9)
+    xdd = np.empty(n + 2)
+    pp, work = pack_robot(plant), np.empty((N_WORK, n))
+    row = {"N": n}
+    row["fd_fast"] = per_call(lambda: forward_dynamics_kernel(x, xdot, tau, pp, work, xdd))
+    row["fd_ref"] = per_call(lambda: plant.forward_dynamics(x, xdot, tau))
+    import mujoco
+
+    model, data = make_chain(n, plant.mass, plant.half_length, plant.inertia)
+    row["mj_forward"] = per_call(lambda: mujoco.mj_forward(model, data))
+    row["mj_step"] = per_call(lambda: mujoco.mj_step(model, data))
+    args = (loop.pp, loop.pc, loop.cp, loop.work, loop.cwork, out)
+    row["rhs_fast"] = per_call(lambda: fast_rhs(0.0, s, *args))
+    ref = closed_loop_rhs(plant, controller)
+    row["rhs_ref"] = per_call(lambda: ref(0.0, s))
+
+    info = {}
+    t_final = 30.0 if quick else T_FINAL
+    row["scen_fast"] = wall(lambda: integrate_closed_loop(*p, s0, t_final, DT, RTOL, ATOL, info=info), 5)
+    row["scen_fast"] *= T_FINAL / t_final
+    row["nfev_fast"] = info["nfev"]
+    t_ref = T_FINAL if (n == 4 and not quick) else (5.0 if quick else 20.0)
+    opts = SolverOptions(method="DOP853", rtol=RTOL, atol=ATOL, sample_dt=DT)
+    t0 = time.perf_counter()
+    integrate(ref, s0, t_ref, opts)
+    row["scen_ref"] = (time.perf_counter() - t0) * T_FINAL / t_ref
+    row["scen_ref_scaled"] = t_ref != T_FINAL
+    return row
+
+
+def cold_start():
+    """Two fresh interpreters sharing a new, empty Numba cache directory."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        runs = []
+        for _ in range(2):
+            t0 = time.perf_counter()
+            res = subprocess.run([sys.executable, str(HERE / "cold_start.py")], env=env, capture_output=True,
+                                 text=True, check=True)  # fmt: skip
+            d = json.loads(res.stdout.strip().splitlines()[-1])
+            d["process"] = time.perf_counter() - t0
+            runs.append(d)
+    return runs
+
+
+def exponent(ns, values) -> float:
+    return float(np.polyfit(np.log(ns), np.log(values), 1)[0])
+
+
+def us(v):
+    return f"{v * 1e6:.1f}" if v < 1e-3 else f"{v * 1e6:,.0f}"
+
+
+def table(rows, starts, quick) -> str:
+    ns = [r["N"] for r in rows]
+    lines = [
+        "# Fast path benchmarks (issue 5)",
+        "",
+        f"`{sys.executable} benchmarks/run.py{' --quick' if quick else ''}` on "
+        f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores (shared), "
+        f"Python {platform.python_version()}, one BLAS thread. Medians; times per call in µs.",
+        "",
+        "## Per call and per scenario",
+        "",
+        "| N | FD fast | FD reference | mj_forward | mj_step RK4 | RHS fast | RHS reference | RHS ref/fast "
+        "| RHS fast / mj_step | scenario fast (s) | scenario reference (s) | scenario ref/fast |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        star = "*" if r["scen_ref_scaled"] else ""
+        lines.append(
+            f"| {r['N']} | {us(r['fd_fast'])} | {us(r['fd_ref'])} | {us(r['mj_forward'])} "
+            f"| {us(r['mj_step'])} "
+            f"| {us(r['rhs_fast'])} | {us(r['rhs_ref'])} | {r['rhs_ref'] / r['rhs_fast']:.0f}x "
+            f"| {r['rhs_fast'] / r['mj_step']:.2f} | {r['scen_fast']:.3f} | {r['scen_ref']:.1f}{star} "
+            f"| {r['scen_ref'] / r['scen_fast']:.0f}x |"
+        )
+    keys = ["fd_fast", "fd_ref", "mj_forward", "mj_step", "rhs_fast", "rhs_ref"]
+    exps = {k: exponent(ns, [r[k] for r in rows]) for k in keys + ["scen_fast", "scen_ref"]}
+    lines.append(
+        "| exponent k (cost ~ N^k) | " + " | ".join(f"{exps[k]:.2f}" for k in keys) + " | | "
+        f"| {exps['scen_fast']:.2f} | {exps['scen_ref']:.2f} | |"
+    )
+    lines += [
+        "",
+        f"Scenario: the paper's (Section V), {T_FINAL:.0f} s, DOP853 rtol {RTOL:g} atol {ATOL:g}, "
+        f"samples every {DT} s; `*` = reference timed on a shorter run and scaled to {T_FINAL:.0f} s. RHS evaluations of "
+        "the fast run: " + ", ".join(f"N={r['N']}: {r['nfev_fast']}" for r in rows) + ".",
+        "FD fast and RHS fast are the compiled kernels called from Python (dispatch included, ~0.5-1 µs).",
+        "MuJoCo: a plain MJCF chain with the same links (`benchmarks/mujoco_chain.py`), joint damping "
+        "instead of ground friction, called from Python.",
+        "",
+        "## Process start (paper scenario, 300 s, N = 4)",
+        "",
+        "| process | import (s) | first run (s) | second run, same process (s) | whole process (s) |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    names = ("first (empty Numba cache: compiles)", "second (loads the cache)")
+    for name, d in zip(names, starts, strict=True):
+        lines.append(
+            f"| {name} | {d['import']:.2f} | {d['first_run']:.2f} | {d['second_run']:.3f} "
+            f"| {d['process']:.2f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="short runs, for a smoke test")
+    ap.add_argument("--out", default=str(HERE / "RESULTS.md"))
+    ap.add_argument("--sizes", default=",".join(map(str, SIZES)))
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    starts = cold_start()
+    rows = []
+    for n in map(int, args.sizes.split(",")):
+        rows.append(bench_size(n, args.quick))
+        print(f"N={n} done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
+    text = table(rows, starts, args.quick)
+    print(text)
+    Path(args.out).write_text(text)
+    print(f"wrote {args.out} in {time.perf_counter() - t0:.0f} s", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
