@@ -21,11 +21,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-
-# One BLAS thread: on a shared 2-core machine a multithreaded OpenBLAS makes the reference
-# model's 100 x 100 solves ~250x slower (threads spin against other processes).
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
 import platform
 import subprocess
 import sys
@@ -34,7 +29,12 @@ import time
 import timeit
 from pathlib import Path
 
-import numpy as np
+# One BLAS thread: on a shared 2-core machine a multithreaded OpenBLAS makes the reference
+# model's 100 x 100 solves ~250x slower (threads spin against other processes).
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
@@ -177,8 +177,8 @@ def table(rows, starts, quick) -> str:
     lines += [
         "",
         f"Scenario: the paper's (Section V), {T_FINAL:.0f} s, DOP853 rtol {RTOL:g} atol {ATOL:g}, "
-        f"samples every {DT} s; `*` = reference timed on a shorter run and scaled to {T_FINAL:.0f} s. RHS evaluations of "
-        "the fast run: " + ", ".join(f"N={r['N']}: {r['nfev_fast']}" for r in rows) + ".",
+        f"samples every {DT} s; `*` = reference timed on a shorter run and scaled to {T_FINAL:.0f} s. "
+        "RHS evaluations of the fast run: " + ", ".join(f"N={r['N']}: {r['nfev_fast']}" for r in rows) + ".",
         "FD fast and RHS fast are the compiled kernels called from Python (dispatch included, ~0.5-1 µs).",
         "MuJoCo: a plain MJCF chain with the same links (`benchmarks/mujoco_chain.py`), joint damping "
         "instead of ground friction, called from Python.",
