@@ -15,7 +15,18 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from .control import LOSGuidance, ReferenceFilter, Serpenoid, VHCController, VHCGains
+from .control import (
+    ClassicLOSController,
+    Controller,
+    HeadSwingVHC,
+    JointPDGains,
+    LOSGuidance,
+    OpenLoopGait,
+    ReferenceFilter,
+    Serpenoid,
+    VHCController,
+    VHCGains,
+)
 from .model import CoulombFriction, FrictionModel, NoFriction, SnakeRobot, ViscousFriction
 from .paths import Path, StraightLine
 
@@ -96,8 +107,16 @@ class GaitSpec(_Section):
         return Serpenoid(self.amplitude, self.frequency, self.phase_shift)
 
 
+CONTROLLER_TYPES = ("vhc", "vhc-headswing", "classic-los", "open-loop")
+
+
 class ControllerSpec(_Section):
-    type: Literal["vhc"] = "vhc"
+    """``type`` picks the controller: ``"vhc"`` (the paper's, default), ``"vhc-headswing"``
+    (head constraint plus the free gait's head swing), ``"classic-los"`` (LOS on the mean link
+    angle, gain ``heading_gain``) or ``"open-loop"`` (the gait, no steering). The baselines use
+    ``kp``, ``kd`` for their joints and ``look_ahead`` for their LOS angle."""
+
+    type: Literal["vhc", "vhc-headswing", "classic-los", "open-loop"] = "vhc"
     kp: Positive = 5.0
     kd: Positive = 4.0
     kp_head: Positive = 5.0
@@ -107,6 +126,9 @@ class ControllerSpec(_Section):
     filter_natural_frequency: Positive = 0.8
     filter_damping: Positive = 0.8
     model: ModelOverrideSpec | None = None
+    heading_gain: float = 0.2  # classic-los: phi_0 = heading_gain (theta_bar - theta_ref)
+    swing_harmonics: Annotated[int, Field(ge=1, le=20)] = 1  # vhc-headswing: harmonics of H(eta)
+    swing_align_with_travel: bool = False  # vhc-headswing: constant term of H (docs/comparison.md)
 
 
 class PathSpec(_Section):
@@ -221,17 +243,36 @@ class Scenario(_Section):
             changes["friction"] = override.friction.build()
         return plant.replace(**changes)
 
-    def build_controller(self, plant: SnakeRobot | None = None) -> VHCController:
+    def build_controller(self, plant: SnakeRobot | None = None) -> Controller:
+        """The controller named by ``controller.type`` (the paper's VHC by default)."""
         plant = plant or self.build_plant()
         c = self.controller
-        return VHCController(
-            model=self.build_controller_model(plant),
+        model = self.build_controller_model(plant)
+        guidance = LOSGuidance(c.look_ahead, self.path.build())
+        if c.type in ("classic-los", "open-loop"):
+            joints = JointPDGains(c.kp, c.kd)
+            if c.type == "open-loop":
+                return OpenLoopGait(model=model, gait=self.gait.build(), gains=joints, guidance=guidance)
+            return ClassicLOSController(
+                model=model,
+                gait=self.gait.build(),
+                gains=joints,
+                guidance=guidance,
+                heading_gain=c.heading_gain,
+            )
+        common = dict(
+            model=model,
             gait=self.gait.build(),
             gains=VHCGains(c.kp, c.kd, c.kp_head, c.kd_head),
-            guidance=LOSGuidance(c.look_ahead, self.path.build()),
+            guidance=guidance,
             reference_filter=ReferenceFilter(c.filter_natural_frequency, c.filter_damping),
             head_reference=c.head_reference,
         )
+        if c.type == "vhc-headswing":
+            return HeadSwingVHC(
+                **common, swing_harmonics=c.swing_harmonics, align_with_travel=c.swing_align_with_travel
+            )
+        return VHCController(**common)
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         n = self.robot.n_links

@@ -1,0 +1,222 @@
+"""A VHC that keeps the gait's own head swing: ``Phi_N = Phi_LOS + H(eta)``.
+
+The paper's head constraint (44) holds the head on the LOS angle. The free serpenoid gait,
+however, swings its head by about ±0.35 rad (paper robot and gait); holding the head still
+forces the compensator (58) to swing ``phi_0`` by as much to cancel that swing, which distorts
+the gait and halves its speed (docs/comparison.md). Here the head constraint carries the swing
+the free gait has anyway,
+
+    Phi_N(p, eta) = Phi_LOS(p) + H(eta),   H periodic in eta,
+
+so on the constraint manifold the robot moves as the free gait does, only steered. The output
+(47) keeps relative degree two: ``d^2 Phi_N`` gains ``omega^2 H''(eta)`` (``eta'' = 0``), which
+:meth:`VHCController.evaluate` adds to the compensator (58); the errors still obey (53), (59).
+
+``H`` is computed, never typed in: the periodic steady state of the unsteered gait (joints
+exactly on ``S(eta)``, ``phi_0 = 0``) is integrated with the controller's own model, and the head
+angle minus its mean and drift over the last whole periods is fitted by Fourier harmonics of
+``eta`` (:func:`free_gait_head_swing`). This works for any N, alpha, delta, omega.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..model import SnakeRobot
+from .gait import Serpenoid
+from .vhc import VHCController
+
+SAMPLES_PER_PERIOD = 128
+
+
+@dataclass(frozen=True)
+class HeadSwing:
+    """``H(eta) = offset + sum_k (a_k cos k eta + b_k sin k eta)``, rad.
+
+    Attributes
+    ----------
+    cosines, sines : (K,) Fourier coefficients ``a_k``, ``b_k`` of harmonics ``k = 1..K``, rad.
+    offset : constant term, rad: the head's mean angle relative to the direction the free gait
+        travels in (zero unless the head reference is aligned with the travel direction).
+    travel_offset : the free gait's mean head angle minus its direction of travel, rad (measured
+        always, used as ``offset`` only when asked).
+    drift_rate : the free gait's mean turning rate, rad/s (removed from the swing).
+    speed : the free gait's mean speed over the fitted periods, m/s.
+    residual_rms : RMS of the head angle the harmonics do not explain, rad.
+    """
+
+    cosines: tuple[float, ...]
+    sines: tuple[float, ...]
+    offset: float = 0.0
+    travel_offset: float = 0.0
+    drift_rate: float = 0.0
+    speed: float = 0.0
+    residual_rms: float = 0.0
+
+    @property
+    def harmonics(self) -> int:
+        return len(self.cosines)
+
+    @property
+    def amplitude(self) -> float:
+        """Amplitude of the first harmonic, rad."""
+        return math.hypot(self.cosines[0], self.sines[0]) if self.cosines else 0.0
+
+    @property
+    def phase(self) -> float:
+        """Phase ``phi_h`` of the first harmonic written as ``A sin(eta + phi_h)``, rad."""
+        return math.atan2(self.cosines[0], self.sines[0]) if self.cosines else 0.0
+
+    def __call__(self, eta: float) -> tuple[float, float, float]:
+        """``H(eta)``, ``dH/deta``, ``d2H/deta2``."""
+        h, dh, ddh = self.offset, 0.0, 0.0
+        for k, (a, b) in enumerate(zip(self.cosines, self.sines, strict=True), start=1):
+            c, s = math.cos(k * eta), math.sin(k * eta)
+            h += a * c + b * s
+            dh += k * (b * c - a * s)
+            ddh -= k * k * (a * c + b * s)
+        return h, dh, ddh
+
+
+@dataclass(frozen=True)
+class FreeGait:
+    """Samples of the unsteered gait's periodic steady state (head angle and CM), uniform in eta."""
+
+    t: np.ndarray
+    eta: np.ndarray
+    theta_N: np.ndarray
+    p: np.ndarray
+
+
+def simulate_free_gait(model: SnakeRobot, gait: Serpenoid, periods: int = 4) -> FreeGait:
+    """The unsteered gait with the joints exactly on ``S(eta)`` (``phi_0 = 0``), from rest.
+
+    With ``q = S(omega t)`` prescribed, only the unactuated coordinates remain: eq. (28)-(30),
+    ``theta_N'' = f_theta + beta . q''``, ``p'' = (f_x, f_y)``, with ``q'' = -omega^2 S``.
+    Integrated with the model's own partial linearization (no plant involved).
+    """
+    n = model.n_links
+    omega = gait.frequency
+    if omega == 0:
+        raise ValueError("the gait frequency must be non-zero to have a head swing")
+
+    def joints(t):
+        eta = omega * t
+        return gait.value(n - 1, eta), omega * gait.d_eta(n - 1, eta)
+
+    def rhs(t, s):
+        q, dq = joints(t)
+        x = np.concatenate([q, s[:3]])
+        xdot = np.concatenate([dq, s[3:]])
+        f_theta, f_x, f_y, beta = model.partial_linearization(x, xdot)
+        ddq = -(omega**2) * gait.value(n - 1, omega * t)
+        return np.array([s[3], s[4], s[5], f_theta + beta @ ddq, f_x, f_y])
+
+    period = gait.period
+    t_eval = np.arange(periods * SAMPLES_PER_PERIOD + 1) * (period / SAMPLES_PER_PERIOD)
+    sol = solve_ivp(
+        rhs, (0.0, t_eval[-1]), np.zeros(6), method="DOP853", t_eval=t_eval, rtol=1e-10, atol=1e-12
+    )
+    if not sol.success:
+        raise RuntimeError(f"free-gait simulation failed: {sol.message}")
+    return FreeGait(t=sol.t, eta=omega * sol.t, theta_N=sol.y[0], p=sol.y[1:3].T)
+
+
+def fit_head_swing(free: FreeGait, harmonics: int = 1, fit_periods: int = 2) -> HeadSwing:
+    """Fourier-fit the head angle of ``free`` over its last ``fit_periods`` whole periods.
+
+    Least squares ``theta_N(t) = c_0 + r t + sum_k (a_k cos k eta + b_k sin k eta)``: ``c_0 + r t``
+    is the mean heading and its drift (a free gait may turn slowly), the harmonics are ``H``.
+    """
+    if harmonics < 1:
+        raise ValueError(f"harmonics must be >= 1 (got {harmonics})")
+    n_window = fit_periods * SAMPLES_PER_PERIOD
+    if len(free.t) < n_window + 1:
+        raise ValueError(f"need at least {fit_periods} simulated periods to fit")
+    # whole periods only; the last sample repeats the first phase, so leave it out
+    sel = slice(len(free.t) - 1 - n_window, len(free.t) - 1)
+    t, eta, th = free.t[sel], free.eta[sel], free.theta_N[sel]
+    t_mid = 0.5 * (t[0] + free.t[-1])
+    cols = [np.ones_like(t), t - t_mid]
+    for k in range(1, harmonics + 1):
+        cols += [np.cos(k * eta), np.sin(k * eta)]
+    A = np.column_stack(cols)
+    coef, *_ = np.linalg.lstsq(A, th, rcond=None)
+    residual = th - A @ coef
+    mean_heading, drift = float(coef[0]), float(coef[1])
+    dp = free.p[-1] - free.p[sel.start]
+    duration = free.t[-1] - free.t[sel.start]
+    travel = math.atan2(dp[1], dp[0])
+    # the travel direction's branch nearest the mean heading
+    travel += 2 * math.pi * round((mean_heading - travel) / (2 * math.pi))
+    return HeadSwing(
+        cosines=tuple(float(c) for c in coef[2::2]),
+        sines=tuple(float(s) for s in coef[3::2]),
+        travel_offset=mean_heading - travel,
+        drift_rate=drift,
+        speed=float(np.hypot(*dp) / duration),
+        residual_rms=float(np.sqrt(np.mean(residual**2))),
+    )
+
+
+_CACHE: dict = {}
+
+
+def free_gait_head_swing(
+    model: SnakeRobot,
+    gait: Serpenoid,
+    harmonics: int = 1,
+    *,
+    periods: int = 4,
+    fit_periods: int = 2,
+    align_with_travel: bool = False,
+) -> HeadSwing:
+    """``H(eta)`` of the unsteered gait for this robot and gait (cached per arguments).
+
+    ``align_with_travel`` adds the free gait's mean head angle relative to its direction of
+    travel as the constant term, so the LOS angle steers the direction of travel, not the
+    head's mean angle.
+    """
+    key = (repr(model), repr(gait), harmonics, periods, fit_periods, align_with_travel)
+    if key not in _CACHE:
+        swing = fit_head_swing(simulate_free_gait(model, gait, periods), harmonics, fit_periods)
+        if align_with_travel:
+            swing = HeadSwing(**{**swing.__dict__, "offset": swing.travel_offset})
+        _CACHE[key] = swing
+    return _CACHE[key]
+
+
+@dataclass
+class HeadSwingVHC(VHCController):
+    """The paper's VHC with head constraint ``Phi_N = Phi_LOS + H(eta)`` (see module docstring).
+
+    Parameters (in addition to :class:`VHCController`'s)
+    ----------------------------------------------------
+    swing_harmonics : int
+        Harmonics of ``eta`` in ``H``. Default 1.
+    align_with_travel : bool
+        Add the free gait's head-versus-travel angle to ``H`` as a constant (see
+        :func:`free_gait_head_swing`).
+    swing : HeadSwing, optional
+        Use this ``H`` instead of computing it from the model and gait.
+    """
+
+    swing_harmonics: int = 1
+    align_with_travel: bool = False
+    swing: HeadSwing | None = field(default=None)
+
+    name = "vhc-headswing"
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.swing is None:
+            self.swing = free_gait_head_swing(
+                self.model, self.gait, self.swing_harmonics, align_with_travel=self.align_with_travel
+            )
+
+    def head_swing(self, eta: float) -> tuple[float, float, float]:
+        return self.swing(eta)
