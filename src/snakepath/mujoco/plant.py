@@ -91,7 +91,10 @@ class MujocoPlant:
                 self._mj.mj_step(self.model, self.data)
 
     def accelerations(self, x, xdot, tau) -> np.ndarray:
-        """The paper's ``xddot`` computed by MuJoCo (``mj_forward`` with friction), (N+2,)."""
+        """The paper's ``xddot`` computed by MuJoCo (``mj_forward`` with friction), (N+2,).
+
+        Sets the plant's state to ``(x, xdot)`` on the way.
+        """
         self.set_state(x, xdot, self.time)
         self.data.ctrl[:] = mapping.tau_to_ctrl(tau)
         with self:

@@ -11,21 +11,24 @@ Cases
 -----
 free
     No friction, no torques, a bent body with moderate random velocities, 3 s. Energy is
-    conserved; the tolerance is tight (observed ~1e-13 m). Large velocities or long runs are
-    avoided on purpose: the frictionless chain is chaotic and would amplify round-off.
+    conserved. Observed 4e-14 m (N = 3) to 6e-9 m (N = 8, 1.7 J): MuJoCo's RK4 truncation,
+    which drops 16-fold when ``dt`` is halved. Large velocities or long runs are avoided on
+    purpose: the frictionless chain is chaotic and would amplify any difference.
 viscous
     The paper's viscous friction (eq. 16, c_t = 1, c_n = 10) and open-loop sinusoidal joint
     torques ``tau_i = A r(t) sin(2 pi f t + (i-1) pi/2)`` (A = 0.1 N m, f = 1 Hz, ``r`` a
-    half-cosine ramp over 2 s), 10 s.
+    half-cosine ramp over 2 s), 10 s. No joint stiffness: the joints drift up to ~3 rad, which
+    is fine without contacts. Observed 1e-10 - 3e-7 m.
 coulomb
-    The same torques with smoothed anisotropic Coulomb friction (eq. 15, ``tanh(v/eps)``) plus
-    weak viscous friction, 10 s.
+    The same torques with smoothed anisotropic Coulomb friction (eq. 15 with ``tanh(v/eps)``,
+    mu_t = 0.1, mu_n = 0.5, eps = 0.02 m/s) plus weak viscous friction (c_t = 0.2, c_n = 1),
+    10 s. Observed 6e-11 - 4e-8 m.
 closed-loop
     The paper's controller (:class:`~snakepath.control.VHCController`, eq. 43-62, Section V
     gains) driving each plant from the canonical initial state (CM at (0, 1) m, straight,
     at rest), 20 s. The controller is evaluated at the start of each step on that plant's own
     state; its states ``z`` advance by explicit Euler over the step on both sides, so both
-    runs use the identical discrete-time controller.
+    runs use the identical discrete-time controller. Observed ~1e-10 m.
 
 Each row reports the largest distance between corresponding link centres (MuJoCo's own
 ``xpos`` against eq. 2-8 of the reference state) and the largest difference of kinetic energy
@@ -42,12 +45,13 @@ import numpy as np
 
 from ..model import CoulombFriction, NoFriction, SnakeRobot, ViscousFriction
 
-__all__ = ["CASES", "ValidationRow", "compare", "format_table", "run_case", "run_validation"]
+__all__ = ["CASES", "ValidationRow", "compare", "format_table", "run_case", "run_validation", "tolerances"]
 
-#: case -> (duration s, position tolerance m, energy tolerance J). Observed values at dt = 1e-3 s
-#: are 1e2 - 1e4 times smaller (see the module docstring and ``snakepath validate``).
+#: case -> (duration s, position tolerance m, energy tolerance J) at dt = 1e-3 s. Observed values
+#: are 15 - 1e6 times smaller (module docstring, ``snakepath validate``). For larger steps the
+#: tolerances grow like RK4's error, ``(dt / 1e-3)^4`` (:func:`tolerances`).
 CASES: dict[str, tuple[float, float, float]] = {
-    "free": (3.0, 1e-9, 1e-9),
+    "free": (3.0, 1e-7, 1e-7),
     "viscous": (10.0, 1e-5, 1e-6),
     "coulomb": (10.0, 1e-5, 1e-6),
     "closed-loop": (20.0, 1e-4, 1e-5),
@@ -205,6 +209,14 @@ def compare(robot, x0, xdot0, make_policy, duration, *, timestep=1e-3, sample_ev
     return {"position": worst_pos, "energy": worst_energy, "max_energy": max_energy}
 
 
+def tolerances(case: str, timestep: float = 1e-3) -> tuple[float, float]:
+    """Position (m) and energy (J) tolerances of a case: :data:`CASES`, scaled by
+    ``max(1, (timestep / 1e-3)^4)`` (the global error order of MuJoCo's RK4)."""
+    _, pos_tol, e_tol = CASES[case]
+    scale = max(1.0, (float(timestep) / 1e-3) ** 4)
+    return pos_tol * scale, e_tol * scale
+
+
 def _robot(n_links: int, case: str) -> SnakeRobot:
     paper = SnakeRobot.paper().replace(n_links=n_links)
     if case == "free":
@@ -245,7 +257,8 @@ def run_case(
     """One :class:`ValidationRow`; ``duration`` defaults to the case's (see :data:`CASES`)."""
     if case not in CASES:
         raise ValueError(f"case must be one of {sorted(CASES)} (got {case!r})")
-    default_duration, pos_tol, e_tol = CASES[case]
+    default_duration = CASES[case][0]
+    pos_tol, e_tol = tolerances(case, timestep)
     duration = default_duration if duration is None else float(duration)
     robot = _robot(n_links, case)
     x0, xdot0 = _initial_state(robot, case, seed)
