@@ -1,5 +1,28 @@
-"""Planar paths parameterized by arc length, and projection of the robot's CM onto them."""
+"""Planar paths parameterized by arc length, and projection of the robot's CM onto them.
+
+- :class:`StraightLine` - the paper's x-axis, or any line (unbounded, global projection);
+- :class:`Circle` - circle or arc, either direction (closed form);
+- :class:`Polyline` - waypoints with fillet-arc corners;
+- :class:`CubicSplinePath` - C² cubic spline through points;
+- :class:`CustomPath` - any curve ``u -> (x, y)`` the user supplies.
+
+All but the straight line project locally around ``s_hint`` (see :mod:`.finite`).
+"""
 
 from .base import Path, Projection, StraightLine
+from .circle import Circle
+from .custom import CustomPath
+from .finite import FinitePath
+from .polyline import Polyline
+from .spline import CubicSplinePath
 
-__all__ = ["Path", "Projection", "StraightLine"]
+__all__ = [
+    "Circle",
+    "CubicSplinePath",
+    "CustomPath",
+    "FinitePath",
+    "Path",
+    "Polyline",
+    "Projection",
+    "StraightLine",
+]

@@ -34,6 +34,13 @@ class Path(ABC):
 
     length: float = math.inf
     closed: bool = False
+    #: what happens at ``s = length``: ``"loop"`` (closed paths: ``s`` keeps growing, the
+    #: tangent angle gains the total turning a lap) or ``"stop"`` (open paths: past an end
+    #: the path continues along its end tangent, so the projection stays defined)
+    end: str = "stop"
+    #: True when the closest point is not unique over the whole plane, so that ``project``
+    #: needs ``s_hint`` to stay on one branch (every path but the straight line)
+    tracked: bool = True
 
     @abstractmethod
     def point(self, s: float) -> np.ndarray:
@@ -55,6 +62,10 @@ class Path(ABC):
     def project(self, p: np.ndarray, s_hint: float | None = None) -> Projection:
         """Closest point to ``p``; ``s_hint`` keeps the search on the branch tracked so far."""
 
+    def frame(self, s: float) -> tuple[np.ndarray, float, float, float]:
+        """``(point, tangent_angle, curvature, dcurvature)`` at ``s`` in one call."""
+        return self.point(s), self.tangent_angle(s), self.curvature(s), self.dcurvature(s)
+
     def sample(self, n: int = 400, s_max: float | None = None) -> np.ndarray:
         """``n`` points along the path for plotting, shape (n, 2)."""
         top = self.length if math.isfinite(self.length) else (s_max if s_max is not None else 10.0)
@@ -70,6 +81,9 @@ class StraightLine(Path):
 
     origin: tuple[float, float] = (0.0, 0.0)
     angle: float = 0.0
+
+    end = "extend"
+    tracked = False
 
     def __post_init__(self):
         origin = tuple(float(v) for v in self.origin)

@@ -1,0 +1,104 @@
+"""A C² cubic spline through points (``scipy.interpolate.CubicSpline``), reparameterized by
+arc length.
+
+The spline ``c(u)`` is built on the chord-length parameter ``u`` (or one given by the caller);
+``s(u)`` comes from 8-point Gauss-Legendre quadrature of ``|c'(u)|`` on sub-intervals of about
+2 cm and is inverted by the cubic Hermite interpolant ``u(s)`` through that table
+(with the exact slopes ``du/ds = 1 / |c'(u)|``). Geometry is
+always evaluated on the exact spline at ``u(s)``: ``kappa = (x'y'' - y'x'') / |c'|^3`` and
+``dkappa/ds = (dkappa/du) / |c'|``. The tangent angle is ``atan2(y', x')`` lifted onto the
+unwrapped table, so it is continuous and gains the total turning a lap on a closed spline.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.interpolate import CubicHermiteSpline, CubicSpline
+
+from .finite import FinitePath, wrap_angle
+
+SUB_INTERVAL_M = 0.02  # target length of the quadrature sub-intervals
+
+
+class CubicSplinePath(FinitePath):
+    """Cubic spline through ``points`` (shape (n, 2), n >= 2), ``closed`` for a periodic loop.
+
+    Parameters
+    ----------
+    points : (n, 2) m
+        Points the curve passes through, in the direction of travel. A closed spline
+        joins the last point back to the first (do not repeat the first point).
+    closed : bool
+        Periodic spline (C² everywhere, loops) instead of an open one (not-a-knot ends, stops).
+    parameter : (n,) or (n+1,) for closed, optional
+        Strictly increasing curve parameter at the points; chord length by default.
+    search_window : float
+        Half-width in ``s`` of the local projection search, m (see :mod:`.finite`).
+    """
+
+    def __init__(self, points, closed=False, parameter=None, search_window=1.0):
+        pts = np.asarray(points, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < (3 if closed else 2):
+            raise ValueError(
+                f"points must have shape (n, 2) with n >= {3 if closed else 2} (got {pts.shape})"
+            )
+        if not np.isfinite(pts).all():
+            raise ValueError("points must be finite")
+        if closed:
+            pts = np.vstack([pts, pts[:1]])
+        if parameter is None:
+            chord = np.hypot(*np.diff(pts, axis=0).T)
+            if not (chord > 0).all():
+                raise ValueError("consecutive points must differ")
+            u = np.concatenate([[0.0], np.cumsum(chord)])
+        else:
+            u = np.asarray(parameter, dtype=float)
+            if u.shape != (len(pts),) or not (np.diff(u) > 0).all():
+                raise ValueError(f"parameter must be {len(pts)} strictly increasing values")
+        if not (math.isfinite(search_window) and search_window > 0):
+            raise ValueError(f"search_window must be finite and > 0 (got {search_window})")
+        self.points = pts[:-1] if closed else pts
+        self.closed = bool(closed)
+        self.search_window = float(search_window)
+        self._c = CubicSpline(u, pts, bc_type="periodic" if closed else "not-a-knot")
+        self._d1, self._d2, self._d3 = (self._c.derivative(k) for k in (1, 2, 3))
+
+        # arc-length table s(u)
+        xg, wg = np.polynomial.legendre.leggauss(8)
+        chord_len = np.hypot(*np.diff(pts, axis=0).T)
+        subdivisions = np.clip(np.ceil(chord_len / SUB_INTERVAL_M), 2, 512).astype(int)
+        edges = np.concatenate(
+            [np.linspace(u[i], u[i + 1], n, endpoint=False) for i, n in enumerate(subdivisions)] + [[u[-1]]]
+        )
+        a, b = edges[:-1], edges[1:]
+        nodes = 0.5 * (b - a)[:, None] * xg[None, :] + 0.5 * (a + b)[:, None]
+        speed = np.hypot(*self._d1(nodes.ravel()).T).reshape(nodes.shape)
+        pieces = 0.5 * (b - a) * (speed * wg[None, :]).sum(axis=1)
+        s_table = np.concatenate([[0.0], np.cumsum(pieces)])
+        self.length = float(s_table[-1])
+        d1 = self._d1(edges)
+        self._u_of_s = CubicHermiteSpline(s_table, edges, 1.0 / np.hypot(d1[:, 0], d1[:, 1]))
+        self._s_table = s_table
+        self._gamma_table = np.unwrap(np.arctan2(d1[:, 1], d1[:, 0]))
+        self.turning = float(self._gamma_table[-1] - self._gamma_table[0])
+
+    def __repr__(self):
+        return f"CubicSplinePath(points={self.points.tolist()}, closed={self.closed})"
+
+    def _core(self, s):
+        u = float(self._u_of_s(s))
+        x, y = self._c(u)
+        x1, y1 = self._d1(u)
+        x2, y2 = self._d2(u)
+        x3, y3 = self._d3(u)
+        D = x1 * x1 + y1 * y1
+        N = x1 * y2 - y1 * x2
+        dN = x1 * y3 - y1 * x3
+        dD = 2 * (x1 * x2 + y1 * y2)
+        k = N / D**1.5
+        dk_du = dN / D**1.5 - 1.5 * N * dD / D**2.5
+        g_ref = float(np.interp(s, self._s_table, self._gamma_table))
+        g = g_ref + wrap_angle(math.atan2(y1, x1) - g_ref)
+        return float(x), float(y), g, float(k), float(dk_du / math.sqrt(D))
