@@ -110,7 +110,9 @@ class ValidationRow:
         )
 
     def to_dict(self) -> dict:
-        return {**asdict(self), "passed": self.passed}
+        """Plain JSON-ready values (NaN of a case that did not run becomes ``None``)."""
+        data = {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in asdict(self).items()}
+        return {**data, "passed": self.passed}
 
 
 # -- torque policies (zero-order hold; the same object type drives either plant) -------------
