@@ -20,9 +20,9 @@ from snakepath.fast.closed_loop import closed_loop_rhs
 
 
 @njit
-def diffeq(t, y, pp, pc, cp, work, cwork):
+def diffeq(t, y, pp, pc, cp, work):
     out = np.empty_like(y)
-    closed_loop_rhs(t, y, pp, pc, cp, work, cwork, out)
+    closed_loop_rhs(t, y, pp, pc, cp, work, out)
     return out
 
 
@@ -32,7 +32,7 @@ def main():
     loop = FastClosedLoop(plant, controller)
     x0 = plant.straight_state(0.0, (0.0, 1.0))
     s0 = np.concatenate([x0, np.zeros(6), controller.initial_state(x0, np.zeros(6))])
-    args = (loop.pp, loop.pc, loop.cp, loop.work, loop.cwork)
+    args = (loop.pp, loop.pc, loop.cp, loop.work)
     p = args[:3]
     for t_final in (20.0, 300.0):
         grid = sample_grid(t_final, 0.05)

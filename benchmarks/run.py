@@ -44,7 +44,7 @@ from snakepath import SnakeRobot  # noqa: E402
 from snakepath.control import VHCController  # noqa: E402
 from snakepath.fast import FastClosedLoop, integrate_closed_loop, pack_robot  # noqa: E402
 from snakepath.fast.closed_loop import closed_loop_rhs as fast_rhs  # noqa: E402
-from snakepath.fast.plant import N_WORK, forward_dynamics_kernel  # noqa: E402
+from snakepath.fast.plant import forward_dynamics_kernel, make_work  # noqa: E402
 from snakepath.sim import SolverOptions, closed_loop_rhs, integrate  # noqa: E402
 
 SIZES = (4, 10, 20, 50, 100)
@@ -93,7 +93,7 @@ def bench_size(n, quick):
     tau = np.linspace(-0.1, 0.1, n - 1)
     out = np.empty(2 * n + 9)
     xdd = np.empty(n + 2)
-    pp, work = pack_robot(plant), np.empty((N_WORK, n))
+    pp, work = pack_robot(plant), make_work(n)
     row = {"N": n}
     row["fd_fast"] = per_call(lambda: forward_dynamics_kernel(x, xdot, tau, pp, work, xdd))
     row["fd_ref"] = per_call(lambda: plant.forward_dynamics(x, xdot, tau))
@@ -102,7 +102,7 @@ def bench_size(n, quick):
     model, data = make_chain(n, plant.mass, plant.half_length, plant.inertia)
     row["mj_forward"] = per_call(lambda: mujoco.mj_forward(model, data))
     row["mj_step"] = per_call(lambda: mujoco.mj_step(model, data))
-    args = (loop.pp, loop.pc, loop.cp, loop.work, loop.cwork, out)
+    args = (loop.pp, loop.pc, loop.cp, loop.work, out)
     row["rhs_fast"] = per_call(lambda: fast_rhs(0.0, s, *args))
     ref = closed_loop_rhs(plant, controller)
     row["rhs_ref"] = per_call(lambda: ref(0.0, s))

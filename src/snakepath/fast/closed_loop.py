@@ -18,21 +18,13 @@ import math
 import numpy as np
 from numba import njit
 
-from .plant import (
-    N_WORK,
-    forward_dynamics_kernel,
-    linearizing_torque_after,
-    pack_robot,
-    partial_linearization_kernel,
-    supports,
-)
+from .plant import _BETA, _R0, _TAU, _VAR, _fd, _lt_after, _pl, make_work, pack_robot, supports
 
 #: Status codes returned by :func:`closed_loop_rhs` (0 = fine).
 OK, NOT_FINITE, TOO_LARGE, BETA_VANISHED = 0, 1, 2, 3
 
-#: Rows of the controller work array (each of length N+2).
-N_CWORK = 8
-_H, _BETA, _VAR, _TAU, _S, _Y, _YD, _DIAG = 0, 1, 2, 3, 4, 5, 6, 7
+# Rows of the work array used here, beyond the plant's.
+_SS, _Y, _YD, _DIAG = _R0, _R0 + 1, _R0 + 2, _R0 + 3
 
 HEAD_MODES = {"filtered": 0.0, "exact": 1.0}
 
@@ -83,18 +75,14 @@ def pack_gains(
     )  # fmt: skip
 
 
-def make_work(n_links: int) -> tuple[np.ndarray, np.ndarray]:
-    """Scratch arrays ``(work, cwork)`` for :func:`closed_loop_rhs`."""
-    return np.empty((N_WORK, n_links)), np.empty((N_CWORK, n_links + 2))
-
-
 @njit(cache=True)
-def closed_loop_rhs(t, s, pp, pc, cp, work, cwork, out):
+def closed_loop_rhs(t, s, pp, pc, cp, W, out):
     """``out = s_dot`` of plant + VHC controller; returns a status code (0 = fine).
 
     Status 1/2: ``s`` not finite / ``max|s| > max_state`` (checked on entry, like the
-    reference RHS); status 3: ``|sum(beta)| <= beta_tolerance``, eq. (58) undefined (the value
-    is left in ``cwork[7, 0]``). On a nonzero status ``out`` is filled with NaN.
+    reference RHS); status 3: ``|sum(beta)| <= beta_tolerance``, eq. (58) undefined (the sum
+    is left in ``W[_DIAG, 0]``). On a nonzero status ``out`` is filled with NaN. ``W`` is
+    scratch from :func:`~snakepath.fast.plant.make_work`.
     """
     nc = s.shape[0]
     n = (nc - 9) // 2
@@ -110,71 +98,74 @@ def closed_loop_rhs(t, s, pp, pc, cp, work, cwork, out):
     if big > cp[15]:
         out[:] = np.nan
         return TOO_LARGE
-    x = s[:nq]
-    xd = s[nq : 2 * nq]
-    phi0, dphi0, eta, om1, om2 = s[2 * nq], s[2 * nq + 1], s[2 * nq + 2], s[2 * nq + 3], s[2 * nq + 4]
+    z0 = 2 * nq
+    phi0, dphi0, eta, om1, om2 = s[z0], s[z0 + 1], s[z0 + 2], s[z0 + 3], s[z0 + 4]
     alpha, omega, delta = cp[0], cp[1], cp[2]
     kp, kd, kph, kdh = cp[3], cp[4], cp[5], cp[6]
     big_d, wn, psi = cp[7], cp[8], cp[9]
     sg, cg = math.sin(cp[12]), math.cos(cp[12])
 
     # Joint constraints (43) and outputs (47), (49).
-    S, y, yd = cwork[_S], cwork[_Y], cwork[_YD]
     for i in range(n - 1):
         ph = eta + i * delta
-        S[i] = alpha * math.sin(ph)
-        y[i] = x[i] - (S[i] + phi0)
-        yd[i] = xd[i] - (omega * alpha * math.cos(ph) + dphi0)
+        S = alpha * math.sin(ph)
+        W[_SS, i] = S
+        W[_Y, i] = s[i] - (S + phi0)
+        W[_YD, i] = s[nq + i] - (omega * alpha * math.cos(ph) + dphi0)
 
     # Partial feedback linearization of the controller's model (26)-(30).
-    h, beta = cwork[_H], cwork[_BETA]
-    f_theta, f_x, f_y = partial_linearization_kernel(x, xd, pc, work, h, beta)
+    f_theta, f_x, f_y = _pl(s, 0, s, nq, n, pc, W)
     sb = 0.0
     for i in range(n - 1):
-        sb += beta[i]
-    cwork[_DIAG, 0] = sb
+        sb += W[_BETA, i]
+    W[_DIAG, 0] = sb
     if not abs(sb) > cp[14]:
         out[:] = np.nan
         return BETA_VANISHED
 
     # Head constraint (44) on the line: e = n . (p - origin), Phi_N = gamma - atan(e / Delta).
-    e = -sg * (x[n] - cp[10]) + cg * (x[n + 1] - cp[11])
+    e = -sg * (s[n] - cp[10]) + cg * (s[n + 1] - cp[11])
     phi_n = cp[12] - math.atan(e / big_d)
     om2dot = -wn * wn * om1 - 2.0 * psi * wn * om2 + wn * wn * phi_n  # filter (62)
     if cp[13] == 0.0:
         ref, dref, ddref = om1, om2, om2dot
     else:
-        edot = -sg * xd[n] + cg * xd[n + 1]
+        edot = -sg * s[nq + n] + cg * s[nq + n + 1]
         eddot = -sg * f_x + cg * f_y
         r = big_d * big_d + e * e
         ref = phi_n
         dref = -big_d * edot / r
         ddref = -big_d * eddot / r + 2.0 * big_d * e * edot * edot / (r * r)
-    y_n = x[n - 1] - ref
-    yd_n = xd[n - 1] - dref
+    y_n = s[n - 1] - ref
+    yd_n = s[nq + n - 1] - dref
 
     # Dynamic compensator (58) and joint law (52) with d2Phi_i = -omega^2 S_i + phi0_ddot (57).
     w2 = omega * omega
     acc = 0.0
     for i in range(n - 1):
-        acc += beta[i] * (w2 * S[i] + kp * y[i] + kd * yd[i])
+        acc += W[_BETA, i] * (w2 * W[_SS, i] + kp * W[_Y, i] + kd * W[_YD, i])
     phi0dd = (acc + ddref - f_theta - kph * y_n - kdh * yd_n) / sb
-    var = cwork[_VAR]
     for i in range(n - 1):
-        var[i] = -w2 * S[i] + phi0dd - kp * y[i] - kd * yd[i]
+        W[_VAR, i] = -w2 * W[_SS, i] + phi0dd - kp * W[_Y, i] - kd * W[_YD, i]
 
-    # Torques from the controller's model (24), then the plant (11).
-    tau = cwork[_TAU][: n - 1]
-    linearizing_torque_after(n, pc, work, h, var, tau)
+    # Torques from the controller's model (24) into W[TAU], then the plant (11).
+    _lt_after(W, n, pc)
     for i in range(nq):
-        out[i] = xd[i]
-    forward_dynamics_kernel(x, xd, tau, pp, work, out[nq : 2 * nq])
-    out[2 * nq] = dphi0
-    out[2 * nq + 1] = phi0dd
-    out[2 * nq + 2] = omega
-    out[2 * nq + 3] = om2
-    out[2 * nq + 4] = om2dot
+        out[i] = s[nq + i]
+    _fd(s, 0, s, nq, n, pp, W, out, nq)
+    out[z0] = dphi0
+    out[z0 + 1] = phi0dd
+    out[z0 + 2] = omega
+    out[z0 + 3] = om2
+    out[z0 + 4] = om2dot
     return OK
+
+
+@njit(cache=True)
+def last_torques(W, tau):
+    """Copy the torques of the last :func:`closed_loop_rhs` call out of ``W``."""
+    for i in range(tau.shape[0]):
+        tau[i] = W[_TAU, i]
 
 
 class FastClosedLoop:
@@ -196,7 +187,7 @@ class FastClosedLoop:
         self.pp = pack_robot(plant)
         self.pc = pack_robot(controller.model)
         self.cp = pack_controller(controller, max_state)
-        self.work, self.cwork = make_work(plant.n_links)
+        self.work = make_work(plant.n_links)
 
     @property
     def n_states(self) -> int:
@@ -204,11 +195,11 @@ class FastClosedLoop:
 
     def rhs_into(self, t, s, out) -> int:
         """``out = s_dot``; returns the status code."""
-        return closed_loop_rhs(t, s, self.pp, self.pc, self.cp, self.work, self.cwork, out)
+        return closed_loop_rhs(t, s, self.pp, self.pc, self.cp, self.work, out)
 
     def rhs(self, t, s) -> np.ndarray:
         """``s_dot`` as a new array (NaN where the status is nonzero)."""
         out = np.empty(self.n_states)
-        closed_loop_rhs(float(t), np.ascontiguousarray(s, dtype=np.float64), self.pp, self.pc, self.cp,
-                        self.work, self.cwork, out)  # fmt: skip
+        s = np.ascontiguousarray(s, dtype=np.float64)
+        closed_loop_rhs(float(t), s, self.pp, self.pc, self.cp, self.work, out)
         return out

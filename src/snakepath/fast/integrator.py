@@ -20,7 +20,8 @@ import numpy as np
 from numba import njit
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
-from .closed_loop import BETA_VANISHED, NOT_FINITE, TOO_LARGE, FastClosedLoop, closed_loop_rhs
+from .closed_loop import _DIAG, BETA_VANISHED, NOT_FINITE, TOO_LARGE, FastClosedLoop, closed_loop_rhs
+from .plant import N_WORK
 
 _NS = _dop.N_STAGES  # 12
 _A = np.ascontiguousarray(_dop.A, dtype=np.float64)  # (16, 16), rows 13..15 for dense output
@@ -62,8 +63,7 @@ def _dop853_closed_loop(pp, pc, cp, s0, t_final, t_eval, rtol, atol, max_step, s
     """
     n = s0.shape[0]
     n_links = (n - 9) // 2
-    work = np.empty((20, n_links))
-    cwork = np.empty((8, n_links + 2))
+    work = np.empty((N_WORK, n_links + 2))
     K = np.empty((16, n))
     y = s0.copy()
     y_new = np.empty(n)
@@ -80,7 +80,7 @@ def _dop853_closed_loop(pp, pc, cp, s0, t_final, t_eval, rtol, atol, max_step, s
     stats[4] = 0.0
     stats[5] = 0.0
 
-    st = closed_loop_rhs(t, y, pp, pc, cp, work, cwork, K[0])
+    st = closed_loop_rhs(t, y, pp, pc, cp, work, K[0])
     nfev += 1
     status = st
     if st == 0:
@@ -99,7 +99,7 @@ def _dop853_closed_loop(pp, pc, cp, s0, t_final, t_eval, rtol, atol, max_step, s
         h0 = min(h0, t_final)
         for i in range(n):
             ytmp[i] = y[i] + h0 * K[0, i]
-        st = closed_loop_rhs(t + h0, ytmp, pp, pc, cp, work, cwork, K[1])
+        st = closed_loop_rhs(t + h0, ytmp, pp, pc, cp, work, K[1])
         nfev += 1
         status = st
         if st != 0:
@@ -144,7 +144,7 @@ def _dop853_closed_loop(pp, pc, cp, s0, t_final, t_eval, rtol, atol, max_step, s
                     for j in range(s):
                         acc += K[j, i] * _A[s, j]
                     ytmp[i] = y[i] + acc * h
-                st = closed_loop_rhs(t + _C[s] * h, ytmp, pp, pc, cp, work, cwork, K[s])
+                st = closed_loop_rhs(t + _C[s] * h, ytmp, pp, pc, cp, work, K[s])
                 nfev += 1
                 if st != 0:
                     status = st
@@ -157,7 +157,7 @@ def _dop853_closed_loop(pp, pc, cp, s0, t_final, t_eval, rtol, atol, max_step, s
                 for j in range(_NS):
                     acc += K[j, i] * _B[j]
                 y_new[i] = y[i] + h * acc
-            st = closed_loop_rhs(t + h, y_new, pp, pc, cp, work, cwork, K[_NS])
+            st = closed_loop_rhs(t + h, y_new, pp, pc, cp, work, K[_NS])
             nfev += 1
             if st != 0:
                 status = st
@@ -209,7 +209,7 @@ def _dop853_closed_loop(pp, pc, cp, s0, t_final, t_eval, rtol, atol, max_step, s
                     for j in range(s):
                         acc += K[j, i] * _A[s, j]
                     ytmp[i] = y[i] + acc * h
-                st = closed_loop_rhs(t + _C[s] * h, ytmp, pp, pc, cp, work, cwork, K[s])
+                st = closed_loop_rhs(t + _C[s] * h, ytmp, pp, pc, cp, work, K[s])
                 nfev += 1
                 if st != 0:
                     status = st
@@ -248,7 +248,7 @@ def _dop853_closed_loop(pp, pc, cp, s0, t_final, t_eval, rtol, atol, max_step, s
     stats[1] = n_acc
     stats[2] = n_rej
     stats[3] = t
-    stats[5] = cwork[7, 0]
+    stats[5] = work[_DIAG, 0]
     return status, k_out
 
 

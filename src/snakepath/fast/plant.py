@@ -32,15 +32,16 @@ from numba import njit
 from ..model.dynamics import PartialLinearization
 from ..model.friction import CoulombFriction, FrictionSum, NoFriction, ViscousFriction
 
-#: Rows of the work array used by the kernels (each of length N).
-N_WORK = 20
+#: Rows of the work array ``W`` (shape ``(N_WORK, N + 2)``) used by the kernels.
+N_WORK = 32
 
-# Work rows (each a length-N vector).
-_TH, _DTH, _C, _S, _VT, _VN, _FX, _FY = 0, 1, 2, 3, 4, 5, 6, 7
+# Rows of W. Kernels index W[row, i] directly: passing row *views* between compiled functions
+# costs reference counting that was 10x the arithmetic at N = 4.
+_TH, _DTH, _C, _S, _F1, _F2, _FX, _FY = 0, 1, 2, 3, 4, 5, 6, 7
 _T1, _T2, _T3, _T4, _T5, _T6 = 8, 9, 10, 11, 12, 13
-_ROW = 14  # row N-1 of M_a
-_TV, _AV, _V, _MV = 16, 17, 18, 19
-
+_ROW, _TV, _AV, _V, _MV = 14, 15, 16, 17, 18  # row N-1 of M_a; scratch of the M_a products
+_H, _BETA, _VAR, _TAU, _Q = 19, 20, 21, 22, 23  # h (N+2); beta, vartheta, tau (N-1); Q (N)
+_R0 = 24  # first row free for callers (the closed loop uses 24..31)
 
 # ---------------------------------------------------------------------------------------
 # Packing
@@ -88,9 +89,12 @@ def pack_robot(robot) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------------------
-# O(N) building blocks
+# O(N) building blocks, inlined into the kernels; vectors are rows of W
 # ---------------------------------------------------------------------------------------
-@njit(cache=True)
+_inline = njit(cache=True, inline="always")
+
+
+@_inline
 def _sgn(v, eps):
     if eps == 0.0:
         if v > 0.0:
@@ -101,84 +105,76 @@ def _sgn(v, eps):
     return math.tanh(v / eps)
 
 
-@njit(cache=True)
-def k_apply(w, out):
-    """``out = K w`` with ``K`` the centre-offset matrix of eq. (2)-(8); O(N)."""
-    n = w.shape[0]
+@_inline
+def _k(W, a, o, n):
+    """``W[o] = K W[a]``, ``K`` the centre offsets of eq. (2)-(8): ``(L w)_i - c . w``."""
     cw = 0.0
     for j in range(n):
-        cw += (2 * n - 2 * j - 1) * w[j]
+        cw += (2 * n - 2 * j - 1) * W[a, j]
     cw /= n
     run = 0.0
     for i in range(n):
-        out[i] = w[i] + 2.0 * run - cw
-        run += w[i]
+        wi = W[a, i]
+        W[o, i] = wi + 2.0 * run - cw
+        run += wi
 
 
-@njit(cache=True)
-def kt_apply(f, out):
-    """``out = K^T f``; O(N)."""
-    n = f.shape[0]
+@_inline
+def _kt(W, a, o, n):
+    """``W[o] = K^T W[a]``: ``f_j + 2 sum_{i>j} f_i - c_j sum f``."""
     tot = 0.0
     for i in range(n):
-        tot += f[i]
+        tot += W[a, i]
     run = 0.0
     for j in range(n - 1, -1, -1):
-        out[j] = f[j] + 2.0 * run - (2 * n - 2 * j - 1) / n * tot
-        run += f[j]
+        fj = W[a, j]
+        W[o, j] = fj + 2.0 * run - (2 * n - 2 * j - 1) / n * tot
+        run += fj
 
 
-@njit(cache=True)
-def v_apply(w, tmp, out):
-    """``out = V w = K^T K w``; ``tmp`` is scratch of length N."""
-    k_apply(w, tmp)
-    kt_apply(tmp, out)
+@_inline
+def _v(W, a, tmp, o, n):
+    """``W[o] = V W[a] = K^T K W[a]``."""
+    _k(W, a, tmp, n)
+    _kt(W, tmp, o, n)
 
 
-@njit(cache=True)
-def _angles(x, n, th):
-    """``theta = T x[:N]`` (eq. 1): reverse cumulative sum."""
+@_inline
+def _kin(x, xo, xd, xdo, n, W):
+    """Angles ``theta = T x[:N]`` (eq. 1), their rates, cosines and sines into rows of W."""
     acc = 0.0
+    accd = 0.0
     for i in range(n - 1, -1, -1):
-        acc += x[i]
-        th[i] = acc
-
-
-@njit(cache=True)
-def _kinematics(x, xdot, n, work):
-    th, dth, c, s = work[_TH], work[_DTH], work[_C], work[_S]
-    _angles(x, n, th)
-    _angles(xdot, n, dth)
+        acc += x[xo + i]
+        accd += xd[xdo + i]
+        W[_TH, i] = acc
+        W[_DTH, i] = accd
     for i in range(n):
-        c[i] = math.cos(th[i])
-        s[i] = math.sin(th[i])
+        W[_C, i] = math.cos(W[_TH, i])
+        W[_S, i] = math.sin(W[_TH, i])
 
 
-@njit(cache=True)
-def _friction_vectors(xdot, n, p, work):
-    """Global friction vectors ``R_i f^{link,i}`` of every link (eq. 12-17) into rows FX, FY.
+@_inline
+def _fric(xd, xdo, n, p, W):
+    """Global friction vectors ``R_i f^{link,i}`` (eq. 12-17) into rows FX, FY (after _kin).
 
-    Needs the kinematics rows filled. They point along the velocity they resist.
+    They point along the velocity they resist.
     """
-    l = p[1]
-    m = p[0]
+    m, l = p[0], p[1]
     ct, cn = p[3], p[4]
     nc = int(p[5])
-    dth, c, s = work[_DTH], work[_C], work[_S]
-    a, b = work[_T1], work[_T2]
-    ka, kb = work[_T3], work[_T4]
-    fx, fy = work[_FX], work[_FY]
     for i in range(n):
-        a[i] = s[i] * dth[i]
-        b[i] = c[i] * dth[i]
-    k_apply(a, ka)
-    k_apply(b, kb)
-    pxd, pyd = xdot[n], xdot[n + 1]
+        W[_T1, i] = W[_S, i] * W[_DTH, i]
+        W[_T2, i] = W[_C, i] * W[_DTH, i]
+    _k(W, _T1, _T3, n)
+    _k(W, _T2, _T4, n)
+    pxd, pyd = xd[xdo + n], xd[xdo + n + 1]
     for i in range(n):
-        vx = pxd - l * ka[i]
-        vy = pyd + l * kb[i]
-        vt = c[i] * vx + s[i] * vy
-        vn = -s[i] * vx + c[i] * vy
+        c, s = W[_C, i], W[_S, i]
+        vx = pxd - l * W[_T3, i]  # link centre velocity (eq. 4-5)
+        vy = pyd + l * W[_T4, i]
+        vt = c * vx + s * vy  # in the link frame (eq. 13)
+        vn = -s * vx + c * vy
         ft = ct * vt
         fn = cn * vn
         for k in range(nc):
@@ -186,97 +182,216 @@ def _friction_vectors(xdot, n, p, work):
             w = m * p[base + 3]
             ft += w * p[base] * _sgn(vt, p[base + 2])
             fn += w * p[base + 1] * _sgn(vn, p[base + 2])
-        fx[i] = c[i] * ft - s[i] * fn
-        fy[i] = s[i] * ft + c[i] * fn
+        W[_FX, i] = c * ft - s * fn
+        W[_FY, i] = s * ft + c * fn
 
 
-@njit(cache=True)
-def _bias(x, xdot, n, p, work, h):
-    """``h = C(x, xdot) xdot + tau_f`` (eq. 11, 18) into ``h`` (N+2); O(N).
-
-    Fills the kinematics and friction rows of ``work`` on the way.
-    """
+@_inline
+def _bias(x, xo, xd, xdo, n, p, W):
+    """``W[H, :N+2] = h = C(x, xdot) xdot + tau_f`` (eq. 11, 18)."""
     m, l = p[0], p[1]
-    _kinematics(x, xdot, n, work)
-    _friction_vectors(xdot, n, p, work)
-    dth, c, s = work[_DTH], work[_C], work[_S]
-    fx, fy = work[_FX], work[_FY]
-    a, b, va, vb, tmp = work[_T1], work[_T2], work[_T3], work[_T4], work[_T5]
+    _kin(x, xo, xd, xdo, n, W)
+    _fric(xd, xdo, n, p, W)
     ml2 = m * l * l
     # Coriolis: m l^2 (V o sin(theta_i - theta_j)) dtheta^2 = m l^2 (s o V(c w) - c o V(s w)).
     for i in range(n):
-        w = dth[i] * dth[i]
-        a[i] = c[i] * w
-        b[i] = s[i] * w
-    v_apply(a, tmp, va)
-    v_apply(b, tmp, vb)
+        w = W[_DTH, i] * W[_DTH, i]
+        W[_T1, i] = W[_C, i] * w
+        W[_T2, i] = W[_S, i] * w
+    _v(W, _T1, _T5, _T3, n)
+    _v(W, _T2, _T5, _T4, n)
     # Friction, angular part: l (-s o K^T f_x + c o K^T f_y) (eq. 18).
-    kt_apply(fx, a)
-    kt_apply(fy, b)
+    _kt(W, _FX, _T1, n)
+    _kt(W, _FY, _T2, n)
     acc = 0.0
-    for i in range(n):
-        acc += ml2 * (s[i] * va[i] - c[i] * vb[i]) + l * (-s[i] * a[i] + c[i] * b[i])
-        h[i] = acc  # T^T: cumulative sum
     sx = 0.0
     sy = 0.0
     for i in range(n):
-        sx += fx[i]
-        sy += fy[i]
-    h[n] = sx
-    h[n + 1] = sy
+        c, s = W[_C, i], W[_S, i]
+        acc += ml2 * (s * W[_T3, i] - c * W[_T4, i]) + l * (-s * W[_T1, i] + c * W[_T2, i])
+        W[_H, i] = acc  # T^T: cumulative sum
+        sx += W[_FX, i]
+        sy += W[_FY, i]
+    W[_H, n] = sx
+    W[_H, n + 1] = sy
 
 
-@njit(cache=True)
-def _a_apply(w, n, p, work, out):
-    """``out = A w``, ``A = J I + m l^2 V o cos(theta_i - theta_j)``; needs kinematics rows."""
+@_inline
+def _a_apply(W, a, o, n, p):
+    """``W[o] = A W[a]``, ``A = J I + m l^2 V o cos(theta_i - theta_j)`` (after _kin)."""
     m, l, J = p[0], p[1], p[2]
-    c, s = work[_C], work[_S]
-    a, b, va, vb, tmp = work[_T1], work[_T2], work[_T3], work[_T4], work[_T5]
     for i in range(n):
-        a[i] = c[i] * w[i]
-        b[i] = s[i] * w[i]
-    v_apply(a, tmp, va)
-    v_apply(b, tmp, vb)
+        W[_T1, i] = W[_C, i] * W[a, i]
+        W[_T2, i] = W[_S, i] * W[a, i]
+    _v(W, _T1, _T5, _T3, n)
+    _v(W, _T2, _T5, _T4, n)
     ml2 = m * l * l
     for i in range(n):
-        out[i] = J * w[i] + ml2 * (c[i] * va[i] + s[i] * vb[i])
+        W[o, i] = J * W[a, i] + ml2 * (W[_C, i] * W[_T3, i] + W[_S, i] * W[_T4, i])
 
 
-@njit(cache=True)
-def _ma_apply(v, n, p, work, out):
-    """``out = M_a v = T^T A T v`` for the angular block (eq. 11); O(N)."""
-    tv, av = work[_TV], work[_AV]
-    _angles(v, n, tv)
-    _a_apply(tv, n, p, work, av)
+@_inline
+def _ma_apply(W, a, o, n, p):
+    """``W[o] = M_a W[a] = T^T A T W[a]``, the angular block of eq. (11)."""
+    acc = 0.0
+    for i in range(n - 1, -1, -1):
+        acc += W[a, i]
+        W[_TV, i] = acc
+    _a_apply(W, _TV, _AV, n, p)
     acc = 0.0
     for i in range(n):
-        acc += av[i]
-        out[i] = acc
+        acc += W[_AV, i]
+        W[o, i] = acc
 
 
-@njit(cache=True)
-def _last_row(n, p, work, row):
-    """Row N-1 of ``M_a`` (= its last column): cumulative sum of ``A 1``; O(N)."""
-    ones, a1 = work[_TV], work[_AV]
+@_inline
+def _last_row(W, n, p):
+    """``W[ROW] =`` row N-1 of ``M_a`` (= its last column): the cumulative sum of ``A 1``."""
     for i in range(n):
-        ones[i] = 1.0
-    _a_apply(ones, n, p, work, a1)
+        W[_TV, i] = 1.0
+    _a_apply(W, _TV, _AV, n, p)
     acc = 0.0
     for i in range(n):
-        acc += a1[i]
-        row[i] = acc
+        acc += W[_AV, i]
+        W[_ROW, i] = acc
+
+
+@_inline
+def _pl(x, xo, xd, xdo, n, p, W):
+    """Partial linearization (eq. 26-30): returns ``f_theta, f_x, f_y``; ``beta`` into W[BETA].
+
+    ``m22 = diag(M_a[N-1, N-1], N m, N m)``, so ``beta = -M_a[N-1, :N-1] / M_a[N-1, N-1]``,
+    ``f_theta = -h[N-1] / M_a[N-1, N-1]``, ``(f_x, f_y) = -h[N:] / (N m)``. Leaves ``h`` in
+    W[H] and the row in W[ROW] for :func:`_lt_after`.
+    """
+    m = p[0]
+    _bias(x, xo, xd, xdo, n, p, W)
+    _last_row(W, n, p)
+    mnn = W[_ROW, n - 1]
+    for i in range(n - 1):
+        W[_BETA, i] = -W[_ROW, i] / mnn
+    return -W[_H, n - 1] / mnn, -W[_H, n] / (n * m), -W[_H, n + 1] / (n * m)
+
+
+@_inline
+def _lt_after(W, n, p):
+    """Torques of eq. (24) for ``vartheta = W[VAR]`` into W[TAU], after :func:`_pl`.
+
+    ``tau = m11 vartheta - m12 m22^{-1} (m21 vartheta + h2) + h1`` with ``m12`` zero but for
+    its first column ``M_a[:N-1, N-1]``.
+    """
+    for i in range(n - 1):
+        W[_V, i] = W[_VAR, i]
+    W[_V, n - 1] = 0.0
+    _ma_apply(W, _V, _MV, n, p)
+    coupling = W[_H, n - 1]
+    for i in range(n - 1):
+        coupling += W[_ROW, i] * W[_VAR, i]
+    coupling /= W[_ROW, n - 1]
+    for i in range(n - 1):
+        W[_TAU, i] = W[_MV, i] - W[_ROW, i] * coupling + W[_H, i]
+
+
+@_inline
+def _fd(x, xo, xd, xdo, n, p, W, out, oo):
+    """``out[oo : oo+N+2] = x_ddot`` (eq. 11) for the torques in W[TAU]; O(N).
+
+    Newton-Euler per link with joint reaction forces ``F_k`` (force of link k+1 on link k):
+    ``m a_i = F_i - F_{i-1} + E_i``, ``J theta_ddot_i = l u_i . (F_i + F_{i-1}) + Q_i`` with
+    ``E_i`` minus the friction vector, ``u_i = (-sin theta_i, cos theta_i)`` and
+    ``Q = T^{-T} [tau, 0]``, i.e. ``Q_i = tau_i - tau_{i-1}``. Eliminating the link
+    accelerations with the joint constraints ``a_{k+1} - a_k = l (eps_k + eps_{k+1})``
+    leaves a symmetric positive definite block-tridiagonal (2 x 2) system in ``F``, solved
+    by block elimination.
+    """
+    m, l, J = p[0], p[1], p[2]
+    _kin(x, xo, xd, xdo, n, W)
+    _fric(xd, xdo, n, p, W)
+    for i in range(n):
+        W[_Q, i] = (W[_TAU, i] if i < n - 1 else 0.0) - (W[_TAU, i - 1] if i > 0 else 0.0)
+    nj = n - 1
+    ia = 1.0 / m
+    b = l * l / J
+    lj = l / J
+    p11 = 0.0
+    p12 = 0.0
+    p22 = 0.0
+    for k in range(nj):
+        ux0, uy0 = -W[_S, k], W[_C, k]
+        ux1, uy1 = -W[_S, k + 1], W[_C, k + 1]
+        D11 = 2.0 * ia + b * (ux0 * ux0 + ux1 * ux1)
+        D12 = b * (ux0 * uy0 + ux1 * uy1)
+        D22 = 2.0 * ia + b * (uy0 * uy0 + uy1 * uy1)
+        w0 = W[_DTH, k] * W[_DTH, k]
+        w1 = W[_DTH, k + 1] * W[_DTH, k + 1]
+        q0, q1 = W[_Q, k], W[_Q, k + 1]
+        R1 = -lj * (q0 * ux0 + q1 * ux1) + l * (w0 * uy0 + w1 * uy1) - ia * (W[_FX, k + 1] - W[_FX, k])
+        R2 = -lj * (q0 * uy0 + q1 * uy1) - l * (w0 * ux0 + w1 * ux1) - ia * (W[_FY, k + 1] - W[_FY, k])
+        if k > 0:
+            # Block between joints k-1 and k: -I/m + b u_k u_k^T (symmetric).
+            B11 = -ia + b * ux0 * ux0
+            B12 = b * ux0 * uy0
+            B22 = -ia + b * uy0 * uy0
+            # X = B Dinv_{k-1};  D -= X B;  R -= X r_{k-1}
+            X11 = B11 * p11 + B12 * p12
+            X12 = B11 * p12 + B12 * p22
+            X21 = B12 * p11 + B22 * p12
+            X22 = B12 * p12 + B22 * p22
+            D11 -= X11 * B11 + X12 * B12
+            D12 -= X11 * B12 + X12 * B22
+            D22 -= X21 * B12 + X22 * B22
+            R1 -= X11 * W[_T5, k - 1] + X12 * W[_T6, k - 1]
+            R2 -= X21 * W[_T5, k - 1] + X22 * W[_T6, k - 1]
+        det = D11 * D22 - D12 * D12
+        p11 = D22 / det
+        p12 = -D12 / det
+        p22 = D11 / det
+        W[_T2, k], W[_T3, k], W[_T4, k] = p11, p12, p22
+        W[_T5, k], W[_T6, k] = R1, R2
+    for k in range(nj - 1, -1, -1):
+        R1, R2 = W[_T5, k], W[_T6, k]
+        if k < nj - 1:
+            ux1, uy1 = -W[_S, k + 1], W[_C, k + 1]
+            B11 = -ia + b * ux1 * ux1
+            B12 = b * ux1 * uy1
+            B22 = -ia + b * uy1 * uy1
+            R1 -= B11 * W[_F1, k + 1] + B12 * W[_F2, k + 1]
+            R2 -= B12 * W[_F1, k + 1] + B22 * W[_F2, k + 1]
+        W[_F1, k] = W[_T2, k] * R1 + W[_T3, k] * R2
+        W[_F2, k] = W[_T3, k] * R1 + W[_T4, k] * R2
+    sx = 0.0
+    sy = 0.0
+    for i in range(n):
+        gx = (W[_F1, i] if i < nj else 0.0) + (W[_F1, i - 1] if i > 0 else 0.0)
+        gy = (W[_F2, i] if i < nj else 0.0) + (W[_F2, i - 1] if i > 0 else 0.0)
+        W[_T1, i] = (l * (-W[_S, i] * gx + W[_C, i] * gy) + W[_Q, i]) / J  # theta_ddot_i
+        sx += W[_FX, i]
+        sy += W[_FY, i]
+    for i in range(n - 1):
+        out[oo + i] = W[_T1, i] - W[_T1, i + 1]
+    out[oo + n - 1] = W[_T1, n - 1]
+    out[oo + n] = -sx / (n * m)
+    out[oo + n + 1] = -sy / (n * m)
 
 
 # ---------------------------------------------------------------------------------------
-# Model functions (kernels)
+# Model functions (kernels callable from Python)
 # ---------------------------------------------------------------------------------------
+def make_work(n_links: int) -> np.ndarray:
+    """Scratch array ``W`` for the kernels, shape ``(N_WORK, N + 2)``."""
+    return np.empty((N_WORK, n_links + 2))
+
+
 @njit(cache=True)
 def mass_matrix_kernel(x, p, out):
     """Dense ``M(q_a) = blockdiag(T^T A T, N m I2)`` (eq. 11) into ``out`` (N+2, N+2); O(N^2)."""
     n = x.shape[0] - 2
     m, l, J = p[0], p[1], p[2]
     th = np.empty(n)
-    _angles(x, n, th)
+    acc = 0.0
+    for i in range(n - 1, -1, -1):
+        acc += x[i]
+        th[i] = acc
     c = np.cos(th)
     s = np.sin(th)
     ml2 = m * l * l
@@ -300,148 +415,43 @@ def mass_matrix_kernel(x, p, out):
 
 
 @njit(cache=True)
-def bias_kernel(x, xdot, p, work, h):
+def bias_kernel(x, xdot, p, W, h):
     """``h = C(x, xdot) xdot + tau_f`` (eq. 11, 18) into ``h`` (N+2,)."""
-    _bias(x, xdot, x.shape[0] - 2, p, work, h)
-
-
-@njit(cache=True)
-def forward_dynamics_kernel(x, xdot, tau, p, work, xddot):
-    """``x_ddot = M^{-1}(B tau - h)`` (eq. 11) into ``xddot`` (N+2,); O(N).
-
-    Newton-Euler per link with joint reaction forces ``F_k`` (force of link k+1 on link k):
-    ``m a_i = F_i - F_{i-1} + E_i``, ``J theta_ddot_i = l u_i . (F_i + F_{i-1}) + Q_i`` with
-    ``E_i`` minus the friction vector, ``u_i = (-sin theta_i, cos theta_i)`` and
-    ``Q_i = tau_i - tau_{i-1}``; the joint constraint ``a_{k+1} - a_k = l(eps_k + eps_{k+1})``
-    gives a block-tridiagonal system in ``F``, solved by block elimination.
-    """
     n = x.shape[0] - 2
-    m, l, J = p[0], p[1], p[2]
-    _kinematics(x, xdot, n, work)
-    _friction_vectors(xdot, n, p, work)
-    dth, c, s = work[_DTH], work[_C], work[_S]
-    fx, fy = work[_FX], work[_FY]
-    q = work[_T1]  # generalized torques on the absolute angles, Q = T^{-T} [tau, 0]
-    for i in range(n):
-        q[i] = (tau[i] if i < n - 1 else 0.0) - (tau[i - 1] if i > 0 else 0.0)
-    nj = n - 1
-    # Per joint k: inverse of the eliminated diagonal block (3 entries) and the reduced rhs (2).
-    d11, d12, d22 = work[_T2], work[_T3], work[_T4]
-    r1, r2 = work[_T5], work[_T6]
-    F1, F2 = work[_VT], work[_VN]
-    ia = 1.0 / m
-    b = l * l / J
-    lj = l / J
-    p11 = 0.0
-    p12 = 0.0
-    p22 = 0.0
-    for k in range(nj):
-        ux0, uy0 = -s[k], c[k]
-        ux1, uy1 = -s[k + 1], c[k + 1]
-        D11 = 2.0 * ia + b * (ux0 * ux0 + ux1 * ux1)
-        D12 = b * (ux0 * uy0 + ux1 * uy1)
-        D22 = 2.0 * ia + b * (uy0 * uy0 + uy1 * uy1)
-        w0 = dth[k] * dth[k]
-        w1 = dth[k + 1] * dth[k + 1]
-        R1 = -lj * (q[k] * ux0 + q[k + 1] * ux1) + l * (w0 * c[k] + w1 * c[k + 1]) - ia * (fx[k + 1] - fx[k])
-        R2 = -lj * (q[k] * uy0 + q[k + 1] * uy1) + l * (w0 * s[k] + w1 * s[k + 1]) - ia * (fy[k + 1] - fy[k])
-        if k > 0:
-            # Off-diagonal block between joints k-1 and k: -I/m + b u_k u_k^T (symmetric).
-            B11 = -ia + b * ux0 * ux0
-            B12 = b * ux0 * uy0
-            B22 = -ia + b * uy0 * uy0
-            # W = B Dinv_{k-1};  D -= W B;  R -= W r_{k-1}
-            W11 = B11 * p11 + B12 * p12
-            W12 = B11 * p12 + B12 * p22
-            W21 = B12 * p11 + B22 * p12
-            W22 = B12 * p12 + B22 * p22
-            D11 -= W11 * B11 + W12 * B12
-            D12 -= W11 * B12 + W12 * B22
-            D22 -= W21 * B12 + W22 * B22
-            R1 -= W11 * r1[k - 1] + W12 * r2[k - 1]
-            R2 -= W21 * r1[k - 1] + W22 * r2[k - 1]
-        det = D11 * D22 - D12 * D12
-        p11 = D22 / det
-        p12 = -D12 / det
-        p22 = D11 / det
-        d11[k], d12[k], d22[k] = p11, p12, p22
-        r1[k], r2[k] = R1, R2
-    for k in range(nj - 1, -1, -1):
-        R1, R2 = r1[k], r2[k]
-        if k < nj - 1:
-            ux1, uy1 = -s[k + 1], c[k + 1]
-            B11 = -ia + b * ux1 * ux1
-            B12 = b * ux1 * uy1
-            B22 = -ia + b * uy1 * uy1
-            R1 -= B11 * F1[k + 1] + B12 * F2[k + 1]
-            R2 -= B12 * F1[k + 1] + B22 * F2[k + 1]
-        F1[k] = d11[k] * R1 + d12[k] * R2
-        F2[k] = d12[k] * R1 + d22[k] * R2
-    thdd = work[_T2]
-    for i in range(n):
-        gx = (F1[i] if i < nj else 0.0) + (F1[i - 1] if i > 0 else 0.0)
-        gy = (F2[i] if i < nj else 0.0) + (F2[i - 1] if i > 0 else 0.0)
-        thdd[i] = (l * (-s[i] * gx + c[i] * gy) + q[i]) / J
-    for i in range(n - 1):
-        xddot[i] = thdd[i] - thdd[i + 1]
-    xddot[n - 1] = thdd[n - 1]
-    sx = 0.0
-    sy = 0.0
-    for i in range(n):
-        sx += fx[i]
-        sy += fy[i]
-    xddot[n] = -sx / (n * m)
-    xddot[n + 1] = -sy / (n * m)
+    _bias(x, 0, xdot, 0, n, p, W)
+    for i in range(n + 2):
+        h[i] = W[_H, i]
 
 
 @njit(cache=True)
-def partial_linearization_kernel(x, xdot, p, work, h, beta):
-    """``(f_theta, f_x, f_y)`` (returned) and ``beta`` (into ``beta``, N-1) of eq. (26)-(30).
-
-    ``m22 = diag(M_a[N-1, N-1], N m, N m)``, so ``beta = -M_a[N-1, :N-1] / M_a[N-1, N-1]``,
-    ``f_theta = -h[N-1] / M_a[N-1, N-1]``, ``f_x, f_y = -h[N:] / (N m)``. ``h`` (N+2) and the
-    row ``work[_ROW]`` are left filled for :func:`linearizing_torque_kernel`.
-    """
+def forward_dynamics_kernel(x, xdot, tau, p, W, xddot):
+    """``x_ddot = M^{-1}(B tau - h)`` (eq. 11) into ``xddot`` (N+2,); O(N), see :func:`_fd`."""
     n = x.shape[0] - 2
-    m = p[0]
-    _bias(x, xdot, n, p, work, h)
-    row = work[_ROW]
-    _last_row(n, p, work, row)
-    mnn = row[n - 1]
     for i in range(n - 1):
-        beta[i] = -row[i] / mnn
-    return -h[n - 1] / mnn, -h[n] / (n * m), -h[n + 1] / (n * m)
+        W[_TAU, i] = tau[i]
+    _fd(x, 0, xdot, 0, n, p, W, xddot, 0)
 
 
 @njit(cache=True)
-def linearizing_torque_after(n, p, work, h, vartheta, tau):
-    """Torques of eq. (24) once :func:`partial_linearization_kernel` has filled ``h``, the row.
-
-    ``tau = m11 vartheta - m12 m22^{-1} (m21 vartheta + h2) + h1`` with ``m12`` zero but
-    for its first column ``M_a[:N-1, N-1]``.
-    """
-    row = work[_ROW]
-    v = work[_V]
-    mv = work[_MV]
+def partial_linearization_kernel(x, xdot, p, W, beta):
+    """``(f_theta, f_x, f_y)`` (returned) and ``beta`` (into ``beta``, N-1) of eq. (26)-(30)."""
+    n = x.shape[0] - 2
+    f_theta, f_x, f_y = _pl(x, 0, xdot, 0, n, p, W)
     for i in range(n - 1):
-        v[i] = vartheta[i]
-    v[n - 1] = 0.0
-    _ma_apply(v, n, p, work, mv)
-    coupling = h[n - 1]
-    for i in range(n - 1):
-        coupling += row[i] * vartheta[i]
-    coupling /= row[n - 1]
-    for i in range(n - 1):
-        tau[i] = mv[i] - row[i] * coupling + h[i]
+        beta[i] = W[_BETA, i]
+    return f_theta, f_x, f_y
 
 
 @njit(cache=True)
-def linearizing_torque_kernel(x, xdot, vartheta, p, work, h, beta, tau):
+def linearizing_torque_kernel(x, xdot, vartheta, p, W, tau):
     """Joint torques of eq. (24) giving ``q_a_ddot = vartheta`` into ``tau`` (N-1,)."""
     n = x.shape[0] - 2
-    partial_linearization_kernel(x, xdot, p, work, h, beta)
-    linearizing_torque_after(n, p, work, h, vartheta, tau)
-
+    _pl(x, 0, xdot, 0, n, p, W)
+    for i in range(n - 1):
+        W[_VAR, i] = vartheta[i]
+    _lt_after(W, n, p)
+    for i in range(n - 1):
+        tau[i] = W[_TAU, i]
 
 # ---------------------------------------------------------------------------------------
 # Python facade
@@ -459,7 +469,7 @@ class FastModel:
         self.robot = robot
         self.n_links = robot.n_links
         self.params = pack_robot(robot)
-        self._work = np.empty((N_WORK, robot.n_links))
+        self._work = make_work(robot.n_links)
 
     def _state(self, x, name="x"):
         return np.ascontiguousarray(self.robot.check_state(x, name), dtype=np.float64)
@@ -490,11 +500,9 @@ class FastModel:
     def partial_linearization(self, x, xdot) -> PartialLinearization:
         """``(f_theta, f_x, f_y, beta)`` of eq. (26)-(30)."""
         n = self.n_links
-        h = np.empty(n + 2)
         beta = np.empty(n - 1)
-        ft, fx, fy = partial_linearization_kernel(
-            self._state(x), self._state(xdot, "xdot"), self.params, self._work, h, beta
-        )
+        x, xdot = self._state(x), self._state(xdot, "xdot")
+        ft, fx, fy = partial_linearization_kernel(x, xdot, self.params, self._work, beta)
         return PartialLinearization(float(ft), float(fx), float(fy), beta)
 
     def linearizing_torque(self, x, xdot, vartheta) -> np.ndarray:
@@ -503,10 +511,7 @@ class FastModel:
         vartheta = np.ascontiguousarray(vartheta, dtype=np.float64)
         if vartheta.shape != (n - 1,):
             raise ValueError(f"vartheta must have shape ({n - 1},) (got {vartheta.shape})")
-        h = np.empty(n + 2)
-        beta = np.empty(n - 1)
         tau = np.empty(n - 1)
-        linearizing_torque_kernel(
-            self._state(x), self._state(xdot, "xdot"), vartheta, self.params, self._work, h, beta, tau
-        )
+        x, xdot = self._state(x), self._state(xdot, "xdot")
+        linearizing_torque_kernel(x, xdot, vartheta, self.params, self._work, tau)
         return tau
