@@ -1,0 +1,26 @@
+"""Controllers side by side: ``snakepath compare`` (the paper's VHC, the head-swing VHC, the
+classic LOS baseline and the open-loop gait on the same robot, path and initial state)."""
+
+from .compare import (
+    CONTROLLERS,
+    EXTRA_KEYS,
+    Case,
+    case_scenario,
+    figure,
+    markdown_table,
+    run_case,
+    run_comparison,
+    summarize,
+)
+
+__all__ = [
+    "CONTROLLERS",
+    "EXTRA_KEYS",
+    "Case",
+    "case_scenario",
+    "figure",
+    "markdown_table",
+    "run_case",
+    "run_comparison",
+    "summarize",
+]

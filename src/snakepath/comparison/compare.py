@@ -1,0 +1,261 @@
+"""Every controller on the same robot, path and initial state: a table and one figure.
+
+A *case* is one controller from one initial offset and heading. :func:`run_comparison` runs the
+cases (in parallel processes when ``workers > 1``) and returns one row per case: the metrics of
+``snakepath run --json`` (:meth:`~snakepath.sim.Result.metrics`) plus
+
+* ``controller``, ``initial_offset_m``, ``initial_heading_rad``: the case;
+* ``p_x_final_m``: where the CM ended up along the x-axis (the paper's path);
+* ``distance_along_path_m``: arc length travelled along the path;
+* ``torque_rms_Nm``: RMS over time and joints of the joint torques;
+* ``energy_per_metre_J_per_m``: actuator work ``int sum |tau_i q_i'| dt`` per metre along the path;
+* ``joint_offset_max_abs_rad``: largest ``|phi_0|`` (the joint offset recorded by every
+  controller as ``q - y - S(eta)``).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..scenario import Scenario
+
+#: ``controller`` column name -> ``controller.type`` of the scenario
+CONTROLLERS = ("vhc", "vhc-headswing", "classic-los", "open-loop")
+EXTRA_KEYS = (
+    "p_x_final_m",
+    "distance_along_path_m",
+    "torque_rms_Nm",
+    "energy_per_metre_J_per_m",
+    "joint_offset_max_abs_rad",
+)
+TABLE_COLUMNS = (
+    ("controller", "controller"),
+    ("initial_offset_m", "offset [m]"),
+    ("initial_heading_rad", "heading [rad]"),
+    ("converged_at_s", "converged at [s]"),
+    ("cross_track_rms_after_convergence_m", "e RMS after conv. [m]"),
+    ("mean_forward_speed_mps", "speed [m/s]"),
+    ("p_x_final_m", "p_x final [m]"),
+    ("peak_torque_Nm", "peak τ [N m]"),
+    ("torque_rms_Nm", "RMS τ [N m]"),
+    ("energy_per_metre_J_per_m", "energy [J/m]"),
+    ("joint_offset_max_abs_rad", "max abs φ0 [rad]"),
+)
+
+
+@dataclass(frozen=True)
+class Case:
+    """One controller from one initial state; ``offset``/``heading`` None keep the scenario's."""
+
+    controller: str
+    offset: float | None = None
+    heading: float | None = None
+
+
+def case_scenario(scenario: Scenario, case: Case) -> Scenario:
+    """``scenario`` with ``controller.type`` and (optionally) the initial offset and heading set.
+
+    The offset is measured along the path normal at ``s = 0`` (left positive, like the
+    cross-track error) and the heading from the path's tangent there.
+    """
+    if case.controller not in CONTROLLERS:
+        raise ValueError(f"controller must be one of {CONTROLLERS} (got {case.controller!r})")
+    data = scenario.to_dict()
+    data["controller"] = {**data["controller"], "type": case.controller}
+    if case.offset is not None or case.heading is not None:
+        path = scenario.path.build()
+        gamma = path.tangent_angle(0.0)
+        origin = path.point(0.0)
+        normal = np.array([-math.sin(gamma), math.cos(gamma)])
+        initial = dict(data["initial"])
+        if case.offset is not None:
+            initial["p"] = [float(v) for v in origin + case.offset * normal]
+        if case.heading is not None:
+            initial["theta_N"] = float(gamma + case.heading)
+        data["initial"] = initial
+    return Scenario.from_dict(data, source="compare")
+
+
+def _joint_offset(result, scenario: Scenario) -> np.ndarray:
+    """``phi_0(t)`` as recorded: the mean over joints of ``q - y - S(eta)``."""
+    n = result.n_links
+    if "eta" not in result.state_names:
+        return np.zeros(len(result.t))
+    gait = scenario.gait.build()
+    eta = result.state("eta")
+    S = np.array([gait.value(n - 1, e) for e in eta])
+    return np.nanmean(result.x[:, : n - 1] - result.y[:, : n - 1] - S, axis=1)
+
+
+def summarize(result, scenario: Scenario, case: Case) -> dict:
+    """The row of one case: ``Result.metrics()`` keys plus :data:`EXTRA_KEYS`."""
+    metrics = result.metrics()
+    n = result.n_links
+    distance = float(result.path_s[-1] - result.path_s[0]) if len(result.t) > 1 else 0.0
+    tau = result.tau
+    energy = metrics["energy_J"]
+    phi0 = _joint_offset(result, scenario)
+    x0 = scenario.initial_state()[0]
+    path = scenario.path.build()
+    e0 = path.project(x0[n : n + 2]).cross_track
+    extras = {
+        "p_x_final_m": _num(result.x[-1, n]),
+        "distance_along_path_m": _num(distance),
+        "torque_rms_Nm": _num(np.sqrt(np.nanmean(tau**2))) if np.isfinite(tau).any() else None,
+        "energy_per_metre_J_per_m": _num(energy / distance) if energy is not None and distance > 0 else None,
+        "joint_offset_max_abs_rad": _num(np.nanmax(np.abs(phi0))) if np.isfinite(phi0).any() else None,
+    }
+    heading0 = float(x0[n - 1] - path.tangent_angle(0.0))
+    return {
+        "controller": case.controller,
+        "initial_offset_m": float(e0),
+        "initial_heading_rad": heading0,
+        **metrics,
+        **extras,
+    }
+
+
+def run_case(scenario_data: dict, case: Case, keep_every: int = 1) -> tuple[dict, dict]:
+    """Simulate one case; return its row and the trajectory (t, p, e) for the figure.
+
+    A plain function of plain data, so it can run in a worker process.
+    """
+    from ..runner import simulate
+
+    scenario = case_scenario(Scenario.from_dict(scenario_data), case)
+    start = time.perf_counter()
+    result = simulate(scenario)
+    row = summarize(result, scenario, case)
+    row["wall_time_s"] = time.perf_counter() - start
+    n = result.n_links
+    sl = slice(None, None, keep_every)
+    trace = {
+        "t": result.t[sl],
+        "p": result.x[sl, n : n + 2],
+        "cross_track": result.cross_track[sl],
+    }
+    return row, trace
+
+
+def run_comparison(
+    scenario: Scenario,
+    controllers=CONTROLLERS,
+    offsets=None,
+    headings=None,
+    *,
+    workers: int = 2,
+    progress: bool = True,
+) -> tuple[list[dict], list[dict]]:
+    """Run every controller from every (offset, heading); rows and traces in case order.
+
+    ``offsets``/``headings`` None keep the scenario's initial state. ``workers`` processes run
+    the cases (1: in this process). Progress lines go to stderr.
+    """
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1 (got {workers})")
+    cases = [
+        Case(c, o, h)
+        for o in (offsets if offsets else [None])
+        for h in (headings if headings else [None])
+        for c in controllers
+    ]
+    for case in cases:  # fail before starting any process
+        case_scenario(scenario, case)
+    data = scenario.to_dict()
+    keep_every = max(1, int(round(0.5 / scenario.simulation.sample_dt)))
+    results: list = [None] * len(cases)
+    start = time.perf_counter()
+
+    def report(k, done, row):
+        if progress:
+            c = cases[k]
+            where = f" offset={c.offset} heading={c.heading}"
+            if c.offset is None and c.heading is None:
+                where = ""
+            print(
+                f"[{done}/{len(cases)}] {c.controller}{where}: {row['status']} "
+                f"in {row['wall_time_s']:.1f} s (elapsed {time.perf_counter() - start:.0f} s)",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    if workers == 1 or len(cases) == 1:
+        for k, case in enumerate(cases):
+            results[k] = run_case(data, case, keep_every)
+            report(k, k + 1, results[k][0])
+    else:
+        with ProcessPoolExecutor(max_workers=min(workers, len(cases))) as pool:
+            futures = {pool.submit(run_case, data, case, keep_every): k for k, case in enumerate(cases)}
+            for done, fut in enumerate(as_completed(futures), start=1):
+                k = futures[fut]
+                results[k] = fut.result()
+                report(k, done, results[k][0])
+    rows = [r[0] for r in results]
+    traces = [r[1] for r in results]
+    return rows, traces
+
+
+def _cell(value) -> str:
+    if value is None:
+        return "—"
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)
+
+
+def markdown_table(rows: list[dict]) -> str:
+    """The comparison as a markdown table (columns: :data:`TABLE_COLUMNS`)."""
+    head = "| " + " | ".join(title for _, title in TABLE_COLUMNS) + " |"
+    rule = "|" + "|".join("---" for _ in TABLE_COLUMNS) + "|"
+    body = ["| " + " | ".join(_cell(row.get(key)) for key, _ in TABLE_COLUMNS) + " |" for row in rows]
+    return "\n".join([head, rule, *body])
+
+
+def figure(rows: list[dict], traces: list[dict], scenario: Scenario):
+    """Every case's CM path (top) and cross-track error (bottom); colour = controller."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 1, figsize=(8, 7), constrained_layout=True)
+    colours = {c: f"C{k}" for k, c in enumerate(CONTROLLERS)}
+    styles = ["-", "--", ":", "-."]
+    starts = sorted({(r["initial_offset_m"], r["initial_heading_rad"]) for r in rows})
+    labelled = set()
+    for row, trace in zip(rows, traces, strict=True):
+        c = row["controller"]
+        style = styles[starts.index((row["initial_offset_m"], row["initial_heading_rad"])) % len(styles)]
+        label = c if c not in labelled else None
+        labelled.add(c)
+        axes[0].plot(trace["p"][:, 0], trace["p"][:, 1], style, color=colours[c], lw=1.2, label=label)
+        axes[1].plot(trace["t"], trace["cross_track"], style, color=colours[c], lw=1.2, label=label)
+    path = scenario.path.build()
+    x_max = max(float(np.nanmax(t["p"][:, 0])) for t in traces)
+    s = path.sample(200, s_max=max(1.0, x_max))
+    axes[0].plot(s[:, 0], s[:, 1], color="0.4", lw=0.8, label="path")
+    axes[0].set_xlabel("$p_x$ [m]")
+    axes[0].set_ylabel("$p_y$ [m]")
+    axes[0].set_title("centre-of-mass paths")
+    axes[0].legend(fontsize=8)
+    axes[1].axhspan(-0.05, 0.05, color="0.9", label="±5 cm")
+    axes[1].set_xlabel("time [s]")
+    axes[1].set_ylabel("cross-track error [m]")
+    axes[1].set_title("cross-track error")
+    axes[1].legend(fontsize=8)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    return fig
+
+
+def _num(v) -> float | None:
+    if v is None:
+        return None
+    v = float(v)
+    return v if math.isfinite(v) else None

@@ -1,0 +1,115 @@
+"""The head-swing VHC: Phi_N = Phi_LOS + H(eta), H from the free gait's periodic steady state."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from snakepath import Scenario, Serpenoid, SnakeRobot, ViscousFriction, simulate_system
+from snakepath.control import HeadSwing, HeadSwingVHC, OpenLoopGait, free_gait_head_swing
+from snakepath.sim import SolverOptions
+
+TIGHT = SolverOptions(rtol=1e-11, atol=1e-12, sample_dt=0.1)
+
+
+def _second_order(y0, yd0, kp, kd, t):
+    A = np.array([[0.0, 1.0], [-kp, -kd]])
+    return np.array([(expm(A * tk) @ [y0, yd0])[0] for tk in t])
+
+
+@pytest.mark.parametrize("head_reference", ["filtered", "exact"])
+def test_outputs_follow_the_closed_form_decay(head_reference):
+    """(53) and (59) still hold with the swing in the head constraint."""
+    sc = Scenario.paper()
+    plant = sc.build_plant()
+    ctrl = HeadSwingVHC(model=plant, head_reference=head_reference)
+    x0, xdot0 = sc.initial_state()
+    res = simulate_system(plant, ctrl, x0, xdot0, 10.0, TIGHT)
+    assert res.ok, res.message
+    g = ctrl.gains
+    for i in range(plant.n_links - 1):
+        expected = _second_order(res.y[0, i], res.ydot[0, i], g.kp, g.kd, res.t)
+        assert np.abs(res.y[:, i] - expected).max() <= 1e-6
+    expected = _second_order(res.y[0, -1], res.ydot[0, -1], g.kp_head, g.kd_head, res.t)
+    assert np.abs(res.y[:, -1] - expected).max() <= 1e-6
+    # the head error includes the swing: y_N(0) = theta_N(0) - (Phi_LOS(0) + H(0))
+    assert res.y[0, -1] == pytest.approx(math.atan(1 / 3) - ctrl.swing(0.0)[0])
+
+
+def _unsteered_head_swing(robot, gait, periods=5):
+    """The head angle of the open-loop gait on the full plant, minus its mean, last period."""
+    n = robot.n_links
+    x0 = robot.straight_state()
+    xdot0 = np.zeros(n + 2)
+    x0[: n - 1] = gait.value(n - 1, 0.0)
+    xdot0[: n - 1] = gait.frequency * gait.d_eta(n - 1, 0.0)
+    T = gait.period
+    opts = SolverOptions(rtol=1e-10, atol=1e-11, sample_dt=T / 64)
+    res = simulate_system(robot, OpenLoopGait(model=robot, gait=gait), x0, xdot0, periods * T, opts)
+    assert res.ok
+    last = res.t >= (periods - 1) * T - 1e-9
+    theta = res.x[last, n - 1][:-1]  # one whole period
+    eta = res.state("eta")[last][:-1]
+    return eta, theta - theta.mean()
+
+
+@pytest.mark.parametrize(
+    "robot, gait",
+    [
+        (SnakeRobot.paper(), Serpenoid()),
+        (
+            SnakeRobot(6, 0.3, 0.1, 0.001, ViscousFriction(0.5, 8.0)),
+            Serpenoid(amplitude=0.4, frequency=2.0, phase_shift=1.0),
+        ),
+    ],
+    ids=["paper", "N6"],
+)
+def test_swing_matches_the_unsteered_gait(robot, gait):
+    """H(eta), fitted from the reduced model, is the head swing the full plant shows under the
+    open-loop gait (with its own joint PD), any N, alpha, delta, omega."""
+    swing = free_gait_head_swing(robot, gait, harmonics=3)
+    eta, observed = _unsteered_head_swing(robot, gait)
+    H = np.array([swing(e)[0] for e in eta])
+    assert swing.amplitude > 0.05  # a real swing, not a trivial zero
+    assert np.abs(H - H.mean() - observed).max() <= 2e-4
+    assert swing.residual_rms < 1e-3
+
+
+def test_swing_of_the_paper_gait():
+    """The paper's robot and gait: about 0.43 rad of head swing, first harmonic dominant."""
+    swing = free_gait_head_swing(SnakeRobot.paper(), Serpenoid(), harmonics=2)
+    assert 0.3 < swing.amplitude < 0.5
+    assert abs(swing.cosines[1]) < 1e-3 and abs(swing.sines[1]) < 1e-3
+    assert abs(swing.drift_rate) < 1e-3
+    assert swing.speed == pytest.approx(0.0515, abs=2e-3)
+
+
+def test_swing_derivatives_match_finite_differences():
+    swing = HeadSwing(cosines=(0.2, -0.05), sines=(0.3, 0.01), offset=0.1)
+    for eta in np.linspace(0, 7, 9):
+        h = 1e-5
+        hp, hm = swing(eta + h), swing(eta - h)
+        assert swing(eta)[1] == pytest.approx((hp[0] - hm[0]) / (2 * h), abs=1e-8)
+        assert swing(eta)[2] == pytest.approx((hp[1] - hm[1]) / (2 * h), abs=1e-8)
+    assert swing.phase == pytest.approx(math.atan2(0.2, 0.3))
+
+
+def test_scenario_selects_the_controllers():
+    for kind, cls_name in [
+        ("vhc", "VHCController"),
+        ("vhc-headswing", "HeadSwingVHC"),
+        ("classic-los", "ClassicLOSController"),
+        ("open-loop", "OpenLoopGait"),
+    ]:
+        sc = Scenario.from_dict({"controller": {"type": kind, "swing_harmonics": 2, "heading_gain": 0.3}})
+        ctrl = sc.build_controller()
+        assert type(ctrl).__name__ == cls_name
+        assert ctrl.name == kind
+    assert Scenario.paper().controller.type == "vhc"
+    assert (
+        Scenario.from_dict({"controller": {"type": "vhc-headswing", "swing_harmonics": 2}})
+        .build_controller()
+        .swing.harmonics
+        == 2
+    )
