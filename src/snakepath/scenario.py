@@ -27,8 +27,10 @@ from .control import (
     VHCController,
     VHCGains,
 )
+from .control.integral_los import IntegralLOSGuidance
+from .control.speed import SpeedRegulator
 from .model import CoulombFriction, FrictionModel, NoFriction, SnakeRobot, ViscousFriction
-from .paths import Path, StraightLine
+from .paths import Circle, CubicSplinePath, Path, Polyline, StraightLine
 
 
 class ScenarioError(ValueError):
@@ -131,13 +133,126 @@ class ControllerSpec(_Section):
     swing_align_with_travel: bool = False  # vhc-headswing: constant term of H (docs/comparison.md)
 
 
+PATH_FIELDS = {  # fields each path type accepts (besides ``type``); docs/paths-and-speed.md
+    "line": ("origin", "angle"),
+    "circle": ("center", "radius", "clockwise", "start_angle", "sweep"),
+    "waypoints": ("points", "corner_radius", "closed", "search_window"),
+    "spline": ("points", "closed", "search_window"),
+}
+
+
 class PathSpec(_Section):
-    type: Literal["line"] = "line"
+    """``type = "line"`` (``origin``, ``angle``), ``"circle"`` (``center``, ``radius``,
+    ``clockwise``, ``start_angle``, ``sweep`` for an arc), ``"waypoints"`` (``points``,
+    ``corner_radius``, ``closed``) or ``"spline"`` (``points``, ``closed``)."""
+
+    type: Literal["line", "circle", "waypoints", "spline"] = "line"
     origin: Point = [0.0, 0.0]
     angle: float = 0.0
+    center: Point | None = None
+    radius: Positive | None = None
+    clockwise: bool | None = None
+    start_angle: float | None = None
+    sweep: Positive | None = None
+    points: list[Point] | None = None
+    corner_radius: Positive | None = None
+    closed: bool | None = None
+    search_window: Positive | None = None
+
+    def problems(self) -> list[str]:
+        """What is wrong with the type-specific fields, each message naming ``path.<field>``."""
+        out = []
+        allowed = PATH_FIELDS[self.type]
+        for name in ("center", "radius", "clockwise", "start_angle", "sweep", "points", "corner_radius"):
+            if getattr(self, name) is not None and name not in allowed:
+                out.append(f"path.{name}: not used by path.type = {self.type!r} (uses {', '.join(allowed)})")
+        for name in ("closed", "search_window"):
+            if getattr(self, name) is not None and name not in allowed:
+                out.append(f"path.{name}: not used by path.type = {self.type!r}")
+        if self.type == "circle" and self.radius is None:
+            out.append("path.radius: required for path.type = 'circle'")
+        if self.type in ("waypoints", "spline"):
+            need = 3 if self.closed else 2
+            if self.points is None or len(self.points) < need:
+                got = "none" if self.points is None else len(self.points)
+                out.append(f"path.points: needs >= {need} points for path.type = {self.type!r} (got {got})")
+        return out
 
     def build(self) -> Path:
+        if self.type == "circle":
+            return Circle(
+                tuple(self.center or (0.0, 0.0)),
+                self.radius,
+                clockwise=bool(self.clockwise),
+                start_angle=self.start_angle or 0.0,
+                sweep=self.sweep,
+            )
+        if self.type == "waypoints":
+            return Polyline(
+                self.points,
+                corner_radius=self.corner_radius or 1.0,
+                closed=bool(self.closed),
+                search_window=self.search_window or 1.0,
+            )
+        if self.type == "spline":
+            return CubicSplinePath(
+                self.points, closed=bool(self.closed), search_window=self.search_window or 1.0
+            )
         return StraightLine(tuple(self.origin), self.angle)
+
+
+class GuidanceSpec(_Section):
+    """``type = "los"`` (the paper's eq. 44) or ``"integral_los"`` (removes the steady offset on
+    curved paths; ``integral_gain`` sigma, 1/s)."""
+
+    type: Literal["los", "integral_los"] = "los"
+    integral_gain: Positive = 0.3
+
+
+class SpeedSpec(_Section):
+    """Commanded mean speed along the path (``[speed]``; without it the gait frequency is the
+    paper's constant). ``v_ref`` (m/s) or ``steps = [[t, v_ref], ...]``; the other fields are
+    the PI loop on the gait frequency (:class:`~snakepath.control.speed.SpeedRegulator`)."""
+
+    v_ref: Positive | None = None
+    steps: list[Point] | None = None
+    kp: NonNegative = SpeedRegulator.kp
+    ki: NonNegative = SpeedRegulator.ki
+    omega_min: Positive = SpeedRegulator.omega_min
+    omega_max: Positive = SpeedRegulator.omega_max
+    speed_per_omega: Positive = SpeedRegulator.speed_per_omega
+    filter_time: Positive = SpeedRegulator.filter_time
+    omega_time: Positive = SpeedRegulator.omega_time
+
+    def problems(self) -> list[str]:
+        if (self.v_ref is None) == (self.steps is None):
+            return ["speed.v_ref: give exactly one of speed.v_ref and speed.steps"]
+        if self.steps is not None:
+            if not self.steps:
+                return ["speed.steps: needs at least one [t, v_ref] pair"]
+            times = [t for t, _ in self.steps]
+            if times[0] != 0:
+                return [f"speed.steps: the first step must be at t = 0 (got {times[0]})"]
+            if any(b <= a for a, b in zip(times, times[1:], strict=False)):
+                return [f"speed.steps: times must increase (got {times})"]
+            if any(not v > 0 for _, v in self.steps):
+                return [f"speed.steps: every v_ref must be > 0 (got {[v for _, v in self.steps]})"]
+        if not self.omega_min < self.omega_max:
+            return [f"speed.omega_min: must be < speed.omega_max ({self.omega_min} >= {self.omega_max})"]
+        return []
+
+    def build(self) -> SpeedRegulator:
+        v_ref = self.v_ref if self.v_ref is not None else tuple(tuple(p) for p in self.steps)
+        return SpeedRegulator(
+            v_ref=v_ref,
+            kp=self.kp,
+            ki=self.ki,
+            omega_min=self.omega_min,
+            omega_max=self.omega_max,
+            speed_per_omega=self.speed_per_omega,
+            filter_time=self.filter_time,
+            omega_time=self.omega_time,
+        )
 
 
 class InitialSpec(_Section):
@@ -169,6 +284,8 @@ class Scenario(_Section):
     gait: GaitSpec = GaitSpec()
     controller: ControllerSpec = ControllerSpec()
     path: PathSpec = PathSpec()
+    guidance: GuidanceSpec = GuidanceSpec()
+    speed: SpeedSpec | None = None
     initial: InitialSpec = InitialSpec()
     simulation: SimulationSpec = SimulationSpec()
 
@@ -186,6 +303,9 @@ class Scenario(_Section):
                 f"simulation.sample_dt: must not exceed simulation.t_final "
                 f"({self.simulation.sample_dt} > {self.simulation.t_final})"
             )
+        problems = self.path.problems() + (self.speed.problems() if self.speed is not None else [])
+        if problems:
+            raise ValueError(problems[0])
         return self
 
     # -- construction -------------------------------------------------------------------
@@ -248,7 +368,7 @@ class Scenario(_Section):
         plant = plant or self.build_plant()
         c = self.controller
         model = self.build_controller_model(plant)
-        guidance = LOSGuidance(c.look_ahead, self.path.build())
+        guidance = self.build_guidance()
         if c.type in ("classic-los", "open-loop"):
             joints = JointPDGains(c.kp, c.kd)
             if c.type == "open-loop":
@@ -267,12 +387,20 @@ class Scenario(_Section):
             guidance=guidance,
             reference_filter=ReferenceFilter(c.filter_natural_frequency, c.filter_damping),
             head_reference=c.head_reference,
+            speed=self.speed.build() if self.speed is not None else None,
         )
         if c.type == "vhc-headswing":
             return HeadSwingVHC(
                 **common, swing_harmonics=c.swing_harmonics, align_with_travel=c.swing_align_with_travel
             )
         return VHCController(**common)
+
+    def build_guidance(self) -> LOSGuidance:
+        """LOS (44) or integral LOS on the scenario's path, look-ahead ``controller.look_ahead``."""
+        path = self.path.build()
+        if self.guidance.type == "integral_los":
+            return IntegralLOSGuidance(self.controller.look_ahead, path, self.guidance.integral_gain)
+        return LOSGuidance(self.controller.look_ahead, path)
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         n = self.robot.n_links

@@ -12,12 +12,18 @@ from ..paths import Path, Projection, StraightLine
 
 
 class LOSReference(NamedTuple):
-    """LOS angle and its time derivatives, plus the projection it came from."""
+    """LOS angle and its time derivatives, plus the projection it came from.
+
+    ``path_rate`` is ``s_dot = t.p_dot / (1 - kappa e)`` (the speed of the projection along the
+    path, m/s); ``state_rate`` the derivatives of the guidance's own states (empty for plain LOS).
+    """
 
     angle: float
     rate: float
     acceleration: float
     projection: Projection
+    path_rate: float = 0.0
+    state_rate: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -36,6 +42,13 @@ class LOSGuidance:
     look_ahead: float = 3.0
     path: Path = StraightLine()
 
+    #: names of the guidance's own controller states (none for plain LOS)
+    state_names = ()
+
+    def initial_state(self, p, projection: Projection) -> np.ndarray:
+        """Initial values of the guidance states (see :attr:`state_names`)."""
+        return np.zeros(0)
+
     def __post_init__(self):
         if not (math.isfinite(self.look_ahead) and self.look_ahead > 0):
             raise ValueError(f"look_ahead must be finite and > 0 (got {self.look_ahead})")
@@ -44,7 +57,7 @@ class LOSGuidance:
         proj = self.path.project(p, s_hint)
         return proj.tangent_angle - math.atan(proj.cross_track / self.look_ahead), proj
 
-    def reference(self, p, pdot, pddot, s_hint=None) -> LOSReference:
+    def reference(self, p, pdot, pddot, s_hint=None, state=None) -> LOSReference:
         """LOS angle with exact first and second time derivatives.
 
         With ``t, n`` the path tangent and normal at ``s*``: ``s_dot = t.p_dot / (1 - kappa e)``,
@@ -53,23 +66,32 @@ class LOSGuidance:
         """
         D = self.look_ahead
         phi, proj = self.angle(p, s_hint)
-        e, g, k, dk = proj.cross_track, proj.tangent_angle, proj.curvature, proj.dcurvature
-        t = np.array([math.cos(g), math.sin(g)])
-        n = np.array([-math.sin(g), math.cos(g)])
-        pdot = np.asarray(pdot, dtype=float)
-        pddot = np.asarray(pddot, dtype=float)
-        scale = 1.0 - k * e
-        tv = float(t @ pdot)
-        sdot = tv / scale
-        edot = float(n @ pdot)
-        eddot = float(n @ pddot) - k * sdot * tv
-        sddot = ((k * sdot * edot + float(t @ pddot)) * scale + tv * (dk * sdot * e + k * edot)) / scale**2
-        gdot = k * sdot
-        gddot = dk * sdot**2 + k * sddot
+        e = proj.cross_track
+        sdot, edot, eddot, gdot, gddot = path_kinematics(proj, pdot, pddot)
         r = D * D + e * e
         rate = gdot - D * edot / r
         acc = gddot - D * eddot / r + 2 * D * e * edot**2 / r**2
-        return LOSReference(phi, rate, acc, proj)
+        return LOSReference(phi, rate, acc, proj, sdot)
+
+
+def path_kinematics(proj: Projection, pdot, pddot) -> tuple[float, float, float, float, float]:
+    """``(s_dot, e_dot, e_ddot, gamma_dot, gamma_ddot)`` of the projection ``proj`` of a point
+    moving with velocity ``pdot`` and acceleration ``pddot`` (formulas in
+    :meth:`LOSGuidance.reference`)."""
+    e, g, k, dk = proj.cross_track, proj.tangent_angle, proj.curvature, proj.dcurvature
+    t = np.array([math.cos(g), math.sin(g)])
+    n = np.array([-math.sin(g), math.cos(g)])
+    pdot = np.asarray(pdot, dtype=float)
+    pddot = np.asarray(pddot, dtype=float)
+    scale = 1.0 - k * e
+    tv = float(t @ pdot)
+    sdot = tv / scale
+    edot = float(n @ pdot)
+    eddot = float(n @ pddot) - k * sdot * tv
+    sddot = ((k * sdot * edot + float(t @ pddot)) * scale + tv * (dk * sdot * e + k * edot)) / scale**2
+    gdot = k * sdot
+    gddot = dk * sdot**2 + k * sddot
+    return sdot, edot, eddot, gdot, gddot
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,76 @@
+"""Integral line-of-sight guidance (Kelasidi, Liljebäck, Pettersen, Gravdahl, "Integral
+line-of-sight guidance for path following control of underwater snake robots", IEEE T-RO
+2017), on any path.
+
+Why: with plain LOS (44) the robot settles at a constant offset on a curved path - measured
+here with the paper's robot and controller on a circle of radius 2 m (docs/paths-and-speed.md):
+the CM runs outside the circle by a steady amount that grows with the look-ahead distance.
+The head must point *inside* the tangent to hold a curve (the filtered reference (62) lags a
+ramping tangent angle and the CM's mean heading differs from the head angle), and LOS only
+produces that angle from a non-zero error. The integral state supplies the angle instead:
+
+    Phi_N = gamma(s*) - atan((e + sigma y_int) / Delta),
+    y_int_dot = Delta e / ((e + sigma y_int)^2 + Delta^2),
+
+so a steady state needs ``e = 0`` on average. ``y_int_dot`` is bounded by ``1/2`` whatever
+``e`` is, which is the anti-windup of the original design.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .guidance import LOSGuidance, LOSReference, path_kinematics
+
+
+@dataclass(frozen=True)
+class IntegralLOSGuidance(LOSGuidance):
+    """LOS with an integral state ``y_int`` (controller state ``"los_integral"``, m s).
+
+    Parameters
+    ----------
+    look_ahead : float
+        ``Delta`` > 0, m.
+    path : Path
+        The desired path.
+    integral_gain : float
+        ``sigma`` > 0, 1/s.
+    """
+
+    integral_gain: float = 0.3
+
+    state_names = ("los_integral",)
+
+    def __post_init__(self):
+        super().__post_init__()
+        if not (math.isfinite(self.integral_gain) and self.integral_gain > 0):
+            raise ValueError(f"integral_gain must be finite and > 0 (got {self.integral_gain})")
+
+    def initial_state(self, p, projection):
+        return np.zeros(1)
+
+    def angle(self, p, s_hint=None, state=None):
+        proj = self.path.project(p, s_hint)
+        y_int = 0.0 if state is None else float(state[0])
+        shifted = proj.cross_track + self.integral_gain * y_int
+        return proj.tangent_angle - math.atan(shifted / self.look_ahead), proj
+
+    def reference(self, p, pdot, pddot, s_hint=None, state=None) -> LOSReference:
+        """Angle, exact first and second time derivatives, and ``y_int_dot``."""
+        D, sigma = self.look_ahead, self.integral_gain
+        y_int = 0.0 if state is None else float(state[0])
+        phi, proj = self.angle(p, s_hint, state)
+        e = proj.cross_track
+        sdot, edot, eddot, gdot, gddot = path_kinematics(proj, pdot, pddot)
+        eb = e + sigma * y_int
+        r = D * D + eb * eb
+        ydot = D * e / r
+        ebdot = edot + sigma * ydot
+        yddot = D * edot / r - 2 * D * e * eb * ebdot / r**2
+        ebddot = eddot + sigma * yddot
+        rate = gdot - D * ebdot / r
+        acc = gddot - D * ebddot / r + 2 * D * eb * ebdot**2 / r**2
+        return LOSReference(phi, rate, acc, proj, sdot, (ydot,))
