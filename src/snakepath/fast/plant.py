@@ -91,7 +91,8 @@ def pack_robot(robot) -> np.ndarray:
 # ---------------------------------------------------------------------------------------
 # O(N) building blocks, inlined into the kernels; vectors are rows of W
 # ---------------------------------------------------------------------------------------
-_inline = njit(cache=True, inline="always")
+_inline = njit(cache=True, inline="always")  # small leaves, inlined in Numba IR
+_jit = njit(cache=True)
 
 
 @_inline
@@ -154,7 +155,7 @@ def _kin(x, xo, xd, xdo, n, W):
         W[_S, i] = math.sin(W[_TH, i])
 
 
-@_inline
+@_jit
 def _fric(xd, xdo, n, p, W):
     """Global friction vectors ``R_i f^{link,i}`` (eq. 12-17) into rows FX, FY (after _kin).
 
@@ -186,7 +187,7 @@ def _fric(xd, xdo, n, p, W):
         W[_FY, i] = s * ft + c * fn
 
 
-@_inline
+@_jit
 def _bias(x, xo, xd, xdo, n, p, W):
     """``W[H, :N+2] = h = C(x, xdot) xdot + tau_f`` (eq. 11, 18)."""
     m, l = p[0], p[1]
@@ -216,7 +217,7 @@ def _bias(x, xo, xd, xdo, n, p, W):
     W[_H, n + 1] = sy
 
 
-@_inline
+@_jit
 def _a_apply(W, a, o, n, p):
     """``W[o] = A W[a]``, ``A = J I + m l^2 V o cos(theta_i - theta_j)`` (after _kin)."""
     m, l, J = p[0], p[1], p[2]
@@ -230,7 +231,7 @@ def _a_apply(W, a, o, n, p):
         W[o, i] = J * W[a, i] + ml2 * (W[_C, i] * W[_T3, i] + W[_S, i] * W[_T4, i])
 
 
-@_inline
+@_jit
 def _ma_apply(W, a, o, n, p):
     """``W[o] = M_a W[a] = T^T A T W[a]``, the angular block of eq. (11)."""
     acc = 0.0
@@ -244,7 +245,7 @@ def _ma_apply(W, a, o, n, p):
         W[o, i] = acc
 
 
-@_inline
+@_jit
 def _last_row(W, n, p):
     """``W[ROW] =`` row N-1 of ``M_a`` (= its last column): the cumulative sum of ``A 1``."""
     for i in range(n):
@@ -256,7 +257,7 @@ def _last_row(W, n, p):
         W[_ROW, i] = acc
 
 
-@_inline
+@_jit
 def _pl(x, xo, xd, xdo, n, p, W):
     """Partial linearization (eq. 26-30): returns ``f_theta, f_x, f_y``; ``beta`` into W[BETA].
 
@@ -273,7 +274,7 @@ def _pl(x, xo, xd, xdo, n, p, W):
     return -W[_H, n - 1] / mnn, -W[_H, n] / (n * m), -W[_H, n + 1] / (n * m)
 
 
-@_inline
+@_jit
 def _lt_after(W, n, p):
     """Torques of eq. (24) for ``vartheta = W[VAR]`` into W[TAU], after :func:`_pl`.
 
@@ -292,7 +293,7 @@ def _lt_after(W, n, p):
         W[_TAU, i] = W[_MV, i] - W[_ROW, i] * coupling + W[_H, i]
 
 
-@_inline
+@_jit
 def _fd(x, xo, xd, xdo, n, p, W, out, oo):
     """``out[oo : oo+N+2] = x_ddot`` (eq. 11) for the torques in W[TAU]; O(N).
 
