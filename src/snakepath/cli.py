@@ -75,6 +75,10 @@ def _write_run_files(result, scenario, out: FilePath, *, summary=True):
         fig = figures.summary(result, path=scenario.path.build(), robot=scenario.build_plant())
         fig.savefig(out / "summary.png", dpi=120)
         plt.close(fig)
+        if scenario.path.type != "line" or scenario.speed is not None:  # issue 4 figures
+            from .viz import path_figures
+
+            path_figures.save_path_figures(result, out, scenario.path.build(), scenario.build_plant())
 
 
 def cmd_run(args) -> int:

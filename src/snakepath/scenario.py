@@ -203,10 +203,11 @@ class PathSpec(_Section):
 
 class GuidanceSpec(_Section):
     """``type = "los"`` (the paper's eq. 44) or ``"integral_los"`` (removes the steady offset on
-    curved paths; ``integral_gain`` sigma, 1/s)."""
+    curved paths; ``integral_gain`` sigma, 1/s, and curvature feed-forward ``curvature_lead``, m)."""
 
     type: Literal["los", "integral_los"] = "los"
-    integral_gain: Positive = 0.3
+    integral_gain: NonNegative = 0.3
+    curvature_lead: NonNegative = 0.0  # m: Phi_N += curvature_lead * kappa(s*) (integral_los)
 
 
 class SpeedSpec(_Section):
@@ -399,7 +400,8 @@ class Scenario(_Section):
         """LOS (44) or integral LOS on the scenario's path, look-ahead ``controller.look_ahead``."""
         path = self.path.build()
         if self.guidance.type == "integral_los":
-            return IntegralLOSGuidance(self.controller.look_ahead, path, self.guidance.integral_gain)
+            g = self.guidance
+            return IntegralLOSGuidance(self.controller.look_ahead, path, g.integral_gain, g.curvature_lead)
         return LOSGuidance(self.controller.look_ahead, path)
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:

@@ -14,6 +14,15 @@ produces that angle from a non-zero error. The integral state supplies the angle
 
 so a steady state needs ``e = 0`` on average. ``y_int_dot`` is bounded by ``1/2`` whatever
 ``e`` is, which is the anti-windup of the original design.
+
+Curvature feed-forward: the offset measured with plain LOS is ``e_ss ~ Delta * 0.24`` for
+every ``Delta`` on the R = 2 m circle, i.e. a constant heading bias of about 0.24 rad = ``d kappa``
+with ``d ~ 0.47 m``: the head sits about that far ahead of the CM along the body, so to keep the
+CM on the arc the head's heading must lead the CM's tangent by ``d kappa``. ``curvature_lead``
+``d`` adds that angle, ``Phi_N += d kappa(s*)``, which removes most of the offset at once; the
+integral state (slow, because the robot is slow: its time constant is ``Delta / v``) removes
+the rest. The lead's rate ``d kappa' s_dot`` is included; its acceleration (``kappa''`` and ``s_ddot``
+terms) is neglected. Both only matter for ``head_reference = "exact"`` (zero on a circle).
 """
 
 from __future__ import annotations
@@ -37,17 +46,22 @@ class IntegralLOSGuidance(LOSGuidance):
     path : Path
         The desired path.
     integral_gain : float
-        ``sigma`` > 0, 1/s.
+        ``sigma`` >= 0, 1/s (0: no integral action).
+    curvature_lead : float
+        ``d`` >= 0 of the curvature feed-forward ``d kappa(s*)``, m.
     """
 
     integral_gain: float = 0.3
+    curvature_lead: float = 0.0
 
     state_names = ("los_integral",)
 
     def __post_init__(self):
         super().__post_init__()
-        if not (math.isfinite(self.integral_gain) and self.integral_gain > 0):
-            raise ValueError(f"integral_gain must be finite and > 0 (got {self.integral_gain})")
+        for name in ("integral_gain", "curvature_lead"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name} must be finite and >= 0 (got {v})")
 
     def initial_state(self, p, projection):
         return np.zeros(1)
@@ -56,7 +70,8 @@ class IntegralLOSGuidance(LOSGuidance):
         proj = self.path.project(p, s_hint)
         y_int = 0.0 if state is None else float(state[0])
         shifted = proj.cross_track + self.integral_gain * y_int
-        return proj.tangent_angle - math.atan(shifted / self.look_ahead), proj
+        lead = self.curvature_lead * proj.curvature
+        return proj.tangent_angle + lead - math.atan(shifted / self.look_ahead), proj
 
     def reference(self, p, pdot, pddot, s_hint=None, state=None) -> LOSReference:
         """Angle, exact first and second time derivatives, and ``y_int_dot``."""
@@ -71,6 +86,7 @@ class IntegralLOSGuidance(LOSGuidance):
         ebdot = edot + sigma * ydot
         yddot = D * edot / r - 2 * D * e * eb * ebdot / r**2
         ebddot = eddot + sigma * yddot
-        rate = gdot - D * ebdot / r
+        lead_rate = self.curvature_lead * proj.dcurvature * sdot
+        rate = gdot + lead_rate - D * ebdot / r
         acc = gddot - D * ebddot / r + 2 * D * eb * ebdot**2 / r**2
         return LOSReference(phi, rate, acc, proj, sdot, (ydot,))

@@ -54,7 +54,7 @@ class SpeedRegulator:
 
     v_ref: float | tuple = 0.02
     kp: float = 20.0
-    ki: float = 2.0
+    ki: float = 4.0
     omega_min: float = 10 * math.pi / 180
     omega_max: float = 180 * math.pi / 180
     speed_per_omega: float = 0.02

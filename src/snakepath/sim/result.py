@@ -3,9 +3,10 @@
 
 File format (``Result.save`` / ``Result.load``): a NumPy ``.npz`` archive holding every array
 attribute under its own name (``t``, ``x``, ``xdot``, ``z``, ``tau``, ``y``, ``ydot``,
-``cross_track``, ``los_angle``, ``path_s``) and ``meta``, a JSON string with ``status``,
-``message``, ``state_names``, ``n_links``, ``controller``, the scenario that produced the run
-and the package version. Arrays are stored bit for bit.
+``cross_track``, ``los_angle``, ``path_s``; ``v_ref`` only for runs with a commanded speed)
+and ``meta``, a JSON string with ``status``, ``message``, ``state_names``, ``n_links``,
+``controller``, ``path_length`` (absent in older files), the scenario that produced the run
+and the package version. Arrays are stored bit for bit; files without ``v_ref`` still load.
 """
 
 from __future__ import annotations
@@ -22,6 +23,10 @@ import numpy as np
 CONVERGENCE_BAND_M = 0.05
 JOINT_ERROR_AFTER_S = 20.0
 ARRAYS = ("t", "x", "xdot", "z", "tau", "y", "ydot", "cross_track", "los_angle", "path_s")
+OPTIONAL_ARRAYS = ("v_ref",)
+#: after each change of v_ref (and t = 0) the speed loop is given this long to settle before
+#: ``speed_error_rel_after_settling`` counts gait periods (docs/paths-and-speed.md)
+SPEED_SETTLING_S = 40.0
 
 
 class Status(StrEnum):
@@ -46,6 +51,8 @@ class Result:
     los_angle : (T,) LOS angle Phi_N(x), rad
     path_s : (T,) arc length of the CM's projection, m
     status, message : how the run ended
+    v_ref : (T,) commanded speed along the path, m/s, or None without a speed loop
+    path_length : length of the path, m, or None for unbounded paths
     """
 
     t: np.ndarray
@@ -63,6 +70,8 @@ class Result:
     state_names: tuple[str, ...] = ()
     controller: str = ""
     metadata: dict = field(default_factory=dict)
+    v_ref: np.ndarray | None = None
+    path_length: float | None = None
 
     @classmethod
     def from_samples(cls, plant, controller, t, S, status, message, metadata):
@@ -74,6 +83,7 @@ class Result:
         y = np.full((T, plant.n_links), np.nan)
         ydot = np.full_like(y, np.nan)
         e, los, s = np.full(T, np.nan), np.full(T, np.nan), np.full(T, np.nan)
+        v_ref = np.full(T, np.nan) if getattr(controller, "speed", None) is not None else None
         for k in range(T):
             try:
                 out = controller.evaluate(t[k], x[k], xdot[k], z[k])
@@ -81,6 +91,9 @@ class Result:
                 continue
             tau[k], y[k], ydot[k] = out.tau, out.y, out.ydot
             e[k], los[k], s[k] = out.cross_track, out.los_angle, out.path_s
+            if v_ref is not None:
+                v_ref[k] = out.extras.get("v_ref", np.nan)
+        length = getattr(getattr(getattr(controller, "guidance", None), "path", None), "length", math.inf)
         return cls(
             t=np.asarray(t),
             x=x,
@@ -97,6 +110,8 @@ class Result:
             state_names=tuple(controller.state_names),
             controller=controller.name,
             metadata=dict(metadata),
+            v_ref=v_ref,
+            path_length=float(length) if math.isfinite(length) else None,
         )
 
     # -- convenience ------------------------------------------------------------------------
@@ -153,7 +168,55 @@ class Result:
             "peak_torque_Nm": _num(np.nanmax(np.abs(self.tau))) if np.isfinite(self.tau).any() else None,
             "energy_J": _num(np.trapezoid(power, t)) if len(t) > 1 else 0.0,
             "status": self.status,
+            "speed_error_rel_after_settling": self.speed_error_after_settling(),
+            "path_fraction_completed": _num((self.path_s[-1] - self.path_s[0]) / self.path_length)
+            if self.path_length and len(t) > 1
+            else None,
         }
+
+    def gait_periods(self) -> np.ndarray:
+        """Start times of whole gait periods (``eta`` crossing multiples of ``2 pi``), s."""
+        if "eta" not in self.state_names or len(self.t) < 2:
+            return np.zeros(0)
+        cycles = np.floor(self.state("eta") / (2 * math.pi))
+        idx = np.flatnonzero(np.diff(cycles) > 0)
+        eta = self.state("eta")
+        # interpolate the crossing time inside each sample interval
+        target = (cycles[idx] + 1) * 2 * math.pi
+        frac = (target - eta[idx]) / (eta[idx + 1] - eta[idx])
+        return self.t[idx] + frac * (self.t[idx + 1] - self.t[idx])
+
+    def speed_per_period(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(t_start, v, v_ref)`` over each whole gait period: ``v = delta s / delta t`` of the
+        projection along the path; ``v_ref`` the command (NaN where it changed within the period
+        or without a speed loop)."""
+        edges = self.gait_periods()
+        if len(edges) < 2:
+            return np.zeros(0), np.zeros(0), np.zeros(0)
+        ok = np.isfinite(self.path_s)
+        s = np.interp(edges, self.t[ok], self.path_s[ok])
+        v = np.diff(s) / np.diff(edges)
+        ref = np.full(len(v), np.nan)
+        if self.v_ref is not None:
+            for i, (a, b) in enumerate(zip(edges[:-1], edges[1:], strict=True)):
+                sel = (self.t >= a) & (self.t <= b) & np.isfinite(self.v_ref)
+                if sel.any() and np.ptp(self.v_ref[sel]) == 0:
+                    ref[i] = self.v_ref[sel][0]
+        return edges[:-1], v, ref
+
+    def speed_error_after_settling(self, settling: float = SPEED_SETTLING_S) -> float | None:
+        """Mean ``|v - v_ref| / v_ref`` over whole gait periods that start at least ``settling``
+        seconds after the last change of ``v_ref``; None without a speed loop or such periods."""
+        if self.v_ref is None or not np.isfinite(self.v_ref).any():
+            return None
+        start, v, ref = self.speed_per_period()
+        ok = np.isfinite(self.v_ref)
+        change_times = np.concatenate([[self.t[0]], self.t[ok][1:][np.diff(self.v_ref[ok]) != 0]])
+        last_change = change_times[np.searchsorted(change_times, start, side="right") - 1]
+        keep = np.isfinite(ref) & (start >= last_change + settling)
+        if not keep.any():
+            return None
+        return _num(np.mean(np.abs(v[keep] - ref[keep]) / ref[keep]))
 
     # -- files ------------------------------------------------------------------------------
     def column_names(self) -> list[str]:
@@ -210,8 +273,12 @@ class Result:
             "metadata": self.metadata,
             "version": __version__,
         }
+        if self.path_length is not None:
+            meta["path_length"] = self.path_length
+        arrays = {k: getattr(self, k) for k in ARRAYS}
+        arrays.update({k: getattr(self, k) for k in OPTIONAL_ARRAYS if getattr(self, k) is not None})
         with path.open("wb") as fh:
-            np.savez_compressed(fh, meta=np.array(json.dumps(meta)), **{k: getattr(self, k) for k in ARRAYS})
+            np.savez_compressed(fh, meta=np.array(json.dumps(meta)), **arrays)
         return path
 
     @classmethod
@@ -219,6 +286,7 @@ class Result:
         with np.load(FilePath(path), allow_pickle=False) as data:
             meta = json.loads(str(data["meta"]))
             arrays = {k: data[k] for k in ARRAYS}
+            arrays.update({k: data[k] for k in OPTIONAL_ARRAYS if k in data.files})
         return cls(
             **arrays,
             status=meta["status"],
@@ -226,6 +294,7 @@ class Result:
             state_names=tuple(meta["state_names"]),
             controller=meta["controller"],
             metadata=meta["metadata"],
+            path_length=meta.get("path_length"),
         )
 
 

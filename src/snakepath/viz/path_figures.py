@@ -1,0 +1,94 @@
+"""Figures for runs on any path with a commanded speed: the path and the CM trajectory with
+the robot drawn at several instants, and cross-track error and speed against time.
+
+Each function takes a :class:`~snakepath.sim.Result` and returns a Matplotlib ``Figure``;
+:func:`save_path_figures` writes them as PNG.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path as FilePath
+
+import matplotlib
+
+matplotlib.use("Agg", force=False)
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..model import kinematics  # noqa: E402
+
+
+def _path_points(path, result, n=600):
+    s = result.path_s[np.isfinite(result.path_s)]
+    lo, hi = (float(s.min()), float(s.max())) if len(s) else (0.0, 1.0)
+    if math.isfinite(getattr(path, "length", math.inf)) and getattr(path, "closed", False):
+        lo, hi = 0.0, path.length
+    elif math.isfinite(getattr(path, "length", math.inf)):
+        lo, hi = min(lo, 0.0), max(hi, path.length)
+    pad = 0.05 * max(hi - lo, 1.0)
+    return np.array([path.point(v) for v in np.linspace(lo - pad, hi + pad, n)])
+
+
+def trajectory(result, path, robot=None, snapshots=8):
+    """The desired path (dashed), the CM trajectory and the robot's links at ``snapshots`` instants."""
+    n = result.n_links
+    fig, ax = plt.subplots(figsize=(7, 6), constrained_layout=True)
+    pts = _path_points(path, result)
+    ax.plot(pts[:, 0], pts[:, 1], "k--", lw=1, label="desired path")
+    ax.plot(result.x[:, n], result.x[:, n + 1], color="C0", lw=1, label="CM")
+    if robot is not None and snapshots:
+        for k in np.linspace(0, len(result.t) - 1, snapshots).astype(int):
+            body = kinematics.joint_positions(result.x[k], robot.half_length)
+            ax.plot(body[:, 0], body[:, 1], "-o", color="C3", ms=2, lw=1.8, alpha=0.8)
+            ax.plot(body[-1, 0], body[-1, 1], "o", color="k", ms=3)  # head end
+            ax.annotate(
+                f"{result.t[k]:.0f} s", body[-1], fontsize=7, xytext=(3, 3), textcoords="offset points"
+            )
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title("path, CM trajectory and the robot at several instants")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def cross_track_and_speed(result):
+    """Cross-track error against time (above); speed along the path per gait period with the
+    command ``v_ref`` (below)."""
+    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 6), constrained_layout=True)
+    ax = axes[0]
+    ax.plot(result.t, result.cross_track, lw=0.8)
+    ax.axhline(0.0, color="k", lw=0.5)
+    ax.set_ylabel("cross-track error e [m]")
+    ax.grid(alpha=0.3)
+    ax = axes[1]
+    ok = np.isfinite(result.path_s)
+    if ok.sum() > 2:
+        ax.plot(result.t[ok], np.gradient(result.path_s[ok], result.t[ok]), lw=0.5, alpha=0.4, label="ds*/dt")
+    start, v, _ = result.speed_per_period()
+    if len(v):
+        ax.step(start, v, where="post", color="C1", label="mean per gait period")
+    if result.v_ref is not None:
+        ax.plot(result.t, result.v_ref, "k--", lw=1, label="$v_{ref}$")
+    ax.set_ylabel("speed along path [m/s]")
+    ax.set_xlabel("time [s]")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def save_path_figures(result, out_dir, path, robot=None, dpi=120) -> list[FilePath]:
+    """Write ``path_trajectory.png`` and ``cross_track_speed.png`` into ``out_dir``."""
+    out_dir = FilePath(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, fig in (
+        ("path_trajectory.png", trajectory(result, path, robot)),
+        ("cross_track_speed.png", cross_track_and_speed(result)),
+    ):
+        fig.savefig(out_dir / name, dpi=dpi)
+        plt.close(fig)
+        written.append(out_dir / name)
+    return written
