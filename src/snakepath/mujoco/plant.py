@@ -12,6 +12,7 @@ import contextlib
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..model.dynamics import forward_dynamics
 from . import mapping
 from .export import export_mjcf
 from .friction import passive_friction
@@ -167,7 +168,6 @@ class ReferencePlant:
         tau = np.asarray(tau, dtype=float)
         n = self.robot.n_coordinates
         robot = self.robot
-        from ..model.dynamics import forward_dynamics
 
         def rhs(_t, y):
             return np.concatenate([y[n:], forward_dynamics(y[:n], y[n:], tau, robot)])
