@@ -9,12 +9,17 @@ from scipy.integrate import solve_ivp
 from conftest import random_robot, random_state
 from snakepath import CoulombFriction, FrictionModel, NoFriction, SnakeRobot, ViscousFriction
 from snakepath.control import LOSGuidance, ReferenceFilter, Serpenoid, VHCController, VHCGains
+from snakepath.control.integral_los import IntegralLOSGuidance
+from snakepath.control.speed import SpeedRegulator
 from snakepath.fast import FastModel, pack_robot, supports
 from snakepath.fast.closed_loop import FastClosedLoop, pack_gains, supports_controller
-from snakepath.fast.integrator import integrate_closed_loop, run_closed_loop, sample_grid
+from snakepath.fast.integrator import integrate_closed_loop, run_closed_loop, sample_grid, simulate_system
 from snakepath.paths import StraightLine
+from snakepath.paths.circle import Circle
+from snakepath.scenario import Scenario
 from snakepath.sim import SolverOptions
 from snakepath.sim import closed_loop_rhs as reference_rhs
+from snakepath.sim import simulate_system as reference_simulate_system
 
 FRICTIONS = {
     "none": NoFriction(),
@@ -74,6 +79,9 @@ def test_supports_controller():
             return 0.1 * math.sin(eta), 0.1 * math.cos(eta), -0.1 * math.sin(eta)
 
     assert not supports_controller(Swing(plant))
+    assert not supports_controller(VHCController(plant, speed=SpeedRegulator()))
+    assert not supports_controller(VHCController(plant, guidance=IntegralLOSGuidance()))
+    assert not supports_controller(VHCController(plant, guidance=LOSGuidance(3.0, Circle(radius=5.0))))
 
 
 # -- model kernels -----------------------------------------------------------------------------
@@ -211,3 +219,30 @@ def test_failures_keep_samples():
     vanishing = pack_gains(beta_tolerance=1e9)
     t, S, status, message = integrate_closed_loop(loop.pp, loop.pc, vanishing, s0, 3.0, 0.05)
     assert status == "controller_error" and "sum of beta vanished" in message and len(t) == 0
+
+
+@pytest.mark.parametrize("head", ["filtered", "exact"])
+def test_simulate_system_equals_reference(head):
+    scenario = Scenario.paper()
+    smooth = ViscousFriction(1, 9) + FRICTIONS["coulomb-smooth"]  # the reference crawls through exact sign()
+    plant = scenario.build_plant().replace(mass=0.6, friction=smooth)
+    guidance = LOSGuidance(2.0, StraightLine((1.0, -0.5), 0.3))
+    controller = VHCController(scenario.build_plant(), guidance=guidance, head_reference=head)
+    x0, xdot0 = scenario.initial_state()
+    options = SolverOptions(sample_dt=0.1)
+    fast = simulate_system(plant, controller, x0, xdot0, 3.0, options, metadata={"engine": "fast"})
+    ref = reference_simulate_system(plant, controller, x0, xdot0, 3.0, options, metadata={"engine": "fast"})
+    assert (fast.status, fast.message, fast.state_names, fast.controller) == (
+        ref.status, ref.message, ref.state_names, ref.controller
+    )  # fmt: skip
+    assert fast.metadata == ref.metadata and fast.v_ref is None and fast.path_length == ref.path_length
+    np.testing.assert_array_equal(fast.t, ref.t)
+    for name in ("x", "xdot", "z", "tau", "y", "ydot", "cross_track", "los_angle", "path_s"):
+        np.testing.assert_allclose(getattr(fast, name), getattr(ref, name), rtol=0, atol=1e-7, err_msg=name)
+    # On the same samples, the compiled outputs equal the controller's to round-off.
+    for k in range(0, len(fast.t), 7):
+        out = controller.evaluate(fast.t[k], fast.x[k], fast.xdot[k], fast.z[k])
+        close(fast.tau[k], out.tau)
+        close(np.append(fast.y[k], fast.ydot[k]), np.append(out.y, out.ydot))
+        got = [fast.cross_track[k], fast.los_angle[k], fast.path_s[k]]
+        close(got, [out.cross_track, out.los_angle, out.path_s])

@@ -7,7 +7,7 @@ code is cached on disk (``cache=True``), so only the first process pays for comp
 """
 
 from .closed_loop import FastClosedLoop, pack_controller, pack_gains, supports_controller
-from .integrator import integrate_closed_loop, run_closed_loop, sample_grid
+from .integrator import integrate_closed_loop, run_closed_loop, sample_grid, simulate_system
 from .plant import FastModel, pack_robot, supports
 
 __all__ = [
@@ -19,6 +19,7 @@ __all__ = [
     "pack_robot",
     "run_closed_loop",
     "sample_grid",
+    "simulate_system",
     "supports",
     "supports_controller",
 ]

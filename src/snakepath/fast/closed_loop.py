@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .plant import _BETA, _R0, _TAU, _VAR, _fd, _lt_after, _pl, make_work, pack_robot, supports
+from .plant import _BETA, _R0, _TAU, _VAR, N_WORK, _fd, _lt_after, _pl, make_work, pack_robot, supports
 
 #: Status codes returned by :func:`closed_loop_rhs` (0 = fine).
 OK, NOT_FINITE, TOO_LARGE, BETA_VANISHED = 0, 1, 2, 3
@@ -30,14 +30,21 @@ HEAD_MODES = {"filtered": 0.0, "exact": 1.0}
 
 
 def supports_controller(controller) -> bool:
-    """True when ``controller`` is exactly the paper's :class:`~snakepath.control.VHCController`
-    (no overridden ``head_swing``) on a straight line, with a compilable model."""
+    """True when ``controller`` is the paper's :class:`~snakepath.control.VHCController` as
+    compiled here: exactly that class (no overridden ``head_swing``), plain
+    :class:`~snakepath.control.LOSGuidance` on a :class:`~snakepath.paths.StraightLine`, no
+    speed loop, the five states of the paper, and a compilable model (:func:`supports`)."""
+    from ..control.guidance import LOSGuidance
     from ..control.vhc import VHCController
     from ..paths import StraightLine
 
     return (
         type(controller) is VHCController
+        and type(controller.guidance) is LOSGuidance
         and type(controller.guidance.path) is StraightLine
+        and not getattr(controller.guidance.path, "tracked", False)
+        and getattr(controller, "speed", None) is None
+        and len(controller.state_names) == 5
         and controller.head_reference in HEAD_MODES
         and supports(controller.model)
     )
@@ -138,6 +145,10 @@ def closed_loop_rhs(t, s, pp, pc, cp, W, out):
         ddref = -big_d * eddot / r + 2.0 * big_d * e * edot * edot / (r * r)
     y_n = s[n - 1] - ref
     yd_n = s[nq + n - 1] - dref
+    W[_Y, n - 1] = y_n
+    W[_YD, n - 1] = yd_n
+    W[_DIAG, 1] = e
+    W[_DIAG, 2] = phi_n
 
     # Dynamic compensator (58) and joint law (52) with d2Phi_i = -omega^2 S_i + phi0_ddot (57).
     w2 = omega * omega
@@ -162,10 +173,38 @@ def closed_loop_rhs(t, s, pp, pc, cp, W, out):
 
 
 @njit(cache=True)
-def last_torques(W, tau):
-    """Copy the torques of the last :func:`closed_loop_rhs` call out of ``W``."""
-    for i in range(tau.shape[0]):
-        tau[i] = W[_TAU, i]
+def outputs_kernel(t, S, pp, pc, cp, tau, y, ydot, e, los, path_s):
+    """Controller outputs at every sample ``S[k]`` (the arrays of :class:`snakepath.sim.Result`).
+
+    ``tau`` (T, N-1), ``y, ydot`` (T, N) of eq. (47)-(49), cross-track error ``e``, LOS angle
+    ``Phi_N(x)`` (44) and the arc length along the line; left as NaN where the controller is
+    undefined (``sum(beta)`` vanished) or the state is not finite. ``cp[15]`` is ignored.
+    """
+    T, nc = S.shape
+    n = (nc - 9) // 2
+    W = np.empty((N_WORK, n + 2))
+    out = np.empty(nc)
+    cpi = cp.copy()
+    cpi[15] = np.inf
+    sg, cg = math.sin(cp[12]), math.cos(cp[12])
+    for k in range(T):
+        st = closed_loop_rhs(t[k], S[k], pp, pc, cpi, W, out)
+        if st != OK:
+            tau[k, :] = np.nan
+            y[k, :] = np.nan
+            ydot[k, :] = np.nan
+            e[k] = np.nan
+            los[k] = np.nan
+            path_s[k] = np.nan
+            continue
+        for i in range(n - 1):
+            tau[k, i] = W[_TAU, i]
+        for i in range(n):
+            y[k, i] = W[_Y, i]
+            ydot[k, i] = W[_YD, i]
+        e[k] = W[_DIAG, 1]
+        los[k] = W[_DIAG, 2]
+        path_s[k] = cg * (S[k, n] - cp[10]) + sg * (S[k, n + 1] - cp[11])
 
 
 class FastClosedLoop:

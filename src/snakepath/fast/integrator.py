@@ -20,8 +20,17 @@ import numpy as np
 from numba import njit
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
-from .closed_loop import _DIAG, BETA_VANISHED, NOT_FINITE, TOO_LARGE, FastClosedLoop, closed_loop_rhs
-from .plant import N_WORK
+from .closed_loop import (
+    _DIAG,
+    BETA_VANISHED,
+    NOT_FINITE,
+    TOO_LARGE,
+    FastClosedLoop,
+    closed_loop_rhs,
+    outputs_kernel,
+    supports_controller,
+)
+from .plant import N_WORK, supports
 
 _NS = _dop.N_STAGES  # 12
 _A = np.ascontiguousarray(_dop.A, dtype=np.float64)  # (16, 16), rows 13..15 for dense output
@@ -357,4 +366,40 @@ def run_closed_loop(plant, controller, s0, t_final, options=None, *, info=None):
     return t, S, Status(status), message
 
 
-__all__ = ["integrate_closed_loop", "run_closed_loop", "sample_grid"]
+def simulate_system(plant, controller, x0, xdot0, t_final, options=None, *, progress=False, metadata=None):
+    """Compiled :func:`snakepath.sim.simulate_system`: same arguments, same :class:`~snakepath.sim.Result`.
+
+    The run and the per-sample controller outputs (``tau``, ``y``, ``ydot``, cross-track
+    error, LOS angle, arc length) are both compiled. ``progress`` is accepted and ignored.
+    Requires :func:`~snakepath.fast.supports` (plant) and
+    :func:`~snakepath.fast.supports_controller`; raises ``TypeError`` otherwise.
+    """
+    from ..sim.result import Result, Status
+
+    if not supports(plant):
+        raise TypeError(f"plant friction {plant.friction!r} cannot be compiled (snakepath.fast.supports)")
+    if not supports_controller(controller):
+        name = type(controller).__name__
+        raise TypeError(f"{name} cannot be compiled (snakepath.fast.supports_controller)")
+    if not (math.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"t_final must be finite and > 0 (got {t_final})")
+    x0 = plant.check_state(x0, "x0")
+    xdot0 = plant.check_state(xdot0, "xdot0")
+    s0 = np.concatenate([x0, xdot0, controller.initial_state(x0, xdot0)])
+    loop = FastClosedLoop(plant, controller, getattr(options, "max_state", 1e6))
+    t, S, status, message = run_closed_loop(plant, controller, s0, t_final, options)
+    n, T = plant.n_links, len(t)
+    tau, y, ydot = np.empty((T, n - 1)), np.empty((T, n)), np.empty((T, n))
+    e, los, path_s = np.empty(T), np.empty(T), np.empty(T)
+    outputs_kernel(np.ascontiguousarray(t), np.ascontiguousarray(S), loop.pp, loop.pc, loop.cp,
+                   tau, y, ydot, e, los, path_s)  # fmt: skip
+    nq = n + 2
+    return Result(
+        t=np.asarray(t), x=S[:, :nq], xdot=S[:, nq : 2 * nq], z=S[:, 2 * nq :], tau=tau, y=y, ydot=ydot,
+        cross_track=e, los_angle=los, path_s=path_s, status=Status(status).value, message=message,
+        state_names=tuple(controller.state_names), controller=controller.name, metadata=dict(metadata or {}),
+        v_ref=None, path_length=None,
+    )  # fmt: skip
+
+
+__all__ = ["integrate_closed_loop", "run_closed_loop", "sample_grid", "simulate_system"]
