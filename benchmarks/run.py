@@ -145,7 +145,6 @@ def us(v):
 
 
 def table(rows, starts, quick) -> str:
-    ns = [r["N"] for r in rows]
     lines = [
         "# Fast path benchmarks (issue 5)",
         "",
@@ -169,11 +168,16 @@ def table(rows, starts, quick) -> str:
             f"| {r['scen_ref'] / r['scen_fast']:.0f}x |"
         )
     keys = ["fd_fast", "fd_ref", "mj_forward", "mj_step", "rhs_fast", "rhs_ref"]
-    exps = {k: exponent(ns, [r[k] for r in rows]) for k in keys + ["scen_fast", "scen_ref"]}
-    lines.append(
-        "| exponent k (cost ~ N^k) | " + " | ".join(f"{exps[k]:.2f}" for k in keys) + " | | "
-        f"| {exps['scen_fast']:.2f} | {exps['scen_ref']:.2f} | |"
-    )
+    for label, lo in (("all N", 0), ("N >= 20", 20)):
+        sel = [r for r in rows if r["N"] >= lo]
+        if len(sel) < 2:
+            continue
+        ns_sel = [r["N"] for r in sel]
+        exps = {k: exponent(ns_sel, [r[k] for r in sel]) for k in keys + ["scen_fast", "scen_ref"]}
+        lines.append(
+            f"| exponent k, {label} (cost ~ N^k) | " + " | ".join(f"{exps[k]:.2f}" for k in keys) + " | | "
+            f"| {exps['scen_fast']:.2f} | {exps['scen_ref']:.2f} | |"
+        )
     lines += [
         "",
         f"Scenario: the paper's (Section V), {T_FINAL:.0f} s, DOP853 rtol {RTOL:g} atol {ATOL:g}, "
@@ -182,8 +186,13 @@ def table(rows, starts, quick) -> str:
         "FD fast and RHS fast are the compiled kernels called from Python (dispatch included, ~0.5-1 µs).",
         "MuJoCo: a plain MJCF chain with the same links (`benchmarks/mujoco_chain.py`), joint damping "
         "instead of ground friction, called from Python.",
+        "The fast path costs O(N) per call: no N x N matrix is formed (prefix sums for K, V = K^T K), "
+        "forward dynamics solves a block-tridiagonal system in the joint forces, and the controller needs "
+        "only the last row of M_a; the exponent below 1 over all N is the fixed per-call cost.",
         "",
-        "## Process start (paper scenario, 300 s, N = 4)",
+        "## Process start (`snakepath.fast.simulate_system`, paper scenario, 300 s, N = 4)",
+        "",
+        "The run includes the compiled per-sample controller outputs of the `Result` (6001 samples).",
         "",
         "| process | import (s) | first run (s) | second run, same process (s) | whole process (s) |",
         "|---|---:|---:|---:|---:|",
