@@ -46,6 +46,18 @@ class Sticky(FrictionModel):
         return 2.0 * v_tangential, 3.0 * v_normal
 
 
+def test_kernels_are_cached_on_disk():
+    from snakepath.fast import closed_loop, integrator, plant
+
+    kernels = [
+        plant.mass_matrix_kernel, plant.bias_kernel, plant.forward_dynamics_kernel,
+        plant.partial_linearization_kernel, plant.linearizing_torque_kernel, closed_loop.closed_loop_rhs,
+        closed_loop.outputs_kernel, integrator._dop853_closed_loop,
+    ]  # fmt: skip
+    for kernel in kernels:
+        assert type(kernel._cache).__name__ == "FunctionCache", kernel
+
+
 def paper_start(plant, controller):
     x0 = plant.straight_state(0.0, (0.0, 1.0))
     xdot0 = np.zeros(plant.n_coordinates)
