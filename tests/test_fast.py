@@ -195,7 +195,7 @@ def test_fast_run_matches_reference_model_with_scipy():
     sol = solve_ivp(reference_rhs(plant, controller), (0, 10.0), s0, method="DOP853", rtol=1e-8, atol=1e-9,
                     t_eval=t)  # fmt: skip
     assert status == "completed"
-    np.testing.assert_allclose(S, sol.y.T, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(S, sol.y.T, rtol=0, atol=1e-9)  # measured 3.5e-13: the same steps
 
 
 def test_paper_scenario_converged():
