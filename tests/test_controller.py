@@ -166,3 +166,20 @@ def test_default_tolerance_is_tight_enough():
     )
     a, b = simulate(short), simulate(tighter)
     assert np.abs(a.x - b.x).max() < 1e-5
+
+
+def test_auto_engine_is_the_fast_one_and_agrees_with_the_reference():
+    sc = Scenario.from_dict({**Scenario.paper().to_dict(), "simulation": {"t_final": 20.0}})
+    fast, ref = simulate(sc), simulate(sc, engine="reference")
+    assert fast.metadata["engine"] == "fast" and ref.metadata["engine"] == "reference"
+    np.testing.assert_allclose(fast.x, ref.x, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fast.tau, ref.tau, rtol=0, atol=1e-9)
+    assert fast.metrics()["status"] == ref.metrics()["status"] == "completed"
+
+
+def test_engine_falls_back_to_the_reference_where_fast_does_not_apply():
+    data = Scenario.paper().to_dict()
+    data["simulation"] = {"t_final": 2.0, "method": "RK45"}
+    assert simulate(Scenario.from_dict(data)).metadata["engine"] == "reference"
+    with pytest.raises(ValueError, match="engine"):
+        simulate(Scenario.paper(), engine="gpu")

@@ -27,7 +27,7 @@ def _with(sc: Scenario, **sections) -> Scenario:
 
 
 def test_paper_straight_line_is_bit_identical_to_before():
-    r = simulate(_with(Scenario.paper(), simulation={"t_final": 30.0}))
+    r = simulate(_with(Scenario.paper(), simulation={"t_final": 30.0}), engine="reference")
     assert r.state_names == ("phi_0", "dphi_0", "eta", "Omega_1", "Omega_2")
     assert r.v_ref is None and r.metrics()["speed_error_rel_after_settling"] is None
     assert r.metrics()["path_fraction_completed"] is None

@@ -40,6 +40,7 @@ def test_results_in_input_order_and_failures_reported(workers):
         assert results[i].ok
         assert results[i].x[0, 5] == pytest.approx(scenarios[i].initial.p[1])
     np.testing.assert_array_equal(results[2].x, simulate(scenarios[2]).x)
+    assert results[2].metadata["engine"] == "fast"
 
 
 def test_bad_arguments():

@@ -5,9 +5,18 @@ from __future__ import annotations
 from .scenario import Scenario
 from .sim import Result, SolverOptions, simulate_system
 
+ENGINES = ("auto", "fast", "reference")
+
+
+def fast_engine_applies(plant, controller, options: SolverOptions) -> bool:
+    """True when the compiled engine (``snakepath.fast``) can run this closed loop exactly."""
+    from . import fast
+
+    return options.method == "DOP853" and fast.supports(plant) and fast.supports_controller(controller)
+
 
 def simulate(
-    scenario: Scenario | None = None, *, progress: bool = False, engine: str = "reference"
+    scenario: Scenario | None = None, *, progress: bool = False, engine: str | None = None
 ) -> Result:
     """Run a scenario (the paper's by default) and return its :class:`~snakepath.sim.Result`.
 
@@ -16,25 +25,33 @@ def simulate(
     scenario : Scenario, optional
         What to run; ``Scenario.paper()`` if omitted.
     progress : bool
-        Show a progress bar over simulated time.
-    engine : {"reference"}
-        ``"reference"``: the readable NumPy model with SciPy's solver.
+        Show a progress bar over simulated time (reference engine; the fast one needs none).
+    engine : {"auto", "fast", "reference"}, optional
+        ``"reference"``: the readable NumPy model stepped by SciPy's solver. ``"fast"``: the
+        compiled model, controller and DOP853 of :mod:`snakepath.fast` (same equations, same
+        error control; agrees with the reference to ~1e-12, ``tests/test_fast.py``).
+        ``"auto"`` (default: the scenario's ``simulation.engine``) takes the fast engine
+        whenever it covers the plant, controller and method, else the reference.
     """
     scenario = scenario or Scenario.paper()
-    if engine != "reference":
-        raise ValueError(f"engine must be 'reference' (got {engine!r})")
+    engine = engine or scenario.simulation.engine
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {ENGINES} (got {engine!r})")
     plant = scenario.build_plant()
     controller = scenario.build_controller(plant)
     x0, xdot0 = scenario.initial_state()
     sim = scenario.simulation
     options = SolverOptions(method=sim.method, rtol=sim.rtol, atol=sim.atol, sample_dt=sim.sample_dt)
-    return simulate_system(
-        plant,
-        controller,
-        x0,
-        xdot0,
-        sim.t_final,
-        options,
-        progress=progress,
-        metadata={"scenario": scenario.to_dict(), "engine": engine},
-    )
+    use_fast = engine == "fast" or (engine == "auto" and fast_engine_applies(plant, controller, options))
+    if use_fast:
+        from . import fast
+
+        run = fast.simulate_system
+        used = "fast"
+    else:
+        run = simulate_system
+        used = "reference"
+    return run(
+        plant, controller, x0, xdot0, sim.t_final, options, progress=progress,
+        metadata={"scenario": scenario.to_dict(), "engine": used},
+    )  # fmt: skip

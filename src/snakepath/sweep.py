@@ -34,7 +34,7 @@ class FailedRun:
         return {"status": self.status, "error": f"{self.error_type}: {self.message}"}
 
 
-def _run_one(index: int, scenario: Scenario, engine: str) -> Result | FailedRun:
+def _run_one(index: int, scenario: Scenario, engine: str | None) -> Result | FailedRun:
     try:
         return simulate(scenario, engine=engine)
     except Exception as exc:  # reported in the list, not raised: one bad run must not lose the rest
@@ -53,7 +53,7 @@ def simulate_many(
     scenarios: Iterable[Scenario],
     workers: int | None = None,
     *,
-    engine: str = "reference",
+    engine: str | None = None,
     client=None,
     progress: bool = False,
 ) -> list[Result | FailedRun]:
@@ -64,8 +64,8 @@ def simulate_many(
     scenarios : iterable of Scenario
     workers : int, optional
         Local processes (default: the usable cores). ``1`` runs in this process.
-    engine : str
-        Passed to :func:`snakepath.simulate`.
+    engine : str, optional
+        Passed to :func:`snakepath.simulate` (default: each scenario's ``simulation.engine``).
     client : dask.distributed.Client, optional
         Run on this Dask cluster instead of local processes (``pip install -e '.[dask]'``).
     progress : bool
@@ -105,7 +105,7 @@ def simulate_many(
     return out  # type: ignore[return-value]
 
 
-def _on_dask(client, scenarios: Sequence[Scenario], engine: str, progress: bool):
+def _on_dask(client, scenarios: Sequence[Scenario], engine: str | None, progress: bool):
     futures = [client.submit(_run_one, i, sc, engine, pure=False) for i, sc in enumerate(scenarios)]
     if progress:
         from dask.distributed import progress as dask_progress
