@@ -145,7 +145,8 @@ Gains: k_p = {c.kp}, k_d = {c.kd}, k_pθN = {c.kp_head}, k_dθN = {c.kd_head},
 - ẋ(0) = {list(map(float, xdot0))}
 - controller states ({names}) = {list(map(float, z0))} — the filter at rest at the initial LOS angle.
 - simulated for {scenario.simulation.t_final:g} s with {scenario.simulation.method},
-  rtol = {scenario.simulation.rtol:g}, atol = {scenario.simulation.atol:g}; wall time {sim_seconds:.1f} s.
+  rtol = {scenario.simulation.rtol:g}, atol = {scenario.simulation.atol:g}, engine
+  {result.metadata.get("engine", "?")}; wall time {sim_seconds:.1f} s.
 - status: {result.status} ({result.message})
 
 ## Metrics
