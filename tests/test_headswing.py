@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from snakepath import Scenario, Serpenoid, SnakeRobot, ViscousFriction, simulate_system
+from snakepath import Scenario, Serpenoid, SnakeRobot, ViscousFriction, simulate, simulate_system
 from snakepath.control import HeadSwing, HeadSwingVHC, OpenLoopGait, free_gait_head_swing
+from snakepath.control.headswing import triple_pole_filter
 from snakepath.sim import SolverOptions
 
 TIGHT = SolverOptions(rtol=1e-11, atol=1e-12, sample_dt=0.1)
@@ -18,12 +19,14 @@ def _second_order(y0, yd0, kp, kd, t):
     return np.array([(expm(A * tk) @ [y0, yd0])[0] for tk in t])
 
 
-@pytest.mark.parametrize("head_reference", ["filtered", "exact"])
-def test_outputs_follow_the_closed_form_decay(head_reference):
-    """(53) and (59) still hold with the swing in the head constraint."""
+@pytest.mark.parametrize(
+    "head_reference, design", [("filtered", "triple-pole"), ("filtered", "paper"), ("exact", "triple-pole")]
+)
+def test_outputs_follow_the_closed_form_decay(head_reference, design):
+    """(53) and (59) still hold with the swing in the head constraint, for either filter design."""
     sc = Scenario.paper()
     plant = sc.build_plant()
-    ctrl = HeadSwingVHC(model=plant, head_reference=head_reference)
+    ctrl = HeadSwingVHC(model=plant, head_reference=head_reference, reference_design=design)
     x0, xdot0 = sc.initial_state()
     res = simulate_system(plant, ctrl, x0, xdot0, 10.0, TIGHT)
     assert res.ok, res.message
@@ -33,8 +36,35 @@ def test_outputs_follow_the_closed_form_decay(head_reference):
         assert np.abs(res.y[:, i] - expected).max() <= 1e-6
     expected = _second_order(res.y[0, -1], res.ydot[0, -1], g.kp_head, g.kd_head, res.t)
     assert np.abs(res.y[:, -1] - expected).max() <= 1e-6
-    # the head error includes the swing: y_N(0) = theta_N(0) - (Phi_LOS(0) + H(0))
-    assert res.y[0, -1] == pytest.approx(math.atan(1 / 3) - ctrl.swing(0.0)[0])
+    # the head error includes the swing: y_N(0) = theta_N(0) - (reference(0) + H(0)); the
+    # triple-pole filter starts at the body's heading (0), the paper's on Phi_LOS(0)
+    ref0 = 0.0 if (design, head_reference) == ("triple-pole", "filtered") else -math.atan(1 / 3)
+    assert res.y[0, -1] == pytest.approx(-ref0 - ctrl.swing(0.0)[0])
+
+
+def test_triple_pole_filter_places_the_los_loop_poles():
+    """e' = U Omega_1 with (62) driven by -e/Delta: a triple pole at -3 U / Delta."""
+    U, D = 0.0515, 3.0
+    f = triple_pole_filter(U, D)
+    wn, z = f.natural_frequency, f.damping
+    roots = np.roots([1.0, 2 * z * wn, wn**2, wn**2 * U / D])
+    assert np.allclose(roots, -3 * U / D, atol=1e-4)  # a triple root is ill-conditioned: ~cbrt(eps)
+    ctrl = Scenario.from_dict({"controller": {"type": "vhc-headswing"}}).build_controller()
+    assert ctrl.reference_design == "triple-pole"
+    assert ctrl.reference_filter == triple_pole_filter(ctrl.swing.speed, 3.0)
+    paper = Scenario.from_dict({"controller": {"type": "vhc-headswing", "swing_reference": "paper"}})
+    assert paper.build_controller().reference_filter.natural_frequency == 0.8
+    with pytest.raises(ValueError, match="reference_design"):
+        HeadSwingVHC(model=SnakeRobot.paper(), reference_design="fast")
+
+
+def test_triple_pole_head_swing_reaches_the_band_before_111_s():
+    """Paper scenario (Delta = 3 m): |e| < 5 cm from 111 s on (classic LOS: 125.5 s)."""
+    sc = Scenario.from_dict({"controller": {"type": "vhc-headswing"}, "simulation": {"t_final": 130.0}})
+    res = simulate(sc)
+    assert res.ok, res.message
+    assert np.abs(res.cross_track[res.t >= 111.0]).max() < 0.05
+    assert res.x[-1, sc.robot.n_links] > 0.05 * 130.0 - 0.3  # near the free gait's speed
 
 
 def _unsteered_head_swing(robot, gait, periods=5):

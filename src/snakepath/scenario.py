@@ -131,6 +131,8 @@ class ControllerSpec(_Section):
     heading_gain: float = 0.2  # classic-los: phi_0 = heading_gain (theta_bar - theta_ref)
     swing_harmonics: Annotated[int, Field(ge=1, le=20)] = 1  # vhc-headswing: harmonics of H(eta)
     swing_align_with_travel: bool = False  # vhc-headswing: constant term of H (docs/comparison.md)
+    # vhc-headswing: head-reference filter; "triple-pole" ignores filter_natural_frequency/damping
+    swing_reference: Literal["triple-pole", "paper"] = "triple-pole"
 
 
 PATH_FIELDS = {  # fields each path type accepts (besides ``type``); docs/paths-and-speed.md
@@ -395,7 +397,10 @@ class Scenario(_Section):
         )
         if c.type == "vhc-headswing":
             return HeadSwingVHC(
-                **common, swing_harmonics=c.swing_harmonics, align_with_travel=c.swing_align_with_travel
+                **common,
+                swing_harmonics=c.swing_harmonics,
+                align_with_travel=c.swing_align_with_travel,
+                reference_design=c.swing_reference,
             )
         return VHCController(**common)
 

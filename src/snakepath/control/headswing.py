@@ -12,6 +12,17 @@ so on the constraint manifold the robot moves as the free gait does, only steere
 (47) keeps relative degree two: ``d^2 Phi_N`` gains ``omega^2 H''(eta)`` (``eta'' = 0``), which
 :meth:`VHCController.evaluate` adds to the compensator (58); the errors still obey (53), (59).
 
+The head reference (``reference_design``). ``"paper"``: the filter (62) as given (omega_n = 0.8,
+psi_f = 0.8), started on the LOS angle. ``"triple-pole"`` (default): on the constraint manifold
+the CM travels along the mean link angle at the free gait's speed ``U``, so near the path
+``e' = U theta_bar``, ``theta_bar ~ Omega_1`` and the filter (62) closes a third-order loop
+``s^3 + 2 psi_f omega_n s^2 + omega_n^2 s + omega_n^2 U / Delta``. Its fastest non-oscillating
+decay is a triple pole at ``-a``, ``a = 3 U / Delta`` (three times the rate ``U / Delta`` of
+ideal LOS): ``omega_n = sqrt(3) a``, ``psi_f = sqrt(3) / 2``. The filter state then *is* the
+commanded heading, so it starts at the body's heading (``Omega_1 = theta_bar``, ``Omega_2 =
+theta_bar'``), not on the LOS angle. Nothing is tuned: ``U`` is the computed free gait's speed,
+``Delta`` the scenario's look-ahead. The output and (58) are unchanged (relative degree two).
+
 ``H`` is computed, never typed in: the periodic steady state of the unsteered gait (joints
 exactly on ``S(eta)``, ``phi_0 = 0``) is integrated with the controller's own model, and the head
 angle minus its mean and drift over the last whole periods is fitted by Fourier harmonics of
@@ -28,9 +39,11 @@ from scipy.integrate import solve_ivp
 
 from ..model import SnakeRobot
 from .gait import Serpenoid
+from .guidance import ReferenceFilter
 from .vhc import VHCController
 
 SAMPLES_PER_PERIOD = 128
+REFERENCE_DESIGNS = ("triple-pole", "paper")
 
 
 @dataclass(frozen=True)
@@ -163,6 +176,19 @@ def fit_head_swing(free: FreeGait, harmonics: int = 1, fit_periods: int = 2) -> 
     )
 
 
+def triple_pole_filter(speed: float, look_ahead: float) -> ReferenceFilter:
+    """Filter (62) placing the linearised LOS loop's poles at ``-3 U / Delta`` (triple).
+
+    ``e' = U Omega_1`` with (62) driven by ``-e / Delta`` has the characteristic polynomial
+    ``s^3 + 2 psi omega_n s^2 + omega_n^2 s + omega_n^2 U / Delta``; ``(s + a)^3`` needs
+    ``omega_n^2 = 3 a^2``, ``2 psi omega_n = 3 a`` and ``a^3 = 3 a^2 U / Delta``.
+    """
+    if not (speed > 0 and look_ahead > 0):
+        raise ValueError(f"speed and look_ahead must be > 0 (got {speed}, {look_ahead})")
+    a = 3.0 * speed / look_ahead
+    return ReferenceFilter(math.sqrt(3.0) * a, math.sqrt(3.0) / 2.0)
+
+
 _CACHE: dict = {}
 
 
@@ -203,20 +229,40 @@ class HeadSwingVHC(VHCController):
         :func:`free_gait_head_swing`).
     swing : HeadSwing, optional
         Use this ``H`` instead of computing it from the model and gait.
+    reference_design : {"triple-pole", "paper"}
+        ``"triple-pole"`` (default) replaces ``reference_filter`` by the triple-pole design of the
+        module docstring and starts it at the body's heading; ``"paper"`` keeps
+        ``reference_filter`` and the paper's start on the LOS angle.
     """
 
     swing_harmonics: int = 1
     align_with_travel: bool = False
     swing: HeadSwing | None = field(default=None)
+    reference_design: str = "triple-pole"
 
     name = "vhc-headswing"
 
     def __post_init__(self):
         super().__post_init__()
+        if self.reference_design not in REFERENCE_DESIGNS:
+            raise ValueError(
+                f"reference_design must be one of {REFERENCE_DESIGNS} (got {self.reference_design!r})"
+            )
         if self.swing is None:
             self.swing = free_gait_head_swing(
                 self.model, self.gait, self.swing_harmonics, align_with_travel=self.align_with_travel
             )
+        if self.reference_design == "triple-pole":
+            self.reference_filter = triple_pole_filter(self.swing.speed, self.guidance.look_ahead)
+
+    def initial_state(self, x0, xdot0):
+        z = super().initial_state(x0, xdot0)
+        if self.reference_design == "triple-pole":
+            heading = float(self.model.link_angles(np.asarray(x0, dtype=float)).mean())
+            los = float(z[3])
+            z[3] = heading + 2 * math.pi * round((los - heading) / (2 * math.pi))  # LOS's branch
+            z[4] = float(self.model.link_angles(np.asarray(xdot0, dtype=float)).mean())
+        return z
 
     def head_swing(self, eta: float) -> tuple[float, float, float]:
         return self.swing(eta)
