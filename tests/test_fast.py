@@ -8,14 +8,29 @@ from scipy.integrate import solve_ivp
 
 from conftest import random_robot, random_state
 from snakepath import CoulombFriction, FrictionModel, NoFriction, SnakeRobot, ViscousFriction
-from snakepath.control import LOSGuidance, ReferenceFilter, Serpenoid, VHCController, VHCGains
+from snakepath.control import (
+    HeadSwing,
+    HeadSwingVHC,
+    LOSGuidance,
+    ReferenceFilter,
+    Serpenoid,
+    VHCController,
+    VHCGains,
+)
 from snakepath.control.integral_los import IntegralLOSGuidance
 from snakepath.control.speed import SpeedRegulator
 from snakepath.fast import FastModel, pack_robot, supports
-from snakepath.fast.closed_loop import FastClosedLoop, pack_gains, supports_controller
+from snakepath.fast.closed_loop import (
+    FastClosedLoop,
+    closed_loop_rhs,
+    pack_controller,
+    pack_gains,
+    supports_controller,
+)
 from snakepath.fast.integrator import integrate_closed_loop, run_closed_loop, sample_grid, simulate_system
 from snakepath.paths import StraightLine
 from snakepath.paths.circle import Circle
+from snakepath.runner import simulate
 from snakepath.scenario import Scenario
 from snakepath.sim import SolverOptions
 from snakepath.sim import closed_loop_rhs as reference_rhs
@@ -96,6 +111,51 @@ def test_supports_controller():
     assert not supports_controller(VHCController(plant, guidance=LOSGuidance(3.0, Circle(radius=5.0))))
 
 
+def random_swing(rng, harmonics):
+    return HeadSwing(
+        cosines=tuple(rng.normal(scale=0.3, size=harmonics)),
+        sines=tuple(rng.normal(scale=0.3, size=harmonics)),
+        offset=float(rng.normal(scale=0.1)),
+        speed=float(rng.uniform(0.02, 0.2)),
+    )
+
+
+def test_supports_head_swing_controller(rng):
+    plant = SnakeRobot.paper()
+    swing = random_swing(rng, 3)
+    controller = HeadSwingVHC(plant, swing=swing)
+    assert supports_controller(controller)
+    cp = pack_controller(controller)
+    np.testing.assert_array_equal(cp[16:], [3, swing.offset, *swing.cosines, *swing.sines])
+    assert not supports_controller(HeadSwingVHC(plant, swing=swing, speed=SpeedRegulator()))
+    assert not supports_controller(HeadSwingVHC(plant, swing=swing, guidance=IntegralLOSGuidance()))
+    assert not supports_controller(HeadSwingVHC(plant, swing=random_swing(rng, 21)))  # > MAX_HARMONICS
+
+    class Doubled(HeadSwing):  # a swing whose call is not its series
+        def __call__(self, eta):
+            return tuple(2 * v for v in super().__call__(eta))
+
+    assert not supports_controller(HeadSwingVHC(plant, swing=Doubled(swing.cosines, swing.sines, speed=0.1)))
+
+    class Sub(HeadSwingVHC):
+        pass
+
+    assert not supports_controller(Sub(plant, swing=swing))
+    # The paper's controller packs an empty swing, and its RHS is bit-identical with or
+    # without the tail (the swing arithmetic is skipped).
+    plain = VHCController(plant)
+    cp = pack_controller(plain)
+    np.testing.assert_array_equal(cp[16:], [0.0, 0.0])
+    np.testing.assert_array_equal(cp, pack_gains())
+    s = paper_start(plant, plain) + rng.normal(scale=0.3, size=17)
+    pp = pc = pack_robot(plant)
+    W = FastClosedLoop(plant, plain).work
+    out_full, out_short = np.empty(17), np.empty(17)
+    assert closed_loop_rhs(0.4, s, pp, pc, cp, W, out_full) == 0
+    assert closed_loop_rhs(0.4, s, pp, pc, cp[:16].copy(), W, out_short) == 0
+    np.testing.assert_array_equal(out_full, out_short)
+
+
 # -- model kernels -----------------------------------------------------------------------------
 @pytest.mark.parametrize("friction", list(FRICTIONS), ids=list(FRICTIONS))
 def test_model_equals_reference(rng, friction):
@@ -155,6 +215,33 @@ def test_closed_loop_rhs_equals_reference_controller(rng, head):
             close(fast.rhs(0.7, s), ref(0.7, s))
 
 
+@pytest.mark.parametrize("head", ["filtered", "exact"])
+@pytest.mark.parametrize("design", ["triple-pole", "paper"])
+def test_closed_loop_rhs_equals_reference_head_swing(rng, head, design):
+    for n in SIZES:
+        for friction in FRICTIONS.values():
+            plant = random_robot(rng, n, friction)
+            model = random_robot(rng, n, FRICTIONS["viscous"])
+            path = StraightLine((rng.normal(), rng.normal()), rng.uniform(-3, 3))
+            controller = HeadSwingVHC(
+                model,
+                Serpenoid(rng.uniform(0.1, 1), rng.uniform(0.2, 3), rng.uniform(0, 2)),
+                VHCGains(*rng.uniform(0.5, 8, 4)),
+                LOSGuidance(rng.uniform(0.5, 5), path),
+                ReferenceFilter(rng.uniform(0.2, 2), rng.uniform(0.3, 1.2)),
+                head_reference=head,
+                swing=random_swing(rng, int(rng.integers(1, 9))),
+                reference_design=design,
+            )
+            fast = FastClosedLoop(plant, controller)
+            ref = reference_rhs(plant, controller)
+            x, xdot = random_state(rng, plant)
+            z = rng.normal(size=5)
+            z[2] *= 30  # the gait phase grows with time
+            s = np.concatenate([x, xdot, z])
+            close(fast.rhs(0.7, s), ref(0.7, s))
+
+
 def test_closed_loop_rhs_flags():
     plant = SnakeRobot.paper()
     s = paper_start(plant, VHCController(plant))
@@ -187,6 +274,19 @@ def test_integrator_equals_scipy_dop853():
         assert info["nfev"] == sol.nfev
         np.testing.assert_array_equal(t, sol.t)
         np.testing.assert_allclose(S, sol.y.T, rtol=0, atol=1e-11)
+
+
+def test_integrator_equals_scipy_dop853_head_swing(rng):
+    """Also guards the on-disk cache: the integrator inlines the RHS of another file."""
+    plant = SnakeRobot.paper()
+    controller = HeadSwingVHC(plant, swing=random_swing(rng, 4))
+    loop = FastClosedLoop(plant, controller)
+    s0 = paper_start(plant, controller)
+    info = {}
+    t, S, status, _ = integrate_closed_loop(loop.pp, loop.pc, loop.cp, s0, 4.0, 0.05, 1e-8, 1e-9, info=info)
+    sol = solve_ivp(loop.rhs, (0, 4.0), s0, method="DOP853", rtol=1e-8, atol=1e-9, t_eval=t)
+    assert status == "completed" and info["nfev"] == sol.nfev
+    np.testing.assert_allclose(S, sol.y.T, rtol=0, atol=1e-11)
 
 
 def test_fast_run_matches_reference_model_with_scipy():
@@ -258,3 +358,25 @@ def test_simulate_system_equals_reference(head):
         close(np.append(fast.y[k], fast.ydot[k]), np.append(out.y, out.ydot))
         got = [fast.cross_track[k], fast.los_angle[k], fast.path_s[k]]
         close(got, [out.cross_track, out.los_angle, out.path_s])
+
+
+def test_head_swing_scenario_equals_reference():
+    """20 s of the head-swing VHC (free-gait H, triple-pole start at the body's heading):
+    engine "auto" takes the compiled engine, which agrees with the reference to 1e-9."""
+    scenario = Scenario.from_dict({"controller": {"type": "vhc-headswing"}, "simulation": {"t_final": 20.0}})
+    fast = simulate(scenario)
+    ref = simulate(scenario, engine="reference")
+    assert fast.metadata["engine"] == "fast" and ref.metadata["engine"] == "reference"
+    assert fast.controller == ref.controller == "vhc-headswing"
+    assert fast.status == ref.status == "completed" and fast.state_names == ref.state_names
+    np.testing.assert_array_equal(fast.t, ref.t)
+    np.testing.assert_array_equal(fast.z[0], ref.z[0])  # the controller's own initial state
+    for name in ("x", "xdot", "z", "tau", "y", "ydot", "cross_track", "los_angle", "path_s"):
+        close(getattr(fast, name), getattr(ref, name), rtol=1e-9)  # measured 8e-12 (xdot)
+    controller = scenario.build_controller()
+    for k in range(0, len(fast.t), 37):
+        out = controller.evaluate(fast.t[k], fast.x[k], fast.xdot[k], fast.z[k])
+        close(fast.tau[k], out.tau)
+        # y decays to ~1e-11 on the manifold: round-off, not relative, agreement
+        np.testing.assert_allclose(np.append(fast.y[k], fast.ydot[k]), np.append(out.y, out.ydot), rtol=0,
+                                   atol=1e-13)  # fmt: skip

@@ -1,4 +1,5 @@
-"""One fused, compiled right-hand side for plant + the paper's VHC controller (eq. 43-62).
+"""One fused, compiled right-hand side for plant + the paper's VHC controller (eq. 43-62),
+optionally with the head swing of :class:`~snakepath.control.HeadSwingVHC`.
 
 State ``s = [x (N+2), xdot (N+2), z (5)]`` with ``z = [phi_0, phi_0_dot, eta, Omega_1,
 Omega_2]``, exactly as :func:`snakepath.sim.closed_loop_rhs` with a
@@ -8,7 +9,13 @@ packed by :func:`~snakepath.fast.plant.pack_robot`. Controller settings are pack
 :func:`pack_controller` into::
 
     cp = [alpha, omega, delta, kp, kd, kp_head, kd_head, Delta, omega_n, psi_f,
-          x0, y0, gamma, head (0 filtered, 1 exact), beta_tolerance, max_state]
+          x0, y0, gamma, head (0 filtered, 1 exact), beta_tolerance, max_state,
+          K, c_0, a_1 .. a_K, b_1 .. b_K]
+
+The tail is the head swing ``H(eta) = c_0 + sum_k (a_k cos k eta + b_k sin k eta)`` of
+:class:`~snakepath.control.HeadSwingVHC` (``Phi_N = Phi_LOS + H``): ``K = 0``, ``c_0 = 0`` for
+the paper's controller, whose arithmetic then skips the swing entirely (a 16-entry ``cp``
+without the tail is accepted too).
 """
 
 from __future__ import annotations
@@ -28,18 +35,68 @@ _SS, _Y, _YD, _DIAG = _R0, _R0 + 1, _R0 + 2, _R0 + 3
 
 HEAD_MODES = {"filtered": 0.0, "exact": 1.0}
 
+#: Index of ``K`` (harmonics of the head swing) in ``cp``; ``c_0, a_k, b_k`` follow.
+_SWING = 16
+#: Largest number of harmonics of ``H`` compiled (the scenario allows up to 20).
+MAX_HARMONICS = 20
+
+
+def _head_swing_series(controller):
+    """``(offset, cosines, sines)`` of ``controller``'s head swing, or None if it is not a
+    Fourier series this module can evaluate exactly (checked against ``head_swing`` itself)."""
+    from ..control.vhc import VHCController
+
+    if type(controller).head_swing is VHCController.head_swing:
+        return 0.0, (), ()
+    swing = getattr(controller, "swing", None)
+    try:
+        cos = tuple(float(a) for a in swing.cosines)
+        sin = tuple(float(b) for b in swing.sines)
+        offset = float(getattr(swing, "offset", 0.0))
+    except (AttributeError, TypeError, ValueError):
+        return None
+    if len(cos) != len(sin) or len(cos) > MAX_HARMONICS:
+        return None
+    if not all(math.isfinite(v) for v in (offset, *cos, *sin)):
+        return None
+    # The packed series must be what the controller evaluates (guards against a swing whose
+    # call is not this series): compare at a few phases, to round-off.
+    for eta in (0.0, 0.37, 1.9, -2.6, 5.1, 123.4):
+        try:
+            got = [float(v) for v in controller.head_swing(eta)]
+        except Exception:  # anything unexpected: not compilable
+            return None
+        want = _series(offset, cos, sin, eta)
+        scale = 1.0 + sum(abs(v) for v in (offset, *cos, *sin)) * (1 + len(cos)) ** 2
+        if len(got) != 3 or any(abs(g - w) > 1e-12 * scale for g, w in zip(got, want, strict=True)):
+            return None
+    return offset, cos, sin
+
+
+def _series(offset, cos, sin, eta):
+    h, dh, ddh = offset, 0.0, 0.0
+    for k, (a, b) in enumerate(zip(cos, sin, strict=True), start=1):
+        c, s = math.cos(k * eta), math.sin(k * eta)
+        h += a * c + b * s
+        dh += k * (b * c - a * s)
+        ddh -= k * k * (a * c + b * s)
+    return h, dh, ddh
+
 
 def supports_controller(controller) -> bool:
-    """True when ``controller`` is the paper's :class:`~snakepath.control.VHCController` as
-    compiled here: exactly that class (no overridden ``head_swing``), plain
-    :class:`~snakepath.control.LOSGuidance` on a :class:`~snakepath.paths.StraightLine`, no
-    speed loop, the five states of the paper, and a compilable model (:func:`supports`)."""
+    """True when ``controller`` is the paper's :class:`~snakepath.control.VHCController` or the
+    head-swing :class:`~snakepath.control.HeadSwingVHC` as compiled here: exactly one of those
+    classes (the head swing a Fourier series of at most :data:`MAX_HARMONICS` harmonics that
+    reproduces ``head_swing``), plain :class:`~snakepath.control.LOSGuidance` on a
+    :class:`~snakepath.paths.StraightLine`, no speed loop, the five states of the paper, and a
+    compilable model (:func:`supports`)."""
     from ..control.guidance import LOSGuidance
+    from ..control.headswing import HeadSwingVHC
     from ..control.vhc import VHCController
     from ..paths import StraightLine
 
     return (
-        type(controller) is VHCController
+        type(controller) in (VHCController, HeadSwingVHC)
         and type(controller.guidance) is LOSGuidance
         and type(controller.guidance.path) is StraightLine
         and not getattr(controller.guidance.path, "tracked", False)
@@ -47,16 +104,19 @@ def supports_controller(controller) -> bool:
         and len(controller.state_names) == 5
         and controller.head_reference in HEAD_MODES
         and supports(controller.model)
+        and _head_swing_series(controller) is not None
     )
 
 
 def pack_controller(controller, max_state: float = 1e6) -> np.ndarray:
-    """Settings of a :class:`~snakepath.control.VHCController` as the float array ``cp``."""
+    """Settings of a :class:`~snakepath.control.VHCController` (or
+    :class:`~snakepath.control.HeadSwingVHC`) as the float array ``cp``."""
     if not supports_controller(controller):
         name = type(controller).__name__
         raise TypeError(f"controller {name} cannot be compiled (see supports_controller)")
     g, k, lf = controller.gait, controller.gains, controller.reference_filter
     path = controller.guidance.path
+    offset, cos, sin = _head_swing_series(controller)
     return np.array(
         [
             g.amplitude, g.frequency, g.phase_shift,
@@ -64,6 +124,7 @@ def pack_controller(controller, max_state: float = 1e6) -> np.ndarray:
             controller.guidance.look_ahead, lf.natural_frequency, lf.damping,
             path.origin[0], path.origin[1], path.angle,
             HEAD_MODES[controller.head_reference], controller.beta_tolerance, max_state,
+            len(cos), offset, *cos, *sin,
         ],
         dtype=np.float64,
     )  # fmt: skip
@@ -72,12 +133,16 @@ def pack_controller(controller, max_state: float = 1e6) -> np.ndarray:
 def pack_gains(
     alpha=math.pi / 6, omega=80 * math.pi / 180, delta=math.pi / 2, kp=5.0, kd=4.0, kp_head=5.0,
     kd_head=5.0, look_ahead=3.0, omega_n=0.8, psi_f=0.8, origin=(0.0, 0.0), angle=0.0,
-    head="filtered", beta_tolerance=1e-9, max_state=1e6,
+    head="filtered", beta_tolerance=1e-9, max_state=1e6, swing_cosines=(), swing_sines=(),
+    swing_offset=0.0,
 ) -> np.ndarray:  # fmt: skip
-    """``cp`` from plain numbers (defaults: Section V of the paper)."""
+    """``cp`` from plain numbers (defaults: Section V of the paper, no head swing)."""
+    if len(swing_cosines) != len(swing_sines):
+        raise ValueError("swing_cosines and swing_sines must have the same length")
     return np.array(
         [alpha, omega, delta, kp, kd, kp_head, kd_head, look_ahead, omega_n, psi_f,
-         origin[0], origin[1], angle, HEAD_MODES[head], beta_tolerance, max_state],
+         origin[0], origin[1], angle, HEAD_MODES[head], beta_tolerance, max_state,
+         len(swing_cosines), swing_offset, *swing_cosines, *swing_sines],
         dtype=np.float64,
     )  # fmt: skip
 
@@ -143,6 +208,18 @@ def closed_loop_rhs(t, s, pp, pc, cp, W, out):
         ref = phi_n
         dref = -big_d * edot / r
         ddref = -big_d * eddot / r + 2.0 * big_d * e * edot * edot / (r * r)
+    # Head swing: Phi_N = Phi_LOS + H(eta), d/dt = omega d/deta (eta'' = 0), as the reference.
+    if cp.shape[0] > _SWING + 1:
+        nh = int(cp[_SWING])
+        if nh > 0 or cp[_SWING + 1] != 0.0:
+            h, dh, ddh = cp[_SWING + 1], 0.0, 0.0
+            for k in range(1, nh + 1):
+                a, b = cp[_SWING + 1 + k], cp[_SWING + 1 + nh + k]
+                c, sn = math.cos(k * eta), math.sin(k * eta)
+                h += a * c + b * sn
+                dh += k * (b * c - a * sn)
+                ddh -= k * k * (a * c + b * sn)
+            ref, dref, ddref = ref + h, dref + omega * dh, ddref + omega * omega * ddh
     y_n = s[n - 1] - ref
     yd_n = s[nq + n - 1] - dref
     W[_Y, n - 1] = y_n

@@ -7,6 +7,10 @@ no Python runs per step. Samples are taken on an output grid from each step's de
 exactly as ``solve_ivp(t_eval=...)`` and :func:`snakepath.sim.integrate` do. Steps and
 samples agree with SciPy's to round-off (the sums are taken in a different order).
 
+Numba's on-disk cache keys a kernel on its own file only: :func:`_dop853_closed_loop` inlines
+:func:`~snakepath.fast.closed_loop.closed_loop_rhs`, so a change to ``closed_loop.py`` or
+``plant.py`` needs a change here too (or a cleared ``__pycache__``) to take effect in it.
+
 A run stops, keeping the samples up to the last accepted step, when the right-hand side
 reports a state that is not finite or too large, or ``sum(beta)`` vanishing (eq. 58), or
 when the step size underflows.
@@ -339,7 +343,7 @@ def run_closed_loop(plant, controller, s0, t_final, options=None, *, info=None):
     ----------
     plant : SnakeRobot
         Must satisfy :func:`~snakepath.fast.supports`.
-    controller : VHCController
+    controller : VHCController or HeadSwingVHC
         Must satisfy :func:`~snakepath.fast.supports_controller`.
     s0 : ndarray
         ``[x0, xdot0, z0]``.
