@@ -380,3 +380,14 @@ def test_head_swing_scenario_equals_reference():
         # y decays to ~1e-11 on the manifold: round-off, not relative, agreement
         np.testing.assert_allclose(np.append(fast.y[k], fast.ydot[k]), np.append(out.y, out.ydot), rtol=0,
                                    atol=1e-13)  # fmt: skip
+
+
+def test_numba_cache_folder_is_keyed_by_the_sources(monkeypatch, tmp_path):
+    """A stale cache cannot be loaded after any file of snakepath.fast changes."""
+    import snakepath.fast as fast
+
+    if fast.CACHE_DIR is None:
+        pytest.skip("NUMBA_CACHE_DIR set by the user")
+    assert fast.CACHE_DIR.endswith(f"numba-{fast._source_digest()}")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert fast._cache_dir().startswith(str(tmp_path / "snakepath" / "numba-"))
