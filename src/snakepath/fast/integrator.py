@@ -7,9 +7,10 @@ no Python runs per step. Samples are taken on an output grid from each step's de
 exactly as ``solve_ivp(t_eval=...)`` and :func:`snakepath.sim.integrate` do. Steps and
 samples agree with SciPy's to round-off (the sums are taken in a different order).
 
-Numba's on-disk cache keys a kernel on its own file only: :func:`_dop853_closed_loop` inlines
-:func:`~snakepath.fast.closed_loop.closed_loop_rhs`, so a change to ``closed_loop.py`` or
-``plant.py`` needs a change here too (or a cleared ``__pycache__``) to take effect in it.
+Numba's on-disk cache keys a kernel on its own file only, and :func:`_dop853_closed_loop`
+inlines :func:`~snakepath.fast.closed_loop.closed_loop_rhs`; the package therefore keeps its
+cache in a folder named after a digest of all its sources (``snakepath.fast.CACHE_DIR``), so a
+change to ``closed_loop.py`` or ``plant.py`` recompiles this kernel too.
 
 A run stops, keeping the samples up to the last accepted step, when the right-hand side
 reports a state that is not finite or too large, or ``sum(beta)`` vanishing (eq. 58), or
