@@ -8,7 +8,7 @@ from scipy.linalg import expm
 
 from snakepath import Scenario, Serpenoid, SnakeRobot, ViscousFriction, simulate, simulate_system
 from snakepath.control import HeadSwing, HeadSwingVHC, OpenLoopGait, free_gait_head_swing
-from snakepath.control.headswing import triple_pole_filter
+from snakepath.control.headswing import manifold_gait_speed, max_speed_head_swing, triple_pole_filter
 from snakepath.sim import SolverOptions
 
 TIGHT = SolverOptions(rtol=1e-11, atol=1e-12, sample_dt=0.1)
@@ -20,13 +20,21 @@ def _second_order(y0, yd0, kp, kd, t):
 
 
 @pytest.mark.parametrize(
-    "head_reference, design", [("filtered", "triple-pole"), ("filtered", "paper"), ("exact", "triple-pole")]
+    "head_reference, design, swing_design",
+    [
+        ("filtered", "triple-pole", "max-speed"),
+        ("filtered", "paper", "free-gait"),
+        ("exact", "triple-pole", "max-speed"),
+    ],
 )
-def test_outputs_follow_the_closed_form_decay(head_reference, design):
-    """(53) and (59) still hold with the swing in the head constraint, for either filter design."""
+def test_outputs_follow_the_closed_form_decay(head_reference, design, swing_design):
+    """(53) and (59) still hold with the swing in the head constraint, for either filter design
+    and either swing design."""
     sc = Scenario.paper()
     plant = sc.build_plant()
-    ctrl = HeadSwingVHC(model=plant, head_reference=head_reference, reference_design=design)
+    ctrl = HeadSwingVHC(
+        model=plant, head_reference=head_reference, reference_design=design, swing_design=swing_design
+    )
     x0, xdot0 = sc.initial_state()
     res = simulate_system(plant, ctrl, x0, xdot0, 10.0, TIGHT)
     assert res.ok, res.message
@@ -51,16 +59,29 @@ def test_triple_pole_filter_places_the_los_loop_poles():
     assert np.allclose(roots, -3 * U / D, atol=1e-4)  # a triple root is ill-conditioned: ~cbrt(eps)
     ctrl = Scenario.from_dict({"controller": {"type": "vhc-headswing"}}).build_controller()
     assert ctrl.reference_design == "triple-pole"
-    assert ctrl.reference_filter == triple_pole_filter(ctrl.swing.speed, 3.0)
+    assert ctrl.swing_design == "max-speed"
+    assert ctrl.reference_filter == triple_pole_filter(ctrl.swing.speed, 3.0)  # the controlled gait's U
     paper = Scenario.from_dict({"controller": {"type": "vhc-headswing", "swing_reference": "paper"}})
     assert paper.build_controller().reference_filter.natural_frequency == 0.8
     with pytest.raises(ValueError, match="reference_design"):
         HeadSwingVHC(model=SnakeRobot.paper(), reference_design="fast")
 
 
+def test_max_speed_head_swing_reaches_the_band_first_and_moves_fastest():
+    """Paper scenario, default design: |e| < 5 cm from 73 s on (classic LOS: 125.5 s) and over
+    8 m along the path in 100 s (classic LOS and the free gait: about 0.051 m/s)."""
+    sc = Scenario.from_dict({"controller": {"type": "vhc-headswing"}, "simulation": {"t_final": 100.0}})
+    res = simulate(sc)
+    assert res.ok, res.message
+    assert np.abs(res.cross_track[res.t >= 73.0]).max() < 0.05
+    assert res.x[-1, sc.robot.n_links] > 0.08 * 100.0
+    assert np.abs(res.tau).max() < 0.7  # steady 0.61 N m: bounded, no spikes
+
+
 def test_triple_pole_head_swing_reaches_the_band_before_111_s():
-    """Paper scenario (Delta = 3 m): |e| < 5 cm from 111 s on (classic LOS: 125.5 s)."""
-    sc = Scenario.from_dict({"controller": {"type": "vhc-headswing"}, "simulation": {"t_final": 130.0}})
+    """Free-gait swing, paper scenario (Delta = 3 m): |e| < 5 cm from 111 s on (classic: 125.5 s)."""
+    spec = {"type": "vhc-headswing", "swing_design": "free-gait"}
+    sc = Scenario.from_dict({"controller": spec, "simulation": {"t_final": 130.0}})
     res = simulate(sc)
     assert res.ok, res.message
     assert np.abs(res.cross_track[res.t >= 111.0]).max() < 0.05
@@ -115,6 +136,33 @@ def test_swing_of_the_paper_gait():
     assert swing.speed == pytest.approx(0.0515, abs=2e-3)
 
 
+@pytest.mark.parametrize(
+    "robot, gait",
+    [
+        (SnakeRobot.paper(), Serpenoid()),
+        (
+            SnakeRobot(6, 0.3, 0.1, 0.001, ViscousFriction(0.5, 8.0)),
+            Serpenoid(amplitude=0.4, frequency=2.0, phase_shift=1.0),
+        ),
+    ],
+    ids=["paper", "N6"],
+)
+def test_max_speed_swing_maximises_the_controlled_gait_speed(robot, gait):
+    """The max-speed design is the free gait's H scaled to the speed maximum of the head-swing
+    VHC's own gait on its manifold; scale 1 reproduces the free gait (speed and swing)."""
+    base = free_gait_head_swing(robot, gait)
+    v1, _ = manifold_gait_speed(robot, gait, base)
+    assert v1 == pytest.approx(base.speed, rel=2e-3)  # head on the free gait's H: phi_0 ~ 0
+    best = max_speed_head_swing(robot, gait)
+    assert best.scale > 1.0 and best.speed > 1.1 * base.speed
+    assert best.cosines[0] / base.cosines[0] == pytest.approx(best.scale)
+    assert best.sines[0] / base.sines[0] == pytest.approx(best.scale)
+    for factor in (0.9, 1.1):
+        other = HeadSwing(cosines=(factor * best.cosines[0],), sines=(factor * best.sines[0],))
+        assert manifold_gait_speed(robot, gait, other)[0] < best.speed
+    assert max_speed_head_swing(robot, gait) == best  # the search is cached per (robot, gait)
+
+
 def test_swing_derivatives_match_finite_differences():
     swing = HeadSwing(cosines=(0.2, -0.05), sines=(0.3, 0.01), offset=0.1)
     for eta in np.linspace(0, 7, 9):
@@ -143,3 +191,7 @@ def test_scenario_selects_the_controllers():
         .swing.harmonics
         == 2
     )
+    free = Scenario.from_dict({"controller": {"type": "vhc-headswing", "swing_design": "free-gait"}})
+    assert free.build_controller().swing.scale == 1.0
+    with pytest.raises(ValueError, match="swing_design"):
+        HeadSwingVHC(model=SnakeRobot.paper(), swing_design="fast")

@@ -133,6 +133,8 @@ class ControllerSpec(_Section):
     swing_align_with_travel: bool = False  # vhc-headswing: constant term of H (docs/comparison.md)
     # vhc-headswing: head-reference filter; "triple-pole" ignores filter_natural_frequency/damping
     swing_reference: Literal["triple-pole", "paper"] = "triple-pole"
+    # vhc-headswing: H scaled for the fastest own gait, or the free gait's H (docs/comparison.md)
+    swing_design: Literal["max-speed", "free-gait"] = "max-speed"
 
 
 PATH_FIELDS = {  # fields each path type accepts (besides ``type``); docs/paths-and-speed.md
@@ -401,6 +403,7 @@ class Scenario(_Section):
                 swing_harmonics=c.swing_harmonics,
                 align_with_travel=c.swing_align_with_travel,
                 reference_design=c.swing_reference,
+                swing_design=c.swing_design,
             )
         return VHCController(**common)
 

@@ -1,7 +1,7 @@
 """A VHC that keeps the gait's own head swing: ``Phi_N = Phi_LOS + H(eta)``.
 
 The paper's head constraint (44) holds the head on the LOS angle. The free serpenoid gait,
-however, swings its head by about ±0.35 rad (paper robot and gait); holding the head still
+however, swings its head by about ±0.43 rad (paper robot and gait); holding the head still
 forces the compensator (58) to swing ``phi_0`` by as much to cancel that swing, which distorts
 the gait and halves its speed (docs/comparison.md). Here the head constraint carries the swing
 the free gait has anyway,
@@ -20,22 +20,34 @@ the CM travels along the mean link angle at the free gait's speed ``U``, so near
 decay is a triple pole at ``-a``, ``a = 3 U / Delta`` (three times the rate ``U / Delta`` of
 ideal LOS): ``omega_n = sqrt(3) a``, ``psi_f = sqrt(3) / 2``. The filter state then *is* the
 commanded heading, so it starts at the body's heading (``Omega_1 = theta_bar``, ``Omega_2 =
-theta_bar'``), not on the LOS angle. Nothing is tuned: ``U`` is the computed free gait's speed,
-``Delta`` the scenario's look-ahead. The output and (58) are unchanged (relative degree two).
+theta_bar'``), not on the LOS angle. Nothing is tuned: ``U`` is the computed speed of the gait
+the controller runs (``swing.speed``), ``Delta`` the scenario's look-ahead. The output and (58)
+are unchanged (relative degree two).
 
 ``H`` is computed, never typed in: the periodic steady state of the unsteered gait (joints
 exactly on ``S(eta)``, ``phi_0 = 0``) is integrated with the controller's own model, and the head
 angle minus its mean and drift over the last whole periods is fitted by Fourier harmonics of
 ``eta`` (:func:`free_gait_head_swing`). This works for any N, alpha, delta, omega.
+
+The swing design (``swing_design``). ``"free-gait"``: ``H`` as fitted, so on the path the robot
+runs exactly the unsteered gait. ``"max-speed"`` (default): ``s H`` with the scale ``s`` that
+maximises the steady speed of this controller's *own* gait on its constraint manifold (joints on
+``S + phi_0``, head on ``s H``, ``phi_0`` from the head constraint as (58) with zero errors;
+:func:`manifold_gait_speed`), a bounded 1-D search over ``0 <= s A <= pi`` (``A`` the swing's
+first-harmonic amplitude; :func:`max_speed_head_swing`). A head swing larger than the free gait's
+makes ``phi_0`` swing in phase with the gait, i.e. enlarges the joint wave, which is faster up to
+an interior optimum. The triple-pole filter is then designed with that gait's speed ``U``.
 """
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.integrate import solve_ivp
+from scipy.optimize import minimize_scalar
 
 from ..model import SnakeRobot
 from .gait import Serpenoid
@@ -44,6 +56,7 @@ from .vhc import VHCController
 
 SAMPLES_PER_PERIOD = 128
 REFERENCE_DESIGNS = ("triple-pole", "paper")
+SWING_DESIGNS = ("max-speed", "free-gait")
 
 
 @dataclass(frozen=True)
@@ -58,8 +71,10 @@ class HeadSwing:
     travel_offset : the free gait's mean head angle minus its direction of travel, rad (measured
         always, used as ``offset`` only when asked).
     drift_rate : the free gait's mean turning rate, rad/s (removed from the swing).
-    speed : the free gait's mean speed over the fitted periods, m/s.
+    speed : the mean speed of the gait this swing belongs to, m/s: the free gait's over the
+        fitted periods, or (``scale != 1``) the head-swing VHC's own gait on its manifold.
     residual_rms : RMS of the head angle the harmonics do not explain, rad.
+    scale : factor applied to the free gait's harmonics (1: the free gait's swing).
     """
 
     cosines: tuple[float, ...]
@@ -69,6 +84,7 @@ class HeadSwing:
     drift_rate: float = 0.0
     speed: float = 0.0
     residual_rms: float = 0.0
+    scale: float = 1.0
 
     @property
     def harmonics(self) -> int:
@@ -189,6 +205,86 @@ def triple_pole_filter(speed: float, look_ahead: float) -> ReferenceFilter:
     return ReferenceFilter(math.sqrt(3.0) * a, math.sqrt(3.0) / 2.0)
 
 
+def manifold_gait_speed(
+    model: SnakeRobot, gait: Serpenoid, swing: HeadSwing, *, periods: int = 6, average_periods: int = 2
+) -> tuple[float, float]:
+    """Steady speed (m/s) and travel offset (rad) of the head-swing VHC's gait on its manifold.
+
+    Straight path, robot on it: joints exactly on ``S(eta) + phi_0``, head exactly on ``H(eta)``
+    (the LOS reference held at 0), so ``phi_0'' = (beta . omega^2 S + omega^2 H'' - f_theta) /
+    sum(beta)`` (58 with zero errors); states ``phi_0, p`` from rest, the controller's own model.
+    Speed is ``|Delta p| / Delta t`` over the last ``average_periods`` whole periods (the LOS loop
+    aligns the travel direction with the path); the offset is the head's mean angle minus the
+    travel direction (``-atan2(Delta p)``). Returns ``(0, 0)`` if the integration fails.
+    """
+    from .. import fast
+
+    n = model.n_links
+    lin = fast.FastModel(model) if fast.supports(model) else model
+    omega = gait.frequency
+
+    def rhs(t, s):
+        eta = omega * t
+        h, dh, ddh = swing(eta)
+        S = gait.value(n - 1, eta)
+        x = np.concatenate([S + s[0], [h], s[2:4]])
+        xdot = np.concatenate([omega * gait.d_eta(n - 1, eta) + s[1], [omega * dh], s[4:6]])
+        f_theta, f_x, f_y, beta = lin.partial_linearization(x, xdot)
+        phi0_ddot = (omega**2 * (beta @ S + ddh) - f_theta) / beta.sum()
+        return np.array([s[1], phi0_ddot, s[4], s[5], f_x, f_y])
+
+    T = gait.period
+    t_eval = np.array([(periods - average_periods) * T, periods * T])
+    with np.errstate(all="ignore"):
+        sol = solve_ivp(
+            rhs, (0.0, periods * T), np.zeros(6), method="DOP853", t_eval=t_eval, rtol=1e-8, atol=1e-10
+        )
+    if not sol.success or sol.y.shape[1] != 2 or not np.all(np.isfinite(sol.y)):
+        return 0.0, 0.0
+    dp = sol.y[2:4, 1] - sol.y[2:4, 0]
+    return float(np.hypot(*dp) / (average_periods * T)), float(-math.atan2(dp[1], dp[0]))
+
+
+def _scaled(swing: HeadSwing, scale: float) -> HeadSwing:
+    return replace(
+        swing,
+        cosines=tuple(scale * c for c in swing.cosines),
+        sines=tuple(scale * b for b in swing.sines),
+        scale=scale * swing.scale,
+    )
+
+
+@functools.lru_cache(maxsize=64)
+def _max_speed_scale(model: SnakeRobot, gait: Serpenoid, swing: HeadSwing) -> tuple[float, float, float]:
+    """``(scale, speed, travel_offset)`` maximising :func:`manifold_gait_speed` over the scale."""
+    base = replace(swing, offset=0.0)
+    upper = math.pi / base.amplitude  # head swing of at most +-pi
+
+    def negative_speed(scale):
+        return -manifold_gait_speed(model, gait, _scaled(base, scale))[0]
+
+    best = minimize_scalar(negative_speed, bounds=(0.0, upper), method="bounded", options={"xatol": 1e-3})
+    scale = float(best.x)
+    speed, offset = manifold_gait_speed(model, gait, _scaled(base, scale))
+    return scale, speed, offset
+
+
+def max_speed_head_swing(
+    model: SnakeRobot, gait: Serpenoid, harmonics: int = 1, *, align_with_travel: bool = False
+) -> HeadSwing:
+    """The free gait's ``H`` scaled to maximise the head-swing VHC's own steady speed.
+
+    The scale ``s`` maximises :func:`manifold_gait_speed` of ``s H`` (bounded 1-D search,
+    ``0 <= s A <= pi``), computed from the robot model and gait only and cached per (robot, gait,
+    harmonics). ``speed`` of the result is that gait's speed, ``scale`` the factor.
+    ``align_with_travel`` uses the scaled gait's own head-versus-travel angle as the constant.
+    """
+    base = free_gait_head_swing(model, gait, harmonics)
+    scale, speed, offset = _max_speed_scale(model, gait, base)
+    swing = replace(_scaled(base, scale), speed=speed, travel_offset=offset)
+    return replace(swing, offset=offset) if align_with_travel else swing
+
+
 _CACHE: dict = {}
 
 
@@ -229,6 +325,9 @@ class HeadSwingVHC(VHCController):
         :func:`free_gait_head_swing`).
     swing : HeadSwing, optional
         Use this ``H`` instead of computing it from the model and gait.
+    swing_design : {"max-speed", "free-gait"}
+        ``"max-speed"`` (default): the free gait's ``H`` scaled to maximise this controller's own
+        steady speed (:func:`max_speed_head_swing`); ``"free-gait"``: the free gait's ``H``.
     reference_design : {"triple-pole", "paper"}
         ``"triple-pole"`` (default) replaces ``reference_filter`` by the triple-pole design of the
         module docstring and starts it at the body's heading; ``"paper"`` keeps
@@ -239,6 +338,7 @@ class HeadSwingVHC(VHCController):
     align_with_travel: bool = False
     swing: HeadSwing | None = field(default=None)
     reference_design: str = "triple-pole"
+    swing_design: str = "max-speed"
 
     name = "vhc-headswing"
 
@@ -248,8 +348,11 @@ class HeadSwingVHC(VHCController):
             raise ValueError(
                 f"reference_design must be one of {REFERENCE_DESIGNS} (got {self.reference_design!r})"
             )
+        if self.swing_design not in SWING_DESIGNS:
+            raise ValueError(f"swing_design must be one of {SWING_DESIGNS} (got {self.swing_design!r})")
         if self.swing is None:
-            self.swing = free_gait_head_swing(
+            design = max_speed_head_swing if self.swing_design == "max-speed" else free_gait_head_swing
+            self.swing = design(
                 self.model, self.gait, self.swing_harmonics, align_with_travel=self.align_with_travel
             )
         if self.reference_design == "triple-pole":
