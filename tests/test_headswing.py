@@ -59,7 +59,7 @@ def test_triple_pole_filter_places_the_los_loop_poles():
     assert np.allclose(roots, -3 * U / D, atol=1e-4)  # a triple root is ill-conditioned: ~cbrt(eps)
     ctrl = Scenario.from_dict({"controller": {"type": "vhc-headswing"}}).build_controller()
     assert ctrl.reference_design == "triple-pole"
-    assert ctrl.swing_design == "max-speed"
+    assert ctrl.swing_design == "free-gait" and ctrl.swing.scale == 1.0  # the gait's own head swing
     assert ctrl.reference_filter == triple_pole_filter(ctrl.swing.speed, 3.0)  # the controlled gait's U
     paper = Scenario.from_dict({"controller": {"type": "vhc-headswing", "swing_reference": "paper"}})
     assert paper.build_controller().reference_filter.natural_frequency == 0.8
@@ -68,9 +68,10 @@ def test_triple_pole_filter_places_the_los_loop_poles():
 
 
 def test_max_speed_head_swing_reaches_the_band_first_and_moves_fastest():
-    """Paper scenario, default design: |e| < 5 cm from 73 s on (classic LOS: 125.5 s) and over
+    """Paper scenario, max-speed design: |e| < 5 cm from 73 s on (classic LOS: 125.5 s) and over
     8 m along the path in 100 s (classic LOS and the free gait: about 0.051 m/s)."""
-    sc = Scenario.from_dict({"controller": {"type": "vhc-headswing"}, "simulation": {"t_final": 100.0}})
+    spec = {"type": "vhc-headswing", "swing_design": "max-speed"}
+    sc = Scenario.from_dict({"controller": spec, "simulation": {"t_final": 100.0}})
     res = simulate(sc)
     assert res.ok, res.message
     assert np.abs(res.cross_track[res.t >= 73.0]).max() < 0.05
@@ -79,9 +80,9 @@ def test_max_speed_head_swing_reaches_the_band_first_and_moves_fastest():
 
 
 def test_triple_pole_head_swing_reaches_the_band_before_111_s():
-    """Free-gait swing, paper scenario (Delta = 3 m): |e| < 5 cm from 111 s on (classic: 125.5 s)."""
-    spec = {"type": "vhc-headswing", "swing_design": "free-gait"}
-    sc = Scenario.from_dict({"controller": spec, "simulation": {"t_final": 130.0}})
+    """Default (free-gait swing), paper scenario (Delta = 3 m): |e| < 5 cm from 111 s on
+    (classic: 125.5 s)."""
+    sc = Scenario.from_dict({"controller": {"type": "vhc-headswing"}, "simulation": {"t_final": 130.0}})
     res = simulate(sc)
     assert res.ok, res.message
     assert np.abs(res.cross_track[res.t >= 111.0]).max() < 0.05
@@ -195,3 +196,20 @@ def test_scenario_selects_the_controllers():
     assert free.build_controller().swing.scale == 1.0
     with pytest.raises(ValueError, match="swing_design"):
         HeadSwingVHC(model=SnakeRobot.paper(), swing_design="fast")
+
+
+def test_swing_scale_trades_speed_for_effort():
+    """A larger head swing than the gait's own is a faster gait; the filter is designed with
+    that gait's own speed."""
+    base = Scenario.from_dict({"controller": {"type": "vhc-headswing"}}).build_controller()
+    bigger = Scenario.from_dict(
+        {"controller": {"type": "vhc-headswing", "swing_scale": 1.2}}
+    ).build_controller()
+    assert bigger.swing.scale == pytest.approx(1.2)
+    assert bigger.swing.amplitude == pytest.approx(1.2 * base.swing.amplitude)
+    assert bigger.swing.speed > 1.05 * base.swing.speed
+    assert bigger.reference_filter == triple_pole_filter(bigger.swing.speed, 3.0)
+    with pytest.raises(ValueError, match="swing_scale"):
+        HeadSwingVHC(model=SnakeRobot.paper(), swing_design="max-speed", swing_scale=2.0)
+    with pytest.raises(ValueError, match="swing_scale"):
+        HeadSwingVHC(model=SnakeRobot.paper(), swing_scale=0.0)

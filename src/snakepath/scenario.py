@@ -134,7 +134,8 @@ class ControllerSpec(_Section):
     # vhc-headswing: head-reference filter; "triple-pole" ignores filter_natural_frequency/damping
     swing_reference: Literal["triple-pole", "paper"] = "triple-pole"
     # vhc-headswing: H scaled for the fastest own gait, or the free gait's H (docs/comparison.md)
-    swing_design: Literal["max-speed", "free-gait"] = "max-speed"
+    swing_design: Literal["free-gait", "max-speed"] = "free-gait"
+    swing_scale: Positive = 1.0  # vhc-headswing, free-gait design: multiplies the gait's own H
 
 
 PATH_FIELDS = {  # fields each path type accepts (besides ``type``); docs/paths-and-speed.md
@@ -404,6 +405,7 @@ class Scenario(_Section):
                 align_with_travel=c.swing_align_with_travel,
                 reference_design=c.swing_reference,
                 swing_design=c.swing_design,
+                swing_scale=c.swing_scale,
             )
         return VHCController(**common)
 

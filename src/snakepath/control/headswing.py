@@ -30,7 +30,7 @@ angle minus its mean and drift over the last whole periods is fitted by Fourier 
 ``eta`` (:func:`free_gait_head_swing`). This works for any N, alpha, delta, omega.
 
 The swing design (``swing_design``). ``"free-gait"``: ``H`` as fitted, so on the path the robot
-runs exactly the unsteered gait. ``"max-speed"`` (default): ``s H`` with the scale ``s`` that
+runs exactly the unsteered gait. ``"max-speed"``: ``s H`` with the scale ``s`` that
 maximises the steady speed of this controller's *own* gait on its constraint manifold (joints on
 ``S + phi_0``, head on ``s H``, ``phi_0`` from the head constraint as (58) with zero errors;
 :func:`manifold_gait_speed`), a bounded 1-D search over ``0 <= s A <= pi`` (``A`` the swing's
@@ -56,7 +56,7 @@ from .vhc import VHCController
 
 SAMPLES_PER_PERIOD = 128
 REFERENCE_DESIGNS = ("triple-pole", "paper")
-SWING_DESIGNS = ("max-speed", "free-gait")
+SWING_DESIGNS = ("free-gait", "max-speed")
 
 
 @dataclass(frozen=True)
@@ -325,9 +325,14 @@ class HeadSwingVHC(VHCController):
         :func:`free_gait_head_swing`).
     swing : HeadSwing, optional
         Use this ``H`` instead of computing it from the model and gait.
-    swing_design : {"max-speed", "free-gait"}
-        ``"max-speed"`` (default): the free gait's ``H`` scaled to maximise this controller's own
-        steady speed (:func:`max_speed_head_swing`); ``"free-gait"``: the free gait's ``H``.
+    swing_design : {"free-gait", "max-speed"}
+        ``"free-gait"`` (default): the free gait's own ``H`` (times ``swing_scale``);
+        ``"max-speed"``: the free gait's ``H`` scaled to maximise this controller's own steady
+        speed (:func:`max_speed_head_swing`), at several times the torque (docs/comparison.md).
+    swing_scale : float
+        With ``"free-gait"``: multiply the free gait's ``H`` by this (> 0). A larger swing is a
+        faster but costlier gait (speed, torque and energy per metre all grow; the table in
+        docs/comparison.md); 1 keeps the gait's own head swing.
     reference_design : {"triple-pole", "paper"}
         ``"triple-pole"`` (default) replaces ``reference_filter`` by the triple-pole design of the
         module docstring and starts it at the body's heading; ``"paper"`` keeps
@@ -338,7 +343,8 @@ class HeadSwingVHC(VHCController):
     align_with_travel: bool = False
     swing: HeadSwing | None = field(default=None)
     reference_design: str = "triple-pole"
-    swing_design: str = "max-speed"
+    swing_design: str = "free-gait"
+    swing_scale: float = 1.0
 
     name = "vhc-headswing"
 
@@ -350,11 +356,19 @@ class HeadSwingVHC(VHCController):
             )
         if self.swing_design not in SWING_DESIGNS:
             raise ValueError(f"swing_design must be one of {SWING_DESIGNS} (got {self.swing_design!r})")
+        if not (math.isfinite(self.swing_scale) and self.swing_scale > 0):
+            raise ValueError(f"swing_scale must be finite and > 0 (got {self.swing_scale})")
+        if self.swing_scale != 1.0 and self.swing_design != "free-gait":
+            raise ValueError("swing_scale applies to swing_design = 'free-gait' only")
         if self.swing is None:
             design = max_speed_head_swing if self.swing_design == "max-speed" else free_gait_head_swing
             self.swing = design(
                 self.model, self.gait, self.swing_harmonics, align_with_travel=self.align_with_travel
             )
+            if self.swing_scale != 1.0:  # the scaled gait has its own speed: the filter needs it
+                scaled = _scaled(self.swing, self.swing_scale)
+                speed, _ = manifold_gait_speed(self.model, self.gait, scaled)
+                self.swing = replace(scaled, speed=speed)
         if self.reference_design == "triple-pole":
             self.reference_filter = triple_pole_filter(self.swing.speed, self.guidance.look_ahead)
 
