@@ -80,6 +80,11 @@ MALFORMED = [
     ("simulation.rtol", "[simulation]\nrtol = 2.0\n"),
     ("simulation.sample_dt", "[simulation]\nt_final = 1.0\nsample_dt = 5.0\n"),
     ("simulaton", "[simulaton]\nt_final = 10\n"),
+    (
+        "controller.swing_scale",
+        "[controller]\ntype = 'vhc-headswing'\nswing_design = 'max-speed'\nswing_scale = 2.0\n",
+    ),
+    ("controller.swing_scale", "[controller]\nswing_scale = -1.0\n"),
 ]
 
 

@@ -312,6 +312,11 @@ class Scenario(_Section):
                 f"simulation.sample_dt: must not exceed simulation.t_final "
                 f"({self.simulation.sample_dt} > {self.simulation.t_final})"
             )
+        c = self.controller
+        if c.swing_scale != 1.0 and c.swing_design != "free-gait":
+            raise ValueError(
+                f"controller.swing_scale: applies to swing_design = 'free-gait' only (got {c.swing_design!r})"
+            )
         problems = self.path.problems() + (self.speed.problems() if self.speed is not None else [])
         if problems:
             raise ValueError(problems[0])
