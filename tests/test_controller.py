@@ -5,8 +5,8 @@ import math
 
 import numpy as np
 import pytest
-from scipy.linalg import expm
 
+from closed_form import second_order_response
 from snakepath import CoulombFriction, Scenario, SnakeRobot, ViscousFriction, simulate, simulate_system
 from snakepath.control import ControllerError, LOSGuidance, VHCController
 from snakepath.sim import SolverOptions
@@ -20,11 +20,6 @@ def _paper_parts():
     return sc, plant, sc.build_controller(plant)
 
 
-def _second_order(y0, yd0, kp, kd, t):
-    A = np.array([[0.0, 1.0], [-kp, -kd]])
-    return np.array([(expm(A * tk) @ [y0, yd0])[0] for tk in t])
-
-
 @pytest.mark.parametrize("head_reference", ["filtered", "exact"])
 def test_outputs_follow_the_closed_form_decay(head_reference):
     """(53) and (59): y'' + k_d y' + k_p y = 0 for every joint and for the head."""
@@ -35,9 +30,9 @@ def test_outputs_follow_the_closed_form_decay(head_reference):
     assert res.ok, res.message
     g = ctrl.gains
     for i in range(plant.n_links - 1):
-        expected = _second_order(res.y[0, i], res.ydot[0, i], g.kp, g.kd, res.t)
+        expected = second_order_response(res.y[0, i], res.ydot[0, i], g.kp, g.kd, res.t)
         assert np.abs(res.y[:, i] - expected).max() <= 1e-6
-    expected = _second_order(res.y[0, -1], res.ydot[0, -1], g.kp_head, g.kd_head, res.t)
+    expected = second_order_response(res.y[0, -1], res.ydot[0, -1], g.kp_head, g.kd_head, res.t)
     assert np.abs(res.y[:, -1] - expected).max() <= 1e-6
     # the initial errors were not small: the test is not trivially satisfied
     assert np.abs(res.y[0]).max() > 0.3
@@ -77,7 +72,7 @@ def test_controller_uses_its_own_model():
     x0, xdot0 = sc.initial_state()
     res = simulate_system(plant, wrong, x0, xdot0, 10.0, SolverOptions(rtol=1e-10, atol=1e-11))
     g = wrong.gains
-    expected = _second_order(res.y[0, 0], res.ydot[0, 0], g.kp, g.kd, res.t)
+    expected = second_order_response(res.y[0, 0], res.ydot[0, 0], g.kp, g.kd, res.t)
     assert np.abs(res.y[:, 0] - expected).max() > 1e-4
 
 

@@ -4,19 +4,14 @@ import math
 
 import numpy as np
 import pytest
-from scipy.linalg import expm
 
+from closed_form import second_order_response
 from snakepath import Scenario, Serpenoid, SnakeRobot, ViscousFriction, simulate, simulate_system
 from snakepath.control import HeadSwing, HeadSwingVHC, OpenLoopGait, free_gait_head_swing
 from snakepath.control.headswing import manifold_gait_speed, max_speed_head_swing, triple_pole_filter
 from snakepath.sim import SolverOptions
 
 TIGHT = SolverOptions(rtol=1e-11, atol=1e-12, sample_dt=0.1)
-
-
-def _second_order(y0, yd0, kp, kd, t):
-    A = np.array([[0.0, 1.0], [-kp, -kd]])
-    return np.array([(expm(A * tk) @ [y0, yd0])[0] for tk in t])
 
 
 @pytest.mark.parametrize(
@@ -40,9 +35,9 @@ def test_outputs_follow_the_closed_form_decay(head_reference, design, swing_desi
     assert res.ok, res.message
     g = ctrl.gains
     for i in range(plant.n_links - 1):
-        expected = _second_order(res.y[0, i], res.ydot[0, i], g.kp, g.kd, res.t)
+        expected = second_order_response(res.y[0, i], res.ydot[0, i], g.kp, g.kd, res.t)
         assert np.abs(res.y[:, i] - expected).max() <= 1e-6
-    expected = _second_order(res.y[0, -1], res.ydot[0, -1], g.kp_head, g.kd_head, res.t)
+    expected = second_order_response(res.y[0, -1], res.ydot[0, -1], g.kp_head, g.kd_head, res.t)
     assert np.abs(res.y[:, -1] - expected).max() <= 1e-6
     # the head error includes the swing: y_N(0) = theta_N(0) - (reference(0) + H(0)); the
     # triple-pole filter starts at the body's heading (0), the paper's on Phi_LOS(0)
