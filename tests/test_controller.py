@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from closed_form import second_order_response
+from helpers import assert_outputs_decay_in_closed_form, second_order_response
 from snakepath import CoulombFriction, Scenario, SnakeRobot, ViscousFriction, simulate, simulate_system
 from snakepath.control import ControllerError, LOSGuidance, VHCController
 from snakepath.sim import SolverOptions
@@ -28,12 +28,7 @@ def test_outputs_follow_the_closed_form_decay(head_reference):
     x0, xdot0 = sc.initial_state()
     res = simulate_system(plant, ctrl, x0, xdot0, 10.0, TIGHT)
     assert res.ok, res.message
-    g = ctrl.gains
-    for i in range(plant.n_links - 1):
-        expected = second_order_response(res.y[0, i], res.ydot[0, i], g.kp, g.kd, res.t)
-        assert np.abs(res.y[:, i] - expected).max() <= 1e-6
-    expected = second_order_response(res.y[0, -1], res.ydot[0, -1], g.kp_head, g.kd_head, res.t)
-    assert np.abs(res.y[:, -1] - expected).max() <= 1e-6
+    assert_outputs_decay_in_closed_form(res, ctrl.gains, tol=1e-6)
     # the initial errors were not small: the test is not trivially satisfied
     assert np.abs(res.y[0]).max() > 0.3
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from closed_form import second_order_response
+from helpers import assert_outputs_decay_in_closed_form
 from snakepath import Scenario, Serpenoid, SnakeRobot, ViscousFriction, simulate, simulate_system
 from snakepath.control import HeadSwing, HeadSwingVHC, OpenLoopGait, free_gait_head_swing
 from snakepath.control.headswing import manifold_gait_speed, max_speed_head_swing, triple_pole_filter
@@ -33,12 +33,7 @@ def test_outputs_follow_the_closed_form_decay(head_reference, design, swing_desi
     x0, xdot0 = sc.initial_state()
     res = simulate_system(plant, ctrl, x0, xdot0, 10.0, TIGHT)
     assert res.ok, res.message
-    g = ctrl.gains
-    for i in range(plant.n_links - 1):
-        expected = second_order_response(res.y[0, i], res.ydot[0, i], g.kp, g.kd, res.t)
-        assert np.abs(res.y[:, i] - expected).max() <= 1e-6
-    expected = second_order_response(res.y[0, -1], res.ydot[0, -1], g.kp_head, g.kd_head, res.t)
-    assert np.abs(res.y[:, -1] - expected).max() <= 1e-6
+    assert_outputs_decay_in_closed_form(res, ctrl.gains, tol=1e-6)
     # the head error includes the swing: y_N(0) = theta_N(0) - (reference(0) + H(0)); the
     # triple-pole filter starts at the body's heading (0), the paper's on Phi_LOS(0)
     ref0 = 0.0 if (design, head_reference) == ("triple-pole", "filtered") else -math.atan(1 / 3)

@@ -5,6 +5,7 @@ from pathlib import Path
 
 import pytest
 
+from helpers import assert_scenario_error_names
 from snakepath import Scenario, ScenarioError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -90,13 +91,7 @@ MALFORMED = [
 
 @pytest.mark.parametrize("field, text", MALFORMED, ids=[m[0] + str(i) for i, m in enumerate(MALFORMED)])
 def test_malformed_scenario_names_the_field(tmp_path, field, text):
-    f = tmp_path / "bad.toml"
-    f.write_text(text)
-    with pytest.raises(ScenarioError) as info:
-        Scenario.from_toml(f)
-    message = str(info.value)
-    assert field in message, message
-    assert "\n" not in message
+    assert_scenario_error_names(tmp_path, field, text)
 
 
 def test_invalid_toml_and_missing_file(tmp_path):

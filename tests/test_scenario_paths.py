@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from snakepath import Scenario, ScenarioError
+from helpers import assert_scenario_error_names
+from snakepath import Scenario
 from snakepath.control.integral_los import IntegralLOSGuidance
 from snakepath.control.speed import SpeedRegulator
 from snakepath.paths import Circle, CubicSplinePath, Polyline, StraightLine
@@ -95,13 +96,7 @@ MALFORMED = [
 
 @pytest.mark.parametrize("field, text", MALFORMED, ids=[m[0] + str(i) for i, m in enumerate(MALFORMED)])
 def test_malformed_new_fields_name_the_field(tmp_path, field, text):
-    f = tmp_path / "bad.toml"
-    f.write_text(text)
-    with pytest.raises(ScenarioError) as info:
-        Scenario.from_toml(f)
-    message = str(info.value)
-    assert field in message, message
-    assert "\n" not in message
+    assert_scenario_error_names(tmp_path, field, text)
 
 
 def test_arc_scenario_length():
