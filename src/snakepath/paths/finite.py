@@ -137,6 +137,17 @@ class FinitePath(Path):
         return Projection(float(s), float(e), float(g), float(k), float(dk))
 
 
+def check_points(name: str, points, closed: bool) -> np.ndarray:
+    """``points`` as a finite float array of shape (n, 2), n >= 3 closed or 2 open; else ValueError."""
+    arr = np.asarray(points, dtype=float)
+    need = 3 if closed else 2
+    if arr.ndim != 2 or arr.shape[1] != 2 or len(arr) < need:
+        raise ValueError(f"{name} must have shape (n, 2) with n >= {need} (got {arr.shape})")
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} must be finite")
+    return arr
+
+
 def wrap_angle(a):
     """``a`` wrapped to ``(-pi, pi]``."""
     return a - 2 * math.pi * math.floor((a + math.pi) / (2 * math.pi))

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .finite import FinitePath, wrap_angle
+from .finite import FinitePath, check_points, wrap_angle
 
 
 class Polyline(FinitePath):
@@ -38,13 +38,7 @@ class Polyline(FinitePath):
     """
 
     def __init__(self, waypoints, corner_radius=1.0, closed=False, search_window=1.0):
-        w = np.asarray(waypoints, dtype=float)
-        if w.ndim != 2 or w.shape[1] != 2 or len(w) < (3 if closed else 2):
-            raise ValueError(
-                f"waypoints must have shape (n, 2) with n >= {3 if closed else 2} (got {w.shape})"
-            )
-        if not np.isfinite(w).all():
-            raise ValueError("waypoints must be finite")
+        w = check_points("waypoints", waypoints, closed)
         r = float(corner_radius)
         if not (math.isfinite(r) and r > 0):
             raise ValueError(f"corner_radius must be finite and > 0 (got {corner_radius})")

@@ -17,7 +17,7 @@ import math
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
-from .finite import FinitePath, wrap_angle
+from .finite import FinitePath, check_points, wrap_angle
 
 SUB_INTERVAL_M = 0.02  # target length of the quadrature sub-intervals
 
@@ -39,13 +39,7 @@ class CubicSplinePath(FinitePath):
     """
 
     def __init__(self, points, closed=False, parameter=None, search_window=1.0):
-        pts = np.asarray(points, dtype=float)
-        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < (3 if closed else 2):
-            raise ValueError(
-                f"points must have shape (n, 2) with n >= {3 if closed else 2} (got {pts.shape})"
-            )
-        if not np.isfinite(pts).all():
-            raise ValueError("points must be finite")
+        pts = check_points("points", points, closed)
         if closed:
             pts = np.vstack([pts, pts[:1]])
         if parameter is None:
