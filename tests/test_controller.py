@@ -7,7 +7,15 @@ import numpy as np
 import pytest
 
 from helpers import assert_outputs_decay_in_closed_form, second_order_response
-from snakepath import CoulombFriction, Scenario, SnakeRobot, ViscousFriction, simulate, simulate_system
+from snakepath import (
+    CoulombFriction,
+    Scenario,
+    ScenarioError,
+    SnakeRobot,
+    ViscousFriction,
+    simulate,
+    simulate_system,
+)
 from snakepath.control import ControllerError, LOSGuidance, VHCController
 from snakepath.sim import SolverOptions
 
@@ -173,3 +181,10 @@ def test_engine_falls_back_to_the_reference_where_fast_does_not_apply():
     assert simulate(Scenario.from_dict(data)).metadata["engine"] == "reference"
     with pytest.raises(ValueError, match="engine"):
         simulate(Scenario.paper(), engine="gpu")
+
+
+def test_fast_engine_refuses_what_it_does_not_cover():
+    data = Scenario.paper().to_dict()
+    data["simulation"] = {"t_final": 1.0, "method": "RK45", "engine": "fast"}
+    with pytest.raises(ScenarioError, match="simulation.engine"):
+        simulate(Scenario.from_dict(data))

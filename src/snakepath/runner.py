@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .scenario import Scenario
+from .scenario import Scenario, ScenarioError
 from .sim import Result, SolverOptions, simulate_system
 
 ENGINES = ("auto", "fast", "reference")
@@ -42,7 +42,14 @@ def simulate(
     x0, xdot0 = scenario.initial_state()
     sim = scenario.simulation
     options = SolverOptions(method=sim.method, rtol=sim.rtol, atol=sim.atol, sample_dt=sim.sample_dt)
-    use_fast = engine == "fast" or (engine == "auto" and fast_engine_applies(plant, controller, options))
+    applies = engine != "reference" and fast_engine_applies(plant, controller, options)
+    if engine == "fast" and not applies:
+        raise ScenarioError(
+            f"simulation.engine: 'fast' covers vhc/vhc-headswing on a straight line with built-in friction "
+            f"and method DOP853 only (controller {controller.name!r}, method {options.method!r}); "
+            "use 'auto' or 'reference'"
+        )
+    use_fast = applies
     if use_fast:
         from . import fast
 

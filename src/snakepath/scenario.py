@@ -279,8 +279,9 @@ class SimulationSpec(_Section):
     rtol: Annotated[float, Field(gt=0, lt=1)] = 1e-8
     atol: Positive = 1e-9
     sample_dt: Positive = 0.05
-    #: "auto": the compiled engine when it covers the run (plain VHC on a line, built-in
-    #: friction, DOP853), else the readable reference; "fast" insists; "reference" forces NumPy.
+    #: "auto": the compiled engine when it covers the run (vhc or vhc-headswing on a straight
+    #: line, built-in friction, DOP853), else the readable reference; "fast" insists (an error
+    #: when it does not cover the run); "reference" forces the NumPy model with SciPy.
     engine: Literal["auto", "fast", "reference"] = "auto"
 
 
