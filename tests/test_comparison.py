@@ -2,6 +2,7 @@
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -120,3 +121,20 @@ def test_compare_cli_user_errors(tmp_path, capsys):
     assert main(["compare", "--workers", "0", "--out", str(tmp_path)]) == 2
     assert "--workers" in capsys.readouterr().err
     assert main(["compare", str(tmp_path / "missing.toml"), "--out", str(tmp_path)]) == 2
+
+
+def test_classic_baseline_circles_a_closed_path_without_2pi_jumps():
+    """On a circle the nearest point's tangent angle jumps by 2 pi a lap; the classic baseline's
+    reference and the reported arc length must not (the projection of the start lies at s = 0 = L)."""
+    from snakepath import Scenario, simulate
+
+    data = Scenario.from_toml(Path(__file__).resolve().parents[1] / "scenarios" / "circle.toml").to_dict()
+    data["controller"] = {"type": "classic-los"}
+    data["simulation"]["t_final"] = 300.0
+    res = simulate(Scenario.from_dict(data))
+    assert res.ok, res.message
+    assert np.abs(np.diff(res.los_angle)).max() < 0.1
+    assert np.abs(np.diff(res.path_s)).max() < 0.1
+    assert res.path_s[-1] - res.path_s[0] > 10.0  # most of a lap, with no wrap of s at the start
+    late = res.cross_track[res.t > 200]
+    assert np.abs(late).max() < 1.0 and np.ptp(late) < 0.1  # plain LOS: a steady, bounded offset

@@ -95,6 +95,10 @@ class OpenLoopGait(Controller):
         pl = model.partial_linearization(x, xdot)
         p, pdot = x[n : n + 2], xdot[n : n + 2]
         los = self.guidance.reference(p, pdot, np.array([pl.f_x, pl.f_y]))
+        # On a closed path the tangent angle of the nearest point jumps by 2 pi a lap: take the
+        # LOS angle on the branch nearest the body's mean heading, so theta_ref is continuous.
+        theta_bar = float(model.link_angles(x).mean())
+        los = los._replace(angle=los.angle + 2 * math.pi * round((theta_bar - los.angle) / (2 * math.pi)))
 
         S = gait.value(n - 1, eta)
         dS = gait.d_eta(n - 1, eta)

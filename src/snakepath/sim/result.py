@@ -93,7 +93,11 @@ class Result:
             e[k], los[k], s[k] = out.cross_track, out.los_angle, out.path_s
             if v_ref is not None:
                 v_ref[k] = out.extras.get("v_ref", np.nan)
-        length = getattr(getattr(getattr(controller, "guidance", None), "path", None), "length", math.inf)
+        path = getattr(getattr(controller, "guidance", None), "path", None)
+        length = getattr(path, "length", math.inf)
+        if getattr(path, "closed", False) and math.isfinite(length) and np.isfinite(s).all():
+            # a controller without a tracked arc length reports s* in [0, L): count the laps
+            s = np.unwrap(s, period=length)
         return cls(
             t=np.asarray(t),
             x=x,
