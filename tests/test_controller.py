@@ -2,6 +2,7 @@
 constraint manifold, convergence of the paper scenario."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -188,3 +189,14 @@ def test_fast_engine_refuses_what_it_does_not_cover():
     data["simulation"] = {"t_final": 1.0, "method": "RK45", "engine": "fast"}
     with pytest.raises(ScenarioError, match="simulation.engine"):
         simulate(Scenario.from_dict(data))
+
+
+def test_exact_coulomb_plant_warns_that_the_run_may_crawl():
+    sc, plant, ctrl = _paper_parts()
+    exact = plant.replace(friction=CoulombFriction(0.1, 0.3, smoothing=0.0))
+    x0, xdot0 = sc.initial_state()
+    # the warning is raised before integrating; as an error it stops the run that would crawl
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        with pytest.raises(RuntimeWarning, match="smoothing"):
+            simulate_system(exact, ctrl, x0, xdot0, 0.05)

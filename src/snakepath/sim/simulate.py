@@ -10,6 +10,7 @@ dense output, exactly as ``solve_ivp(t_eval=...)`` does.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -136,6 +137,14 @@ def simulate_system(
         raise ValueError(f"t_final must be finite and > 0 (got {t_final})")
     x0 = plant.check_state(x0, "x0")
     xdot0 = plant.check_state(xdot0, "xdot0")
+    if not plant.friction.is_smooth:
+        warnings.warn(
+            "the plant's friction is discontinuous (exact-sign Coulomb, smoothing = 0): adaptive "
+            "solvers take tiny steps through every velocity reversal and the run may crawl; "
+            "CoulombFriction(smoothing=1e-3) or more is usually indistinguishable and far faster",
+            RuntimeWarning,
+            stacklevel=2,
+        )
     z0 = controller.initial_state(x0, xdot0)
     s0 = np.concatenate([x0, xdot0, z0])
     rhs = closed_loop_rhs(plant, controller, options.max_state)
