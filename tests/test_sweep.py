@@ -48,3 +48,13 @@ def test_bad_arguments():
         simulate_many(["paper"])
     with pytest.raises(ValueError, match="workers"):
         simulate_many([_short(1.0)], workers=0)
+
+
+def test_dask_client_runs_in_input_order():
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.Client(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None) as client:
+        scenarios = [_short(0.5), _broken(), _short(1.5)]
+        results = simulate_many(scenarios, client=client)
+    assert [r.ok for r in results] == [True, False, True]
+    assert results[2].x[0, 5] == pytest.approx(1.5)
+    assert "n_links" in results[1].message

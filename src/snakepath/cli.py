@@ -227,7 +227,7 @@ def build_parser() -> argparse.ArgumentParser:
 def _plugins():
     """Subcommands that live beside their subsystems."""
     found = []
-    for module in ("snakepath.mujoco.cli", "snakepath.comparison.cli"):
+    for module in ("snakepath.mujoco.cli", "snakepath.comparison.cli", "snakepath.sweep_cli"):
         try:
             mod = __import__(module, fromlist=["add_subcommands"])
         except ImportError:
