@@ -52,7 +52,9 @@ def test_bad_arguments():
 
 def test_dask_client_runs_in_input_order():
     distributed = pytest.importorskip("dask.distributed")
-    with distributed.Client(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None) as client:
+    with distributed.Client(
+        processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None
+    ) as client:
         scenarios = [_short(0.5), _broken(), _short(1.5)]
         results = simulate_many(scenarios, client=client)
     assert [r.ok for r in results] == [True, False, True]
