@@ -28,7 +28,7 @@ from snakepath.fast.closed_loop import (
     supports_controller,
 )
 from snakepath.fast.integrator import integrate_closed_loop, run_closed_loop, sample_grid, simulate_system
-from snakepath.paths import StraightLine
+from snakepath.paths import CubicSplinePath, Polyline, StraightLine
 from snakepath.paths.circle import Circle
 from snakepath.runner import simulate
 from snakepath.scenario import Scenario
@@ -107,8 +107,34 @@ def test_supports_controller():
 
     assert not supports_controller(Swing(plant))
     assert not supports_controller(VHCController(plant, speed=SpeedRegulator()))
-    assert not supports_controller(VHCController(plant, guidance=IntegralLOSGuidance()))
-    assert not supports_controller(VHCController(plant, guidance=LOSGuidance(3.0, Circle(radius=5.0))))
+    # integral LOS and closed circles are compiled; arcs, other paths, subclasses and the speed
+    # loop fall back to the reference engine
+    assert supports_controller(VHCController(plant, guidance=IntegralLOSGuidance()))
+    circle = Circle(radius=5.0)
+    assert supports_controller(VHCController(plant, guidance=LOSGuidance(3.0, circle)))
+    assert supports_controller(VHCController(plant, guidance=IntegralLOSGuidance(3.0, circle, 0.1, 0.4)))
+    assert supports_controller(VHCController(plant, guidance=LOSGuidance(3.0, Circle(clockwise=True))))
+    circle_speed = VHCController(plant, guidance=LOSGuidance(3.0, circle), speed=SpeedRegulator())
+    assert not supports_controller(circle_speed)
+    integral_speed = VHCController(plant, guidance=IntegralLOSGuidance(3.0, circle), speed=SpeedRegulator())
+    assert not supports_controller(integral_speed)
+    assert not supports_controller(VHCController(plant, guidance=LOSGuidance(3.0, Circle(sweep=2.0))))
+    waypoints = Polyline([(0, 0), (5, 0), (5, 5)])
+    spline = CubicSplinePath([(0, 0), (3, 1), (6, 0), (9, 2)])
+    for path in (waypoints, spline, Polyline([(0, 0), (5, 0), (5, 5)], closed=True)):
+        assert not supports_controller(VHCController(plant, guidance=LOSGuidance(3.0, path)))
+        assert not supports_controller(VHCController(plant, guidance=IntegralLOSGuidance(3.0, path)))
+
+    class MyCircle(Circle):
+        pass
+
+    class MyIntegral(IntegralLOSGuidance):
+        pass
+
+    assert not supports_controller(VHCController(plant, guidance=LOSGuidance(3.0, MyCircle())))
+    assert not supports_controller(VHCController(plant, guidance=MyIntegral(3.0, circle)))
+    with pytest.raises(TypeError, match="cannot be compiled"):
+        pack_controller(VHCController(plant, guidance=LOSGuidance(3.0, waypoints)))
 
 
 def random_swing(rng, harmonics):
@@ -128,7 +154,7 @@ def test_supports_head_swing_controller(rng):
     cp = pack_controller(controller)
     np.testing.assert_array_equal(cp[16:], [3, swing.offset, *swing.cosines, *swing.sines])
     assert not supports_controller(HeadSwingVHC(plant, swing=swing, speed=SpeedRegulator()))
-    assert not supports_controller(HeadSwingVHC(plant, swing=swing, guidance=IntegralLOSGuidance()))
+    assert supports_controller(HeadSwingVHC(plant, swing=swing, guidance=IntegralLOSGuidance()))
     assert not supports_controller(HeadSwingVHC(plant, swing=random_swing(rng, 21)))  # > MAX_HARMONICS
 
     class Doubled(HeadSwing):  # a swing whose call is not its series
@@ -240,6 +266,56 @@ def test_closed_loop_rhs_equals_reference_head_swing(rng, head, design):
             z[2] *= 30  # the gait phase grows with time
             s = np.concatenate([x, xdot, z])
             close(fast.rhs(0.7, s), ref(0.7, s))
+
+
+@pytest.mark.parametrize("head", ["filtered", "exact"])
+@pytest.mark.parametrize("path_kind", ["line", "ccw", "cw"])
+@pytest.mark.parametrize("guide", ["los", "integral"])
+def test_closed_loop_rhs_equals_reference_circle_and_integral_los(rng, head, path_kind, guide):
+    """Circles (both directions, several radii, the tracked s_hat many laps on) and integral LOS
+    (with curvature lead) against the reference controller at random states."""
+    if path_kind == "line" and guide == "los":
+        pytest.skip("covered by test_closed_loop_rhs_equals_reference_controller")
+    for n in (2, 3, 5, 13):
+        for friction in ("none", "coulomb-smooth", "sum"):
+            for radius in (0.7, 2.0, 15.0):
+                plant = random_robot(rng, n, FRICTIONS[friction])
+                model = random_robot(rng, n, FRICTIONS["viscous"])
+                if path_kind == "line":
+                    path = StraightLine((rng.normal(), rng.normal()), rng.uniform(-3, 3))
+                else:
+                    path = Circle(rng.normal(size=2), radius, path_kind == "cw", rng.uniform(-7, 7))
+                look_ahead = rng.uniform(0.5, 5)
+                if guide == "los":
+                    guidance = LOSGuidance(look_ahead, path)
+                else:
+                    guidance = IntegralLOSGuidance(look_ahead, path, rng.uniform(0, 0.5), rng.uniform(0, 1))
+                cls = HeadSwingVHC if radius == 2.0 else VHCController
+                extra = {"swing": random_swing(rng, 2)} if cls is HeadSwingVHC else {}
+                controller = cls(
+                    model,
+                    Serpenoid(rng.uniform(0.1, 1), rng.uniform(0.2, 3), rng.uniform(0, 2)),
+                    VHCGains(*rng.uniform(0.5, 8, 4)),
+                    guidance,
+                    ReferenceFilter(rng.uniform(0.2, 2), rng.uniform(0.3, 1.2)),
+                    head_reference=head,
+                    path_tracking_gain=rng.uniform(0.1, 3),
+                    **extra,
+                )
+                assert supports_controller(controller)
+                fast = FastClosedLoop(plant, controller)
+                ref = reference_rhs(plant, controller)
+                x, xdot = random_state(rng, plant)
+                x[n:] = rng.normal(scale=radius, size=2) + (path.center if path_kind != "line" else 0.0)
+                z = rng.normal(size=len(controller.state_names))
+                z[2] *= 30
+                if path_kind != "line":  # s_hat near the projection, a few laps on (or back)
+                    proj = path.project(x[n:])
+                    laps = 2 * math.pi * radius * rng.integers(-3, 4)
+                    z[5] = proj.s + laps + rng.normal(scale=0.2 * radius)
+                s = np.concatenate([x, xdot, z])
+                assert fast.n_states == len(s)
+                close(fast.rhs(0.7, s), ref(0.7, s))
 
 
 def test_closed_loop_rhs_flags():
@@ -380,6 +456,55 @@ def test_head_swing_scenario_equals_reference():
         # y decays to ~1e-11 on the manifold: round-off, not relative, agreement
         np.testing.assert_allclose(np.append(fast.y[k], fast.ydot[k]), np.append(out.y, out.ydot), rtol=0,
                                    atol=1e-13)  # fmt: skip
+
+
+def _circle_scenario(**changes):
+    data = Scenario.from_toml("scenarios/circle.toml").to_dict()
+    for section, values in changes.items():
+        data[section] = {**data.get(section, {}), **values}
+    return Scenario.from_dict(data)
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {},  # scenarios/circle.toml: integral LOS with curvature lead, R = 2 m
+        # plain LOS clockwise, exact head reference, started just below the atan2 cut of the
+        # polar angle (phi ~ -pi + 0.02) and 0.1 m before s = L: the run crosses both
+        {
+            "path": {"center": [2.5, -0.45], "clockwise": True, "start_angle": -math.pi - 0.03},
+            "guidance": {"type": "los"},
+            "controller": {"head_reference": "exact"},
+        },
+    ],
+    ids=["circle.toml", "cw-los-lap"],
+)
+def test_circle_scenario_equals_reference(changes):
+    scenario = _circle_scenario(simulation={"t_final": 30.0}, **changes)
+    if changes:  # start heading along the (continuous) tangent angle at the start
+        heading = scenario.build_controller().guidance.path.project(np.array([0.0, -0.5])).tangent_angle
+        scenario = _circle_scenario(simulation={"t_final": 30.0}, initial={"theta_N": heading}, **changes)
+    fast = simulate(scenario, engine="fast")
+    ref = simulate(scenario, engine="reference")
+    assert fast.metadata["engine"] == "fast" and ref.metadata["engine"] == "reference"
+    assert fast.status == ref.status == "completed" and fast.message == ref.message
+    assert fast.state_names == ref.state_names and "path_s" in fast.state_names
+    assert fast.path_length == ref.path_length == pytest.approx(4 * math.pi)
+    np.testing.assert_array_equal(fast.t, ref.t)
+    np.testing.assert_array_equal(fast.z[0], ref.z[0])
+    for name in ("x", "xdot", "z", "tau", "y", "ydot", "cross_track", "los_angle", "path_s"):
+        close(getattr(fast, name), getattr(ref, name), rtol=1e-8)
+    if changes:  # the lap boundary was crossed: s_hat and s* went past L = 4 pi continuously
+        lap = 4 * math.pi
+        assert fast.path_s[0] < lap < fast.path_s[-1]
+        assert np.max(np.abs(np.diff(fast.path_s))) < 0.05
+        np.testing.assert_allclose(fast.z[:, 5], fast.path_s, rtol=0, atol=0.05)
+    controller = scenario.build_controller()
+    for k in range(0, len(fast.t), 37):
+        out = controller.evaluate(fast.t[k], fast.x[k], fast.xdot[k], fast.z[k])
+        close(fast.tau[k], out.tau)
+        got = [fast.cross_track[k], fast.los_angle[k], fast.path_s[k]]
+        close(got, [out.cross_track, out.los_angle, out.path_s])
 
 
 def test_numba_cache_folder_is_keyed_by_the_sources(monkeypatch, tmp_path):

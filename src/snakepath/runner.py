@@ -45,8 +45,9 @@ def simulate(
     applies = engine != "reference" and fast_engine_applies(plant, controller, options)
     if engine == "fast" and not applies:
         raise ScenarioError(
-            f"simulation.engine: 'fast' covers vhc/vhc-headswing on a straight line with built-in friction "
-            f"and method DOP853 only (controller {controller.name!r}, method {options.method!r}); "
+            "simulation.engine: 'fast' covers vhc/vhc-headswing with LOS or integral LOS on a straight line "
+            "or closed circle, built-in friction, no speed loop and method DOP853 only "
+            f"(controller {controller.name!r}, method {options.method!r}); "
             "use 'auto' or 'reference'"
         )
     use_fast = applies

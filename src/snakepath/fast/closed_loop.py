@@ -16,6 +16,18 @@ The tail is the head swing ``H(eta) = c_0 + sum_k (a_k cos k eta + b_k sin k eta
 :class:`~snakepath.control.HeadSwingVHC` (``Phi_N = Phi_LOS + H``): ``K = 0``, ``c_0 = 0`` for
 the paper's controller, whose arithmetic then skips the swing entirely (a 16-entry ``cp``
 without the tail is accepted too).
+
+Other paths and guidance laws append a block of :data:`N_GUIDE` entries after the swing tail
+(at ``18 + 2 K``; absent for plain LOS on a straight line, whose arithmetic is untouched)::
+
+    [path (0 line, 1 closed circle), guidance (0 LOS, 1 integral LOS),
+     cx, cy, R, d, start_angle, k_s, sigma, lead]
+
+with the optional controller states of :class:`~snakepath.control.VHCController` after the
+five: ``path_s`` (``s_hat``, circle only) then ``los_integral`` (integral LOS only). The
+circle's projection is closed form as :meth:`snakepath.paths.Circle.project`: the polar
+angle of ``p - c`` on the lap nearest ``s_hat``, ``e = d (R - |p - c|)``,
+``gamma = start_angle + d s*/R + d pi/2``, ``kappa = d/R``, ``kappa' = 0``.
 """
 
 from __future__ import annotations
@@ -39,6 +51,10 @@ HEAD_MODES = {"filtered": 0.0, "exact": 1.0}
 _SWING = 16
 #: Largest number of harmonics of ``H`` compiled (the scenario allows up to 20).
 MAX_HARMONICS = 20
+#: Entries of the path / guidance block of ``cp`` (see the module docstring).
+N_GUIDE = 10
+PATH_KINDS = {"line": 0.0, "circle": 1.0}
+GUIDANCE_KINDS = {"los": 0.0, "integral_los": 1.0}
 
 
 def _head_swing_series(controller):
@@ -83,25 +99,62 @@ def _series(offset, cos, sin, eta):
     return h, dh, ddh
 
 
+def _guide_kinds(controller):
+    """``(path kind, guidance kind)`` (keys of :data:`PATH_KINDS`, :data:`GUIDANCE_KINDS`) when
+    the guidance and path are ones compiled here exactly, else None."""
+    from ..control.guidance import LOSGuidance
+    from ..control.integral_los import IntegralLOSGuidance
+    from ..paths import StraightLine
+    from ..paths.circle import Circle
+
+    guidance = controller.guidance
+    path = getattr(guidance, "path", None)
+    if type(path) is StraightLine and not getattr(path, "tracked", False):
+        path_kind = "line"
+    elif (
+        type(path) is Circle
+        and path.closed
+        and path.sweep is None
+        and path.tracked is True
+        and type(path).project is Circle.project
+        and abs(path.direction) == 1.0
+    ):
+        path_kind = "circle"
+    else:
+        return None
+    if type(guidance) is LOSGuidance and tuple(guidance.state_names) == ():
+        guide_kind = "los"
+    elif type(guidance) is IntegralLOSGuidance and tuple(guidance.state_names) == ("los_integral",):
+        guide_kind = "integral_los"
+    else:
+        return None
+    names = ("phi_0", "dphi_0", "eta", "Omega_1", "Omega_2")
+    names += ("path_s",) if path_kind == "circle" else ()
+    names += ("los_integral",) if guide_kind != "los" else ()
+    if tuple(controller.state_names) != names:
+        return None
+    if not math.isfinite(float(controller.path_tracking_gain)):
+        return None
+    return path_kind, guide_kind
+
+
 def supports_controller(controller) -> bool:
     """True when ``controller`` is the paper's :class:`~snakepath.control.VHCController` or the
     head-swing :class:`~snakepath.control.HeadSwingVHC` as compiled here: exactly one of those
     classes (the head swing a Fourier series of at most :data:`MAX_HARMONICS` harmonics that
-    reproduces ``head_swing``), plain :class:`~snakepath.control.LOSGuidance` on a
-    :class:`~snakepath.paths.StraightLine`, no speed loop, the five states of the paper, and a
-    compilable model (:func:`supports`)."""
-    from ..control.guidance import LOSGuidance
+    reproduces ``head_swing``), exactly :class:`~snakepath.control.LOSGuidance` or
+    :class:`~snakepath.control.integral_los.IntegralLOSGuidance` on exactly a
+    :class:`~snakepath.paths.StraightLine` or a closed :class:`~snakepath.paths.Circle` (arcs,
+    other paths and subclasses fall back), no speed loop, the state layout of
+    :class:`~snakepath.control.VHCController` for those, and a compilable model
+    (:func:`supports`)."""
     from ..control.headswing import HeadSwingVHC
     from ..control.vhc import VHCController
-    from ..paths import StraightLine
 
     return (
         type(controller) in (VHCController, HeadSwingVHC)
-        and type(controller.guidance) is LOSGuidance
-        and type(controller.guidance.path) is StraightLine
-        and not getattr(controller.guidance.path, "tracked", False)
         and getattr(controller, "speed", None) is None
-        and len(controller.state_names) == 5
+        and _guide_kinds(controller) is not None
         and controller.head_reference in HEAD_MODES
         and supports(controller.model)
         and _head_swing_series(controller) is not None
@@ -117,14 +170,27 @@ def pack_controller(controller, max_state: float = 1e6) -> np.ndarray:
     g, k, lf = controller.gait, controller.gains, controller.reference_filter
     path = controller.guidance.path
     offset, cos, sin = _head_swing_series(controller)
+    path_kind, guide_kind = _guide_kinds(controller)
+    line = (path.origin[0], path.origin[1], path.angle) if path_kind == "line" else (0.0, 0.0, 0.0)
+    block = []
+    if (path_kind, guide_kind) != ("line", "los"):
+        guidance = controller.guidance
+        circle = path_kind == "circle"
+        block = [
+            PATH_KINDS[path_kind], GUIDANCE_KINDS[guide_kind],
+            path.center[0] if circle else 0.0, path.center[1] if circle else 0.0,
+            path.radius if circle else 0.0, path.direction if circle else 0.0,
+            path.start_angle if circle else 0.0, float(controller.path_tracking_gain),
+            getattr(guidance, "integral_gain", 0.0), getattr(guidance, "curvature_lead", 0.0),
+        ]
     return np.array(
         [
             g.amplitude, g.frequency, g.phase_shift,
             k.kp, k.kd, k.kp_head, k.kd_head,
             controller.guidance.look_ahead, lf.natural_frequency, lf.damping,
-            path.origin[0], path.origin[1], path.angle,
+            *line,
             HEAD_MODES[controller.head_reference], controller.beta_tolerance, max_state,
-            len(cos), offset, *cos, *sin,
+            len(cos), offset, *cos, *sin, *block,
         ],
         dtype=np.float64,
     )  # fmt: skip
@@ -148,6 +214,25 @@ def pack_gains(
 
 
 @njit(cache=True)
+def guide_block(cp):
+    """``(index of the path / guidance block in cp or -1, number of states after the five)``."""
+    if cp.shape[0] <= _SWING + 1:
+        return -1, 0
+    g = _SWING + 2 + 2 * int(cp[_SWING])
+    if cp.shape[0] < g + N_GUIDE:
+        return -1, 0
+    return g, int(cp[g]) + int(cp[g + 1])
+
+
+@njit(cache=True)
+def _round_half_even(q):
+    k = math.floor(q + 0.5)
+    if k - q == 0.5 and k % 2.0 != 0.0:  # a tie: Python's round() goes to the even neighbour
+        k -= 1.0
+    return k
+
+
+@njit(cache=True)
 def closed_loop_rhs(t, s, pp, pc, cp, W, out):
     """``out = s_dot`` of plant + VHC controller; returns a status code (0 = fine).
 
@@ -157,7 +242,8 @@ def closed_loop_rhs(t, s, pp, pc, cp, W, out):
     scratch from :func:`~snakepath.fast.plant.make_work`.
     """
     nc = s.shape[0]
-    n = (nc - 9) // 2
+    gb, n_extra = guide_block(cp)
+    n = (nc - 9 - n_extra) // 2
     nq = n + 2
     big = 0.0
     for i in range(nc):
@@ -195,19 +281,86 @@ def closed_loop_rhs(t, s, pp, pc, cp, W, out):
         out[:] = np.nan
         return BETA_VANISHED
 
-    # Head constraint (44) on the line: e = n . (p - origin), Phi_N = gamma - atan(e / Delta).
-    e = -sg * (s[n] - cp[10]) + cg * (s[n + 1] - cp[11])
-    phi_n = cp[12] - math.atan(e / big_d)
-    om2dot = -wn * wn * om1 - 2.0 * psi * wn * om2 + wn * wn * phi_n  # filter (62)
-    if cp[13] == 0.0:
-        ref, dref, ddref = om1, om2, om2dot
+    if gb < 0:
+        # Head constraint (44) on the line: e = n . (p - origin), Phi_N = gamma - atan(e / Delta).
+        e = -sg * (s[n] - cp[10]) + cg * (s[n + 1] - cp[11])
+        phi_n = cp[12] - math.atan(e / big_d)
+        om2dot = -wn * wn * om1 - 2.0 * psi * wn * om2 + wn * wn * phi_n  # filter (62)
+        if cp[13] == 0.0:
+            ref, dref, ddref = om1, om2, om2dot
+        else:
+            edot = -sg * s[nq + n] + cg * s[nq + n + 1]
+            eddot = -sg * f_x + cg * f_y
+            r = big_d * big_d + e * e
+            ref = phi_n
+            dref = -big_d * edot / r
+            ddref = -big_d * eddot / r + 2.0 * big_d * e * edot * edot / (r * r)
     else:
-        edot = -sg * s[nq + n] + cg * s[nq + n + 1]
-        eddot = -sg * f_x + cg * f_y
-        r = big_d * big_d + e * e
-        ref = phi_n
-        dref = -big_d * edot / r
-        ddref = -big_d * eddot / r + 2.0 * big_d * e * edot * edot / (r * r)
+        # Projection on the path (line or closed circle), as the Path classes compute it.
+        circle = cp[gb] == 1.0
+        integral = cp[gb + 1] == 1.0
+        px, py = s[n], s[n + 1]
+        if circle:
+            cx, cy, rad, d, a0 = cp[gb + 2], cp[gb + 3], cp[gb + 4], cp[gb + 5], cp[gb + 6]
+            s_hat = s[z0 + 5]
+            dx, dy = px - cx, py - cy
+            rr = math.hypot(dx, dy)
+            if rr == 0.0:  # every point is closest: stay at the hint
+                s_star = s_hat
+            else:
+                s0 = d * rad * (math.atan2(dy, dx) - a0)
+                lap = 2 * math.pi * rad
+                s_star = s0 + lap * _round_half_even((s_hat - s0) / lap)
+            e = d * (rad - rr)
+            gam = a0 + d * s_star / rad + d * math.pi / 2
+            kap = d / rad
+        else:
+            dx, dy = px - cp[10], py - cp[11]
+            s_star = cg * dx + sg * dy
+            e = -sg * dx + cg * dy
+            gam = cp[12]
+            kap = 0.0
+        # LOS (44) or integral LOS and their exact derivatives (guidance.path_kinematics, kappa' = 0).
+        ct, st_ = math.cos(gam), math.sin(gam)
+        vx, vy = s[nq + n], s[nq + n + 1]
+        scale = 1.0 - kap * e
+        tv = ct * vx + st_ * vy
+        sdot = tv / scale
+        edot = -st_ * vx + ct * vy
+        eddot = (-st_ * f_x + ct * f_y) - kap * sdot * tv
+        sddot = (
+            (kap * sdot * edot + (ct * f_x + st_ * f_y)) * scale + tv * (0.0 * sdot * e + kap * edot)
+        ) / (scale * scale)
+        gdot = kap * sdot
+        gddot = 0.0 * sdot * sdot + kap * sddot
+        if integral:
+            sigma, lead = cp[gb + 8], cp[gb + 9]
+            y_int = s[z0 + 5 + (1 if circle else 0)]
+            eb = e + sigma * y_int
+            phi_n = gam + lead * kap - math.atan(eb / big_d)
+            r = big_d * big_d + eb * eb
+            ydot = big_d * e / r
+            ebdot = edot + sigma * ydot
+            yddot = big_d * edot / r - 2 * big_d * e * eb * ebdot / (r * r)
+            ebddot = eddot + sigma * yddot
+            rate = gdot + lead * 0.0 * sdot - big_d * ebdot / r
+            acc = gddot - big_d * ebddot / r + 2 * big_d * eb * ebdot * ebdot / (r * r)
+        else:
+            ydot = 0.0
+            phi_n = gam - math.atan(e / big_d)
+            r = big_d * big_d + e * e
+            rate = gdot - big_d * edot / r
+            acc = gddot - big_d * eddot / r + 2 * big_d * e * edot * edot / (r * r)
+        om2dot = -wn * wn * om1 - 2.0 * psi * wn * om2 + wn * wn * phi_n  # filter (62)
+        if cp[13] == 0.0:
+            ref, dref, ddref = om1, om2, om2dot
+        else:
+            ref, dref, ddref = phi_n, rate, acc
+        W[_DIAG, 3] = s_star
+        if circle:
+            out[z0 + 5] = sdot + cp[gb + 7] * (s_star - s_hat)
+        if integral:
+            out[z0 + 5 + (1 if circle else 0)] = ydot
     # Head swing: Phi_N = Phi_LOS + H(eta), d/dt = omega d/deta (eta'' = 0), as the reference.
     if cp.shape[0] > _SWING + 1:
         nh = int(cp[_SWING])
@@ -258,7 +411,8 @@ def outputs_kernel(t, S, pp, pc, cp, tau, y, ydot, e, los, path_s):
     undefined (``sum(beta)`` vanished) or the state is not finite. ``cp[15]`` is ignored.
     """
     T, nc = S.shape
-    n = (nc - 9) // 2
+    gb, n_extra = guide_block(cp)
+    n = (nc - 9 - n_extra) // 2
     W = np.empty((N_WORK, n + 2))
     out = np.empty(nc)
     cpi = cp.copy()
@@ -281,7 +435,10 @@ def outputs_kernel(t, S, pp, pc, cp, tau, y, ydot, e, los, path_s):
             ydot[k, i] = W[_YD, i]
         e[k] = W[_DIAG, 1]
         los[k] = W[_DIAG, 2]
-        path_s[k] = cg * (S[k, n] - cp[10]) + sg * (S[k, n + 1] - cp[11])
+        if gb < 0:
+            path_s[k] = cg * (S[k, n] - cp[10]) + sg * (S[k, n + 1] - cp[11])
+        else:
+            path_s[k] = W[_DIAG, 3]
 
 
 class FastClosedLoop:
@@ -307,7 +464,7 @@ class FastClosedLoop:
 
     @property
     def n_states(self) -> int:
-        return 2 * self.n_links + 9
+        return 2 * self.n_links + 9 + guide_block(self.cp)[1]
 
     def rhs_into(self, t, s, out) -> int:
         """``out = s_dot``; returns the status code."""

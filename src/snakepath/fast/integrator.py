@@ -32,6 +32,7 @@ from .closed_loop import (
     TOO_LARGE,
     FastClosedLoop,
     closed_loop_rhs,
+    guide_block,
     outputs_kernel,
     supports_controller,
 )
@@ -76,7 +77,7 @@ def _dop853_closed_loop(pp, pc, cp, s0, t_final, t_eval, rtol, atol, max_step, s
     t_flagged, beta_sum]`` on return.
     """
     n = s0.shape[0]
-    n_links = (n - 9) // 2
+    n_links = (n - 9 - guide_block(cp)[1]) // 2
     work = np.empty((N_WORK, n_links + 2))
     K = np.empty((16, n))
     y = s0.copy()
@@ -300,7 +301,8 @@ def integrate_closed_loop(
     cp : ndarray
         Packed controller settings (:func:`~snakepath.fast.closed_loop.pack_controller`).
     s0 : ndarray, shape (2N+9,)
-        ``[x, xdot, z]`` at ``t = 0``.
+        ``[x, xdot, z]`` at ``t = 0`` (plus ``path_s`` / ``los_integral`` after the five
+        controller states when ``cp`` has a path / guidance block).
     t_final, sample_dt : float
         End time and output spacing, s (grid of :func:`sample_grid`), unless ``t_eval``.
     rtol, atol, max_step : float
@@ -322,9 +324,14 @@ def integrate_closed_loop(
     t_final = float(t_final)
     if not (math.isfinite(t_final) and t_final > 0):
         raise ValueError(f"t_final must be finite and > 0 (got {t_final})")
-    n_links = (s0.shape[0] - 9) // 2
-    if s0.shape != (2 * n_links + 9,) or n_links < 2 or pp.shape[0] < 6 or pc.shape[0] < 6:
-        raise ValueError(f"s0 must have 2N+9 entries with N >= 2 (got shape {s0.shape})")
+    cp = np.ascontiguousarray(cp, dtype=np.float64)
+    n_extra = guide_block(cp)[1]
+    n_links = (s0.shape[0] - 9 - n_extra) // 2
+    if s0.shape != (2 * n_links + 9 + n_extra,) or n_links < 2 or pp.shape[0] < 6 or pc.shape[0] < 6:
+        raise ValueError(
+            f"s0 must have 2N+9 entries (+{n_extra} path / guidance states) with N >= 2 "
+            f"(got shape {s0.shape})"
+        )
     t_grid = sample_grid(t_final, sample_dt) if t_eval is None else np.ascontiguousarray(t_eval, float)
     rtol = max(float(rtol), 100 * _EPS)
     samples = np.empty((len(t_grid), s0.shape[0]))
@@ -399,11 +406,15 @@ def simulate_system(plant, controller, x0, xdot0, t_final, options=None, *, prog
     outputs_kernel(np.ascontiguousarray(t), np.ascontiguousarray(S), loop.pp, loop.pc, loop.cp,
                    tau, y, ydot, e, los, path_s)  # fmt: skip
     nq = n + 2
+    path = controller.guidance.path
+    length = getattr(path, "length", math.inf)
+    if getattr(path, "closed", False) and math.isfinite(length) and np.isfinite(path_s).all():
+        path_s = np.unwrap(path_s, period=length)  # as Result.from_samples (a no-op with a tracked s)
     return Result(
         t=np.asarray(t), x=S[:, :nq], xdot=S[:, nq : 2 * nq], z=S[:, 2 * nq :], tau=tau, y=y, ydot=ydot,
         cross_track=e, los_angle=los, path_s=path_s, status=Status(status).value, message=message,
         state_names=tuple(controller.state_names), controller=controller.name, metadata=dict(metadata or {}),
-        v_ref=None, path_length=None,
+        v_ref=None, path_length=float(length) if math.isfinite(length) else None,
     )  # fmt: skip
 
 
