@@ -280,7 +280,8 @@ class SimulationSpec(_Section):
     atol: Positive = 1e-9
     sample_dt: Positive = 0.05
     #: "auto": the compiled engine when it covers the run (vhc or vhc-headswing on a straight
-    #: line, built-in friction, DOP853), else the readable reference; "fast" insists (an error
+    #: line or a closed circle, LOS or integral LOS, no speed loop, built-in friction, DOP853),
+    #: else the readable reference; "fast" insists (an error
     #: when it does not cover the run); "reference" forces the NumPy model with SciPy.
     engine: Literal["auto", "fast", "reference"] = "auto"
 
