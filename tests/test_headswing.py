@@ -11,6 +11,14 @@ from snakepath.control import HeadSwing, HeadSwingVHC, OpenLoopGait, free_gait_h
 from snakepath.control.headswing import manifold_gait_speed, max_speed_head_swing, triple_pole_filter
 from snakepath.sim import SolverOptions
 
+#: the paper's robot and gait, and a different N, alpha, delta, omega
+ROBOTS_AND_GAITS = [
+    (SnakeRobot.paper(), Serpenoid()),
+    (
+        SnakeRobot(6, 0.3, 0.1, 0.001, ViscousFriction(0.5, 8.0)),
+        Serpenoid(amplitude=0.4, frequency=2.0, phase_shift=1.0),
+    ),
+]
 TIGHT = SolverOptions(rtol=1e-11, atol=1e-12, sample_dt=0.1)
 
 
@@ -96,17 +104,7 @@ def _unsteered_head_swing(robot, gait, periods=5):
     return eta, theta - theta.mean()
 
 
-@pytest.mark.parametrize(
-    "robot, gait",
-    [
-        (SnakeRobot.paper(), Serpenoid()),
-        (
-            SnakeRobot(6, 0.3, 0.1, 0.001, ViscousFriction(0.5, 8.0)),
-            Serpenoid(amplitude=0.4, frequency=2.0, phase_shift=1.0),
-        ),
-    ],
-    ids=["paper", "N6"],
-)
+@pytest.mark.parametrize("robot, gait", ROBOTS_AND_GAITS, ids=["paper", "N6"])
 def test_swing_matches_the_unsteered_gait(robot, gait):
     """H(eta), fitted from the reduced model, is the head swing the full plant shows under the
     open-loop gait (with its own joint PD), any N, alpha, delta, omega."""
@@ -127,17 +125,7 @@ def test_swing_of_the_paper_gait():
     assert swing.speed == pytest.approx(0.0515, abs=2e-3)
 
 
-@pytest.mark.parametrize(
-    "robot, gait",
-    [
-        (SnakeRobot.paper(), Serpenoid()),
-        (
-            SnakeRobot(6, 0.3, 0.1, 0.001, ViscousFriction(0.5, 8.0)),
-            Serpenoid(amplitude=0.4, frequency=2.0, phase_shift=1.0),
-        ),
-    ],
-    ids=["paper", "N6"],
-)
+@pytest.mark.parametrize("robot, gait", ROBOTS_AND_GAITS, ids=["paper", "N6"])
 def test_max_speed_swing_maximises_the_controlled_gait_speed(robot, gait):
     """The max-speed design is the free gait's H scaled to the speed maximum of the head-swing
     VHC's own gait on its manifold; scale 1 reproduces the free gait (speed and swing)."""

@@ -71,6 +71,7 @@ def _assign(data: dict, field: str, value) -> None:
 
 def cmd_sweep(args) -> int:
     from .cli import UserError, _load_scenario, _out_dir
+    from .comparison.compare import format_cell
     from .sweep import simulate_many
 
     if not args.set:
@@ -107,20 +108,12 @@ def cmd_sweep(args) -> int:
         print("| " + " | ".join(shown) + " |")
         print("|" + "---|" * len(shown))
         for row in rows:
-            print("| " + " | ".join(_fmt(row.get(c)) for c in shown) + " |")
+            print("| " + " | ".join(format_cell(row.get(c)) for c in shown) + " |")
         print(f"wrote {out / 'sweep.csv'} and {out / 'sweep.json'} ({len(rows)} runs)")
     failed = [row for row in rows if row.get("status") != "completed"]
     if failed:
         print(f"{len(failed)} of {len(rows)} runs did not complete", file=sys.stderr)
     return 0 if not failed else 1
-
-
-def _fmt(v) -> str:
-    if v is None:
-        return "—"
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return str(v)
 
 
 def add_subcommands(sub) -> None:

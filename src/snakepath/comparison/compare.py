@@ -201,7 +201,8 @@ def run_comparison(
     return rows, traces
 
 
-def _cell(value) -> str:
+def format_cell(value) -> str:
+    """A markdown table cell: 4 significant digits for floats, an em dash for None."""
     if value is None:
         return "—"
     if isinstance(value, float):
@@ -213,7 +214,7 @@ def markdown_table(rows: list[dict]) -> str:
     """The comparison as a markdown table (columns: :data:`TABLE_COLUMNS`)."""
     head = "| " + " | ".join(title for _, title in TABLE_COLUMNS) + " |"
     rule = "|" + "|".join("---" for _ in TABLE_COLUMNS) + "|"
-    body = ["| " + " | ".join(_cell(row.get(key)) for key, _ in TABLE_COLUMNS) + " |" for row in rows]
+    body = ["| " + " | ".join(format_cell(row.get(key)) for key, _ in TABLE_COLUMNS) + " |" for row in rows]
     return "\n".join([head, rule, *body])
 
 
