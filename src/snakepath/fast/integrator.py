@@ -69,6 +69,26 @@ def _rms(v):
     return math.sqrt(acc / v.shape[0])
 
 
+@njit(cache=True, inline="always")
+def _stages(first, stop, t, h, y, K, ytmp, pp, pc, cp, work, stats, nfev):
+    """Runge-Kutta stages ``first .. stop-1`` of the tableau into ``K`` (the step's stages,
+    ``rk_step``, and the extra stages of the dense output). Returns ``(status, nfev)``; a
+    non-zero status records the failing time in ``stats[4]``."""
+    n = y.shape[0]
+    for s in range(first, stop):
+        for i in range(n):
+            acc = 0.0
+            for j in range(s):
+                acc += K[j, i] * _A[s, j]
+            ytmp[i] = y[i] + acc * h
+        st = closed_loop_rhs(t + _C[s] * h, ytmp, pp, pc, cp, work, K[s])
+        nfev += 1
+        if st != 0:
+            stats[4] = t + _C[s] * h
+            return st, nfev
+    return 0, nfev
+
+
 @njit(cache=True)
 def _dop853_closed_loop(pp, pc, cp, s0, t_final, t_eval, rtol, atol, max_step, samples, stats):
     """Integrate :func:`closed_loop_rhs` from t = 0; fill ``samples[k]`` at ``t_eval[k]``.
@@ -153,18 +173,7 @@ def _dop853_closed_loop(pp, pc, cp, s0, t_final, t_eval, rtol, atol, max_step, s
             # Stages (rk_step).
             for i in range(n):
                 K[0, i] = f[i]
-            for s in range(1, _NS):
-                for i in range(n):
-                    acc = 0.0
-                    for j in range(s):
-                        acc += K[j, i] * _A[s, j]
-                    ytmp[i] = y[i] + acc * h
-                st = closed_loop_rhs(t + _C[s] * h, ytmp, pp, pc, cp, work, K[s])
-                nfev += 1
-                if st != 0:
-                    status = st
-                    stats[4] = t + _C[s] * h
-                    break
+            status, nfev = _stages(1, _NS, t, h, y, K, ytmp, pp, pc, cp, work, stats, nfev)
             if status != 0:
                 break
             for i in range(n):
@@ -218,18 +227,7 @@ def _dop853_closed_loop(pp, pc, cp, s0, t_final, t_eval, rtol, atol, max_step, s
         while j_new < n_eval and t_eval[j_new] <= t_new:
             j_new += 1
         if j_new > k_out:
-            for s in range(_NS + 1, 16):
-                for i in range(n):
-                    acc = 0.0
-                    for j in range(s):
-                        acc += K[j, i] * _A[s, j]
-                    ytmp[i] = y[i] + acc * h
-                st = closed_loop_rhs(t + _C[s] * h, ytmp, pp, pc, cp, work, K[s])
-                nfev += 1
-                if st != 0:
-                    status = st
-                    stats[4] = t + _C[s] * h
-                    break
+            status, nfev = _stages(_NS + 1, 16, t, h, y, K, ytmp, pp, pc, cp, work, stats, nfev)
             if status != 0:
                 break
             for i in range(n):
