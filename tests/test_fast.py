@@ -218,22 +218,27 @@ def test_model_rejects_bad_shapes():
         fast.mass_matrix(np.zeros(5))
 
 
+def _random_line_controller(rng, cls, n, friction, head, swing=None, **options):
+    """A random plant and a ``cls`` controller on a random straight line, with its own, different
+    model (viscous) and random gait, gains, look-ahead and filter; ``swing`` draws the head swing."""
+    plant = random_robot(rng, n, friction)
+    model = random_robot(rng, n, FRICTIONS["viscous"])
+    path = StraightLine((rng.normal(), rng.normal()), rng.uniform(-3, 3))
+    gait = Serpenoid(rng.uniform(0.1, 1), rng.uniform(0.2, 3), rng.uniform(0, 2))
+    gains = VHCGains(*rng.uniform(0.5, 8, 4))
+    guidance = LOSGuidance(rng.uniform(0.5, 5), path)
+    reference_filter = ReferenceFilter(rng.uniform(0.2, 2), rng.uniform(0.3, 1.2))
+    if swing is not None:
+        options["swing"] = swing()
+    return plant, cls(model, gait, gains, guidance, reference_filter, head_reference=head, **options)
+
+
 # -- fused closed-loop RHS -------------------------------------------------------------------
 @pytest.mark.parametrize("head", ["filtered", "exact"])
 def test_closed_loop_rhs_equals_reference_controller(rng, head):
     for n in SIZES:
         for friction in FRICTIONS.values():
-            plant = random_robot(rng, n, friction)
-            model = random_robot(rng, n, FRICTIONS["viscous"])  # the controller's own, different model
-            path = StraightLine((rng.normal(), rng.normal()), rng.uniform(-3, 3))
-            controller = VHCController(
-                model,
-                Serpenoid(rng.uniform(0.1, 1), rng.uniform(0.2, 3), rng.uniform(0, 2)),
-                VHCGains(*rng.uniform(0.5, 8, 4)),
-                LOSGuidance(rng.uniform(0.5, 5), path),
-                ReferenceFilter(rng.uniform(0.2, 2), rng.uniform(0.3, 1.2)),
-                head_reference=head,
-            )
+            plant, controller = _random_line_controller(rng, VHCController, n, friction, head)
             fast = FastClosedLoop(plant, controller)
             ref = reference_rhs(plant, controller)
             x, xdot = random_state(rng, plant)
@@ -246,19 +251,10 @@ def test_closed_loop_rhs_equals_reference_controller(rng, head):
 def test_closed_loop_rhs_equals_reference_head_swing(rng, head, design):
     for n in SIZES:
         for friction in FRICTIONS.values():
-            plant = random_robot(rng, n, friction)
-            model = random_robot(rng, n, FRICTIONS["viscous"])
-            path = StraightLine((rng.normal(), rng.normal()), rng.uniform(-3, 3))
-            controller = HeadSwingVHC(
-                model,
-                Serpenoid(rng.uniform(0.1, 1), rng.uniform(0.2, 3), rng.uniform(0, 2)),
-                VHCGains(*rng.uniform(0.5, 8, 4)),
-                LOSGuidance(rng.uniform(0.5, 5), path),
-                ReferenceFilter(rng.uniform(0.2, 2), rng.uniform(0.3, 1.2)),
-                head_reference=head,
-                swing=random_swing(rng, int(rng.integers(1, 9))),
-                reference_design=design,
-            )
+            plant, controller = _random_line_controller(
+                rng, HeadSwingVHC, n, friction, head,
+                swing=lambda: random_swing(rng, int(rng.integers(1, 9))), reference_design=design,
+            )  # fmt: skip
             fast = FastClosedLoop(plant, controller)
             ref = reference_rhs(plant, controller)
             x, xdot = random_state(rng, plant)
