@@ -147,7 +147,7 @@ def test_closed_loop_short_run_agrees():
 
 
 def test_cli_export_and_missing_mujoco(tmp_path, monkeypatch, capsys):
-    from snakepath.mujoco import cli
+    from snakepath.cli import mujoco as cli
 
     out = tmp_path / "robot.xml"
     parser_args = type(

@@ -9,7 +9,7 @@ import pytest
 
 from snakepath import Scenario, ScenarioError
 from snakepath.cli import main
-from snakepath.sweep_cli import parse_assignment, variants
+from snakepath.cli.sweep import parse_assignment, variants
 
 
 def test_parse_and_product():

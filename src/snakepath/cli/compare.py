@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import math
 
-from .compare import CONTROLLERS
+from ..comparison.compare import CONTROLLERS
 
 
 def add_subcommands(subparsers) -> None:
@@ -38,16 +38,16 @@ def add_subcommands(subparsers) -> None:
 def cmd_compare(args) -> int:
     import matplotlib.pyplot as plt
 
-    from ..cli import UserError, _load_scenario, _out_dir, _with_t_final
-    from .compare import figure, markdown_table, run_comparison
+    from ..comparison.compare import figure, markdown_table, run_comparison
+    from .common import UserError, load_scenario, out_dir, with_t_final
 
     if args.workers < 1:
         raise UserError(f"--workers must be >= 1 (got {args.workers})")
     for name, values in (("--offsets", args.offsets), ("--headings", args.headings)):
         if values and not all(math.isfinite(v) for v in values):
             raise UserError(f"{name} must be finite numbers (got {values})")
-    scenario = _with_t_final(_load_scenario(args.scenario), args.t_final)
-    out = _out_dir(args.out)
+    scenario = with_t_final(load_scenario(args.scenario), args.t_final)
+    out = out_dir(args.out)
     rows, traces = run_comparison(
         scenario,
         controllers=tuple(dict.fromkeys(args.controllers)),

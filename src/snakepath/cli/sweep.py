@@ -16,7 +16,7 @@ import itertools
 import json
 import sys
 
-from .scenario import Scenario, ScenarioError
+from ..scenario import Scenario, ScenarioError
 
 
 def parse_assignment(text: str) -> tuple[str, list]:
@@ -70,17 +70,17 @@ def _assign(data: dict, field: str, value) -> None:
 
 
 def cmd_sweep(args) -> int:
-    from .cli import UserError, _load_scenario, _out_dir
-    from .comparison.compare import format_cell
-    from .sweep import simulate_many
+    from ..comparison.compare import format_cell
+    from ..sweep import simulate_many
+    from .common import UserError, load_scenario, out_dir
 
     if not args.set:
         raise UserError("nothing to sweep: give at least one --set FIELD=V1,V2,...")
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers must be >= 1 (got {args.workers})")
-    base = _load_scenario(args.scenario)
+    base = load_scenario(args.scenario)
     runs = variants(base, [parse_assignment(a) for a in args.set])
-    out = _out_dir(args.out)
+    out = out_dir(args.out)
     client = None
     if args.dask:
         try:

@@ -30,7 +30,7 @@ def _require_mujoco(command: str) -> None:
 def cmd_validate(args) -> int:
     """Run :func:`~snakepath.mujoco.validate.run_validation`; 1 if any case exceeds tolerance."""
     _require_mujoco("validate")
-    from .validate import CASES, format_table, run_validation, summary_line
+    from ..mujoco.validate import CASES, format_table, run_validation, summary_line
 
     if any(n < 2 for n in args.links):
         _user_error("validate", f"--links: every N must be >= 2 (got {args.links})")
@@ -75,7 +75,7 @@ def _robot_from(path):
 
 def cmd_export_mjcf(args) -> int:
     """Write the MJCF of a scenario's robot (or the paper's) to ``--out`` or stdout."""
-    from .export import export_mjcf
+    from ..mujoco.export import export_mjcf
 
     if not args.timestep > 0:
         _user_error("export-mjcf", f"--timestep must be > 0 (got {args.timestep})")
@@ -101,7 +101,7 @@ def cmd_export_mjcf(args) -> int:
 
 def add_subcommands(subparsers) -> None:
     """Register ``validate`` and ``export-mjcf`` on an ``argparse`` subparsers object."""
-    from .validate import CASES
+    from ..mujoco.validate import CASES
 
     p = subparsers.add_parser(
         "validate",

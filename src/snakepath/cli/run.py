@@ -1,63 +1,18 @@
-"""The ``snakepath`` command (also ``python -m snakepath``).
-
-User errors (a bad scenario file, a missing path, a bad option) print one line and exit with
-code 2; no traceback.
-"""
+"""``snakepath run``, ``reproduce`` and ``plot``."""
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time
 from pathlib import Path as FilePath
 
-from . import __version__
-from .scenario import Scenario, ScenarioError
-
-
-class UserError(Exception):
-    """Something the user can fix; printed as one line, exit code 2."""
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line instead of usage + message
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
-
-
-def _load_scenario(path) -> Scenario:
-    return Scenario.paper() if path is None else Scenario.from_toml(path)
-
-
-def _out_dir(path) -> FilePath:
-    out = FilePath(path)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UserError(f"cannot create output folder {out}: {exc.strerror}") from None
-    return out
-
-
-def _with_t_final(scenario: Scenario, t_final):
-    if t_final is None:
-        return scenario
-    if not t_final > 0:
-        raise UserError(f"--t-final must be > 0 (got {t_final})")
-    sim = scenario.simulation.model_copy(update={"t_final": float(t_final)})
-    return Scenario.from_dict({**scenario.to_dict(), "simulation": sim.model_dump()})
-
-
-def format_metrics(metrics: dict) -> str:
-    width = max(len(k) for k in metrics)
-    lines = []
-    for key, value in metrics.items():
-        shown = "—" if value is None else (f"{value:.6g}" if isinstance(value, float) else str(value))
-        lines.append(f"{key:<{width}}  {shown}")
-    return "\n".join(lines)
+from ..scenario import Scenario
+from .common import UserError, format_metrics, load_scenario, out_dir, with_t_final
 
 
 def _simulate(scenario, quiet):
-    from .runner import simulate
+    from ..runner import simulate
 
     return simulate(scenario, progress=not quiet)
 
@@ -65,7 +20,7 @@ def _simulate(scenario, quiet):
 def _write_run_files(result, scenario, out: FilePath, *, summary=True):
     import matplotlib.pyplot as plt
 
-    from .viz import figures
+    from ..viz import figures
 
     result.save(out / "result.npz")
     result.to_csv(out / "trajectory.csv")
@@ -76,14 +31,14 @@ def _write_run_files(result, scenario, out: FilePath, *, summary=True):
         fig.savefig(out / "summary.png", dpi=120)
         plt.close(fig)
         if scenario.path.type != "line" or scenario.speed is not None:  # issue 4 figures
-            from .viz import path_figures
+            from ..viz import path_figures
 
             path_figures.save_path_figures(result, out, scenario.path.build(), scenario.build_plant())
 
 
 def cmd_run(args) -> int:
-    scenario = _with_t_final(_load_scenario(args.scenario), args.t_final)
-    out = _out_dir(args.out)
+    scenario = with_t_final(load_scenario(args.scenario), args.t_final)
+    out = out_dir(args.out)
     result = _simulate(scenario, args.quiet or args.json)
     _write_run_files(result, scenario, out)
     metrics = result.metrics()
@@ -98,10 +53,10 @@ def cmd_run(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    from .viz import figures
+    from ..viz import figures
 
-    scenario = _with_t_final(_load_scenario(args.scenario), args.t_final)
-    out = _out_dir(args.out)
+    scenario = with_t_final(load_scenario(args.scenario), args.t_final)
+    out = out_dir(args.out)
     start = time.perf_counter()
     result = _simulate(scenario, args.quiet)
     sim_seconds = time.perf_counter() - start
@@ -167,8 +122,8 @@ Gains: k_p = {c.kp}, k_d = {c.kd}, k_pθN = {c.kp_head}, k_dθN = {c.kd_head},
 def cmd_plot(args) -> int:
     import matplotlib.pyplot as plt
 
-    from .sim import Result
-    from .viz import figures
+    from ..sim import Result
+    from ..viz import figures
 
     path = FilePath(args.result)
     if not path.is_file():
@@ -177,7 +132,7 @@ def cmd_plot(args) -> int:
     scenario = (
         Scenario.from_dict(result.metadata["scenario"]) if "scenario" in result.metadata else Scenario.paper()
     )
-    out = _out_dir(args.out)
+    out = out_dir(args.out)
     written = figures.save_paper_figures(
         result, out, path=scenario.path.build(), robot=scenario.build_plant()
     )
@@ -188,13 +143,8 @@ def cmd_plot(args) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(
-        prog="snakepath", description="Planar snake robots: exact dynamics and VHC path following."
-    )
-    parser.add_argument("--version", action="version", version=f"snakepath {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    sub.required = True
+def add_subcommands(sub) -> None:
+    """Register ``run``, ``reproduce`` and ``plot``."""
 
     def scenario_arg(p):
         p.add_argument(
@@ -218,36 +168,3 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("result", metavar="RESULT.npz")
     p.add_argument("--out", default="out", help="output folder (default: out)")
     p.set_defaults(func=cmd_plot)
-
-    for register in _plugins():
-        register(sub)
-    return parser
-
-
-def _plugins():
-    """Subcommands that live beside their subsystems."""
-    found = []
-    for module in ("snakepath.mujoco.cli", "snakepath.comparison.cli", "snakepath.sweep_cli"):
-        try:
-            mod = __import__(module, fromlist=["add_subcommands"])
-        except ImportError:
-            continue
-        found.append(mod.add_subcommands)
-    return found
-
-
-def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except (ScenarioError, UserError) as exc:
-        print(f"snakepath {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("snakepath: interrupted", file=sys.stderr)
-        return 130
-
-
-if __name__ == "__main__":
-    sys.exit(main())
