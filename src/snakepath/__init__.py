@@ -5,7 +5,7 @@ friction) -> ``paths`` -> ``control`` (gait, guidance, VHC) -> ``sim`` (closed l
 -> ``scenario`` / ``runner`` -> ``viz`` / ``cli``.
 """
 
-__version__ = "0.1.0"
+from ._version import __version__
 
 from .control import Controller, LOSGuidance, ReferenceFilter, Serpenoid, VHCController, VHCGains  # noqa: E402
 from .model import (  # noqa: E402

@@ -3,16 +3,9 @@
 from __future__ import annotations
 
 from .scenario import Scenario, ScenarioError
-from .sim import Result, SolverOptions, simulate_system
+from .sim import ENGINES, Result, SolverOptions, choose_engine, run_closed_loop
 
-ENGINES = ("auto", "fast", "reference")
-
-
-def fast_engine_applies(plant, controller, options: SolverOptions) -> bool:
-    """True when the compiled engine (``snakepath.fast``) can run this closed loop exactly."""
-    from . import fast
-
-    return options.method == "DOP853" and fast.supports(plant) and fast.supports_controller(controller)
+__all__ = ["ENGINES", "simulate"]
 
 
 def simulate(
@@ -31,35 +24,24 @@ def simulate(
         compiled model, controller and DOP853 of :mod:`snakepath.fast` (same equations, same
         error control; agrees with the reference to ~1e-12, ``tests/test_fast.py``).
         ``"auto"`` (default: the scenario's ``simulation.engine``) takes the fast engine
-        whenever it covers the plant, controller and method, else the reference.
+        whenever it covers the plant, controller and method, else the reference; the
+        result's ``metadata["engine"]`` and ``metadata["engine_reason"]`` say which and why
+        (:func:`snakepath.fast.why_not`).
     """
     scenario = scenario or Scenario.paper()
     engine = engine or scenario.simulation.engine
-    if engine not in ENGINES:
-        raise ValueError(f"engine must be one of {ENGINES} (got {engine!r})")
     plant = scenario.build_plant()
     controller = scenario.build_controller(plant)
     x0, xdot0 = scenario.initial_state()
     sim = scenario.simulation
     options = SolverOptions(method=sim.method, rtol=sim.rtol, atol=sim.atol, sample_dt=sim.sample_dt)
-    applies = engine != "reference" and fast_engine_applies(plant, controller, options)
-    if engine == "fast" and not applies:
-        raise ScenarioError(
-            "simulation.engine: 'fast' covers vhc/vhc-headswing with LOS or integral LOS on a straight line "
-            "or closed circle, built-in friction, no speed loop and method DOP853 only "
-            f"(controller {controller.name!r}, method {options.method!r}); "
-            "use 'auto' or 'reference'"
-        )
-    use_fast = applies
-    if use_fast:
-        from . import fast
-
-        run = fast.simulate_system
-        used = "fast"
-    else:
-        run = simulate_system
-        used = "reference"
-    return run(
-        plant, controller, x0, xdot0, sim.t_final, options, progress=progress,
-        metadata={"scenario": scenario.to_dict(), "engine": used},
+    try:
+        choose_engine(plant, controller, options, engine)
+    except ValueError as exc:
+        raise ValueError(str(exc)) from None
+    except TypeError as exc:
+        raise ScenarioError(f"simulation.engine: {exc}; use 'auto' or 'reference'") from None
+    return run_closed_loop(
+        plant, controller, x0, xdot0, sim.t_final, options, engine=engine, progress=progress,
+        metadata={"scenario": scenario.to_dict()},
     )  # fmt: skip

@@ -11,7 +11,7 @@ from __future__ import annotations
 import importlib
 import sys
 
-from .. import __version__
+from .._version import __version__
 from ..scenario import ScenarioError
 from .common import Parser, UserError
 

@@ -7,6 +7,7 @@ integrates ``z`` beside the plant and can re-evaluate every output afterwards.
 
 from __future__ import annotations
 
+import dataclasses
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
@@ -61,3 +62,22 @@ class Controller(ABC):
     @abstractmethod
     def evaluate(self, t: float, x: np.ndarray, xdot: np.ndarray, z: np.ndarray) -> ControlOutput:
         """Torques, state derivatives and diagnostics at one instant."""
+
+
+def check_packed(obj, packed: tuple[str, ...], not_packed: tuple[str, ...] = ()) -> None:
+    """Raise ``TypeError`` when a dataclass field of ``obj`` is neither packed nor declared as
+    not affecting the dynamics, so that a new field can never be silently ignored by the
+    kernels (``pack()`` calls this first)."""
+    names = {f.name for f in dataclasses.fields(obj)}
+    unknown = sorted(names - set(packed) - set(not_packed))
+    if unknown:
+        raise TypeError(
+            f"{type(obj).__name__}.{unknown[0]} is neither packed for the control kernels nor declared "
+            "as not affecting the dynamics; extend pack() (or the declaration) of "
+            f"{type(obj).__name__}"
+        )
+
+
+class UnsupportedByKernels(TypeError):
+    """A parameter object the compiled kernels cannot represent (a user subclass or a Python
+    path); the message says which and why."""

@@ -18,6 +18,10 @@ so that the head points clockwise of the tail, and the gait then turns the robot
 (``theta_bar`` decreases). To turn a robot whose mean heading is too far counter-clockwise
 (``theta_bar > theta_ref``) back, ``phi_0`` must be positive: ``k_theta > 0`` steers towards
 the path in ``phi_0 = k_theta (theta_bar - theta_ref)``.
+
+Both take the same guidance objects as the VHC (LOS or integral LOS with curvature lead, the
+tracked arc length on curved paths) and the same speed loop; their law is the baseline branch
+of :func:`snakepath.control.kernels.control_law`.
 """
 
 from __future__ import annotations
@@ -28,9 +32,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model import SnakeRobot
-from .base import Controller, ControllerError, ControlOutput
+from . import kernels as K
+from .base import check_packed
 from .gait import Serpenoid
 from .guidance import LOSGuidance
+from .law import KernelController, pack_parts
+from .speed import SpeedRegulator
 
 
 @dataclass(frozen=True)
@@ -48,8 +55,8 @@ class JointPDGains:
             object.__setattr__(self, name, v)
 
 
-@dataclass
-class OpenLoopGait(Controller):
+@dataclass(frozen=True)
+class OpenLoopGait(KernelController):
     """The serpenoid gait with no steering (``phi_0 = 0``), joints by computed-torque PD.
 
     Parameters
@@ -61,79 +68,56 @@ class OpenLoopGait(Controller):
     gains : JointPDGains
         Joint tracking gains.
     guidance : LOSGuidance
-        Only for diagnostics: cross-track error and the LOS angle that ``y_N`` is measured from.
+        Only for diagnostics here: cross-track error and the LOS angle that ``y_N`` is
+        measured from.
+    speed : SpeedRegulator, optional
+        Speed loop on the gait frequency, as for the VHC.
+    path_tracking_gain : float
+        ``k_s`` of the arc-length state on paths that need tracking, 1/s.
 
-    Controller state ``z = [eta]``.
+    Controller state ``z = [eta]`` (plus ``path_s``, ``los_integral``, speed states when used).
     """
 
     model: SnakeRobot
     gait: Serpenoid = field(default_factory=Serpenoid)
     gains: JointPDGains = field(default_factory=JointPDGains)
     guidance: LOSGuidance = field(default_factory=LOSGuidance)
+    speed: SpeedRegulator | None = None
+    path_tracking_gain: float = 1.0
 
-    state_names = ("eta",)
+    base_state_names = ("eta",)
     name = "open-loop"
+    kind = K.OPEN_LOOP
+    packed_fields = ("model", "gait", "gains", "guidance", "speed", "path_tracking_gain")
+    not_packed = ()
 
     def __post_init__(self):
         if not isinstance(self.model, SnakeRobot):
             raise TypeError(f"model must be a SnakeRobot (got {self.model!r})")
+        if not isinstance(self.guidance, LOSGuidance):
+            raise TypeError(f"guidance must be an LOSGuidance (got {self.guidance!r})")
+        if self.speed is not None and not isinstance(self.speed, SpeedRegulator):
+            raise TypeError(f"speed must be a SpeedRegulator or None (got {self.speed!r})")
+        v = float(self.path_tracking_gain)
+        if not (math.isfinite(v) and v >= 0):
+            raise ValueError(f"path_tracking_gain must be finite and >= 0 (got {v})")
 
-    def initial_state(self, x0, xdot0):
-        return np.array([0.0])
-
-    def _offset(self, x, xdot, eta, pl, los):
-        """Joint offset ``phi_0`` and its first derivative; second derivative as ``a + b phi0_ddot``."""
-        return 0.0, 0.0, None
-
-    def evaluate(self, t, x, xdot, z):
-        model, gait, k = self.model, self.gait, self.gains
-        n = model.n_links
-        x = np.asarray(x, dtype=float)
-        xdot = np.asarray(xdot, dtype=float)
-        eta = z[-1]
-        omega = gait.frequency
-        pl = model.partial_linearization(x, xdot)
-        p, pdot = x[n : n + 2], xdot[n : n + 2]
-        los = self.guidance.reference(p, pdot, np.array([pl.f_x, pl.f_y]))
-        # On a closed path the tangent angle of the nearest point jumps by 2 pi a lap: take the
-        # LOS angle on the branch nearest the body's mean heading, so theta_ref is continuous.
-        theta_bar = float(model.link_angles(x).mean())
-        los = los._replace(angle=los.angle + 2 * math.pi * round((theta_bar - los.angle) / (2 * math.pi)))
-
-        S = gait.value(n - 1, eta)
-        dS = gait.d_eta(n - 1, eta)
-        phi0, dphi0, solve_ddphi0 = self._offset(x, xdot, eta, pl, los)
-        y_joint = x[: n - 1] - (S + phi0)
-        ydot_joint = xdot[: n - 1] - (omega * dS + dphi0)
-        # vartheta = base + phi0_ddot: the offset's second derivative may depend on vartheta itself.
-        base = -(omega**2) * S - k.kp * y_joint - k.kd * ydot_joint
-        phi0_ddot = solve_ddphi0(base) if solve_ddphi0 is not None else 0.0
-        vartheta = base + phi0_ddot
-        tau = model.linearizing_torque(x, xdot, vartheta)
-
-        y_head = x[n - 1] - los.angle
-        ydot_head = xdot[n - 1] - los.rate
-        return ControlOutput(
-            tau=tau,
-            zdot=self._zdot(omega),
-            y=np.append(y_joint, y_head),
-            ydot=np.append(ydot_joint, ydot_head),
-            cross_track=los.projection.cross_track,
-            los_angle=los.angle,
-            path_s=los.projection.s,
-            extras={"phi_0": phi0, "dphi_0": dphi0, "phi0_ddot": phi0_ddot},
-        )
-
-    def _zdot(self, omega):
-        return np.array([omega])
+    def pack(self) -> np.ndarray:
+        check_packed(self, self.packed_fields, self.not_packed)
+        check_packed(self.gains, ("kp", "kd"))
+        return pack_parts(
+            self.kind, self.gait, self.gains.kp, self.gains.kd, self.guidance, self.speed,
+            self.path_tracking_gain, heading_gain=getattr(self, "heading_gain", 0.0),
+        )  # fmt: skip
 
 
-@dataclass
+@dataclass(frozen=True)
 class ClassicLOSController(OpenLoopGait):
     """LOS steering of the mean link angle by a joint offset (Liljebäck et al. 2012).
 
     ``phi_0 = k_theta (theta_bar - theta_ref)``, ``theta_bar = mean(theta_i)``, ``theta_ref`` the
-    LOS angle (44) on the controller's path, joints ``q_ref = S(eta) + phi_0`` by computed-torque PD.
+    LOS angle (44) on the controller's path (on the branch nearest ``theta_bar``), joints
+    ``q_ref = S(eta) + phi_0`` by computed-torque PD.
 
     The reference's derivatives are exact, not filtered: ``phi_0' = k_theta (theta_bar' -
     theta_ref')`` from the measured velocities and the exact LOS rate, and ``phi_0''`` solves the
@@ -151,27 +135,10 @@ class ClassicLOSController(OpenLoopGait):
     heading_gain: float = 0.2
 
     name = "classic-los"
+    kind = K.CLASSIC_LOS
+    packed_fields = OpenLoopGait.packed_fields + ("heading_gain",)
 
     def __post_init__(self):
         super().__post_init__()
         if not math.isfinite(self.heading_gain):
             raise ValueError(f"heading_gain must be finite (got {self.heading_gain})")
-
-    def _offset(self, x, xdot, eta, pl, los):
-        n = self.model.n_links
-        kt = self.heading_gain
-        theta_bar = float(self.model.link_angles(x).mean())
-        theta_bar_dot = float(self.model.link_angles(xdot).mean())  # the map (1) is linear
-        phi0 = kt * (theta_bar - los.angle)
-        dphi0 = kt * (theta_bar_dot - los.rate)
-        # theta_bar'' = (1/N) sum_i sum_{j>=i} q_j'' + theta_N'' = c . vartheta + f_theta
-        c = np.arange(1, n) / n + pl.beta
-        c_sum = float(c.sum())
-        denom = 1.0 - kt * c_sum
-        if not abs(denom) > 1e-9:
-            raise ControllerError(f"1 - k_theta sum(c) vanished ({denom:.3e}): phi_0'' is undefined")
-
-        def solve(base):
-            return kt * (float(c @ base) + pl.f_theta - los.acceleration) / denom
-
-        return phi0, dphi0, solve

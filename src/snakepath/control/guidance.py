@@ -1,4 +1,8 @@
-"""Head-angle guidance: line-of-sight (eq. 44) on any path, and the reference filter (eq. 62)."""
+"""Head-angle guidance: line-of-sight (eq. 44) on any path, and the reference filter (eq. 62).
+
+Parameter objects only: the mathematics is :func:`snakepath.control.kernels.guidance_terms`,
+shared by every controller and both engines.
+"""
 
 from __future__ import annotations
 
@@ -29,7 +33,7 @@ class LOSReference(NamedTuple):
 @dataclass(frozen=True)
 class LOSGuidance:
     """``Phi_N = gamma(s*) - atan(e / Delta)`` (eq. 44; the path's tangent angle added for any
-    path, READING-NOTES 9).
+    path).
 
     Parameters
     ----------
@@ -45,53 +49,40 @@ class LOSGuidance:
     #: names of the guidance's own controller states (none for plain LOS)
     state_names = ()
 
-    def initial_state(self, p, projection: Projection) -> np.ndarray:
-        """Initial values of the guidance states (see :attr:`state_names`)."""
-        return np.zeros(0)
-
     def __post_init__(self):
         if not (math.isfinite(self.look_ahead) and self.look_ahead > 0):
             raise ValueError(f"look_ahead must be finite and > 0 (got {self.look_ahead})")
+        if not isinstance(self.path, Path):
+            raise TypeError(f"path must be a snakepath Path (got {self.path!r})")
 
-    def angle(self, p, s_hint=None) -> tuple[float, Projection]:
-        proj = self.path.project(p, s_hint)
-        return proj.tangent_angle - math.atan(proj.cross_track / self.look_ahead), proj
+    def _packed(self) -> np.ndarray:
+        from . import kernels as K
+
+        C = np.zeros(K.HEADER)
+        C[K.LOOK_AHEAD] = self.look_ahead
+        if hasattr(self, "integral_gain"):
+            C[K.GUIDE], C[K.SIGMA], C[K.LEAD] = 1.0, self.integral_gain, self.curvature_lead
+        return C
+
+    def angle(self, p, s_hint=None, state=None) -> tuple[float, Projection]:
+        """LOS angle at the CM position ``p`` and the projection it came from."""
+        ref = self.reference(p, np.zeros(2), np.zeros(2), s_hint=s_hint, state=state)
+        return ref.angle, ref.projection
 
     def reference(self, p, pdot, pddot, s_hint=None, state=None) -> LOSReference:
-        """LOS angle with exact first and second time derivatives.
+        """LOS angle with exact first and second time derivatives
+        (:func:`~snakepath.control.kernels.guidance_terms`)."""
+        from .kernels import guidance_terms
 
-        With ``t, n`` the path tangent and normal at ``s*``: ``s_dot = t.p_dot / (1 - kappa e)``,
-        ``e_dot = n.p_dot``, ``e_ddot = n.p_ddot - kappa s_dot t.p_dot``,
-        ``gamma_dot = kappa s_dot``, ``gamma_ddot = kappa' s_dot^2 + kappa s_ddot``.
-        """
-        D = self.look_ahead
-        phi, proj = self.angle(p, s_hint)
-        e = proj.cross_track
-        sdot, edot, eddot, gdot, gddot = path_kinematics(proj, pdot, pddot)
-        r = D * D + e * e
-        rate = gdot - D * edot / r
-        acc = gddot - D * eddot / r + 2 * D * e * edot**2 / r**2
-        return LOSReference(phi, rate, acc, proj, sdot)
-
-
-def path_kinematics(proj: Projection, pdot, pddot) -> tuple[float, float, float, float, float]:
-    """``(s_dot, e_dot, e_ddot, gamma_dot, gamma_ddot)`` of the projection ``proj`` of a point
-    moving with velocity ``pdot`` and acceleration ``pddot`` (formulas in
-    :meth:`LOSGuidance.reference`)."""
-    e, g, k, dk = proj.cross_track, proj.tangent_angle, proj.curvature, proj.dcurvature
-    t = np.array([math.cos(g), math.sin(g)])
-    n = np.array([-math.sin(g), math.cos(g)])
-    pdot = np.asarray(pdot, dtype=float)
-    pddot = np.asarray(pddot, dtype=float)
-    scale = 1.0 - k * e
-    tv = float(t @ pdot)
-    sdot = tv / scale
-    edot = float(n @ pdot)
-    eddot = float(n @ pddot) - k * sdot * tv
-    sddot = ((k * sdot * edot + float(t @ pddot)) * scale + tv * (dk * sdot * e + k * edot)) / scale**2
-    gdot = k * sdot
-    gddot = dk * sdot**2 + k * sddot
-    return sdot, edot, eddot, gdot, gddot
+        proj = self.path.project(np.asarray(p, dtype=float), s_hint)
+        y_int = 0.0 if state is None or len(state) == 0 else float(state[0])
+        pdot = np.asarray(pdot, dtype=float)
+        pddot = np.asarray(pddot, dtype=float)
+        phi, rate, acc, sdot, ydot = guidance_terms(
+            self._packed(), tuple(float(v) for v in proj), float(pdot[0]), float(pdot[1]),
+            float(pddot[0]), float(pddot[1]), y_int,
+        )  # fmt: skip
+        return LOSReference(phi, rate, acc, proj, sdot, (ydot,) if self.state_names else ())
 
 
 @dataclass(frozen=True)
@@ -99,7 +90,7 @@ class ReferenceFilter:
     """Second-order low-pass filter of eq. (62) for the head-angle reference.
 
     ``Omega_dot = [[0, 1], [-wn^2, -2 zeta wn]] Omega + [0, wn^2] Phi_N``; the controller uses
-    ``Omega_1`` as the reference and ``Omega_2, Omega_2_dot`` as its derivatives (READING-NOTES 8).
+    ``Omega_1`` as the reference and ``Omega_2, Omega_2_dot`` as its derivatives.
     """
 
     natural_frequency: float = 0.8
@@ -110,7 +101,3 @@ class ReferenceFilter:
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be finite and > 0 (got {v})")
-
-    def derivative(self, omega: np.ndarray, target: float) -> np.ndarray:
-        wn, z = self.natural_frequency, self.damping
-        return np.array([omega[1], -(wn**2) * omega[0] - 2 * z * wn * omega[1] + wn**2 * target])

@@ -50,6 +50,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
 from ..model import SnakeRobot
+from ..model.kernels import FastModel, supports
+from . import kernels as K
 from .gait import Serpenoid
 from .guidance import ReferenceFilter
 from .vhc import VHCController
@@ -85,6 +87,16 @@ class HeadSwing:
     speed: float = 0.0
     residual_rms: float = 0.0
     scale: float = 1.0
+    #: the design this swing was derived from (None when given by the user): a controller
+    #: re-derives a swing whose design no longer matches its own parameters
+    design: tuple | None = field(default=None, compare=False, repr=False)
+
+    def __post_init__(self):
+        if len(self.cosines) != len(self.sines):
+            raise ValueError("cosines and sines must have the same length")
+        for v in (self.offset, *self.cosines, *self.sines):
+            if not math.isfinite(float(v)):
+                raise ValueError("head-swing coefficients must be finite")
 
     @property
     def harmonics(self) -> int:
@@ -100,15 +112,15 @@ class HeadSwing:
         """Phase ``phi_h`` of the first harmonic written as ``A sin(eta + phi_h)``, rad."""
         return math.atan2(self.cosines[0], self.sines[0]) if self.cosines else 0.0
 
+    def packed(self) -> np.ndarray:
+        """A controller array holding only this swing (:func:`~snakepath.control.kernels.head_swing`)."""
+        C = np.zeros(K.HEADER)
+        C[K.N_HARM], C[K.C0] = len(self.cosines), self.offset
+        return np.concatenate([C, self.cosines, self.sines]).astype(np.float64)
+
     def __call__(self, eta: float) -> tuple[float, float, float]:
         """``H(eta)``, ``dH/deta``, ``d2H/deta2``."""
-        h, dh, ddh = self.offset, 0.0, 0.0
-        for k, (a, b) in enumerate(zip(self.cosines, self.sines, strict=True), start=1):
-            c, s = math.cos(k * eta), math.sin(k * eta)
-            h += a * c + b * s
-            dh += k * (b * c - a * s)
-            ddh -= k * k * (a * c + b * s)
-        return h, dh, ddh
+        return K.head_swing(self.packed(), float(eta))
 
 
 @dataclass(frozen=True)
@@ -217,15 +229,14 @@ def manifold_gait_speed(
     aligns the travel direction with the path); the offset is the head's mean angle minus the
     travel direction (``-atan2(Delta p)``). Returns ``(0, 0)`` if the integration fails.
     """
-    from .. import fast
-
     n = model.n_links
-    lin = fast.FastModel(model) if fast.supports(model) else model
+    lin = FastModel(model) if supports(model) else model
     omega = gait.frequency
+    packed = swing.packed()
 
     def rhs(t, s):
         eta = omega * t
-        h, dh, ddh = swing(eta)
+        h, dh, ddh = K.head_swing(packed, eta)
         S = gait.value(n - 1, eta)
         x = np.concatenate([S + s[0], [h], s[2:4]])
         xdot = np.concatenate([omega * gait.d_eta(n - 1, eta) + s[1], [omega * dh], s[4:6]])
@@ -312,7 +323,7 @@ def free_gait_head_swing(
     return _CACHE[key]
 
 
-@dataclass
+@dataclass(frozen=True)
 class HeadSwingVHC(VHCController):
     """The paper's VHC with head constraint ``Phi_N = Phi_LOS + H(eta)`` (see module docstring).
 
@@ -347,6 +358,9 @@ class HeadSwingVHC(VHCController):
     swing_scale: float = 1.0
 
     name = "vhc-headswing"
+    packed_fields = VHCController.packed_fields + ("swing",)
+    #: design inputs: they act through ``swing`` and the designed ``reference_filter``
+    not_packed = ("swing_harmonics", "align_with_travel", "reference_design", "swing_design", "swing_scale")
 
     def __post_init__(self):
         super().__post_init__()
@@ -360,26 +374,43 @@ class HeadSwingVHC(VHCController):
             raise ValueError(f"swing_scale must be finite and > 0 (got {self.swing_scale})")
         if self.swing_scale != 1.0 and self.swing_design != "free-gait":
             raise ValueError("swing_scale applies to swing_design = 'free-gait' only")
-        if self.swing is None:
-            design = max_speed_head_swing if self.swing_design == "max-speed" else free_gait_head_swing
-            self.swing = design(
-                self.model, self.gait, self.swing_harmonics, align_with_travel=self.align_with_travel
+        if self.swing is not None and type(self.swing) is not HeadSwing:
+            raise TypeError(f"swing must be a HeadSwing (got {type(self.swing).__name__})")
+        design = (repr(self.model), repr(self.gait), self.swing_harmonics, self.align_with_travel,
+                  self.swing_design, self.swing_scale)  # fmt: skip
+        if self.swing is None or (self.swing.design is not None and self.swing.design != design):
+            object.__setattr__(self, "swing", design_head_swing(self.model, self.gait, design))
+        if self.reference_design == "triple-pole":  # re-derived from the swing and Delta every time
+            object.__setattr__(
+                self, "reference_filter", triple_pole_filter(self.swing.speed, self.guidance.look_ahead)
             )
-            if self.swing_scale != 1.0:  # the scaled gait has its own speed: the filter needs it
-                scaled = _scaled(self.swing, self.swing_scale)
-                speed, _ = manifold_gait_speed(self.model, self.gait, scaled)
-                self.swing = replace(scaled, speed=speed)
-        if self.reference_design == "triple-pole":
-            self.reference_filter = triple_pole_filter(self.swing.speed, self.guidance.look_ahead)
+
+    def _swing(self):
+        return self.swing
 
     def initial_state(self, x0, xdot0):
         z = super().initial_state(x0, xdot0)
-        if self.reference_design == "triple-pole":
-            heading = float(self.model.link_angles(np.asarray(x0, dtype=float)).mean())
-            los = float(z[3])
-            z[3] = heading + 2 * math.pi * round((los - heading) / (2 * math.pi))  # LOS's branch
+        if self.reference_design == "triple-pole":  # the filter state is the commanded heading
+            z[3] = float(self.model.link_angles(np.asarray(x0, dtype=float)).mean())
             z[4] = float(self.model.link_angles(np.asarray(xdot0, dtype=float)).mean())
         return z
 
-    def head_swing(self, eta: float) -> tuple[float, float, float]:
-        return self.swing(eta)
+
+@functools.lru_cache(maxsize=64)
+def _design(model, gait, harmonics, align, swing_design, scale):
+    fit = max_speed_head_swing if swing_design == "max-speed" else free_gait_head_swing
+    swing = fit(model, gait, harmonics, align_with_travel=align)
+    if scale != 1.0:  # the scaled gait has its own speed: the filter needs it
+        scaled = _scaled(swing, scale)
+        speed, _ = manifold_gait_speed(model, gait, scaled)
+        swing = replace(scaled, speed=speed)
+    return swing
+
+
+def design_head_swing(model: SnakeRobot, gait: Serpenoid, design: tuple) -> HeadSwing:
+    """The factory of :class:`HeadSwingVHC`'s ``H``: ``design = (repr(model), repr(gait),
+    harmonics, align_with_travel, swing_design, swing_scale)``; cached, and tagged with
+    ``design`` so that a controller built by ``replace()`` with another model or gait
+    re-derives it."""
+    _, _, harmonics, align, swing_design, scale = design
+    return replace(_design(model, gait, harmonics, align, swing_design, scale), design=design)

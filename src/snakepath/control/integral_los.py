@@ -30,9 +30,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
-from .guidance import LOSGuidance, LOSReference, path_kinematics
+from .guidance import LOSGuidance
 
 
 @dataclass(frozen=True)
@@ -62,31 +60,3 @@ class IntegralLOSGuidance(LOSGuidance):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be finite and >= 0 (got {v})")
-
-    def initial_state(self, p, projection):
-        return np.zeros(1)
-
-    def angle(self, p, s_hint=None, state=None):
-        proj = self.path.project(p, s_hint)
-        y_int = 0.0 if state is None else float(state[0])
-        shifted = proj.cross_track + self.integral_gain * y_int
-        lead = self.curvature_lead * proj.curvature
-        return proj.tangent_angle + lead - math.atan(shifted / self.look_ahead), proj
-
-    def reference(self, p, pdot, pddot, s_hint=None, state=None) -> LOSReference:
-        """Angle, exact first and second time derivatives, and ``y_int_dot``."""
-        D, sigma = self.look_ahead, self.integral_gain
-        y_int = 0.0 if state is None else float(state[0])
-        phi, proj = self.angle(p, s_hint, state)
-        e = proj.cross_track
-        sdot, edot, eddot, gdot, gddot = path_kinematics(proj, pdot, pddot)
-        eb = e + sigma * y_int
-        r = D * D + eb * eb
-        ydot = D * e / r
-        ebdot = edot + sigma * ydot
-        yddot = D * edot / r - 2 * D * e * eb * ebdot / r**2
-        ebddot = eddot + sigma * yddot
-        lead_rate = self.curvature_lead * proj.dcurvature * sdot
-        rate = gdot + lead_rate - D * ebdot / r
-        acc = gddot - D * ebddot / r + 2 * D * eb * ebdot**2 / r**2
-        return LOSReference(phi, rate, acc, proj, sdot, (ydot,))

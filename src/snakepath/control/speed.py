@@ -22,7 +22,6 @@ Controller states (appended to the VHC states): ``speed_lp1, speed_lp2, speed_in
 
 from __future__ import annotations
 
-import bisect
 import math
 from dataclasses import dataclass
 
@@ -87,36 +86,43 @@ class SpeedRegulator:
         if not self.omega_min < self.omega_max:
             raise ValueError(f"omega_min must be < omega_max (got {self.omega_min}, {self.omega_max})")
 
+    def _packed(self) -> np.ndarray:
+        """A controller array holding only this loop (for the thin methods below)."""
+        from . import kernels as K
+
+        C = np.zeros(K.HEADER)
+        C[K.SPEED] = 1.0
+        C[K.V_KP], C[K.V_KI], C[K.OMEGA_MIN], C[K.OMEGA_MAX] = self.kp, self.ki, self.omega_min, self.omega_max
+        C[K.SPEED_PER_OMEGA], C[K.FILTER_TIME], C[K.OMEGA_TIME] = (
+            self.speed_per_omega, self.filter_time, self.omega_time,
+        )  # fmt: skip
+        C[K.N_STEPS] = len(self.v_ref)
+        return np.concatenate([C, [v for step in self.v_ref for v in step]])
+
     def reference(self, t: float) -> float:
         """``v_ref(t)``, m/s."""
-        times = [s for s, _ in self.v_ref]
-        i = max(0, bisect.bisect_right(times, t) - 1)
-        return self.v_ref[i][1]
+        from .kernels import speed_reference
 
-    def _command(self, t, lp2, integral):
-        v_ref = self.reference(t)
-        error = v_ref - lp2
-        raw = v_ref / self.speed_per_omega + self.kp * error + self.ki * integral
-        cmd = min(self.omega_max, max(self.omega_min, raw))
-        return v_ref, error, raw, cmd
+        return float(speed_reference(float(t), self._packed()))
 
     def initial_state(self, t0: float = 0.0) -> np.ndarray:
         """Filters at rest (the robot starts at rest), no integral, ``omega`` at its command."""
-        _, _, _, cmd = self._command(t0, 0.0, 0.0)
-        return np.array([0.0, 0.0, 0.0, cmd])
+        from .kernels import speed_command
+
+        return np.array([0.0, 0.0, 0.0, speed_command(float(t0), self._packed(), 0.0, 0.0)[3]])
 
     def frequency(self, t: float, state) -> tuple[float, float]:
         """``(omega, omega_dot)`` from the speed states alone (no measurement needed)."""
-        _, _, _, cmd = self._command(t, float(state[1]), float(state[2]))
-        omega = float(state[3])
-        return omega, (cmd - omega) / self.omega_time
+        omega_dot, *_ = self._terms(t, state, 0.0)
+        return float(state[3]), omega_dot
 
     def derivative(self, t: float, state, speed: float) -> tuple[np.ndarray, float, float]:
         """``(state_dot, omega_dot, v_ref)`` given the measured speed along the path ``speed``."""
+        omega_dot, v_ref, d1, d2, di = self._terms(t, state, speed)
+        return np.array([d1, d2, di, omega_dot]), omega_dot, v_ref
+
+    def _terms(self, t, state, speed):
+        from .kernels import speed_terms
+
         lp1, lp2, integral, omega = (float(v) for v in state)
-        v_ref, error, raw, cmd = self._command(t, lp2, integral)
-        winding_out = (raw > self.omega_max and error > 0) or (raw < self.omega_min and error < 0)
-        omega_dot = (cmd - omega) / self.omega_time
-        T = self.filter_time
-        state_dot = np.array([(speed - lp1) / T, (lp1 - lp2) / T, 0.0 if winding_out else error, omega_dot])
-        return state_dot, omega_dot, v_ref
+        return speed_terms(float(t), self._packed(), lp1, lp2, integral, omega, float(speed))

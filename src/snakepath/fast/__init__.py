@@ -1,62 +1,221 @@
-"""Compiled fast path: Numba kernels of the model (O(N) per call), the fused closed-loop
-right-hand side of the paper's VHC controller, and a compiled DOP853 integrator.
+"""The compiled engine: the fused closed loop of :mod:`.loop` stepped by the compiled DOP853
+of :mod:`.integrator`.
 
-Check :func:`supports` (robot) and :func:`supports_controller` first; otherwise fall back to
-the readable reference model in :mod:`snakepath.model` and :mod:`snakepath.sim`. Compiled
-code is cached on disk (``cache=True``), so only the first process pays for compilation.
-
-Numba checks a cached kernel against its *own* source file only, so a kernel that inlines
-code from another file of this package (the integrator compiles the closed-loop RHS into
-itself) could load a stale cache after that other file changed. The cache therefore lives in
-a folder named after a digest of every source file of this package,
-``<user cache>/snakepath/numba-<digest>`` (``$XDG_CACHE_HOME`` or ``~/.cache``): any change to
-the compiled code starts a fresh cache. ``NUMBA_CACHE_DIR``, if set, wins.
+It runs every built-in controller (:class:`~snakepath.control.KernelController` subclasses)
+on every built-in path and friction law; :func:`why_not` says, for any other combination,
+why it falls back to the readable engine (a user-written path, friction law or controller
+in Python, or a solver other than DOP853). The control law itself is not written here: the
+loop calls :func:`snakepath.control.kernels.control_law`, the one the readable engine calls.
+Compiled code is cached on disk (:mod:`snakepath._jit`), so only the first process pays for
+compilation.
 """
 
-import hashlib as _hashlib
-import os as _os
-from pathlib import Path as _Path
+from __future__ import annotations
 
-import numba as _numba
+import math
 
+import numpy as np
 
-def _source_digest() -> str:
-    here = _Path(__file__).resolve().parent
-    h = _hashlib.sha256(_numba.__version__.encode())
-    for path in sorted(here.glob("*.py")):
-        h.update(path.name.encode() + b"\0" + path.read_bytes())
-    return h.hexdigest()[:16]
-
-
-def _cache_dir() -> str | None:
-    if _os.environ.get("NUMBA_CACHE_DIR"):
-        return None
-    base = _Path(_os.environ.get("XDG_CACHE_HOME") or _Path.home() / ".cache")
-    return str(base / "snakepath" / f"numba-{_source_digest()}")
-
-
-CACHE_DIR = _cache_dir()
-_previous = _numba.config.CACHE_DIR
-if CACHE_DIR is not None:  # read by numba when each @njit(cache=True) is decorated, i.e. on import
-    _numba.config.CACHE_DIR = CACHE_DIR
-try:
-    from .closed_loop import FastClosedLoop, pack_controller, pack_gains, supports_controller
-    from .integrator import integrate_closed_loop, run_closed_loop, sample_grid, simulate_system
-    from .plant import FastModel, pack_robot, supports
-finally:
-    _numba.config.CACHE_DIR = _previous  # no side effect on other packages' caches
+from .._jit import CACHE_DIR
+from ..control.base import UnsupportedByKernels
+from ..control.law import KernelController
+from ..model.kernels import FastModel, make_work, pack_robot, supports
+from .integrator import N_STATS, STEP_TOO_SMALL, make_integrator, sample_grid
+from ..control.kernels import D_BETA_SUM
+from .loop import (
+    BETA_VANISHED,
+    D_MAX_STATE,
+    N_D,
+    NOT_FINITE,
+    OFFSET_SINGULAR,
+    TOO_LARGE,
+    closed_loop_rhs,
+    outputs_kernel,
+)
 
 __all__ = [
     "CACHE_DIR",
-    "FastClosedLoop",
+    "CompiledLoop",
     "FastModel",
-    "integrate_closed_loop",
-    "pack_controller",
-    "pack_gains",
+    "closed_loop_rhs",
+    "make_integrator",
+    "outputs_kernel",
     "pack_robot",
-    "run_closed_loop",
     "sample_grid",
-    "simulate_system",
     "supports",
     "supports_controller",
+    "why_not",
 ]
+
+#: statuses of :class:`snakepath.sim.Status` for the loop's codes
+STATUS_NAMES = {
+    0: "completed",
+    NOT_FINITE: "diverged",
+    TOO_LARGE: "diverged",
+    BETA_VANISHED: "controller_error",
+    OFFSET_SINGULAR: "controller_error",
+    STEP_TOO_SMALL: "solver_failed",
+}
+
+
+def _friction_reason(robot, who: str) -> str | None:
+    if not supports(robot):
+        name = type(getattr(robot, "friction", None)).__name__
+        return f"the {who}'s friction law {name} is written in Python (not a combination of the built-in laws)"
+    return None
+
+
+def _pack_path(path):
+    if hasattr(path, "pack"):
+        return path.pack()
+    from ..paths.kernels import pack_path  # TEMPORARY until every path has pack()
+
+    return pack_path(path)
+
+
+def why_not(plant, controller, options=None) -> str | None:
+    """Why the compiled engine cannot run this closed loop exactly, or None when it can.
+
+    Parameters
+    ----------
+    plant : SnakeRobot
+    controller : Controller
+    options : SolverOptions, optional
+        Only ``method`` matters (the compiled engine integrates with DOP853).
+
+    Returns
+    -------
+    str or None
+        One sentence naming the part that is not compiled.
+    """
+    method = getattr(options, "method", "DOP853")
+    if method != "DOP853":
+        return f"method {method!r}: the compiled engine integrates with DOP853 only"
+    reason = _friction_reason(plant, "plant")
+    if reason:
+        return reason
+    if not isinstance(controller, KernelController) or type(controller).evaluate is not KernelController.evaluate:
+        return f"controller {type(controller).__name__} is written in Python (its own evaluate())"
+    reason = _friction_reason(controller.model, "controller model")
+    if reason:
+        return reason
+    if controller.model.n_links != plant.n_links:
+        return "the controller model and the plant have different numbers of links"
+    try:
+        controller.packed  # noqa: B018 - packing is the check
+    except UnsupportedByKernels as exc:
+        return str(exc)
+    path = controller.guidance.path
+    try:
+        _pack_path(path)
+    except (UnsupportedByKernels, TypeError, AttributeError, NotImplementedError):
+        return f"path {type(path).__name__} is written in Python (no packed form)"
+    return None
+
+
+def supports_controller(controller) -> bool:
+    """True when the compiled engine can run ``controller`` (see :func:`why_not`)."""
+    return why_not(controller.model, controller) is None
+
+
+class CompiledLoop:
+    """Plant + controller packed for :func:`~.loop.closed_loop_rhs`.
+
+    Parameters
+    ----------
+    plant : SnakeRobot
+    controller : KernelController
+        :func:`why_not` must return None for the pair.
+    max_state : float
+        Divergence guard on the joint angles and velocities.
+    """
+
+    def __init__(self, plant, controller, max_state: float = 1e6):
+        reason = why_not(plant, controller)
+        if reason is not None:
+            raise TypeError(f"cannot compile this closed loop: {reason}")
+        self.n_links = plant.n_links
+        self.pp = pack_robot(plant)
+        self.pc = pack_robot(controller.model)
+        self.C = np.array(controller.packed)
+        self.P = np.ascontiguousarray(_pack_path(controller.guidance.path), dtype=np.float64)
+        self.work = make_work(plant.n_links)
+        self.D = np.zeros(N_D)
+        self.D[D_MAX_STATE] = max_state
+        self.n_states = 2 * (plant.n_links + 2) + len(controller.state_names)
+
+    def rhs_into(self, t, s, out) -> int:
+        """``out = s'``; returns the status code (0 = fine)."""
+        return closed_loop_rhs(float(t), s, self.pp, self.pc, self.C, self.P, self.work, self.D, out)
+
+    def rhs(self, t, s) -> np.ndarray:
+        """``s'`` as a new array (NaN where the status is nonzero)."""
+        out = np.empty(self.n_states)
+        self.rhs_into(t, np.ascontiguousarray(s, dtype=np.float64), out)
+        return out
+
+    def integrate(self, s0, t_final, t_eval, rtol=1e-8, atol=1e-9, max_step=math.inf, *, max_steps=4000,
+                  after_chunk=None):  # fmt: skip
+        """Integrate from ``t = 0`` in chunks of ``max_steps`` accepted steps.
+
+        ``after_chunk(t_reached, n_samples, samples)`` runs between chunks (progress, the
+        physical envelope); returning a ``(k, status, message)`` stops the run keeping the first
+        ``k`` samples. Ctrl-C between chunks stops it too (status ``"interrupted"``).
+
+        Returns
+        -------
+        t : (T,) ; S : (T, n) ; status : str ; message : str ; info : dict
+        """
+        s0 = np.ascontiguousarray(s0, dtype=np.float64)
+        if s0.shape != (self.n_states,):
+            raise ValueError(f"s0 must have {self.n_states} entries (got shape {s0.shape})")
+        t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
+        samples = np.empty((len(t_eval), s0.shape[0]))
+        y = s0.copy()
+        f = np.empty_like(y)
+        stats = np.zeros(N_STATS)
+        step = make_integrator(closed_loop_rhs)
+        rtol = max(float(rtol), 100 * np.finfo(float).eps)
+        code, k = 0, 0
+        status = message = None
+        try:
+            while True:
+                code, k = step(self.pp, self.pc, self.C, self.P, self.work, self.D, y, f, stats, float(t_final),
+                               t_eval, samples, rtol, float(atol), float(max_step), int(max_steps))  # fmt: skip
+                if after_chunk is not None:
+                    stop = after_chunk(stats[0], k, samples)
+                    if stop is not None:
+                        k, status, message = stop
+                        break
+                if code != 0 or stats[0] >= t_final:
+                    break
+        except KeyboardInterrupt:
+            status, message = "interrupted", f"interrupted (Ctrl-C) at t = {stats[0]:.6g} s"
+        if status is None:
+            status = STATUS_NAMES[int(code)]
+            message = self._message(int(code), stats)
+        info = {"nfev": int(stats[3]), "n_steps": int(stats[4]), "n_rejected": int(stats[5])}
+        return t_eval[:k], samples[:k], status, message, info
+
+    def _message(self, code, stats) -> str:
+        t_flag = stats[6]
+        if code == 0:
+            return "reached t_final"
+        if code == NOT_FINITE:
+            return f"state is not finite at t = {t_flag:.6g} s"
+        if code == TOO_LARGE:
+            return f"a joint angle or velocity exceeded {self.D[D_MAX_STATE]:g} at t = {t_flag:.6g} s"
+        if code == BETA_VANISHED:
+            return f"sum of beta vanished ({self.D[D_BETA_SUM]:.3e}): eq. (58) is undefined near t = {t_flag:.6g} s"
+        if code == OFFSET_SINGULAR:
+            return f"1 - k_theta sum(c) vanished: phi_0'' is undefined near t = {t_flag:.6g} s"
+        return f"solver failed at t = {stats[0]:.6g} s: step size too small"
+
+    def outputs(self, t, S):
+        """``(tau, y, ydot, cross_track, los_angle, path_s, v_ref)`` at every sample."""
+        T, n = len(t), self.n_links
+        tau, y, ydot = np.empty((T, n - 1)), np.empty((T, n)), np.empty((T, n))
+        e, los, path_s, v_ref = np.empty(T), np.empty(T), np.empty(T), np.empty(T)
+        outputs_kernel(np.ascontiguousarray(t, dtype=np.float64), np.ascontiguousarray(S), self.pp, self.pc,
+                       self.C, self.P, self.work, tau, y, ydot, e, los, path_s, v_ref)  # fmt: skip
+        return tau, y, ydot, e, los, path_s, v_ref

@@ -20,6 +20,8 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
+from ..control.base import ControllerError
+
 CONVERGENCE_BAND_M = 0.05
 JOINT_ERROR_AFTER_S = 20.0
 ARRAYS = ("t", "x", "xdot", "z", "tau", "y", "ydot", "cross_track", "los_angle", "path_s")
@@ -34,6 +36,7 @@ class Status(StrEnum):
     DIVERGED = "diverged"
     CONTROLLER_ERROR = "controller_error"
     SOLVER_FAILED = "solver_failed"
+    INTERRUPTED = "interrupted"
 
 
 @dataclass
@@ -87,7 +90,7 @@ class Result:
         for k in range(T):
             try:
                 out = controller.evaluate(t[k], x[k], xdot[k], z[k])
-            except Exception:  # the sample at a failure point may be undefined: keep NaN
+            except ControllerError:  # the sample at a failure point may be undefined: keep NaN
                 continue
             tau[k], y[k], ydot[k] = out.tau, out.y, out.ydot
             e[k], los[k], s[k] = out.cross_track, out.los_angle, out.path_s
@@ -265,7 +268,7 @@ class Result:
 
     def save(self, path) -> FilePath:
         """Lossless ``.npz`` (see the module docstring for the layout)."""
-        from .. import __version__
+        from .._version import __version__
 
         path = FilePath(path)
         meta = {

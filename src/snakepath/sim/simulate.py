@@ -14,11 +14,14 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate._ivp.ivp import METHODS  # the same table solve_ivp uses
+import scipy.integrate
 
 from ..control.base import Controller, ControllerError
 from ..model import SnakeRobot
 from .result import Result, Status
+
+#: SciPy's public solver classes, by the names ``solve_ivp`` takes
+METHODS = {name: getattr(scipy.integrate, name) for name in ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA")}
 
 
 class Divergence(RuntimeError):
@@ -76,7 +79,7 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False):
     samples[0] = s0
     k = 1
     status, message = Status.COMPLETED, "reached t_final"
-    bar = _progress_bar(t_final) if progress else None
+    bar = progress_bar(t_final) if progress else None
     solver = None
     try:
         solver = METHODS[options.method](
@@ -112,7 +115,8 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False):
     return t_grid[:k], samples[:k], status, message
 
 
-def _progress_bar(total):
+def progress_bar(total):
+    """A tqdm bar over simulated seconds."""
     from tqdm.auto import tqdm
 
     return tqdm(

@@ -1,5 +1,9 @@
 """Compiled (Numba) snake dynamics, eq. (9)-(30), equal to :mod:`snakepath.model.dynamics`.
 
+The model's second formulation (O(N) kernels beside the readable matrix form), held to it
+to round-off by ``tests/test_fast.py``; both engines' controllers use whichever model the
+engine runs.
+
 Everything but the dense mass matrix costs O(N):
 
 * ``K w`` and ``K^T f`` (link-centre offsets from the CM, eq. 2-8) are prefix sums, since
@@ -27,10 +31,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from .._jit import kernel
 
-from ..model.dynamics import PartialLinearization
-from ..model.friction import CoulombFriction, FrictionSum, NoFriction, ViscousFriction
+from .dynamics import PartialLinearization
+from .friction import CoulombFriction, FrictionSum, NoFriction, ViscousFriction
 
 #: Rows of the work array ``W`` (shape ``(N_WORK, N + 2)``) used by the kernels.
 N_WORK = 32
@@ -91,8 +95,8 @@ def pack_robot(robot) -> np.ndarray:
 # ---------------------------------------------------------------------------------------
 # O(N) building blocks, inlined into the kernels; vectors are rows of W
 # ---------------------------------------------------------------------------------------
-_inline = njit(cache=True, inline="always")  # small leaves, inlined in Numba IR
-_jit = njit(cache=True)
+_inline = kernel(inline="always")  # small leaves, inlined in Numba IR
+_jit = kernel()
 
 
 @_inline
@@ -383,7 +387,7 @@ def make_work(n_links: int) -> np.ndarray:
     return np.empty((N_WORK, n_links + 2))
 
 
-@njit(cache=True)
+@kernel
 def mass_matrix_kernel(x, p, out):
     """Dense ``M(q_a) = blockdiag(T^T A T, N m I2)`` (eq. 11) into ``out`` (N+2, N+2); O(N^2)."""
     n = x.shape[0] - 2
@@ -415,7 +419,7 @@ def mass_matrix_kernel(x, p, out):
     out[n + 1, n + 1] = n * m
 
 
-@njit(cache=True)
+@kernel
 def bias_kernel(x, xdot, p, W, h):
     """``h = C(x, xdot) xdot + tau_f`` (eq. 11, 18) into ``h`` (N+2,)."""
     n = x.shape[0] - 2
@@ -424,7 +428,7 @@ def bias_kernel(x, xdot, p, W, h):
         h[i] = W[_H, i]
 
 
-@njit(cache=True)
+@kernel
 def forward_dynamics_kernel(x, xdot, tau, p, W, xddot):
     """``x_ddot = M^{-1}(B tau - h)`` (eq. 11) into ``xddot`` (N+2,); O(N), see :func:`_fd`."""
     n = x.shape[0] - 2
@@ -433,7 +437,7 @@ def forward_dynamics_kernel(x, xdot, tau, p, W, xddot):
     _fd(x, 0, xdot, 0, n, p, W, xddot, 0)
 
 
-@njit(cache=True)
+@kernel
 def partial_linearization_kernel(x, xdot, p, W, beta):
     """``(f_theta, f_x, f_y)`` (returned) and ``beta`` (into ``beta``, N-1) of eq. (26)-(30)."""
     n = x.shape[0] - 2
@@ -443,7 +447,7 @@ def partial_linearization_kernel(x, xdot, p, W, beta):
     return f_theta, f_x, f_y
 
 
-@njit(cache=True)
+@kernel
 def linearizing_torque_kernel(x, xdot, vartheta, p, W, tau):
     """Joint torques of eq. (24) giving ``q_a_ddot = vartheta`` into ``tau`` (N-1,)."""
     n = x.shape[0] - 2

@@ -1,0 +1,199 @@
+"""The thin Python side of the compiled control laws: packing and evaluation.
+
+:class:`KernelController` is the base of every built-in controller. Its subclasses are frozen,
+validated parameter objects; :meth:`KernelController.pack` writes them into the float array
+of :mod:`snakepath.control.kernels`, and :meth:`KernelController.evaluate` runs
+:func:`~snakepath.control.kernels.control_law` with the partial linearization of the
+controller's own (readable NumPy) model, so the readable engine and the compiled engine run
+the same control law.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+
+import numpy as np
+
+from ..model.kernels import _BETA, _VAR, make_work
+from . import kernels as K
+from .base import Controller, ControllerError, ControlOutput, UnsupportedByKernels, check_packed
+from .gait import Serpenoid
+from .guidance import LOSGuidance, ReferenceFilter
+from .integral_los import IntegralLOSGuidance
+from .speed import SpeedRegulator
+
+STATUS_MESSAGES = {
+    K.BETA_VANISHED: "sum of beta vanished ({:.3e}): eq. (58) is undefined",
+    K.OFFSET_SINGULAR: "1 - k_theta sum(c) vanished ({:.3e}): phi_0'' is undefined",
+}
+
+
+def pack_parts(kind, gait, kp, kd, guidance, speed, path_tracking_gain, *, kp_head=0.0, kd_head=0.0,
+               reference_filter=None, head_mode=0.0, beta_tolerance=0.0, heading_gain=0.0,
+               swing=None) -> np.ndarray:  # fmt: skip
+    """The array ``C`` (layout in :mod:`snakepath.control.kernels`) from validated parts.
+
+    Raises :class:`~snakepath.control.base.UnsupportedByKernels` for a part the kernels cannot
+    represent (a subclass with behaviour of its own), and ``TypeError`` for a field that is
+    neither packed nor declared as not affecting the dynamics.
+    """
+    for part, cls in ((gait, Serpenoid), (speed, SpeedRegulator), (reference_filter, ReferenceFilter)):
+        if part is not None and type(part) is not cls:
+            raise UnsupportedByKernels(f"{type(part).__name__} is not a built-in {cls.__name__}")
+    if type(guidance) not in (LOSGuidance, IntegralLOSGuidance):
+        raise UnsupportedByKernels(f"guidance {type(guidance).__name__} is not a built-in guidance law")
+    check_packed(gait, ("amplitude", "frequency", "phase_shift"))
+    check_packed(guidance, ("look_ahead", "path", "integral_gain", "curvature_lead"))
+    C = np.zeros(K.HEADER)
+    C[K.KIND] = kind
+    C[K.ALPHA], C[K.OMEGA], C[K.DELTA] = gait.amplitude, gait.frequency, gait.phase_shift
+    C[K.KP], C[K.KD], C[K.KP_HEAD], C[K.KD_HEAD] = kp, kd, kp_head, kd_head
+    C[K.LOOK_AHEAD] = guidance.look_ahead
+    if reference_filter is not None:
+        check_packed(reference_filter, ("natural_frequency", "damping"))
+        C[K.FILTER_WN], C[K.FILTER_PSI] = reference_filter.natural_frequency, reference_filter.damping
+    C[K.HEAD_MODE] = head_mode
+    C[K.BETA_TOL] = beta_tolerance
+    C[K.HEADING_GAIN] = heading_gain
+    if type(guidance) is IntegralLOSGuidance:
+        C[K.GUIDE], C[K.SIGMA], C[K.LEAD] = 1.0, guidance.integral_gain, guidance.curvature_lead
+    C[K.TRACKED] = 1.0 if getattr(guidance.path, "tracked", False) else 0.0
+    C[K.K_S] = path_tracking_gain
+    steps = []
+    if speed is not None:
+        check_packed(speed, ("v_ref", "kp", "ki", "omega_min", "omega_max", "speed_per_omega",
+                             "filter_time", "omega_time"))  # fmt: skip
+        C[K.SPEED] = 1.0
+        C[K.V_KP], C[K.V_KI] = speed.kp, speed.ki
+        C[K.OMEGA_MIN], C[K.OMEGA_MAX] = speed.omega_min, speed.omega_max
+        C[K.SPEED_PER_OMEGA], C[K.FILTER_TIME], C[K.OMEGA_TIME] = (
+            speed.speed_per_omega, speed.filter_time, speed.omega_time,
+        )  # fmt: skip
+        C[K.N_STEPS] = len(speed.v_ref)
+        steps = [v for step in speed.v_ref for v in step]
+    harmonics = []
+    if swing is not None:
+        C[K.N_HARM], C[K.C0] = len(swing.cosines), swing.offset
+        harmonics = [*swing.cosines, *swing.sines]
+    out = np.concatenate([C, harmonics, steps]).astype(np.float64)
+    if not np.isfinite(out).all():
+        raise ValueError("controller parameters must be finite")
+    return out
+
+
+class KernelController(Controller):
+    """A built-in controller: frozen parameters, :meth:`pack`, and the shared control law.
+
+    Subclasses are frozen dataclasses with a ``model`` and a ``guidance`` field and implement
+    :meth:`pack`; they may not override :meth:`evaluate` (a controller with a law of its own
+    derives from :class:`~snakepath.control.Controller` directly and runs on the readable
+    engine).
+    """
+
+    def pack(self) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    @functools.cached_property
+    def packed(self) -> np.ndarray:
+        """:meth:`pack`, computed once (the object is frozen)."""
+        C = self.pack()
+        C.setflags(write=False)
+        return C
+
+    def replace(self, **changes):
+        """A copy with ``changes``; every design step (e.g. a head swing, a designed filter) is
+        re-derived from the new parameters."""
+        return dataclasses.replace(self, **changes)
+
+    # -- state layout ---------------------------------------------------------------------
+    base_state_names: tuple[str, ...] = ()
+
+    @property
+    def state_names(self) -> tuple[str, ...]:  # type: ignore[override]
+        C = self.packed
+        names = self.base_state_names
+        names += ("path_s",) if C[K.TRACKED] else ()
+        names += ("los_integral",) if C[K.GUIDE] == 1.0 else ()
+        names += tuple(SpeedRegulator.state_names) if C[K.SPEED] else ()
+        return names
+
+    @property
+    def speed_loop(self) -> bool:
+        return bool(self.packed[K.SPEED])
+
+    # -- evaluation -----------------------------------------------------------------------
+    def _run(self, t, x, xdot, z, proj, pl):
+        n = self.model.n_links
+        nq = n + 2
+        s = np.concatenate([x, xdot, z]).astype(np.float64)
+        W = make_work(n)
+        W[_BETA, : n - 1] = pl[3]
+        D = np.zeros(K.N_DIAG)
+        out = np.zeros(len(z))
+        proj = tuple(float(v) for v in proj)
+        status = K.control_law(float(t), s, nq, self.packed, proj, float(pl[0]), float(pl[1]), float(pl[2]),
+                               W, D, out, 0)  # fmt: skip
+        return status, W, D, out
+
+    def initial_state(self, x0, xdot0):
+        """Controller states at ``t = 0``: offset and gait phase zero, the reference filter at
+        rest on the initial LOS angle (taken on the branch nearest the head angle), the arc
+        length from a global projection, the speed loop at rest at its first command."""
+        x0 = np.asarray(x0, dtype=float)
+        xdot0 = np.asarray(xdot0, dtype=float)
+        n = self.model.n_links
+        C = self.packed
+        z = np.zeros(len(self.state_names))
+        proj = self.guidance.path.project(x0[n : n + 2])  # global: the start picks the branch
+        if C[K.TRACKED]:
+            z[K.hint_index(C)] = proj.s
+        if C[K.SPEED]:  # filters at rest, no integral, omega at its command
+            z[-1] = K.speed_command(0.0, C, 0.0, 0.0)[3]
+        if C[K.KIND] == K.VHC:
+            z[3] = x0[n - 1]  # anchor: the LOS angle's branch nearest the head angle
+        pl = (0.0, 0.0, 0.0, np.ones(n - 1))  # angles only: no model needed
+        _, _, D, _ = self._run(0.0, x0, np.zeros_like(xdot0), z, proj, pl)
+        if C[K.KIND] == K.VHC:
+            z[3] = D[K.D_LOS_ANGLE]
+            z[4] = 0.0
+        return z
+
+    def project(self, x, z):
+        """Projection of the CM of ``x`` on the path, from the tracked arc length in ``z``."""
+        n = self.model.n_links
+        i = K.hint_index(self.packed)
+        return self.guidance.path.project(np.asarray(x, dtype=float)[n : n + 2], None if i < 0 else float(z[i]))
+
+    def evaluate(self, t, x, xdot, z):
+        x = np.asarray(x, dtype=float)
+        xdot = np.asarray(xdot, dtype=float)
+        z = np.asarray(z, dtype=float)
+        n = self.model.n_links
+        pl = self.model.partial_linearization(x, xdot)
+        status, W, D, zdot = self._run(t, x, xdot, z, self.project(x, z), pl)
+        if status != K.OK:
+            value = D[K.D_BETA_SUM] if status == K.BETA_VANISHED else D[K.D_DENOM]
+            raise ControllerError(STATUS_MESSAGES[status].format(value))
+        tau = self.model.linearizing_torque(x, xdot, W[_VAR, : n - 1].copy())
+        extras = {
+            "phi0_ddot": D[K.D_PHI0_DDOT], "phi_0": D[K.D_PHI0], "dphi_0": D[K.D_DPHI0],
+            "head_reference": D[K.D_HEAD_REF], "path_rate": D[K.D_PATH_RATE], "omega": D[K.D_OMEGA],
+        }  # fmt: skip
+        if self.packed[K.KIND] == K.VHC:
+            extras["beta_sum"] = D[K.D_BETA_SUM]
+        if self.packed[K.SPEED]:
+            extras["v_ref"] = D[K.D_V_REF]
+        return ControlOutput(
+            tau=tau, zdot=zdot, y=W[K.ROW_Y, :n].copy(), ydot=W[K.ROW_YD, :n].copy(),
+            cross_track=float(D[K.D_CROSS_TRACK]), los_angle=float(D[K.D_LOS_ANGLE]),
+            path_s=float(D[K.D_PATH_S]), extras=extras,
+        )  # fmt: skip
+
+
+def finite_positive(name, value, *, allow_zero=False):
+    value = float(value)
+    if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
+        raise ValueError(f"{name} must be finite and {'>= 0' if allow_zero else '> 0'} (got {value})")
+    return value

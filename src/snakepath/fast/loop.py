@@ -1,0 +1,113 @@
+"""The compiled closed loop: plant kernels + path kernels + the shared control law, fused.
+
+:func:`closed_loop_rhs` is the right-hand side ``s' = f(t, s)`` for ``s = [x, xdot, z]`` of
+any built-in controller on any built-in path: it projects the CM on the path
+(:func:`snakepath.paths.kernels.path_project`, from the tracked arc length when the path needs
+one), takes the partial linearization of the controller's model (eq. 26-30,
+:mod:`snakepath.model.kernels`), runs :func:`snakepath.control.kernels.control_law` - the same
+function the readable engine runs - turns its ``vartheta`` into torques through eq. (24) of the
+controller's model and the torques into accelerations through the plant (eq. 11). Nothing of
+the control law is written here.
+
+Arguments: the plant's packed parameters ``pp`` and the controller model's ``pc``
+(:func:`~snakepath.model.kernels.pack_robot`), the packed controller ``C``
+(``controller.pack()``), the packed path ``P`` (``path.pack()``), a work array ``W``
+(:func:`~snakepath.model.kernels.make_work`) and ``D`` of :data:`N_D` entries: the
+control law's diagnostics, then ``D[D_MAX_STATE]`` (the divergence guard, set by the caller).
+
+Divergence guard (on entry, like the readable engine): every entry of ``s`` finite, and the
+quantities that can diverge - the joint angles and every velocity - below ``D[D_MAX_STATE]``
+in magnitude. The gait phase, the arc length, the head angle and the absolute position are
+never counted (they grow or wrap legitimately).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._jit import kernel
+from ..control import kernels as K
+from ..model.kernels import _TAU, _fd, _lt_after, _pl
+from ..paths.kernels import path_project
+
+#: status codes of the closed loop (0 = fine; the control law's codes pass through)
+OK, NOT_FINITE, TOO_LARGE, BETA_VANISHED, STEP_TOO_SMALL, OFFSET_SINGULAR = 0, 1, 2, 3, 4, 5
+D_MAX_STATE = K.N_DIAG
+N_D = K.N_DIAG + 4
+
+
+@kernel
+def guard(s, nq, limit):
+    """0, ``NOT_FINITE`` or ``TOO_LARGE`` (joint angles and velocities only; see module)."""
+    n = nq - 2
+    for i in range(s.shape[0]):
+        if not abs(s[i]) < math.inf:
+            return NOT_FINITE
+    for i in range(n - 1):
+        if abs(s[i]) > limit:
+            return TOO_LARGE
+    for i in range(nq, 2 * nq):
+        if abs(s[i]) > limit:
+            return TOO_LARGE
+    return OK
+
+
+@kernel
+def closed_loop_rhs(t, s, pp, pc, C, P, W, D, out):
+    """``out = s'`` of plant + controller; returns a status code (0 = fine; NaN on failure)."""
+    nq = (s.shape[0] - K.n_states(C)) // 2
+    n = nq - 2
+    st = guard(s, nq, D[D_MAX_STATE])
+    if st != OK:
+        out[:] = np.nan
+        return st
+    hint = K.hint_index(C)
+    z0 = 2 * nq
+    if hint >= 0:
+        proj = path_project(P, s[n], s[n + 1], s[z0 + hint], True)
+    else:
+        proj = path_project(P, s[n], s[n + 1], 0.0, False)
+    f_theta, f_x, f_y = _pl(s, 0, s, nq, n, pc, W)
+    st = K.control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, z0)
+    if st != OK:
+        out[:] = np.nan
+        return st
+    _lt_after(W, n, pc)  # torques of eq. (24) of the controller's model into W[_TAU]
+    for i in range(nq):
+        out[i] = s[nq + i]
+    _fd(s, 0, s, nq, n, pp, W, out, nq)  # the plant, eq. (11)
+    return OK
+
+
+@kernel
+def outputs_kernel(t, S, pp, pc, C, P, W, tau, y, ydot, e, los, path_s, v_ref):
+    """Controller outputs at every sample ``S[k]`` (the arrays of :class:`snakepath.sim.Result`),
+    NaN where the controller is undefined or the state not finite."""
+    T, nc = S.shape
+    nq = (nc - K.n_states(C)) // 2
+    n = nq - 2
+    out = np.empty(nc)
+    D = np.zeros(N_D)
+    D[D_MAX_STATE] = np.inf
+    for k in range(T):
+        st = closed_loop_rhs(t[k], S[k], pp, pc, C, P, W, D, out)
+        if st != OK:
+            tau[k, :] = np.nan
+            y[k, :] = np.nan
+            ydot[k, :] = np.nan
+            e[k] = np.nan
+            los[k] = np.nan
+            path_s[k] = np.nan
+            v_ref[k] = np.nan
+            continue
+        for i in range(n - 1):
+            tau[k, i] = W[_TAU, i]
+        for i in range(n):
+            y[k, i] = W[K.ROW_Y, i]
+            ydot[k, i] = W[K.ROW_YD, i]
+        e[k] = D[K.D_CROSS_TRACK]
+        los[k] = D[K.D_LOS_ANGLE]
+        path_s[k] = D[K.D_PATH_S]
+        v_ref[k] = D[K.D_V_REF]
