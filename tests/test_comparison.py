@@ -11,7 +11,7 @@ from scipy.linalg import expm
 from snakepath import Scenario, simulate, simulate_system
 from snakepath.cli import main
 from snakepath.comparison import CONTROLLERS, EXTRA_KEYS, markdown_table, run_comparison
-from snakepath.control import ClassicLOSController, OpenLoopGait
+from snakepath.control import ClassicLOSController, Controller, ControlOutput, Serpenoid
 from snakepath.sim import SolverOptions
 
 TIGHT = SolverOptions(rtol=1e-11, atol=1e-12, sample_dt=0.1)
@@ -34,19 +34,31 @@ def test_positive_offset_turns_clockwise():
     """The sign convention of baselines.py: a constant positive joint offset turns the gait
     clockwise (the mean link angle decreases), a negative one counter-clockwise."""
 
-    class ConstantOffset(OpenLoopGait):
-        offset = 0.0
+    class ConstantOffset(Controller):
+        """The serpenoid plus a constant offset, computed-torque PD (a user-written controller)."""
 
-        def _offset(self, x, xdot, eta, pl, los):
-            return self.offset, 0.0, None
+        state_names = ("eta",)
+        name = "constant-offset"
+
+        def __init__(self, model, offset):
+            self.model, self.offset, self.gait = model, offset, Serpenoid()
+
+        def initial_state(self, x0, xdot0):
+            return np.zeros(1)
+
+        def evaluate(self, t, x, xdot, z):
+            n, w = self.model.n_links, self.gait.frequency
+            S, dS = self.gait.value(n - 1, z[0]), self.gait.d_eta(n - 1, z[0])
+            vartheta = -(w**2) * S - 5.0 * (x[: n - 1] - S - self.offset) - 4.0 * (xdot[: n - 1] - w * dS)
+            tau = self.model.linearizing_torque(x, xdot, vartheta)
+            return ControlOutput(tau, np.array([w]), np.zeros(n), np.zeros(n), 0.0, 0.0, 0.0)
 
     sc = Scenario.paper()
     plant = sc.build_plant()
     x0, xdot0 = sc.initial_state()
     turn = {}
     for offset in (-0.1, 0.0, 0.1):
-        ctrl = ConstantOffset(model=plant)
-        ctrl.offset = offset
+        ctrl = ConstantOffset(plant, offset)
         res = simulate_system(plant, ctrl, x0, xdot0, 18.0, SolverOptions(sample_dt=0.5))
         theta_bar = plant.link_angles(res.x[-1]).mean() - plant.link_angles(res.x[0]).mean()
         turn[offset] = theta_bar
@@ -129,12 +141,17 @@ def test_classic_baseline_circles_a_closed_path_without_2pi_jumps():
     from snakepath import Scenario, simulate
 
     data = Scenario.from_toml(Path(__file__).resolve().parents[1] / "scenarios" / "circle.toml").to_dict()
-    data["controller"] = {"type": "classic-los"}
+    data["controller"] = {"type": "classic-los", "look_ahead": 1.0}
     data["simulation"]["t_final"] = 300.0
     res = simulate(Scenario.from_dict(data))
     assert res.ok, res.message
+    assert res.state_names == ("eta", "path_s", "los_integral")  # the scenario's integral LOS, tracked s
     assert np.abs(np.diff(res.los_angle)).max() < 0.1
     assert np.abs(np.diff(res.path_s)).max() < 0.1
     assert res.path_s[-1] - res.path_s[0] > 10.0  # most of a lap, with no wrap of s at the start
-    late = res.cross_track[res.t > 200]
-    assert np.abs(late).max() < 1.0 and np.ptp(late) < 0.1  # plain LOS: a steady, bounded offset
+    # with the same guidance as the VHC (integral LOS + curvature lead) the baseline converges too;
+    # with plain LOS it keeps a ~0.6 m offset outside the circle
+    assert res.metrics()["converged_at_s"] is not None and res.metrics()["converged_at_s"] < 250
+    data["guidance"] = {"type": "los"}
+    plain = simulate(Scenario.from_dict(data))
+    assert np.abs(plain.cross_track[plain.t > 200]).min() > 0.3

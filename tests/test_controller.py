@@ -33,7 +33,7 @@ def _paper_parts():
 def test_outputs_follow_the_closed_form_decay(head_reference):
     """(53) and (59): y'' + k_d y' + k_p y = 0 for every joint and for the head."""
     sc, plant, ctrl = _paper_parts()
-    ctrl.head_reference = head_reference
+    ctrl = ctrl.replace(head_reference=head_reference)
     x0, xdot0 = sc.initial_state()
     res = simulate_system(plant, ctrl, x0, xdot0, 10.0, TIGHT)
     assert res.ok, res.message

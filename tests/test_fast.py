@@ -1,50 +1,67 @@
-"""The compiled fast path (snakepath.fast) against the readable reference model and SciPy."""
+"""The compiled engine (snakepath.fast) against the readable engine and SciPy.
+
+Both engines run the same control law (snakepath.control.kernels); what differs is the plant's
+formulation (O(N) kernels vs the matrix form) and the integrator (compiled DOP853 vs SciPy's).
+"""
 
 import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import DOP853, solve_ivp
 
 from conftest import random_robot, random_state
 from snakepath import CoulombFriction, FrictionModel, NoFriction, SnakeRobot, ViscousFriction
 from snakepath.control import (
+    ClassicLOSController,
     HeadSwing,
     HeadSwingVHC,
+    IntegralLOSGuidance,
+    JointPDGains,
     LOSGuidance,
+    OpenLoopGait,
     ReferenceFilter,
     Serpenoid,
+    SpeedRegulator,
     VHCController,
     VHCGains,
 )
-from snakepath.control.integral_los import IntegralLOSGuidance
-from snakepath.control.speed import SpeedRegulator
-from snakepath.fast import FastModel, pack_robot, supports
-from snakepath.fast.closed_loop import (
-    FastClosedLoop,
-    closed_loop_rhs,
-    pack_controller,
-    pack_gains,
-    supports_controller,
-)
-from snakepath.fast.integrator import integrate_closed_loop, run_closed_loop, sample_grid, simulate_system
-from snakepath.paths import CubicSplinePath, Polyline, StraightLine
-from snakepath.paths.circle import Circle
+from snakepath.fast import CompiledLoop, FastModel, pack_robot, sample_grid, supports, why_not
+from snakepath.paths import Circle, CubicSplinePath, FinitePath, Polyline, StraightLine
 from snakepath.runner import simulate
 from snakepath.scenario import Scenario
 from snakepath.sim import SolverOptions
 from snakepath.sim import closed_loop_rhs as reference_rhs
-from snakepath.sim import simulate_system as reference_simulate_system
+from snakepath.sim.compiled import simulate_compiled
+from snakepath.sim.simulate import simulate_system as simulate_reference
 
 FRICTIONS = {
     "none": NoFriction(),
     "viscous": ViscousFriction(ct=1.3, cn=8.0),
     "coulomb": CoulombFriction(mu_t=0.2, mu_n=0.7),
     "coulomb-smooth": CoulombFriction(mu_t=0.3, mu_n=0.5, smoothing=0.05, g=9.7),
-    "sum": ViscousFriction(0.5, 4.0) + CoulombFriction(0.1, 0.4, 0.02) + CoulombFriction(0.2, 0.3)
+    "sum": ViscousFriction(0.5, 4.0)
+    + CoulombFriction(0.1, 0.4, 0.02)
+    + CoulombFriction(0.2, 0.3)
     + ViscousFriction(0.2, 1.0),
 }
 SIZES = [2, 3, 4, 5, 8, 13, 20]
+
+#: every built-in path (the compiled engine must run each)
+PATHS = {
+    "line": lambda: StraightLine((0.3, -0.2), 0.4),
+    "circle-ccw": lambda: Circle((0.0, 2.0), 2.0),
+    "circle-cw": lambda: Circle((1.0, -1.0), 3.0, clockwise=True, start_angle=0.7),
+    "arc": lambda: Circle((0.0, 1.5), 1.5, start_angle=-math.pi / 2, sweep=2.5),
+    "polyline": lambda: Polyline([(0, 0), (4, 0), (4, 3), (8, 4)], corner_radius=0.8),
+    "polyline-closed": lambda: Polyline([(0, 0), (5, 0), (5, 4), (0, 4)], corner_radius=1.0, closed=True),
+    "spline": lambda: CubicSplinePath([(0, 0), (3, 1), (6, -0.5), (9, 1.5)]),
+    "spline-closed": lambda: CubicSplinePath([(0, 0), (4, -1), (7, 2), (3, 5), (-1, 3)], closed=True),
+}
+CONTROLLERS = ("vhc", "vhc-exact", "vhc-headswing", "classic-los", "open-loop")
+GUIDANCES = ("los", "integral_los")
 
 
 def close(actual, expected, rtol=1e-10):
@@ -62,24 +79,21 @@ class Sticky(FrictionModel):
 
 
 def test_kernels_are_cached_on_disk():
-    from snakepath.fast import closed_loop, integrator, plant
+    from snakepath.control import kernels as control_kernels
+    from snakepath.fast import integrator, loop
+    from snakepath.model import kernels as plant
+    from snakepath.paths import kernels as path_kernels
 
+    step = integrator.make_integrator(loop.closed_loop_rhs)
     kernels = [
         plant.mass_matrix_kernel, plant.bias_kernel, plant.forward_dynamics_kernel,
-        plant.partial_linearization_kernel, plant.linearizing_torque_kernel, closed_loop.closed_loop_rhs,
-        closed_loop.outputs_kernel, integrator._dop853_closed_loop,
+        plant.partial_linearization_kernel, plant.linearizing_torque_kernel, loop.closed_loop_rhs,
+        loop.outputs_kernel, step, control_kernels.control_law, path_kernels.path_project,
     ]  # fmt: skip
     for kernel in kernels:
         assert type(kernel._cache).__name__ == "FunctionCache", kernel
 
 
-def paper_start(plant, controller):
-    x0 = plant.straight_state(0.0, (0.0, 1.0))
-    xdot0 = np.zeros(plant.n_coordinates)
-    return np.concatenate([x0, xdot0, controller.initial_state(x0, xdot0)])
-
-
-# -- support and packing ---------------------------------------------------------------------
 def test_supports_builtin_friction_only():
     for friction in FRICTIONS.values():
         assert supports(SnakeRobot(4, 0.5, 0.15, 0.0016, friction))
@@ -96,90 +110,83 @@ def test_friction_sum_packs_one_viscous_and_each_coulomb():
     np.testing.assert_allclose(p[6:], [0.1, 0.4, 0.02, 9.81, 0.2, 0.3, 0.0, 9.81])
 
 
-def test_supports_controller():
+def test_why_not_names_what_is_not_compiled():
     plant = SnakeRobot.paper()
-    assert supports_controller(VHCController(plant))
-    assert not supports_controller(VHCController(plant.replace(friction=Sticky())))
+    assert why_not(plant, VHCController(plant)) is None
+    assert "friction law Sticky" in why_not(plant.replace(friction=Sticky()), VHCController(plant))
+    assert "controller model" in why_not(plant, VHCController(plant.replace(friction=Sticky())))
+    assert "DOP853" in why_not(plant, VHCController(plant), SolverOptions(method="RK45"))
+    for make in PATHS.values():  # every built-in path, with every built-in guidance, and the speed loop
+        for guidance in (LOSGuidance(2.0, make()), IntegralLOSGuidance(2.0, make(), 0.1, 0.4)):
+            for ctrl in (
+                VHCController(plant, guidance=guidance, speed=SpeedRegulator()),
+                ClassicLOSController(plant, guidance=guidance),
+                OpenLoopGait(plant, guidance=guidance),
+            ):
+                assert why_not(plant, ctrl) is None, (ctrl.name, guidance)
 
-    class Swing(VHCController):
-        def head_swing(self, eta):
-            return 0.1 * math.sin(eta), 0.1 * math.cos(eta), -0.1 * math.sin(eta)
+    class UserPath(FinitePath):  # a path written in Python (docs/extending.md)
+        length, closed, turning = 10.0, False, 0.0
 
-    assert not supports_controller(Swing(plant))
-    assert not supports_controller(VHCController(plant, speed=SpeedRegulator()))
-    # integral LOS and closed circles are compiled; arcs, other paths, subclasses and the speed
-    # loop fall back to the reference engine
-    assert supports_controller(VHCController(plant, guidance=IntegralLOSGuidance()))
-    circle = Circle(radius=5.0)
-    assert supports_controller(VHCController(plant, guidance=LOSGuidance(3.0, circle)))
-    assert supports_controller(VHCController(plant, guidance=IntegralLOSGuidance(3.0, circle, 0.1, 0.4)))
-    assert supports_controller(VHCController(plant, guidance=LOSGuidance(3.0, Circle(clockwise=True))))
-    circle_speed = VHCController(plant, guidance=LOSGuidance(3.0, circle), speed=SpeedRegulator())
-    assert not supports_controller(circle_speed)
-    integral_speed = VHCController(plant, guidance=IntegralLOSGuidance(3.0, circle), speed=SpeedRegulator())
-    assert not supports_controller(integral_speed)
-    assert not supports_controller(VHCController(plant, guidance=LOSGuidance(3.0, Circle(sweep=2.0))))
-    waypoints = Polyline([(0, 0), (5, 0), (5, 5)])
-    spline = CubicSplinePath([(0, 0), (3, 1), (6, 0), (9, 2)])
-    for path in (waypoints, spline, Polyline([(0, 0), (5, 0), (5, 5)], closed=True)):
-        assert not supports_controller(VHCController(plant, guidance=LOSGuidance(3.0, path)))
-        assert not supports_controller(VHCController(plant, guidance=IntegralLOSGuidance(3.0, path)))
+        def _core(self, s):
+            return s, 0.1 * s, math.atan(0.1), 0.0, 0.0
 
-    class MyCircle(Circle):
-        pass
-
-    class MyIntegral(IntegralLOSGuidance):
-        pass
-
-    assert not supports_controller(VHCController(plant, guidance=LOSGuidance(3.0, MyCircle())))
-    assert not supports_controller(VHCController(plant, guidance=MyIntegral(3.0, circle)))
-    with pytest.raises(TypeError, match="cannot be compiled"):
-        pack_controller(VHCController(plant, guidance=LOSGuidance(3.0, waypoints)))
-
-
-def random_swing(rng, harmonics):
-    return HeadSwing(
-        cosines=tuple(rng.normal(scale=0.3, size=harmonics)),
-        sines=tuple(rng.normal(scale=0.3, size=harmonics)),
-        offset=float(rng.normal(scale=0.1)),
-        speed=float(rng.uniform(0.02, 0.2)),
+    assert "path UserPath is written in Python" in why_not(
+        plant, VHCController(plant, guidance=LOSGuidance(3.0, UserPath()))
     )
 
+    class MyVHC(VHCController):  # a law of its own
+        def evaluate(self, t, x, xdot, z):
+            return super().evaluate(t, x, xdot, z)
 
-def test_supports_head_swing_controller(rng):
-    plant = SnakeRobot.paper()
-    swing = random_swing(rng, 3)
-    controller = HeadSwingVHC(plant, swing=swing)
-    assert supports_controller(controller)
-    cp = pack_controller(controller)
-    np.testing.assert_array_equal(cp[16:], [3, swing.offset, *swing.cosines, *swing.sines])
-    assert not supports_controller(HeadSwingVHC(plant, swing=swing, speed=SpeedRegulator()))
-    assert supports_controller(HeadSwingVHC(plant, swing=swing, guidance=IntegralLOSGuidance()))
-    assert not supports_controller(HeadSwingVHC(plant, swing=random_swing(rng, 21)))  # > MAX_HARMONICS
+    assert "controller MyVHC is written in Python" in why_not(plant, MyVHC(plant))
 
     class Doubled(HeadSwing):  # a swing whose call is not its series
         def __call__(self, eta):
             return tuple(2 * v for v in super().__call__(eta))
 
-    assert not supports_controller(HeadSwingVHC(plant, swing=Doubled(swing.cosines, swing.sines, speed=0.1)))
+    with pytest.raises(TypeError, match="HeadSwing"):
+        HeadSwingVHC(plant, swing=Doubled((0.1,), (0.2,), speed=0.05))
 
-    class Sub(HeadSwingVHC):
-        pass
 
-    assert not supports_controller(Sub(plant, swing=swing))
-    # The paper's controller packs an empty swing, and its RHS is bit-identical with or
-    # without the tail (the swing arithmetic is skipped).
-    plain = VHCController(plant)
-    cp = pack_controller(plain)
-    np.testing.assert_array_equal(cp[16:], [0.0, 0.0])
-    np.testing.assert_array_equal(cp, pack_gains())
-    s = paper_start(plant, plain) + rng.normal(scale=0.3, size=17)
-    pp = pc = pack_robot(plant)
-    W = FastClosedLoop(plant, plain).work
-    out_full, out_short = np.empty(17), np.empty(17)
-    assert closed_loop_rhs(0.4, s, pp, pc, cp, W, out_full) == 0
-    assert closed_loop_rhs(0.4, s, pp, pc, cp[:16].copy(), W, out_short) == 0
-    np.testing.assert_array_equal(out_full, out_short)
+def test_pack_fails_loudly_on_a_field_it_does_not_know():
+    """A new field must be packed or declared as not affecting the dynamics, never ignored."""
+    from dataclasses import dataclass
+
+    plant = SnakeRobot.paper()
+
+    @dataclass(frozen=True)
+    class Tuned(VHCController):
+        extra_gain: float = 2.0
+
+    with pytest.raises(TypeError, match="Tuned.extra_gain is neither packed"):
+        Tuned(plant).pack()
+    with pytest.raises(TypeError, match="extra_gain"):
+        why_not(plant, Tuned(plant))
+
+    @dataclass(frozen=True)
+    class Labelled(VHCController):
+        label: str = "mine"
+        not_packed = ("label",)
+
+    assert why_not(plant, Labelled(plant)) is None
+
+
+def test_controllers_are_frozen_and_replace_rederives_the_design():
+    plant = SnakeRobot.paper()
+    ctrl = HeadSwingVHC(plant)
+    with pytest.raises(AttributeError):
+        ctrl.guidance = LOSGuidance(1.0)  # type: ignore[misc]
+    shorter = ctrl.replace(guidance=LOSGuidance(1.0))
+    # the triple-pole filter is designed for Delta: omega_n = 3 sqrt(3) U / Delta
+    assert shorter.reference_filter.natural_frequency == pytest.approx(
+        3 * ctrl.reference_filter.natural_frequency
+    )
+    faster = ctrl.replace(gait=Serpenoid(frequency=1.2 * ctrl.gait.frequency))
+    assert faster.swing.speed > ctrl.swing.speed * 1.1  # the head swing was re-fitted for the new gait
+    given_swing = HeadSwing((0.1,), (0.2,), speed=0.05)
+    kept = HeadSwingVHC(plant, swing=given_swing).replace(gait=Serpenoid(frequency=1.0))
+    assert kept.swing == given_swing  # a swing the user gave is never replaced
 
 
 # -- model kernels -----------------------------------------------------------------------------
@@ -218,297 +225,223 @@ def test_model_rejects_bad_shapes():
         fast.mass_matrix(np.zeros(5))
 
 
-def _random_line_controller(rng, cls, n, friction, head, swing=None, **options):
-    """A random plant and a ``cls`` controller on a random straight line, with its own, different
-    model (viscous) and random gait, gains, look-ahead and filter; ``swing`` draws the head swing."""
-    plant = random_robot(rng, n, friction)
-    model = random_robot(rng, n, FRICTIONS["viscous"])
-    path = StraightLine((rng.normal(), rng.normal()), rng.uniform(-3, 3))
-    gait = Serpenoid(rng.uniform(0.1, 1), rng.uniform(0.2, 3), rng.uniform(0, 2))
-    gains = VHCGains(*rng.uniform(0.5, 8, 4))
-    guidance = LOSGuidance(rng.uniform(0.5, 5), path)
-    reference_filter = ReferenceFilter(rng.uniform(0.2, 2), rng.uniform(0.3, 1.2))
-    if swing is not None:
-        options["swing"] = swing()
-    return plant, cls(model, gait, gains, guidance, reference_filter, head_reference=head, **options)
-
-
 # -- fused closed-loop RHS -------------------------------------------------------------------
-@pytest.mark.parametrize("head", ["filtered", "exact"])
-def test_closed_loop_rhs_equals_reference_controller(rng, head):
-    for n in SIZES:
-        for friction in FRICTIONS.values():
-            plant, controller = _random_line_controller(rng, VHCController, n, friction, head)
-            fast = FastClosedLoop(plant, controller)
-            ref = reference_rhs(plant, controller)
-            x, xdot = random_state(rng, plant)
-            s = np.concatenate([x, xdot, rng.normal(size=5)])
-            close(fast.rhs(0.7, s), ref(0.7, s))
+def _controller(kind, model, guidance, rng, speed=None):
+    gait = Serpenoid(rng.uniform(0.2, 0.8), rng.uniform(0.3, 2.5), rng.uniform(0.3, 2.0))
+    if kind in ("classic-los", "open-loop"):
+        cls = ClassicLOSController if kind == "classic-los" else OpenLoopGait
+        extra = {"heading_gain": rng.uniform(0.05, 0.5)} if kind == "classic-los" else {}
+        return cls(model, gait, JointPDGains(*rng.uniform(0.5, 8, 2)), guidance, speed=speed,
+                   path_tracking_gain=rng.uniform(0.2, 3), **extra)  # fmt: skip
+    common = dict(gait=gait, gains=VHCGains(*rng.uniform(0.5, 8, 4)), guidance=guidance,
+                  reference_filter=ReferenceFilter(rng.uniform(0.2, 2), rng.uniform(0.3, 1.2)),
+                  head_reference="exact" if kind == "vhc-exact" else "filtered", speed=speed,
+                  path_tracking_gain=rng.uniform(0.2, 3))  # fmt: skip
+    if kind == "vhc-headswing":
+        k = int(rng.integers(1, 6))
+        a, b = tuple(rng.normal(scale=0.3, size=k)), tuple(rng.normal(scale=0.3, size=k))
+        swing = HeadSwing(a, b, offset=float(rng.normal(scale=0.1)), speed=float(rng.uniform(0.02, 0.2)))
+        return HeadSwingVHC(
+            model, swing=swing, reference_design=str(rng.choice(["triple-pole", "paper"])), **common
+        )
+    return VHCController(model, **common)
 
 
-@pytest.mark.parametrize("head", ["filtered", "exact"])
-@pytest.mark.parametrize("design", ["triple-pole", "paper"])
-def test_closed_loop_rhs_equals_reference_head_swing(rng, head, design):
-    for n in SIZES:
-        for friction in FRICTIONS.values():
-            plant, controller = _random_line_controller(
-                rng, HeadSwingVHC, n, friction, head,
-                swing=lambda: random_swing(rng, int(rng.integers(1, 9))), reference_design=design,
-            )  # fmt: skip
-            fast = FastClosedLoop(plant, controller)
-            ref = reference_rhs(plant, controller)
-            x, xdot = random_state(rng, plant)
-            z = rng.normal(size=5)
-            z[2] *= 30  # the gait phase grows with time
-            s = np.concatenate([x, xdot, z])
-            close(fast.rhs(0.7, s), ref(0.7, s))
+def _random_state_near(rng, plant, controller):
+    """A random state with the CM near the path and random controller states near the projection."""
+    path = controller.guidance.path
+    L = path.length if math.isfinite(path.length) else 10.0
+    s = rng.uniform(-0.1 * L, 1.1 * L)
+    point, gamma, _, _ = path.frame(s)
+    x, xdot = random_state(rng, plant)
+    normal = np.array([-math.sin(gamma), math.cos(gamma)])
+    x[plant.n_links : plant.n_links + 2] = point + rng.uniform(-0.4, 0.4) * normal
+    z = rng.normal(scale=0.3, size=len(controller.state_names))
+    names = controller.state_names
+    if "path_s" in names:
+        z[names.index("path_s")] = s + rng.normal(scale=0.05)
+    if "omega" in names:
+        z[names.index("omega")] = rng.uniform(0.3, 2.5)
+    return np.concatenate([x, xdot, z])
 
 
-@pytest.mark.parametrize("head", ["filtered", "exact"])
-@pytest.mark.parametrize("path_kind", ["line", "ccw", "cw"])
-@pytest.mark.parametrize("guide", ["los", "integral"])
-def test_closed_loop_rhs_equals_reference_circle_and_integral_los(rng, head, path_kind, guide):
-    """Circles (both directions, several radii, the tracked s_hat many laps on) and integral LOS
-    (with curvature lead) against the reference controller at random states."""
-    if path_kind == "line" and guide == "los":
-        pytest.skip("covered by test_closed_loop_rhs_equals_reference_controller")
-    for n in (2, 3, 5, 13):
-        for friction in ("none", "coulomb-smooth", "sum"):
-            for radius in (0.7, 2.0, 15.0):
-                plant = random_robot(rng, n, FRICTIONS[friction])
-                model = random_robot(rng, n, FRICTIONS["viscous"])
-                if path_kind == "line":
-                    path = StraightLine((rng.normal(), rng.normal()), rng.uniform(-3, 3))
-                else:
-                    path = Circle(rng.normal(size=2), radius, path_kind == "cw", rng.uniform(-7, 7))
-                look_ahead = rng.uniform(0.5, 5)
-                if guide == "los":
-                    guidance = LOSGuidance(look_ahead, path)
-                else:
-                    guidance = IntegralLOSGuidance(look_ahead, path, rng.uniform(0, 0.5), rng.uniform(0, 1))
-                cls = HeadSwingVHC if radius == 2.0 else VHCController
-                extra = {"swing": random_swing(rng, 2)} if cls is HeadSwingVHC else {}
-                controller = cls(
-                    model,
-                    Serpenoid(rng.uniform(0.1, 1), rng.uniform(0.2, 3), rng.uniform(0, 2)),
-                    VHCGains(*rng.uniform(0.5, 8, 4)),
-                    guidance,
-                    ReferenceFilter(rng.uniform(0.2, 2), rng.uniform(0.3, 1.2)),
-                    head_reference=head,
-                    path_tracking_gain=rng.uniform(0.1, 3),
-                    **extra,
-                )
-                assert supports_controller(controller)
-                fast = FastClosedLoop(plant, controller)
-                ref = reference_rhs(plant, controller)
-                x, xdot = random_state(rng, plant)
-                x[n:] = rng.normal(scale=radius, size=2) + (path.center if path_kind != "line" else 0.0)
-                z = rng.normal(size=len(controller.state_names))
-                z[2] *= 30
-                if path_kind != "line":  # s_hat near the projection, a few laps on (or back)
-                    proj = path.project(x[n:])
-                    laps = 2 * math.pi * radius * rng.integers(-3, 4)
-                    z[5] = proj.s + laps + rng.normal(scale=0.2 * radius)
-                s = np.concatenate([x, xdot, z])
-                assert fast.n_states == len(s)
-                close(fast.rhs(0.7, s), ref(0.7, s))
+@settings(max_examples=120, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    path=st.sampled_from(sorted(PATHS)),
+    kind=st.sampled_from(CONTROLLERS),
+    guide=st.sampled_from(GUIDANCES),
+    friction=st.sampled_from(sorted(FRICTIONS)),
+    speed=st.booleans(),
+    n=st.sampled_from([2, 3, 4, 6, 9]),
+)
+def test_compiled_rhs_equals_readable_rhs(seed, path, kind, guide, friction, speed, n):
+    """Every built-in path x guidance x controller x friction (and the speed loop): the compiled
+    right-hand side equals the readable engine's (NumPy plant, same control law) to 1e-10."""
+    rng = np.random.default_rng(seed)
+    plant = random_robot(rng, n, FRICTIONS[friction])
+    model = random_robot(rng, n, FRICTIONS["viscous"])
+    p = PATHS[path]()
+    guidance = LOSGuidance(rng.uniform(0.5, 4), p) if guide == "los" else IntegralLOSGuidance(
+        rng.uniform(0.5, 4), p, rng.uniform(0, 0.5), rng.uniform(0, 0.6))  # fmt: skip
+    ctrl = _controller(
+        kind, model, guidance, rng, SpeedRegulator(v_ref=((0.0, 0.02), (5.0, 0.04))) if speed else None
+    )
+    assert why_not(plant, ctrl) is None
+    s = _random_state_near(rng, plant, ctrl)
+    t = float(rng.uniform(0, 10))
+    loop = CompiledLoop(plant, ctrl, max_state=math.inf)
+    compiled = loop.rhs(t, s)
+    readable = reference_rhs(plant, ctrl, max_state=math.inf)(t, s)
+    close(compiled, readable, rtol=1e-10)
 
 
 def test_closed_loop_rhs_flags():
     plant = SnakeRobot.paper()
-    s = paper_start(plant, VHCController(plant))
-    fast = FastClosedLoop(plant, VHCController(plant, beta_tolerance=1e9))
+    ctrl = VHCController(plant)
+    x0, xdot0 = plant.straight_state(0.0, (0.0, 1.0)), np.zeros(6)
+    s = np.concatenate([x0, xdot0, ctrl.initial_state(x0, xdot0)])
     out = np.empty(17)
-    assert fast.rhs_into(0.0, s, out) == 3 and np.isnan(out).all()
-    fast = FastClosedLoop(plant, VHCController(plant), max_state=0.5)
-    assert fast.rhs_into(0.0, s, out) == 2
+    assert CompiledLoop(plant, VHCController(plant, beta_tolerance=1e9)).rhs_into(0.0, s, out) == 3
+    assert np.isnan(out).all()
+    assert CompiledLoop(plant, ctrl, max_state=0.5).rhs_into(0.0, s, out) == 0  # p_y = 1 is not counted
+    s[plant.n_coordinates] = 0.7  # a joint velocity
+    assert CompiledLoop(plant, ctrl, max_state=0.5).rhs_into(0.0, s, out) == 2
     s[3] = np.nan
-    assert fast.rhs_into(0.0, s, out) == 1
+    assert CompiledLoop(plant, ctrl).rhs_into(0.0, s, out) == 1
 
 
 # -- integrator ----------------------------------------------------------------------------------
-def paper_loop(head="filtered"):
+def paper_loop(controller=None, head="filtered"):
     plant = SnakeRobot.paper()
-    controller = VHCController(plant, head_reference=head)
-    return plant, controller, FastClosedLoop(plant, controller), paper_start(plant, controller)
+    controller = controller or VHCController(plant, head_reference=head)
+    x0, xdot0 = plant.straight_state(0.0, (0.0, 1.0)), np.zeros(6)
+    s0 = np.concatenate([x0, xdot0, controller.initial_state(x0, xdot0)])
+    return plant, controller, CompiledLoop(plant, controller), s0
 
 
-def test_integrator_equals_scipy_dop853():
-    for head in ("filtered", "exact"):
-        _, _, loop, s0 = paper_loop(head)
-        info = {}
-        t, S, status, message = integrate_closed_loop(
-            loop.pp, loop.pc, loop.cp, s0, 5.0, 0.05, 1e-8, 1e-9, info=info
-        )
-        grid = sample_grid(5.0, 0.05)
-        sol = solve_ivp(loop.rhs, (0, 5.0), s0, method="DOP853", rtol=1e-8, atol=1e-9, t_eval=grid)
-        assert status == "completed" and message == "reached t_final"
-        assert info["nfev"] == sol.nfev
-        np.testing.assert_array_equal(t, sol.t)
-        np.testing.assert_allclose(S, sol.y.T, rtol=0, atol=1e-11)
-
-
-def test_integrator_equals_scipy_dop853_head_swing(rng):
-    """Also guards the on-disk cache: the integrator inlines the RHS of another file."""
-    plant = SnakeRobot.paper()
-    controller = HeadSwingVHC(plant, swing=random_swing(rng, 4))
-    loop = FastClosedLoop(plant, controller)
-    s0 = paper_start(plant, controller)
-    info = {}
-    t, S, status, _ = integrate_closed_loop(loop.pp, loop.pc, loop.cp, s0, 4.0, 0.05, 1e-8, 1e-9, info=info)
-    sol = solve_ivp(loop.rhs, (0, 4.0), s0, method="DOP853", rtol=1e-8, atol=1e-9, t_eval=t)
-    assert status == "completed" and info["nfev"] == sol.nfev
+@pytest.mark.parametrize("make", [
+    lambda p: VHCController(p), lambda p: VHCController(p, head_reference="exact"),
+    lambda p: HeadSwingVHC(p, swing=HeadSwing((0.2, -0.05), (0.3, 0.02), offset=0.05, speed=0.05)),
+    lambda p: ClassicLOSController(p, guidance=IntegralLOSGuidance(2.0, Circle((0, 2), 2.0), 0.05, 0.47)),
+])  # fmt: skip
+def test_integrator_equals_scipy_dop853(make):
+    _, _, loop, s0 = paper_loop(make(SnakeRobot.paper()))
+    t, S, status, message, info = loop.integrate(s0, 5.0, sample_grid(5.0, 0.05), 1e-8, 1e-9)
+    sol = solve_ivp(
+        loop.rhs, (0, 5.0), s0, method="DOP853", rtol=1e-8, atol=1e-9, t_eval=sample_grid(5.0, 0.05)
+    )
+    assert status == "completed" and message == "reached t_final"
+    assert info["nfev"] == sol.nfev
+    np.testing.assert_array_equal(t, sol.t)
     np.testing.assert_allclose(S, sol.y.T, rtol=0, atol=1e-11)
 
 
-def test_fast_run_matches_reference_model_with_scipy():
-    plant, controller, loop, s0 = paper_loop()
-    t, S, status, _ = integrate_closed_loop(loop.pp, loop.pc, loop.cp, s0, 10.0, 0.05, 1e-8, 1e-9)
-    sol = solve_ivp(reference_rhs(plant, controller), (0, 10.0), s0, method="DOP853", rtol=1e-8, atol=1e-9,
-                    t_eval=t)  # fmt: skip
-    assert status == "completed"
-    np.testing.assert_allclose(S, sol.y.T, rtol=0, atol=1e-9)  # measured 3.5e-13: the same steps
+def test_chunks_take_the_steps_of_one_call():
+    """Returning to Python between chunks changes nothing: bit-identical samples and counts."""
+    _, _, loop, s0 = paper_loop()
+    grid = sample_grid(20.0, 0.05)
+    whole = loop.integrate(s0, 20.0, grid, max_steps=10**9)
+    seen = []
+    pieces = loop.integrate(s0, 20.0, grid, max_steps=3, after_chunk=lambda t, k, S: seen.append(t))
+    np.testing.assert_array_equal(whole[1], pieces[1])
+    assert whole[4] == pieces[4] and len(seen) > 20
+
+
+def test_integrator_uses_only_public_scipy():
+    """The tableau lives in the repository; SciPy's public DOP853 agrees with it step for step."""
+    import ast
+    from pathlib import Path
+
+    src = Path(__file__).resolve().parents[1] / "src"
+    for path in src.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("scipy"):
+                assert "._" not in node.module, f"{path}: private SciPy module {node.module}"
+    _, _, loop, s0 = paper_loop()
+    solver = DOP853(loop.rhs, 0.0, s0, 1.0, rtol=1e-8, atol=1e-9)
+    while solver.status == "running":
+        solver.step()
+    _, S, _, _, info = loop.integrate(s0, 1.0, np.array([1.0]), 1e-8, 1e-9)
+    assert info["nfev"] == solver.nfev + 3  # and the 3 extra stages of the dense output at t = 1
+    np.testing.assert_allclose(S[-1], solver.y, rtol=0, atol=1e-12)
 
 
 def test_paper_scenario_converged():
     """300 s at rtol 1e-8 against rtol 1e-11: the final CM agrees to 1e-6 m."""
     _, _, loop, s0 = paper_loop()
-    p = (loop.pp, loop.pc, loop.cp)
-    runs = [integrate_closed_loop(*p, s0, 300.0, 0.5, r, r / 10) for r in (1e-8, 1e-11)]
-    for t, _, status, _ in runs:
+    runs = [loop.integrate(s0, 300.0, sample_grid(300.0, 0.5), r, r / 10) for r in (1e-8, 1e-11)]
+    for t, _, status, _, _ in runs:
         assert status == "completed" and t[-1] == 300.0
-    (_, coarse, _, _), (_, fine, _, _) = runs
+    coarse, fine = runs[0][1], runs[1][1]
     assert np.max(np.abs(coarse[-1, 4:6] - fine[-1, 4:6])) < 1e-6
     assert abs(fine[-1, 5]) < 0.05  # on the path (cross-track error p_y)
     assert fine[-1, 4] > 5.0  # and moving along it
 
 
-def test_run_closed_loop_uses_solver_options():
-    plant, controller, _, s0 = paper_loop()
-    t, S, status, message = run_closed_loop(plant, controller, s0, 2.0, SolverOptions(sample_dt=0.1))
-    assert status.value == "completed" and len(t) == 21
-    with pytest.raises(ValueError, match="DOP853"):
-        run_closed_loop(plant, controller, s0, 2.0, SolverOptions(method="RK45"))
-
-
 def test_failures_keep_samples():
     plant, controller, loop, s0 = paper_loop()
-    t_ok, S_ok, _, _ = integrate_closed_loop(loop.pp, loop.pc, loop.cp, s0, 3.0, 0.05)
-    # eta = omega t passes max_state = 2 near t = 1.43 s.
-    small = pack_gains(max_state=2.0)
-    t, S, status, message = integrate_closed_loop(loop.pp, loop.pc, small, s0, 3.0, 0.05)
-    assert status == "diverged" and message.startswith("state exceeded 2 at t = ")
-    assert 1.0 < t[-1] < 2.0 / loop.cp[1]
+    grid = sample_grid(3.0, 0.05)
+    _, S_ok, _, _, _ = loop.integrate(s0, 3.0, grid)
+    small = CompiledLoop(plant, controller, max_state=0.2)  # the joint velocities pass 0.2 rad/s early
+    t, S, status, message, _ = small.integrate(s0, 3.0, grid)
+    assert status == "diverged" and message.startswith("a joint angle or velocity exceeded 0.2 at t = ")
+    assert 0 < len(t) < len(grid)
     np.testing.assert_allclose(S, S_ok[: len(t)], rtol=0, atol=1e-12)
-    vanishing = pack_gains(beta_tolerance=1e9)
-    t, S, status, message = integrate_closed_loop(loop.pp, loop.pc, vanishing, s0, 3.0, 0.05)
+    vanishing = CompiledLoop(plant, VHCController(plant, beta_tolerance=1e9))
+    t, S, status, message, _ = vanishing.integrate(s0, 3.0, grid)
     assert status == "controller_error" and "sum of beta vanished" in message and len(t) == 0
 
 
-@pytest.mark.parametrize("head", ["filtered", "exact"])
-def test_simulate_system_equals_reference(head):
+def test_simulate_compiled_equals_readable_engine():
     scenario = Scenario.paper()
     smooth = ViscousFriction(1, 9) + FRICTIONS["coulomb-smooth"]  # the reference crawls through exact sign()
     plant = scenario.build_plant().replace(mass=0.6, friction=smooth)
     guidance = LOSGuidance(2.0, StraightLine((1.0, -0.5), 0.3))
-    controller = VHCController(scenario.build_plant(), guidance=guidance, head_reference=head)
+    controller = VHCController(scenario.build_plant(), guidance=guidance)
     x0, xdot0 = scenario.initial_state()
     options = SolverOptions(sample_dt=0.1)
-    fast = simulate_system(plant, controller, x0, xdot0, 3.0, options, metadata={"engine": "fast"})
-    ref = reference_simulate_system(plant, controller, x0, xdot0, 3.0, options, metadata={"engine": "fast"})
+    fast = simulate_compiled(plant, controller, x0, xdot0, 3.0, options, metadata={"engine": "fast"})
+    ref = simulate_reference(plant, controller, x0, xdot0, 3.0, options, metadata={"engine": "fast"})
     assert (fast.status, fast.message, fast.state_names, fast.controller) == (
         ref.status, ref.message, ref.state_names, ref.controller
     )  # fmt: skip
     assert fast.metadata == ref.metadata and fast.v_ref is None and fast.path_length == ref.path_length
     np.testing.assert_array_equal(fast.t, ref.t)
     for name in ("x", "xdot", "z", "tau", "y", "ydot", "cross_track", "los_angle", "path_s"):
-        np.testing.assert_allclose(getattr(fast, name), getattr(ref, name), rtol=0, atol=1e-7, err_msg=name)
-    # On the same samples, the compiled outputs equal the controller's to round-off.
-    for k in range(0, len(fast.t), 7):
-        out = controller.evaluate(fast.t[k], fast.x[k], fast.xdot[k], fast.z[k])
-        close(fast.tau[k], out.tau)
-        close(np.append(fast.y[k], fast.ydot[k]), np.append(out.y, out.ydot))
-        got = [fast.cross_track[k], fast.los_angle[k], fast.path_s[k]]
-        close(got, [out.cross_track, out.los_angle, out.path_s])
+        np.testing.assert_allclose(getattr(fast, name), getattr(ref, name), rtol=0, atol=1e-9, err_msg=name)
 
 
-def test_head_swing_scenario_equals_reference():
-    """20 s of the head-swing VHC (free-gait H, triple-pole start at the body's heading):
-    engine "auto" takes the compiled engine, which agrees with the reference to 1e-9."""
-    scenario = Scenario.from_dict({"controller": {"type": "vhc-headswing"}, "simulation": {"t_final": 20.0}})
+SHIPPED = ["paper", "circle", "waypoints", "speed_step", "compare"]
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_scenarios_run_compiled_and_agree_with_the_readable_engine(name):
+    """Each shipped scenario runs on the compiled engine by default, and over 60 s its trajectory
+    is within 1e-8 m (and rad) of the readable engine's."""
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "scenarios" / f"{name}.toml"
+    data = Scenario.from_toml(path).to_dict()
+    data["simulation"]["t_final"] = 60.0
+    scenario = Scenario.from_dict(data)
     fast = simulate(scenario)
+    assert fast.metadata["engine"] == "fast", fast.metadata.get("engine_reason")
     ref = simulate(scenario, engine="reference")
-    assert fast.metadata["engine"] == "fast" and ref.metadata["engine"] == "reference"
-    assert fast.controller == ref.controller == "vhc-headswing"
-    assert fast.status == ref.status == "completed" and fast.state_names == ref.state_names
+    assert fast.status == ref.status == "completed"
     np.testing.assert_array_equal(fast.t, ref.t)
-    np.testing.assert_array_equal(fast.z[0], ref.z[0])  # the controller's own initial state
-    for name in ("x", "xdot", "z", "tau", "y", "ydot", "cross_track", "los_angle", "path_s"):
-        close(getattr(fast, name), getattr(ref, name), rtol=1e-9)  # measured 8e-12 (xdot)
-    controller = scenario.build_controller()
-    for k in range(0, len(fast.t), 37):
-        out = controller.evaluate(fast.t[k], fast.x[k], fast.xdot[k], fast.z[k])
-        close(fast.tau[k], out.tau)
-        # y decays to ~1e-11 on the manifold: round-off, not relative, agreement
-        np.testing.assert_allclose(np.append(fast.y[k], fast.ydot[k]), np.append(out.y, out.ydot), rtol=0,
-                                   atol=1e-13)  # fmt: skip
-
-
-def _circle_scenario(**changes):
-    data = Scenario.from_toml("scenarios/circle.toml").to_dict()
-    for section, values in changes.items():
-        data[section] = {**data.get(section, {}), **values}
-    return Scenario.from_dict(data)
-
-
-@pytest.mark.parametrize(
-    "changes",
-    [
-        {},  # scenarios/circle.toml: integral LOS with curvature lead, R = 2 m
-        # plain LOS clockwise, exact head reference, started just below the atan2 cut of the
-        # polar angle (phi ~ -pi + 0.02) and 0.1 m before s = L: the run crosses both
-        {
-            "path": {"center": [2.5, -0.45], "clockwise": True, "start_angle": -math.pi - 0.03},
-            "guidance": {"type": "los"},
-            "controller": {"head_reference": "exact"},
-        },
-    ],
-    ids=["circle.toml", "cw-los-lap"],
-)
-def test_circle_scenario_equals_reference(changes):
-    scenario = _circle_scenario(simulation={"t_final": 30.0}, **changes)
-    if changes:  # start heading along the (continuous) tangent angle at the start
-        heading = scenario.build_controller().guidance.path.project(np.array([0.0, -0.5])).tangent_angle
-        scenario = _circle_scenario(simulation={"t_final": 30.0}, initial={"theta_N": heading}, **changes)
-    fast = simulate(scenario, engine="fast")
-    ref = simulate(scenario, engine="reference")
-    assert fast.metadata["engine"] == "fast" and ref.metadata["engine"] == "reference"
-    assert fast.status == ref.status == "completed" and fast.message == ref.message
-    assert fast.state_names == ref.state_names and "path_s" in fast.state_names
-    assert fast.path_length == ref.path_length == pytest.approx(4 * math.pi)
-    np.testing.assert_array_equal(fast.t, ref.t)
-    np.testing.assert_array_equal(fast.z[0], ref.z[0])
-    for name in ("x", "xdot", "z", "tau", "y", "ydot", "cross_track", "los_angle", "path_s"):
-        close(getattr(fast, name), getattr(ref, name), rtol=1e-8)
-    if changes:  # the lap boundary was crossed: s_hat and s* went past L = 4 pi continuously
-        lap = 4 * math.pi
-        assert fast.path_s[0] < lap < fast.path_s[-1]
-        assert np.max(np.abs(np.diff(fast.path_s))) < 0.05
-        np.testing.assert_allclose(fast.z[:, 5], fast.path_s, rtol=0, atol=0.05)
-    controller = scenario.build_controller()
-    for k in range(0, len(fast.t), 37):
-        out = controller.evaluate(fast.t[k], fast.x[k], fast.xdot[k], fast.z[k])
-        close(fast.tau[k], out.tau)
-        got = [fast.cross_track[k], fast.los_angle[k], fast.path_s[k]]
-        close(got, [out.cross_track, out.los_angle, out.path_s])
+    assert np.abs(fast.x - ref.x).max() <= 1e-8
+    for k in range(0, len(fast.t), 97):  # the compiled outputs are the controller's
+        out = scenario.build_controller().evaluate(fast.t[k], fast.x[k], fast.xdot[k], fast.z[k])
+        close(fast.tau[k], out.tau, rtol=1e-9)
 
 
 def test_numba_cache_folder_is_keyed_by_the_sources(monkeypatch, tmp_path):
-    """A stale cache cannot be loaded after any file of snakepath.fast changes."""
-    import snakepath.fast as fast
+    """A stale cache cannot be loaded after any source file of the package changes."""
+    from snakepath import _jit
 
-    if fast.CACHE_DIR is None:
+    if _jit.CACHE_DIR is None:
         pytest.skip("NUMBA_CACHE_DIR set by the user")
-    assert fast.CACHE_DIR.endswith(f"numba-{fast._source_digest()}")
+    assert _jit.CACHE_DIR.endswith(f"numba-{_jit._source_digest()}")
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
-    assert fast._cache_dir().startswith(str(tmp_path / "snakepath" / "numba-"))
+    assert _jit._cache_dir().startswith(str(tmp_path / "snakepath" / "numba-"))

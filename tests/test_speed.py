@@ -13,9 +13,12 @@ from snakepath.control.speed import SpeedRegulator
 
 ROOT = Path(__file__).resolve().parents[1]
 
-#: sha256 of the arrays of ``simulate(Scenario.paper())`` for 30 s, computed on the code before
-#: issue 4 (commit 55f6b5c) on this machine's NumPy/SciPy; the order of ``ARRAYS``.
-PAPER_30S_SHA256 = "add8abf0db8352fdbaa1a28ec66a078e05c8e8def8b11899b804d9f653b33262"
+#: sha256 of the arrays of ``simulate(Scenario.paper())`` for 30 s on the compiled engine, computed
+#: on the code before the control laws moved into shared kernels (commit eba0b95), on this
+#: machine's NumPy/SciPy/Numba; the order of ``ARRAYS``. The readable engine is held to it by
+#: ``REFERENCE_TOLERANCE_M`` (its old Python law and the kernel differ by round-off: 2.4e-14 m).
+PAPER_30S_SHA256 = "05e64c90392a39460639a12f404bee4b85d41bed5fe1ee41eafcad08f6a83611"
+REFERENCE_TOLERANCE_M = 1e-12
 ARRAYS = ("t", "x", "xdot", "z", "tau", "y", "ydot", "cross_track", "los_angle", "path_s")
 
 
@@ -27,7 +30,8 @@ def _with(sc: Scenario, **sections) -> Scenario:
 
 
 def test_paper_straight_line_is_bit_identical_to_before():
-    r = simulate(_with(Scenario.paper(), simulation={"t_final": 30.0}), engine="reference")
+    r = simulate(_with(Scenario.paper(), simulation={"t_final": 30.0}))
+    assert r.metadata["engine"] == "fast"
     assert r.state_names == ("phi_0", "dphi_0", "eta", "Omega_1", "Omega_2")
     assert r.v_ref is None and r.metrics()["speed_error_rel_after_settling"] is None
     assert r.metrics()["path_fraction_completed"] is None
@@ -35,6 +39,8 @@ def test_paper_straight_line_is_bit_identical_to_before():
     for k in ARRAYS:
         h.update(np.ascontiguousarray(getattr(r, k)).tobytes())
     assert h.hexdigest() == PAPER_30S_SHA256
+    ref = simulate(_with(Scenario.paper(), simulation={"t_final": 30.0}), engine="reference")
+    assert np.abs(ref.x - r.x).max() <= REFERENCE_TOLERANCE_M
 
 
 def test_speed_loop_reaches_v_ref_within_10_percent(tmp_path):

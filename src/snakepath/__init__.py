@@ -6,7 +6,6 @@ friction) -> ``paths`` -> ``control`` (gait, guidance, VHC) -> ``sim`` (closed l
 """
 
 from ._version import __version__
-
 from .control import Controller, LOSGuidance, ReferenceFilter, Serpenoid, VHCController, VHCGains  # noqa: E402
 from .model import (  # noqa: E402
     CoulombFriction,

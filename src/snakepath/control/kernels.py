@@ -203,6 +203,7 @@ def speed_terms(t, C, lp1, lp2, integral, omega, speed):
     domega = (cmd - omega) / C[OMEGA_TIME]
     return domega, v_ref, (speed - lp1) / T, (lp1 - lp2) / T, 0.0 if winding_out else error
 
+
 @kernel
 def head_swing(C, eta):
     """``H(eta), dH/deta, d2H/deta2`` of the packed Fourier series (zero without one)."""

@@ -164,7 +164,9 @@ class KernelController(Controller):
         """Projection of the CM of ``x`` on the path, from the tracked arc length in ``z``."""
         n = self.model.n_links
         i = K.hint_index(self.packed)
-        return self.guidance.path.project(np.asarray(x, dtype=float)[n : n + 2], None if i < 0 else float(z[i]))
+        return self.guidance.path.project(
+            np.asarray(x, dtype=float)[n : n + 2], None if i < 0 else float(z[i])
+        )
 
     def evaluate(self, t, x, xdot, z):
         x = np.asarray(x, dtype=float)

@@ -92,7 +92,12 @@ class SpeedRegulator:
 
         C = np.zeros(K.HEADER)
         C[K.SPEED] = 1.0
-        C[K.V_KP], C[K.V_KI], C[K.OMEGA_MIN], C[K.OMEGA_MAX] = self.kp, self.ki, self.omega_min, self.omega_max
+        C[K.V_KP], C[K.V_KI], C[K.OMEGA_MIN], C[K.OMEGA_MAX] = (
+            self.kp,
+            self.ki,
+            self.omega_min,
+            self.omega_max,
+        )
         C[K.SPEED_PER_OMEGA], C[K.FILTER_TIME], C[K.OMEGA_TIME] = (
             self.speed_per_omega, self.filter_time, self.omega_time,
         )  # fmt: skip

@@ -110,7 +110,9 @@ class VHCController(KernelController):
         if not isinstance(self.model, SnakeRobot):
             raise TypeError(f"model must be a SnakeRobot (got {self.model!r})")
         if self.head_reference not in K.HEAD_MODES:
-            raise ValueError(f"head_reference must be one of {tuple(K.HEAD_MODES)} (got {self.head_reference!r})")
+            raise ValueError(
+                f"head_reference must be one of {tuple(K.HEAD_MODES)} (got {self.head_reference!r})"
+            )
         if self.speed is not None and not isinstance(self.speed, SpeedRegulator):
             raise TypeError(f"speed must be a SpeedRegulator or None (got {self.speed!r})")
         if not isinstance(self.guidance, LOSGuidance):

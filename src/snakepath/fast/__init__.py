@@ -18,10 +18,10 @@ import numpy as np
 
 from .._jit import CACHE_DIR
 from ..control.base import UnsupportedByKernels
+from ..control.kernels import D_BETA_SUM
 from ..control.law import KernelController
 from ..model.kernels import FastModel, make_work, pack_robot, supports
 from .integrator import N_STATS, STEP_TOO_SMALL, make_integrator, sample_grid
-from ..control.kernels import D_BETA_SUM
 from .loop import (
     BETA_VANISHED,
     D_MAX_STATE,
@@ -61,7 +61,9 @@ STATUS_NAMES = {
 def _friction_reason(robot, who: str) -> str | None:
     if not supports(robot):
         name = type(getattr(robot, "friction", None)).__name__
-        return f"the {who}'s friction law {name} is written in Python (not a combination of the built-in laws)"
+        return (
+            f"the {who}'s friction law {name} is written in Python (not a combination of the built-in laws)"
+        )
     return None
 
 
@@ -94,7 +96,10 @@ def why_not(plant, controller, options=None) -> str | None:
     reason = _friction_reason(plant, "plant")
     if reason:
         return reason
-    if not isinstance(controller, KernelController) or type(controller).evaluate is not KernelController.evaluate:
+    if (
+        not isinstance(controller, KernelController)
+        or type(controller).evaluate is not KernelController.evaluate
+    ):
         return f"controller {type(controller).__name__} is written in Python (its own evaluate())"
     reason = _friction_reason(controller.model, "controller model")
     if reason:
@@ -180,8 +185,10 @@ class CompiledLoop:
         status = message = None
         try:
             while True:
-                code, k = step(self.pp, self.pc, self.C, self.P, self.work, self.D, y, f, stats, float(t_final),
-                               t_eval, samples, rtol, float(atol), float(max_step), int(max_steps))  # fmt: skip
+                code, k = step(
+                    self.pp, self.pc, self.C, self.P, self.work, self.D, y, f, stats, float(t_final), t_eval,
+                    samples, rtol, float(atol), float(max_step), int(max_steps),
+                )  # fmt: skip
                 if after_chunk is not None:
                     stop = after_chunk(stats[0], k, samples)
                     if stop is not None:
@@ -204,9 +211,11 @@ class CompiledLoop:
         if code == NOT_FINITE:
             return f"state is not finite at t = {t_flag:.6g} s"
         if code == TOO_LARGE:
-            return f"a joint angle or velocity exceeded {self.D[D_MAX_STATE]:g} at t = {t_flag:.6g} s"
+            limit = self.D[D_MAX_STATE]
+            return f"a joint angle or velocity exceeded {limit:g} at t = {t_flag:.6g} s"
         if code == BETA_VANISHED:
-            return f"sum of beta vanished ({self.D[D_BETA_SUM]:.3e}): eq. (58) is undefined near t = {t_flag:.6g} s"
+            beta_sum = self.D[D_BETA_SUM]
+            return f"sum of beta vanished ({beta_sum:.3e}): eq. (58) is undefined near t = {t_flag:.6g} s"
         if code == OFFSET_SINGULAR:
             return f"1 - k_theta sum(c) vanished: phi_0'' is undefined near t = {t_flag:.6g} s"
         return f"solver failed at t = {stats[0]:.6g} s: step size too small"

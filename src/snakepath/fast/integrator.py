@@ -48,6 +48,14 @@ N_STATS = 8
 T_REACHED, H_ABS, STARTED, NFEV, N_ACCEPTED, N_REJECTED, T_FLAGGED, K_OUT = range(N_STATS)
 
 
+def rhs(t, y, p1, p2, p3, p4, work, D, out):  # pragma: no cover - replaced by make_integrator
+    """Placeholder for the right-hand side that :func:`make_integrator` binds."""
+    raise NotImplementedError("bind a right-hand side with make_integrator(rhs)")
+
+
+_stages = None  # the stages of the bound right-hand side (make_integrator)
+
+
 @kernel
 def _rms(v):
     acc = 0.0
@@ -73,8 +81,6 @@ def _stages_template(first, stop, t, h, y, K, ytmp, p1, p2, p3, p4, work, D, sta
             stats[6] = t + _C[s] * h
             return st, nfev
     return 0, nfev
-
-
 
 
 def _chunk_template(p1, p2, p3, p4, work, D, y, f, stats, t_final, t_eval, samples, rtol, atol, max_step,

@@ -31,8 +31,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from .._jit import kernel
 
+from .._jit import kernel
 from .dynamics import PartialLinearization
 from .friction import CoulombFriction, FrictionSum, NoFriction, ViscousFriction
 

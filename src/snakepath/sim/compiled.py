@@ -67,6 +67,7 @@ def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progres
     return Result(
         t=np.asarray(t), x=S[:, :nq], xdot=S[:, nq : 2 * nq], z=S[:, 2 * nq :], tau=tau, y=y, ydot=ydot,
         cross_track=e, los_angle=los, path_s=path_s, status=Status(status).value, message=message,
-        state_names=tuple(controller.state_names), controller=controller.name, metadata=dict(metadata or {}),
-        v_ref=v_ref if controller.speed_loop else None, path_length=float(length) if math.isfinite(length) else None,
+        state_names=tuple(controller.state_names), controller=controller.name,
+        metadata=dict(metadata or {}), v_ref=v_ref if controller.speed_loop else None,
+        path_length=float(length) if math.isfinite(length) else None,
     )  # fmt: skip

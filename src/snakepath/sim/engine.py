@@ -36,8 +36,10 @@ def choose_engine(plant, controller, options: SolverOptions, engine: str = "auto
     return "reference", reason
 
 
-def run_closed_loop(plant, controller, x0, xdot0, t_final, options: SolverOptions | None = None, *,
-                    engine: str = "auto", progress: bool = False, metadata: dict | None = None) -> Result:  # fmt: skip
+def run_closed_loop(
+    plant, controller, x0, xdot0, t_final, options: SolverOptions | None = None, *, engine: str = "auto",
+    progress: bool = False, metadata: dict | None = None,
+) -> Result:  # fmt: skip
     """Simulate ``plant`` driven by ``controller`` on the engine :func:`choose_engine` picks; the
     result's metadata records ``engine`` and ``engine_reason``."""
     options = options or SolverOptions()

@@ -21,7 +21,9 @@ from ..model import SnakeRobot
 from .result import Result, Status
 
 #: SciPy's public solver classes, by the names ``solve_ivp`` takes
-METHODS = {name: getattr(scipy.integrate, name) for name in ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA")}
+METHODS = {
+    name: getattr(scipy.integrate, name) for name in ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA")
+}
 
 
 class Divergence(RuntimeError):
