@@ -385,17 +385,13 @@ class Scenario(_Section):
         c = self.controller
         model = self.build_controller_model(plant)
         guidance = self.build_guidance()
-        if c.type in ("classic-los", "open-loop"):
+        speed = self.speed.build() if self.speed is not None else None
+        if c.type in ("classic-los", "open-loop"):  # the same guidance and speed loop as the VHC
             joints = JointPDGains(c.kp, c.kd)
+            common = dict(model=model, gait=self.gait.build(), gains=joints, guidance=guidance, speed=speed)
             if c.type == "open-loop":
-                return OpenLoopGait(model=model, gait=self.gait.build(), gains=joints, guidance=guidance)
-            return ClassicLOSController(
-                model=model,
-                gait=self.gait.build(),
-                gains=joints,
-                guidance=guidance,
-                heading_gain=c.heading_gain,
-            )
+                return OpenLoopGait(**common)
+            return ClassicLOSController(**common, heading_gain=c.heading_gain)
         common = dict(
             model=model,
             gait=self.gait.build(),
@@ -403,7 +399,7 @@ class Scenario(_Section):
             guidance=guidance,
             reference_filter=ReferenceFilter(c.filter_natural_frequency, c.filter_damping),
             head_reference=c.head_reference,
-            speed=self.speed.build() if self.speed is not None else None,
+            speed=speed,
         )
         if c.type == "vhc-headswing":
             return HeadSwingVHC(

@@ -25,7 +25,7 @@ def _write_run_files(result, scenario, out: FilePath, *, summary=True):
     result.save(out / "result.npz")
     result.to_csv(out / "trajectory.csv")
     (out / "scenario.toml").write_text(scenario.to_toml())
-    (out / "metrics.json").write_text(json.dumps(result.metrics(), indent=2) + "\n")
+    (out / "metrics.json").write_text(json.dumps(run_record(result), indent=2) + "\n")
     if summary:
         fig = figures.summary(result, path=scenario.path.build(), robot=scenario.build_plant())
         fig.savefig(out / "summary.png", dpi=120)
@@ -36,16 +36,27 @@ def _write_run_files(result, scenario, out: FilePath, *, summary=True):
             path_figures.save_path_figures(result, out, scenario.path.build(), scenario.build_plant())
 
 
+def run_record(result) -> dict:
+    """The metrics of ``result`` plus which engine ran it and why (``engine``, ``engine_reason``)."""
+    meta = result.metadata
+    return {**result.metrics(), "engine": meta.get("engine"), "engine_reason": meta.get("engine_reason")}
+
+
+def engine_line(result) -> str:
+    meta = result.metadata
+    return f"engine: {meta.get('engine', '?')} ({meta.get('engine_reason', 'not recorded')})"
+
+
 def cmd_run(args) -> int:
     scenario = with_t_final(load_scenario(args.scenario), args.t_final)
     out = out_dir(args.out)
     result = _simulate(scenario, args.quiet or args.json)
     _write_run_files(result, scenario, out)
-    metrics = result.metrics()
     if args.json:
-        print(json.dumps(metrics))
+        print(json.dumps(run_record(result)))
     else:
-        print(format_metrics(metrics))
+        print(engine_line(result))
+        print(format_metrics(result.metrics()))
         print(f"wrote {out / 'result.npz'}, {out / 'trajectory.csv'}, {out / 'summary.png'}")
         if not result.ok:
             print(f"run stopped early: {result.message}", file=sys.stderr)
@@ -68,6 +79,7 @@ def cmd_reproduce(args) -> int:
     (out / "report.md").write_text(report)
     total = time.perf_counter() - start
     if not args.quiet:
+        print(engine_line(result))
         print(format_metrics(result.metrics()))
     print(f"wrote {', '.join(p.name for p in written)}, trajectory.csv, report.md to {out} in {total:.1f} s")
     return 0 if result.ok else 1
@@ -101,7 +113,8 @@ Gains: k_p = {c.kp}, k_d = {c.kd}, k_pθN = {c.kp_head}, k_dθN = {c.kd_head},
 - controller states ({names}) = {list(map(float, z0))} — the filter at rest at the initial LOS angle.
 - simulated for {scenario.simulation.t_final:g} s with {scenario.simulation.method},
   rtol = {scenario.simulation.rtol:g}, atol = {scenario.simulation.atol:g}, engine
-  {result.metadata.get("engine", "?")}; wall time {sim_seconds:.1f} s.
+  {result.metadata.get("engine", "?")} ({result.metadata.get("engine_reason", "not recorded")});
+  wall time {sim_seconds:.1f} s.
 - status: {result.status} ({result.message})
 
 ## Metrics
