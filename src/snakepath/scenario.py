@@ -8,6 +8,7 @@ naming the field, e.g. ``robot.n_links: must be >= 2 (got 1)``.
 from __future__ import annotations
 
 import math
+import reprlib
 import tomllib
 from pathlib import Path as FilePath
 from typing import Annotated, Literal
@@ -324,6 +325,14 @@ class Scenario(_Section):
             raise ValueError(problems[0])
         return self
 
+    @model_validator(mode="after")
+    def _buildable(self):
+        """Checks the objects themselves make when built (path geometry, head swing)."""
+        problem = buildable_problem(self)
+        if problem:
+            raise ValueError(problem)
+        return self
+
     # -- construction -------------------------------------------------------------------
     @classmethod
     def paper(cls) -> Scenario:
@@ -332,23 +341,20 @@ class Scenario(_Section):
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "scenario") -> Scenario:
+        if not isinstance(data, dict):
+            raise ScenarioError(f"{source}: a scenario is a table of sections (got {type(data).__name__})")
         try:
             return cls.model_validate(data)
         except ValidationError as exc:
             raise ScenarioError(_describe(exc, source)) from None
+        except RecursionError:
+            raise ScenarioError(f"{source}: values nested too deeply to be a scenario") from None
 
     @classmethod
     def from_toml(cls, path) -> Scenario:
-        path = FilePath(path)
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise ScenarioError(f"{path}: cannot read scenario file ({exc.strerror})") from None
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
-        return cls.from_dict(data, source=str(path))
+        """Load and validate a scenario file; every problem is a one-line :class:`ScenarioError`
+        naming the file (and the field): see :func:`read_scenario_file`."""
+        return cls.from_dict(read_scenario_file(path), source=str(path))
 
     def to_dict(self) -> dict:
         return self.model_dump(mode="json")
@@ -432,6 +438,78 @@ class Scenario(_Section):
         return x0, xdot0
 
 
+# -- loader-level checks (decoding, nesting, empty files, what only building can tell) -------
+
+
+def read_scenario_file(path) -> dict:
+    """The TOML table of a scenario file, or a one-line :class:`ScenarioError` naming the file:
+    unreadable, not UTF-8 (a binary, Latin-1 or UTF-16 file), not TOML, nested too deeply
+    for the parser, or empty (no settings at all, e.g. only comments or ``/dev/null``:
+    an error, not a silent run of the defaults; omit the file to run the paper's scenario)."""
+    path = FilePath(path)
+    try:
+        raw = path.read_bytes()
+    except IsADirectoryError:
+        raise ScenarioError(f"{path}: is a folder, not a scenario file") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read scenario file ({exc.strerror})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(
+            f"{path}: not a UTF-8 text file (byte 0x{raw[exc.start]:02x} at offset {exc.start}); "
+            "save the scenario as UTF-8 TOML"
+        ) from None
+    text = text.removeprefix("\ufeff")  # a byte-order mark some editors write
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
+    except RecursionError:
+        raise ScenarioError(f"{path}: values nested too deeply; not a scenario file") from None
+    if not data:
+        raise ScenarioError(
+            f"{path}: the scenario file sets nothing (empty or only comments); "
+            "add sections such as [robot], or omit the file to run the paper's scenario"
+        )
+    return data
+
+
+def buildable_problem(scenario: Scenario) -> str | None:
+    """What building the scenario's path (and head swing) would reject, naming the field;
+    None when it builds. Runs at validation so that a bad file fails when it is loaded."""
+    p = scenario.path
+    if p.problems():  # reported by the field checks first
+        return None
+    try:
+        p.build()
+    except (ValueError, TypeError) as exc:
+        message = str(exc)
+        field = next(
+            (f for f in PATH_FIELDS[p.type] if message.startswith(f) or f" {f} " in f" {message} "),
+            "points" if p.type in ("waypoints", "spline") else PATH_FIELDS[p.type][0],
+        )
+        return f"path.{field}: {message} (path.type = {p.type!r}); fix the path geometry"
+    g = scenario.gait
+    if scenario.controller.type == "vhc-headswing":
+        if g.frequency == 0:
+            return "gait.frequency: must be non-zero for controller.type = 'vhc-headswing' (the head swing is fitted to the moving gait)"  # noqa: E501
+        if g.amplitude == 0:
+            return "gait.amplitude: must be non-zero for controller.type = 'vhc-headswing' (a gait that does not move has no head swing)"  # noqa: E501
+    return None
+
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxstring, _REPR.maxother = 3, 6, 60, 60
+
+
+def _shown(value) -> str:
+    """A short, one-line ``repr`` of an offending value (deep or long inputs abbreviated)."""
+    if isinstance(value, float | int | bool) or value is None:
+        return repr(value)
+    return " ".join(_REPR.repr(value).split())
+
+
 def _describe(exc: ValidationError, source: str) -> str:
     lines = []
     for err in exc.errors():
@@ -443,7 +521,7 @@ def _describe(exc: ValidationError, source: str) -> str:
             lines.append(msg)
             continue
         got = err.get("input")
-        shown = "" if isinstance(got, dict) else f" (got {got!r})"
+        shown = "" if isinstance(got, dict) else f" (got {_shown(got)})"
         lines.append(f"{loc}: {msg}{shown}" if loc else f"{msg}{shown}")
     head = lines[0]
     more = f" (+{len(lines) - 1} more)" if len(lines) > 1 else ""

@@ -2,30 +2,63 @@
 
 Results come back in input order. A run that raises does not take the others down: its
 place in the list holds a :class:`FailedRun` with the error, and ``ok`` is False.
+
+Reliability (docs/reliability.md):
+
+* with a :class:`~snakepath.store.RunStore`, each run is recorded the moment it finishes and a
+  run already stored is not computed again (its place holds a :class:`StoredRun`), so a killed
+  study resumes where it stopped;
+* a local worker process that dies (killed, out of memory) costs only the run it was
+  computing; that run is retried once on a fresh worker, then reported as a
+  :class:`FailedRun` with ``error_type = "WorkerDied"``;
+* no worker outlives its parent: on Linux each worker asks the kernel for ``SIGKILL`` when
+  its parent dies (``prctl(PR_SET_PDEATHSIG)``), and everywhere it also checks every 0.5 s
+  that its parent is still the same process; Ctrl-C reaches only the parent's handling (the
+  workers ignore ``SIGINT``), which stops the workers before returning.
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import os
+import signal
+import sys
+import threading
+import time
 import traceback
-from collections.abc import Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections import deque
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+from multiprocessing.connection import wait
 
 from .runner import simulate
 from .scenario import Scenario
 from .sim import Result
 
+__all__ = ["MAX_ATTEMPTS", "FailedRun", "StoredRun", "default_workers", "simulate_many"]
+
+#: attempts a run gets when its worker process dies under it (one retry)
+MAX_ATTEMPTS = 2
+WORKER_DIED = "WorkerDied"
+_PARENT_POLL_S = 0.5
+
 
 @dataclass(frozen=True)
 class FailedRun:
-    """A run that raised instead of returning a :class:`~snakepath.sim.Result`."""
+    """A run that raised instead of returning a :class:`~snakepath.sim.Result`.
+
+    ``retryable`` is True when the run itself did not fail but the machinery around it did
+    (its worker process died, the Dask cluster lost it): such a run is not stored, so the next
+    resume computes it again.
+    """
 
     index: int
     scenario_name: str
     error_type: str
     message: str
     traceback: str = ""
+    attempts: int = 1
+    retryable: bool = False
 
     ok = False
     status = "error"
@@ -34,11 +67,38 @@ class FailedRun:
         return {"status": self.status, "error": f"{self.error_type}: {self.message}"}
 
 
-def _run_one(index: int, scenario: Scenario, engine: str | None) -> Result | FailedRun:
+@dataclass(frozen=True)
+class StoredRun:
+    """A run finished by an earlier call, read back from a :class:`~snakepath.store.RunStore`:
+    its stored record (status, metrics, error), no arrays."""
+
+    index: int
+    record: dict
+
+    @property
+    def status(self) -> str:
+        return self.record["status"]
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "completed"
+
+    def metrics(self) -> dict:
+        out = dict(self.record.get("metrics") or {})
+        out["status"] = self.status
+        if self.record.get("error"):
+            out["error"] = self.record["error"]
+        return out
+
+
+def _run_one(index: int, scenario: Scenario, engine: str | None):
+    """``(result or FailedRun, wall time in s)``; never raises for a failing run."""
+    start = time.perf_counter()
     try:
-        return simulate(scenario, engine=engine)
+        result = simulate(scenario, engine=engine)
     except Exception as exc:  # reported in the list, not raised: one bad run must not lose the rest
-        return FailedRun(index, scenario.name, type(exc).__name__, str(exc), traceback.format_exc())
+        result = FailedRun(index, scenario.name, type(exc).__name__, str(exc), traceback.format_exc())
+    return result, time.perf_counter() - start
 
 
 def default_workers() -> int:
@@ -56,7 +116,9 @@ def simulate_many(
     engine: str | None = None,
     client=None,
     progress: bool = False,
-) -> list[Result | FailedRun]:
+    store=None,
+    on_result: Callable | None = None,
+) -> list[Result | FailedRun | StoredRun]:
     """Run every scenario; return results in input order.
 
     Parameters
@@ -70,48 +132,257 @@ def simulate_many(
         Run on this Dask cluster instead of local processes (``pip install -e '.[dask]'``).
     progress : bool
         A progress bar over finished runs.
+    store : snakepath.store.RunStore, optional
+        Skip the runs already in it (their places hold a :class:`StoredRun`) and record each
+        new run as soon as it finishes (key :func:`snakepath.store.run_key`). Runs whose worker
+        died are not recorded.
+    on_result : callable, optional
+        ``on_result(index, result, wall_time_s)`` in this process as each new run finishes,
+        in finishing order.
     """
+    from .store import run_key
+
     scenarios = list(scenarios)
     for i, sc in enumerate(scenarios):
         if not isinstance(sc, Scenario):
             raise TypeError(f"scenarios[{i}] must be a Scenario (got {type(sc).__name__})")
-    if client is not None:
-        return _on_dask(client, scenarios, engine, progress)
-    workers = default_workers() if workers is None else int(workers)
-    if workers < 1:
+    if workers is not None and int(workers) < 1:
         raise ValueError(f"workers must be >= 1 (got {workers})")
-    bar = _bar(len(scenarios)) if progress else None
-    out: list[Result | FailedRun | None] = [None] * len(scenarios)
-    try:
-        if workers == 1 or len(scenarios) <= 1:
-            for i, sc in enumerate(scenarios):
-                out[i] = _run_one(i, sc, engine)
-                if bar is not None:
-                    bar.update()
+    out: list = [None] * len(scenarios)
+    keys = [run_key(sc, engine) for sc in scenarios] if store is not None else []
+    todo, first = [], {}
+    for i in range(len(scenarios)):
+        if store is not None and keys[i] in store:
+            out[i] = StoredRun(i, store.get(keys[i]))
+        elif store is not None and keys[i] in first:  # the same run twice in one call: once
+            continue
         else:
-            with ProcessPoolExecutor(max_workers=min(workers, len(scenarios))) as pool:
-                futures = {pool.submit(_run_one, i, sc, engine): i for i, sc in enumerate(scenarios)}
-                for fut in as_completed(futures):
-                    i = futures[fut]
-                    try:
-                        out[i] = fut.result()
-                    except Exception as exc:  # a worker process died
-                        out[i] = FailedRun(i, scenarios[i].name, type(exc).__name__, str(exc))
-                    if bar is not None:
-                        bar.update()
+            first.setdefault(keys[i] if store is not None else i, i)
+            todo.append(i)
+    bar = _bar(len(todo)) if progress and todo else None
+
+    def finished(i: int, result, seconds: float) -> None:
+        out[i] = result
+        if store is not None and not getattr(result, "retryable", False):
+            store.add(_record(keys[i], scenarios[i], engine, result, seconds))
+        if on_result is not None:
+            on_result(i, result, seconds)
+        if bar is not None:
+            bar.update()
+
+    try:
+        if client is not None:
+            _on_dask(client, scenarios, todo, engine, finished)
+        else:
+            n = default_workers() if workers is None else int(workers)
+            if n == 1 or len(todo) <= 1:
+                for i in todo:
+                    finished(i, *_run_one(i, scenarios[i], engine))
+            else:
+                _on_processes(scenarios, todo, min(n, len(todo)), engine, finished)
     finally:
         if bar is not None:
             bar.close()
-    return out  # type: ignore[return-value]
+    if store is not None:  # duplicates within the call share the one computed result
+        for i, result in enumerate(out):
+            if result is None:
+                out[i] = out[first[keys[i]]]
+    return out
 
 
-def _on_dask(client, scenarios: Sequence[Scenario], engine: str | None, progress: bool):
-    futures = [client.submit(_run_one, i, sc, engine, pure=False) for i, sc in enumerate(scenarios)]
-    if progress:
-        from dask.distributed import progress as dask_progress
+def _record(key: str, scenario: Scenario, engine, result, seconds: float) -> dict:
+    from . import __version__
 
-        dask_progress(futures)
-    return client.gather(futures)
+    error = None
+    if isinstance(result, FailedRun):
+        error = f"{result.error_type}: {result.message}"
+    metrics = {k: v for k, v in result.metrics().items() if k not in ("status", "error")}
+    if isinstance(result, Result) and result.message and not result.ok:
+        error = result.message
+    return {
+        "key": key,
+        "name": scenario.name,
+        "scenario": scenario.to_dict(),
+        "engine": engine or scenario.simulation.engine,
+        "engine_used": result.metadata.get("engine") if isinstance(result, Result) else None,
+        "version": __version__,
+        "status": result.status,
+        "metrics": metrics,
+        "error": error,
+        "attempts": getattr(result, "attempts", 1),
+        "wall_time_s": seconds,
+    }
+
+
+# -- local processes ------------------------------------------------------------------------
+
+
+class _Worker:
+    def __init__(self, ctx):
+        self.conn, child = ctx.Pipe()
+        self.process = ctx.Process(target=_worker_main, args=(child, os.getpid()), daemon=True)
+        self.process.start()
+        child.close()
+        self.task: int | None = None
+
+
+def _on_processes(scenarios, todo, n_workers, engine, finished) -> None:
+    ctx = multiprocessing.get_context()
+    pending = deque(todo)
+    deaths = dict.fromkeys(todo, 0)
+    pool: list[_Worker] = []
+
+    def assign(worker: _Worker) -> bool:
+        while pending:
+            i = pending.popleft()
+            try:
+                worker.conn.send((i, scenarios[i], engine))
+            except OSError:  # the worker died before it got the task: it goes back in line
+                pending.appendleft(i)
+                return False
+            worker.task = i
+            return True
+        return False
+
+    def retire(worker: _Worker) -> None:
+        pool.remove(worker)
+        try:
+            worker.conn.send(None)
+        except OSError:
+            pass
+        worker.conn.close()
+
+    try:
+        pool.extend(_Worker(ctx) for _ in range(n_workers))
+        for worker in list(pool):
+            if not assign(worker):
+                retire(worker)
+        while pool:
+            ready = set(wait([w.conn for w in pool] + [w.process.sentinel for w in pool]))
+            for worker in list(pool):
+                message = None
+                if worker.conn in ready or worker.conn.poll():
+                    try:
+                        message = worker.conn.recv()
+                    except (EOFError, OSError):
+                        message = None
+                if message is not None:
+                    i, (result, seconds) = message
+                    worker.task = None
+                    if deaths[i]:
+                        result = _with_attempts(result, deaths[i] + 1)
+                    finished(i, result, seconds)
+                    if not assign(worker):
+                        retire(worker)
+                    continue
+                if worker.process.sentinel not in ready and worker.process.is_alive():
+                    continue
+                # the worker died without sending its result
+                worker.process.join()
+                pool.remove(worker)
+                worker.conn.close()
+                i = worker.task
+                if i is not None:
+                    deaths[i] += 1
+                    if deaths[i] < MAX_ATTEMPTS:
+                        pending.appendleft(i)
+                    else:
+                        code = worker.process.exitcode
+                        finished(i, FailedRun(
+                            i, scenarios[i].name, WORKER_DIED,
+                            f"the worker process died while computing this run "
+                            f"({_exit_reason(code)}) on each of {deaths[i]} attempts",
+                            attempts=deaths[i], retryable=True,
+                        ), 0.0)  # fmt: skip
+                if pending:
+                    fresh = _Worker(ctx)
+                    pool.append(fresh)
+                    if not assign(fresh):
+                        retire(fresh)
+    finally:
+        for worker in pool:  # interrupted: stop every worker before returning
+            worker.process.kill()
+        for worker in pool:
+            worker.process.join()
+            worker.conn.close()
+
+
+def _with_attempts(result, attempts: int):
+    if isinstance(result, FailedRun):
+        from dataclasses import replace
+
+        return replace(result, attempts=attempts)
+    return result
+
+
+def _exit_reason(code) -> str:
+    if code is not None and code < 0:
+        try:
+            return f"signal {signal.Signals(-code).name}"
+        except ValueError:
+            return f"signal {-code}"
+    return f"exit code {code}"
+
+
+def _worker_main(conn, parent_pid: int) -> None:
+    _die_with_parent(parent_pid)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C hits the process group: the parent decides
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    while True:
+        try:
+            task = conn.recv()
+        except (EOFError, OSError):
+            return
+        if task is None:
+            return
+        i, scenario, engine = task
+        result = _run_one(i, scenario, engine)
+        try:
+            conn.send((i, result))
+        except (OSError, EOFError):
+            return
+        except Exception as exc:  # a result that does not pickle: report it, keep serving
+            conn.send((i, (FailedRun(i, scenario.name, type(exc).__name__, str(exc)), result[1])))
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """Make sure this worker dies with ``parent_pid`` however the parent dies."""
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            PR_SET_PDEATHSIG = 1
+            libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no prctl: the poll below remains
+            pass
+    if os.getppid() != parent_pid:  # the parent died before the line above took effect
+        os._exit(1)
+
+    def watch():
+        while True:
+            time.sleep(_PARENT_POLL_S)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="snakepath-parent-watch", daemon=True).start()
+
+
+# -- Dask -----------------------------------------------------------------------------------
+
+
+def _on_dask(client, scenarios: Sequence[Scenario], todo, engine, finished) -> None:
+    from dask.distributed import as_completed
+
+    futures = {client.submit(_run_one, i, scenarios[i], engine, pure=False): i for i in todo}
+    for fut in as_completed(list(futures)):
+        i = futures[fut]
+        try:
+            result, seconds = fut.result()
+        except Exception as exc:  # the cluster lost the run (e.g. KilledWorker): not the run's fault
+            name, kind = scenarios[i].name, type(exc).__name__
+            result, seconds = FailedRun(i, name, kind, str(exc), retryable=True), 0.0
+        finished(i, result, seconds)
 
 
 def _bar(total):

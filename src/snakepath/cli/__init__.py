@@ -2,17 +2,21 @@
 
 Every subcommand lives in a module of this package and is listed in :data:`SUBCOMMANDS`
 (an explicit registry: a module that fails to import is an error, never a silently missing
-subcommand). User errors (a bad scenario file, a missing path, a bad option) print one line
-and exit with code 2; no traceback.
+subcommand). User errors (a bad scenario file, a damaged result file, a missing path, a bad
+option, an output folder that cannot be written) print one line and exit with code 2; no
+traceback (docs/reliability.md).
 """
 
 from __future__ import annotations
 
 import importlib
+import signal
 import sys
+import threading
 
 from .. import __version__
 from ..scenario import ScenarioError
+from ..sim.result import ResultFileError
 from .common import Parser, UserError
 
 #: modules of this package that register subcommands, in the order ``--help`` lists them
@@ -33,17 +37,39 @@ def build_parser() -> Parser:
     return parser
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that every ``finally`` runs (workers stopped, partial
+    output folders removed) before the command exits with 128 + 15."""
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
     try:
         return args.func(args)
-    except (ScenarioError, UserError) as exc:
-        print(f"snakepath {args.command}: error: {exc}", file=sys.stderr)
+    except (ScenarioError, UserError, ResultFileError) as exc:
+        print(f"snakepath {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+    except Terminated:
+        print("snakepath: terminated", file=sys.stderr)
+        return 128 + signal.SIGTERM
     except KeyboardInterrupt:
         print("snakepath: interrupted", file=sys.stderr)
         return 130
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _one_line(exc: Exception) -> str:
+    return " ".join(str(exc).split())
 
 
 if __name__ == "__main__":

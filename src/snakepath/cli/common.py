@@ -1,12 +1,35 @@
 """Pieces every subcommand shares: the one-line user error, the parser class, scenario and
-output-folder handling."""
+output-folder handling.
+
+Output folders (docs/reliability.md): a subcommand that writes a folder of files uses
+:class:`OutputFolder`, which
+
+* refuses, before any work, a folder that holds files snakepath did not write (``--force``
+  writes beside them instead, never deleting them);
+* writes every file into a temporary sibling folder ``.NAME.snakepath-partial-PID`` and, once
+  all are written, puts it in place of the old folder in one step (an atomic exchange of the
+  two folders on Linux), with ``snakepath-manifest.json`` listing what the folder holds.
+
+So a folder is either the old complete output or the new complete output, never a mix of two
+runs; a run killed while writing leaves the old folder untouched and, at worst, a hidden
+``...snakepath-partial-PID`` folder beside it (removed by the next run into the same folder).
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import shutil
+import sys
+import tempfile
 from pathlib import Path as FilePath
 
 from ..scenario import Scenario
+
+#: written last into every output folder; lists the folder's files
+MANIFEST = "snakepath-manifest.json"
+PARTIAL = ".snakepath-partial-"
 
 
 class UserError(Exception):
@@ -22,22 +45,228 @@ def load_scenario(path) -> Scenario:
     return Scenario.paper() if path is None else Scenario.from_toml(path)
 
 
-def out_dir(path) -> FilePath:
-    out = FilePath(path)
+def check_out(path, option: str = "--out") -> FilePath:
+    """``path`` as an absolute output path, or a :class:`UserError` naming ``option``."""
+    text = os.fspath(path) if path is not None else ""
+    if not text.strip():
+        raise UserError(f"{option}: give a folder name (got {text!r})")
+    if "\0" in text:
+        raise UserError(f"{option}: the name contains a NUL character")
+    out = FilePath(os.path.realpath(os.path.expanduser(text)))
+    if out.parent == out:
+        raise UserError(f"{option} {text}: the file system root cannot be an output folder; name one in it")
+    if out.exists() and not out.is_dir():
+        raise UserError(f"{option} {text}: exists and is not a folder; choose a folder name")
+    return out
+
+
+def out_dir(path, option: str = "--out") -> FilePath:
+    """Create (if needed) and return a folder that files are added to one by one."""
+    out = check_out(path, option)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise UserError(f"cannot create output folder {out}: {exc.strerror}") from None
+        raise UserError(f"{option}: cannot create output folder {out}: {exc.strerror}") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise UserError(f"{option}: cannot write in {out}: permission denied")
     return out
+
+
+def read_manifest(folder: FilePath) -> dict | None:
+    try:
+        data = json.loads((folder / MANIFEST).read_text())
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) and isinstance(data.get("files"), list) else None
+
+
+def foreign_entries(folder: FilePath, own: set[str] = frozenset()) -> list[str]:
+    """Entries of ``folder`` that neither its manifest nor ``own`` lists."""
+    manifest = read_manifest(folder)
+    listed = set(manifest["files"]) if manifest else set()
+    listed |= set(own) | {MANIFEST}
+    return sorted(e.name for e in folder.iterdir() if e.name not in listed)
+
+
+def refuse_foreign(out: FilePath, foreign: list[str], option: str) -> None:
+    shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
+    raise UserError(
+        f"{option} {out}: the folder holds files snakepath did not write ({shown}); "
+        "choose a new or empty folder, or add --force to write beside them"
+    )
+
+
+def write_manifest(folder: FilePath, command: str, files, status: str = "complete") -> None:
+    from .. import __version__
+
+    data = {"snakepath": __version__, "command": command, "status": status, "files": sorted(files)}
+    atomic_write_text(folder / MANIFEST, json.dumps(data, indent=2) + "\n")
+
+
+def atomic_write_text(path: FilePath, text: str) -> None:
+    """Write ``path`` through a temporary file in the same folder and ``os.replace``: a reader
+    (or a kill) sees the old file or the new one, never half of one."""
+    path = FilePath(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        FilePath(tmp).unlink(missing_ok=True)
+        raise
+
+
+class OutputFolder:
+    """An output folder written all-or-nothing (module docstring).
+
+    ``with OutputFolder(args.out, command="run", force=args.force) as out:`` checks the folder
+    when constructed (before any simulation), yields the temporary folder to write into, and
+    puts it in place when the block ends without an exception (else removes it and leaves the
+    old folder as it was). ``update=True`` (``plot`` into the folder it reads from) replaces
+    only the files written, each atomically, and keeps the rest.
+    """
+
+    def __init__(self, path, *, command: str, force: bool = False, update: bool = False, option="--out"):
+        self.target = check_out(path, option)
+        self.command = command
+        self.option = option
+        self.tmp: FilePath | None = None
+        self.mode = "replace"
+        self.update = update
+        if update:
+            self.mode = "merge"
+        elif self.target.is_dir():
+            try:
+                foreign = foreign_entries(self.target)
+            except OSError as exc:
+                raise UserError(f"{option} {self.target}: cannot read the folder ({exc.strerror})") from None
+            if foreign:
+                if not force:
+                    refuse_foreign(self.target, foreign, option)
+                self.mode = "merge"
+        self._remove_stale_partials()
+
+    def __enter__(self) -> FilePath:
+        parent = self.target.parent
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+            prefix = f".{self.target.name}{PARTIAL}{os.getpid()}-"
+            self.tmp = FilePath(tempfile.mkdtemp(dir=parent, prefix=prefix))
+        except OSError as exc:
+            raise UserError(f"{self.option}: cannot write in {parent} ({exc.strerror})") from None
+        return self.tmp
+
+    def __exit__(self, kind, exc, tb):
+        if kind is None:
+            try:
+                self._commit()
+            except OSError as err:
+                shutil.rmtree(self.tmp, ignore_errors=True)
+                raise self._cannot_write(err) from None
+            return False
+        shutil.rmtree(self.tmp, ignore_errors=True)
+        if isinstance(exc, OSError):  # a file that could not be written: the old folder is untouched
+            raise self._cannot_write(exc) from None
+        return False
+
+    def _cannot_write(self, exc: OSError) -> UserError:
+        return UserError(f"{self.option} {self.target}: cannot write the output ({_reason(exc)})")
+
+    def _commit(self) -> None:
+        files = sorted(p.name for p in self.tmp.iterdir())
+        if self.mode == "merge":
+            self._merge(files)
+            return
+        write_manifest(self.tmp, self.command, files)
+        if not self.target.exists():
+            os.rename(self.tmp, self.target)
+            return
+        if _exchange(self.tmp, self.target):  # the old folder is now at self.tmp
+            shutil.rmtree(self.tmp, ignore_errors=True)
+            return
+        old = self.target.with_name(f".{self.target.name}.snakepath-old-{os.getpid()}")
+        os.rename(self.target, old)
+        os.rename(self.tmp, self.target)
+        shutil.rmtree(old, ignore_errors=True)
+
+    def _merge(self, files: list[str]) -> None:
+        """Write beside files snakepath does not own: mark the folder partial, move each file
+        in with ``os.replace``, drop what the previous manifest listed and this run did not
+        write (``update``: keep it), then mark the folder complete."""
+        previous = read_manifest(self.target)
+        owned = set(previous["files"]) - {MANIFEST} if previous else set()
+        keep = owned - set(files) if self.update else set()
+        for name in files:
+            if (self.target / name).is_dir():
+                raise UserError(
+                    f"{self.option} {self.target}: {name} is a folder where snakepath writes a file; "
+                    "remove it or choose another folder"
+                )
+        self.target.mkdir(parents=True, exist_ok=True)
+        write_manifest(self.target, self.command, set(files) | owned, status="partial")
+        for name in files:
+            os.replace(self.tmp / name, self.target / name)
+        for name in owned - set(files) - keep:
+            if (self.target / name).is_file():
+                (self.target / name).unlink()
+        write_manifest(self.target, self.command, set(files) | keep)
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def _remove_stale_partials(self) -> None:
+        """Partial folders of earlier runs into the same target whose process is gone."""
+        prefix = f".{self.target.name}{PARTIAL}"
+        try:
+            entries = list(self.target.parent.glob(f"{prefix}*"))
+        except OSError:
+            return
+        for entry in entries:
+            pid = entry.name[len(prefix) :].split("-")[0]
+            if pid.isdigit() and not _alive(int(pid)):
+                shutil.rmtree(entry, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _exchange(a: FilePath, b: FilePath) -> bool:
+    """Swap two paths in one step (Linux ``renameat2(RENAME_EXCHANGE)``); False if unsupported."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    AT_FDCWD, RENAME_EXCHANGE = -100, 2
+    renameat2.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    rc = renameat2(AT_FDCWD, os.fsencode(a), AT_FDCWD, os.fsencode(b), RENAME_EXCHANGE)
+    return rc == 0
+
+
+def _reason(exc: OSError) -> str:
+    where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
+    return f"{exc.strerror or exc}{where}"
 
 
 def with_t_final(scenario: Scenario, t_final):
     if t_final is None:
         return scenario
-    if not t_final > 0:
-        raise UserError(f"--t-final must be > 0 (got {t_final})")
+    if not t_final > 0 or t_final == float("inf"):
+        raise UserError(f"--t-final must be a finite number > 0 (got {t_final})")
     sim = scenario.simulation.model_copy(update={"t_final": float(t_final)})
-    return Scenario.from_dict({**scenario.to_dict(), "simulation": sim.model_dump()})
+    return Scenario.from_dict({**scenario.to_dict(), "simulation": sim.model_dump()}, source="--t-final")
 
 
 def format_metrics(metrics: dict) -> str:

@@ -1,4 +1,4 @@
-"""``snakepath compare``: registered by :func:`snakepath.cli._plugins`."""
+"""``snakepath compare``: every controller on one scenario (:func:`snakepath.comparison.run_comparison`)."""
 
 from __future__ import annotations
 
@@ -15,7 +15,11 @@ def add_subcommands(subparsers) -> None:
     p.add_argument(
         "scenario", nargs="?", metavar="SCENARIO.toml", help="scenario file (default: the paper's)"
     )
-    p.add_argument("--out", default="out", help="output folder (default: out)")
+    p.add_argument("--out", default="out", help="output folder, replaced as a whole (default: out)")
+    p.add_argument(
+        "--force", action="store_true",
+        help="write into a folder that holds files snakepath did not write (they are kept)",
+    )  # fmt: skip
     p.add_argument("--t-final", type=float, default=None, help="override simulation.t_final, s")
     p.add_argument(
         "--offsets", type=float, nargs="+", default=None, metavar="M",
@@ -39,7 +43,7 @@ def cmd_compare(args) -> int:
     import matplotlib.pyplot as plt
 
     from ..comparison.compare import figure, markdown_table, run_comparison
-    from .common import UserError, load_scenario, out_dir, with_t_final
+    from .common import OutputFolder, UserError, load_scenario, with_t_final
 
     if args.workers < 1:
         raise UserError(f"--workers must be >= 1 (got {args.workers})")
@@ -47,7 +51,7 @@ def cmd_compare(args) -> int:
         if values and not all(math.isfinite(v) for v in values):
             raise UserError(f"{name} must be finite numbers (got {values})")
     scenario = with_t_final(load_scenario(args.scenario), args.t_final)
-    out = out_dir(args.out)
+    folder = OutputFolder(args.out, command="compare", force=args.force)  # refuses before running
     rows, traces = run_comparison(
         scenario,
         controllers=tuple(dict.fromkeys(args.controllers)),
@@ -57,15 +61,20 @@ def cmd_compare(args) -> int:
         progress=not (args.quiet or args.json),
     )
     table = markdown_table(rows)
+    failures = [f"- `{r['controller']}` from offset {r['initial_offset_m']:g} m: {r['error']}"
+                for r in rows if r["status"] == "error"]  # fmt: skip
+    failed = ("\n\nFailed runs:\n\n" + "\n".join(failures)) if failures else ""
     title = f"# Controllers compared on scenario `{scenario.name}` ({scenario.simulation.t_final:g} s)"
-    (out / "compare.md").write_text(f"{title}\n\n{table}\n")
-    (out / "compare.json").write_text(json.dumps(rows, indent=2) + "\n")
-    fig = figure(rows, traces, scenario)
-    fig.savefig(out / "compare.png", dpi=120)
-    plt.close(fig)
+    with folder as tmp:
+        (tmp / "compare.md").write_text(f"{title}\n\n{table}{failed}\n")
+        (tmp / "compare.json").write_text(json.dumps(rows, indent=2) + "\n")
+        fig = figure(rows, traces, scenario)
+        fig.savefig(tmp / "compare.png", dpi=120)
+        plt.close(fig)
+    out = folder.target
     if args.json:
         print(json.dumps(rows))
     else:
-        print(table)
+        print(table + failed)
         print(f"wrote {out / 'compare.md'}, {out / 'compare.json'}, {out / 'compare.png'}")
     return 0 if all(r["status"] == "completed" for r in rows) else 1

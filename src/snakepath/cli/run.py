@@ -8,7 +8,7 @@ import time
 from pathlib import Path as FilePath
 
 from ..scenario import Scenario
-from .common import UserError, format_metrics, load_scenario, out_dir, with_t_final
+from .common import OutputFolder, UserError, format_metrics, load_scenario, with_t_final
 
 
 def _simulate(scenario, quiet):
@@ -36,11 +36,25 @@ def _write_run_files(result, scenario, out: FilePath, *, summary=True):
             path_figures.save_path_figures(result, out, scenario.path.build(), scenario.build_plant())
 
 
+def _check(args, scenario: Scenario) -> int:
+    """``--check``: the scenario and ``--out`` are valid; nothing simulated or written."""
+    r = scenario
+    print(
+        f"{args.scenario or 'the paper scenario'}: valid ({r.name}: {r.robot.n_links} links, "
+        f"{r.controller.type} on a {r.path.type} path, {r.simulation.t_final:g} s)"
+    )
+    return 0
+
+
 def cmd_run(args) -> int:
     scenario = with_t_final(load_scenario(args.scenario), args.t_final)
-    out = out_dir(args.out)
+    folder = OutputFolder(args.out, command="run", force=args.force)  # refuses before simulating
+    if args.check:
+        return _check(args, scenario)
     result = _simulate(scenario, args.quiet or args.json)
-    _write_run_files(result, scenario, out)
+    with folder as tmp:
+        _write_run_files(result, scenario, tmp)
+    out = folder.target
     metrics = result.metrics()
     if args.json:
         print(json.dumps(metrics))
@@ -56,16 +70,20 @@ def cmd_reproduce(args) -> int:
     from ..viz import figures
 
     scenario = with_t_final(load_scenario(args.scenario), args.t_final)
-    out = out_dir(args.out)
+    folder = OutputFolder(args.out, command="reproduce", force=args.force)
+    if args.check:
+        return _check(args, scenario)
     start = time.perf_counter()
     result = _simulate(scenario, args.quiet)
     sim_seconds = time.perf_counter() - start
-    _write_run_files(result, scenario, out, summary=False)
-    written = figures.save_paper_figures(
-        result, out, path=scenario.path.build(), robot=scenario.build_plant()
-    )
-    report = _report(scenario, result, sim_seconds)
-    (out / "report.md").write_text(report)
+    with folder as tmp:
+        _write_run_files(result, scenario, tmp, summary=False)
+        written = figures.save_paper_figures(
+            result, tmp, path=scenario.path.build(), robot=scenario.build_plant()
+        )
+        report = _report(scenario, result, sim_seconds)
+        (tmp / "report.md").write_text(report)
+    out = folder.target
     total = time.perf_counter() - start
     if not args.quiet:
         print(format_metrics(result.metrics()))
@@ -124,22 +142,33 @@ def cmd_plot(args) -> int:
 
     from ..sim import Result
     from ..viz import figures
+    from .common import check_out
 
     path = FilePath(args.result)
     if not path.is_file():
         raise UserError(f"no result file at {path}")
     result = Result.load(path)
+    source = f"{path} (metadata.scenario)"
     scenario = (
-        Scenario.from_dict(result.metadata["scenario"]) if "scenario" in result.metadata else Scenario.paper()
+        Scenario.from_dict(result.metadata["scenario"], source=source)
+        if "scenario" in result.metadata
+        else Scenario.paper()
     )
-    out = out_dir(args.out)
-    written = figures.save_paper_figures(
-        result, out, path=scenario.path.build(), robot=scenario.build_plant()
-    )
-    fig = figures.summary(result, path=scenario.path.build(), robot=scenario.build_plant())
-    fig.savefig(out / "summary.png", dpi=120)
-    plt.close(fig)
-    print(f"wrote {', '.join(p.name for p in written)}, summary.png to {out}")
+    if scenario.robot.n_links != result.n_links:
+        raise UserError(
+            f"{path}: holds a {result.n_links}-link run but its metadata.scenario has "
+            f"robot.n_links = {scenario.robot.n_links}; the file is not one snakepath wrote"
+        )
+    into_source = check_out(args.out) == FilePath(path).resolve().parent  # redraw beside the run
+    folder = OutputFolder(args.out, command="plot", force=args.force, update=into_source)
+    with folder as tmp:
+        written = figures.save_paper_figures(
+            result, tmp, path=scenario.path.build(), robot=scenario.build_plant()
+        )
+        fig = figures.summary(result, path=scenario.path.build(), robot=scenario.build_plant())
+        fig.savefig(tmp / "summary.png", dpi=120)
+        plt.close(fig)
+    print(f"wrote {', '.join(p.name for p in written)}, summary.png to {folder.target}")
     return 0
 
 
@@ -153,18 +182,33 @@ def add_subcommands(sub) -> None:
         p.add_argument("--t-final", type=float, default=None, help="override simulation.t_final, s")
         p.add_argument("--quiet", action="store_true", help="no progress bar")
 
+    def out_args(p):
+        p.add_argument("--out", default="out", help="output folder, replaced as a whole (default: out)")
+        p.add_argument(
+            "--force", action="store_true",
+            help="write into a folder that holds files snakepath did not write (they are kept)",
+        )  # fmt: skip
+
+    def check_arg(p):
+        p.add_argument(
+            "--check", action="store_true",
+            help="only validate the scenario and --out; simulate and write nothing",
+        )  # fmt: skip
+
     p = sub.add_parser("run", help="simulate a scenario; write result, CSV and a summary figure")
     scenario_arg(p)
-    p.add_argument("--out", default="out", help="output folder (default: out)")
+    out_args(p)
+    check_arg(p)
     p.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("reproduce", help="the paper's Figures 2-5, trajectory.csv and report.md")
     scenario_arg(p)
-    p.add_argument("--out", default="out", help="output folder (default: out)")
+    out_args(p)
+    check_arg(p)
     p.set_defaults(func=cmd_reproduce)
 
     p = sub.add_parser("plot", help="redraw the figures of a saved result.npz without simulating")
     p.add_argument("result", metavar="RESULT.npz")
-    p.add_argument("--out", default="out", help="output folder (default: out)")
+    out_args(p)
     p.set_defaults(func=cmd_plot)

@@ -7,11 +7,16 @@ Each ``--set FIELD=V1,V2,...`` names a scenario field by its dotted TOML path; t
 Cartesian product. Writes ``sweep.csv`` (one row per run: the swept values, then every metric of
 ``snakepath run --json``) and ``sweep.json``; prints the table. A run that fails keeps its row,
 with ``status = error`` and the reason.
+
+Each run is recorded in ``DIR/runs.jsonl`` (:class:`snakepath.store.RunStore`) the moment it
+finishes; the same command run again (after a kill, a crash or Ctrl-C) computes only the runs
+not recorded yet. Delete ``runs.jsonl`` to compute everything again (docs/reliability.md).
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import itertools
 import json
 import sys
@@ -69,10 +74,48 @@ def _assign(data: dict, field: str, value) -> None:
     node[keys[-1]] = value
 
 
+#: the files ``snakepath sweep`` keeps in its folder
+SWEEP_FILES = ("sweep.csv", "sweep.json")
+DEFAULT_DASK_TIMEOUT_S = 10.0
+
+
+def connect_dask(address: str, timeout: float):
+    """A Dask client for ``address``, or a one-line :class:`UserError` after ``timeout`` s."""
+    from .common import UserError
+
+    if not timeout > 0 or timeout == float("inf"):
+        raise UserError(f"--dask-timeout must be a finite number of seconds > 0 (got {timeout})")
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise UserError("--dask needs the dask extra: pip install -e '.[dask]'") from None
+    try:
+        return Client(address, timeout=timeout)
+    except Exception as exc:  # OSError, TimeoutError, ValueError (bad address): all a user's to fix
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        if len(reason) > 160:
+            reason = reason[:157] + "..."
+        raise UserError(
+            f"--dask {address}: cannot reach the Dask scheduler within {timeout:g} s ({reason}); "
+            "check the address, or raise --dask-timeout"
+        ) from None
+
+
 def cmd_sweep(args) -> int:
     from ..comparison.compare import format_cell
+    from ..store import STORE_FILE, RunStore
     from ..sweep import simulate_many
-    from .common import UserError, load_scenario, out_dir
+    from .common import (
+        MANIFEST,
+        UserError,
+        atomic_write_text,
+        check_out,
+        foreign_entries,
+        load_scenario,
+        out_dir,
+        refuse_foreign,
+        write_manifest,
+    )
 
     if not args.set:
         raise UserError("nothing to sweep: give at least one --set FIELD=V1,V2,...")
@@ -80,24 +123,33 @@ def cmd_sweep(args) -> int:
         raise UserError(f"--workers must be >= 1 (got {args.workers})")
     base = load_scenario(args.scenario)
     runs = variants(base, [parse_assignment(a) for a in args.set])
+    target = check_out(args.out)
+    if target.is_dir():
+        foreign = foreign_entries(target, own={STORE_FILE, *SWEEP_FILES, MANIFEST})
+        if foreign and not args.force:
+            refuse_foreign(target, foreign, "--out")
     out = out_dir(args.out)
-    client = None
-    if args.dask:
-        try:
-            from dask.distributed import Client
-        except ImportError:
-            raise UserError("--dask needs the dask extra: pip install -e '.[dask]'") from None
-        client = Client(args.dask)
-    results = simulate_many(
-        [sc for _, sc in runs], workers=args.workers, client=client, progress=not args.quiet
-    )
+    client = connect_dask(args.dask, args.dask_timeout) if args.dask else None
+    store = RunStore.in_folder(out)
+    stored = sum(1 for _, sc in runs if _stored(store, sc))
+    if stored and not args.quiet:
+        print(f"resuming: {stored} of {len(runs)} runs already in {out / STORE_FILE}", file=sys.stderr)
+    try:
+        results = simulate_many(
+            [sc for _, sc in runs], workers=args.workers, client=client, progress=not args.quiet, store=store
+        )
+    finally:
+        if client is not None:
+            client.close()
     rows = [{**setting, **result.metrics()} for (setting, _), result in zip(runs, results, strict=True)]
     columns = list(dict.fromkeys(k for row in rows for k in row))
-    with (out / "sweep.csv").open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=columns)
-        writer.writeheader()
-        writer.writerows(rows)
-    (out / "sweep.json").write_text(json.dumps(rows, indent=2) + "\n")
+    buffer = io.StringIO(newline="")
+    writer = csv.DictWriter(buffer, fieldnames=columns)
+    writer.writeheader()
+    writer.writerows(rows)
+    atomic_write_text(out / "sweep.csv", buffer.getvalue())
+    atomic_write_text(out / "sweep.json", json.dumps(rows, indent=2) + "\n")
+    write_manifest(out, "sweep", [STORE_FILE, *SWEEP_FILES])
     if args.json:
         print(json.dumps(rows))
     else:
@@ -116,6 +168,12 @@ def cmd_sweep(args) -> int:
     return 0 if not failed else 1
 
 
+def _stored(store, scenario) -> bool:
+    from ..store import run_key
+
+    return run_key(scenario) in store
+
+
 def add_subcommands(sub) -> None:
     p = sub.add_parser("sweep", help="run a grid of scenario variations (local processes or Dask)")
     p.add_argument(
@@ -127,9 +185,19 @@ def add_subcommands(sub) -> None:
         metavar="FIELD=V1,V2",
         help="a dotted scenario field and its values (repeatable)",
     )
-    p.add_argument("--out", default="out/sweep", help="output folder (default: out/sweep)")
+    p.add_argument(
+        "--out", default="out/sweep",
+        help="output folder; holds runs.jsonl, so the same command resumes (default: out/sweep)",
+    )  # fmt: skip
+    p.add_argument(
+        "--force", action="store_true", help="use a folder that holds files snakepath did not write"
+    )
     p.add_argument("--workers", type=int, default=None, help="local processes (default: usable cores)")
     p.add_argument("--dask", metavar="ADDRESS", default=None, help="run on this Dask scheduler instead")
+    p.add_argument(
+        "--dask-timeout", type=float, default=DEFAULT_DASK_TIMEOUT_S, metavar="S",
+        help=f"give up connecting to --dask after S seconds (default: {DEFAULT_DASK_TIMEOUT_S:g})",
+    )  # fmt: skip
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_sweep)

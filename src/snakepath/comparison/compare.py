@@ -1,7 +1,9 @@
 """Every controller on the same robot, path and initial state: a table and one figure.
 
 A *case* is one controller from one initial offset and heading. :func:`run_comparison` runs the
-cases (in parallel processes when ``workers > 1``) and returns one row per case: the metrics of
+cases through :func:`snakepath.sweep.simulate_many` (in parallel processes when ``workers > 1``)
+and returns one row per case, a failed case included (``status = "error"``, reason in
+``error``): the metrics of
 ``snakepath run --json`` (:meth:`~snakepath.sim.Result.metrics`) plus
 
 * ``controller``, ``initial_offset_m``, ``initial_heading_rad``: the case;
@@ -18,12 +20,12 @@ from __future__ import annotations
 import math
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..scenario import Scenario
+from ..sim import Result
 
 #: ``controller`` column name -> ``controller.type`` of the scenario
 CONTROLLERS = ("vhc", "vhc-headswing", "classic-los", "open-loop")
@@ -122,10 +124,7 @@ def summarize(result, scenario: Scenario, case: Case) -> dict:
 
 
 def run_case(scenario_data: dict, case: Case, keep_every: int = 1) -> tuple[dict, dict]:
-    """Simulate one case; return its row and the trajectory (t, p, e) for the figure.
-
-    A plain function of plain data, so it can run in a worker process.
-    """
+    """Simulate one case in this process; return its row and the trajectory (t, p, e)."""
     from ..runner import simulate
 
     scenario = case_scenario(Scenario.from_dict(scenario_data), case)
@@ -133,14 +132,29 @@ def run_case(scenario_data: dict, case: Case, keep_every: int = 1) -> tuple[dict
     result = simulate(scenario)
     row = summarize(result, scenario, case)
     row["wall_time_s"] = time.perf_counter() - start
+    return row, _trace(result, keep_every)
+
+
+def _trace(result, keep_every: int) -> dict:
     n = result.n_links
     sl = slice(None, None, keep_every)
-    trace = {
-        "t": result.t[sl],
-        "p": result.x[sl, n : n + 2],
-        "cross_track": result.cross_track[sl],
+    return {"t": result.t[sl], "p": result.x[sl, n : n + 2], "cross_track": result.cross_track[sl]}
+
+
+def failed_row(scenario: Scenario, case: Case, error: str, metric_keys=()) -> dict:
+    """The row of a case whose run raised: its case columns, every metric None, ``status =
+    "error"`` and the reason in ``error``."""
+    n = scenario.robot.n_links
+    x0 = scenario.initial_state()[0]
+    path = scenario.path.build()
+    row = {
+        "controller": case.controller,
+        "initial_offset_m": float(path.project(x0[n : n + 2]).cross_track),
+        "initial_heading_rad": float(x0[n - 1] - path.tangent_angle(0.0)),
     }
-    return row, trace
+    row.update(dict.fromkeys(metric_keys))
+    row.update({"status": "error", "error": error})
+    return row
 
 
 def run_comparison(
@@ -151,12 +165,17 @@ def run_comparison(
     *,
     workers: int = 2,
     progress: bool = True,
-) -> tuple[list[dict], list[dict]]:
+) -> tuple[list[dict], list[dict | None]]:
     """Run every controller from every (offset, heading); rows and traces in case order.
 
-    ``offsets``/``headings`` None keep the scenario's initial state. ``workers`` processes run
-    the cases (1: in this process). Progress lines go to stderr.
+    ``offsets``/``headings`` None keep the scenario's initial state. The cases run through
+    :func:`snakepath.sweep.simulate_many` on ``workers`` processes (1: in this process): a
+    case whose run raises (or whose worker dies twice) becomes a row with ``status = "error"``
+    and the reason in ``error`` (its trace is None); the other rows are unaffected. Progress
+    lines go to stderr.
     """
+    from ..sweep import simulate_many
+
     if workers < 1:
         raise ValueError(f"workers must be >= 1 (got {workers})")
     cases = [
@@ -165,39 +184,43 @@ def run_comparison(
         for h in (headings if headings else [None])
         for c in controllers
     ]
-    for case in cases:  # fail before starting any process
-        case_scenario(scenario, case)
-    data = scenario.to_dict()
+    scenarios = [case_scenario(scenario, case) for case in cases]  # fail before starting any process
     keep_every = max(1, int(round(0.5 / scenario.simulation.sample_dt)))
-    results: list = [None] * len(cases)
+    rows: list = [None] * len(cases)
+    traces: list = [None] * len(cases)
     start = time.perf_counter()
+    done = 0
 
-    def report(k, done, row):
+    def finished(k, result, seconds):
+        nonlocal done
+        done += 1
+        if isinstance(result, Result):  # completed or stopped early (diverged, controller error)
+            try:
+                rows[k] = summarize(result, scenarios[k], cases[k])
+                traces[k] = _trace(result, keep_every)
+            except Exception as exc:  # a result the summary cannot digest: a failed row, not a crash
+                rows[k] = failed_row(scenarios[k], cases[k], f"{type(exc).__name__}: {exc}")
+        else:
+            rows[k] = failed_row(scenarios[k], cases[k], f"{result.error_type}: {result.message}")
+        rows[k]["wall_time_s"] = seconds
         if progress:
             c = cases[k]
             where = f" offset={c.offset} heading={c.heading}"
             if c.offset is None and c.heading is None:
                 where = ""
             print(
-                f"[{done}/{len(cases)}] {c.controller}{where}: {row['status']} "
-                f"in {row['wall_time_s']:.1f} s (elapsed {time.perf_counter() - start:.0f} s)",
+                f"[{done}/{len(cases)}] {c.controller}{where}: {rows[k]['status']} "
+                f"in {seconds:.1f} s (elapsed {time.perf_counter() - start:.0f} s)",
                 file=sys.stderr,
                 flush=True,
             )
 
-    if workers == 1 or len(cases) == 1:
-        for k, case in enumerate(cases):
-            results[k] = run_case(data, case, keep_every)
-            report(k, k + 1, results[k][0])
-    else:
-        with ProcessPoolExecutor(max_workers=min(workers, len(cases))) as pool:
-            futures = {pool.submit(run_case, data, case, keep_every): k for k, case in enumerate(cases)}
-            for done, fut in enumerate(as_completed(futures), start=1):
-                k = futures[fut]
-                results[k] = fut.result()
-                report(k, done, results[k][0])
-    rows = [r[0] for r in results]
-    traces = [r[1] for r in results]
+    simulate_many(scenarios, workers=min(workers, len(cases)), on_result=finished)
+    keys = next((list(r) for r in rows if r.get("status") != "error"), [])
+    for row in rows:  # failed rows carry every column of the others (as None)
+        if row.get("status") == "error":
+            for key in keys:
+                row.setdefault(key, None)
     return rows, traces
 
 
@@ -231,6 +254,8 @@ def figure(rows: list[dict], traces: list[dict], scenario: Scenario):
     starts = sorted({(r["initial_offset_m"], r["initial_heading_rad"]) for r in rows})
     labelled = set()
     for row, trace in zip(rows, traces, strict=True):
+        if trace is None:  # a failed case has no trajectory
+            continue
         c = row["controller"]
         style = styles[starts.index((row["initial_offset_m"], row["initial_heading_rad"])) % len(styles)]
         label = c if c not in labelled else None
@@ -238,7 +263,7 @@ def figure(rows: list[dict], traces: list[dict], scenario: Scenario):
         axes[0].plot(trace["p"][:, 0], trace["p"][:, 1], style, color=colours[c], lw=1.2, label=label)
         axes[1].plot(trace["t"], trace["cross_track"], style, color=colours[c], lw=1.2, label=label)
     path = scenario.path.build()
-    x_max = max(float(np.nanmax(t["p"][:, 0])) for t in traces)
+    x_max = max((float(np.nanmax(t["p"][:, 0])) for t in traces if t is not None), default=1.0)
     s = path.sample(200, s_max=max(1.0, x_max))
     axes[0].plot(s[:, 0], s[:, 1], color="0.4", lw=0.8, label="path")
     axes[0].set_xlabel("$p_x$ [m]")

@@ -7,6 +7,9 @@ attribute under its own name (``t``, ``x``, ``xdot``, ``z``, ``tau``, ``y``, ``y
 and ``meta``, a JSON string with ``status``, ``message``, ``state_names``, ``n_links``,
 ``controller``, ``path_length`` (absent in older files), the scenario that produced the run
 and the package version. Arrays are stored bit for bit; files without ``v_ref`` still load.
+The same result gives the same bytes (members carry a fixed date). ``Result.load`` checks
+every array and metadata field and raises :class:`ResultFileError` for any file it cannot
+read (docs/reliability.md).
 """
 
 from __future__ import annotations
@@ -281,16 +284,14 @@ class Result:
             meta["path_length"] = self.path_length
         arrays = {k: getattr(self, k) for k in ARRAYS}
         arrays.update({k: getattr(self, k) for k in OPTIONAL_ARRAYS if getattr(self, k) is not None})
-        with path.open("wb") as fh:
-            np.savez_compressed(fh, meta=np.array(json.dumps(meta)), **arrays)
+        _write_npz(path, {"meta": np.array(json.dumps(meta)), **arrays})
         return path
 
     @classmethod
     def load(cls, path) -> Result:
-        with np.load(FilePath(path), allow_pickle=False) as data:
-            meta = json.loads(str(data["meta"]))
-            arrays = {k: data[k] for k in ARRAYS}
-            arrays.update({k: data[k] for k in OPTIONAL_ARRAYS if k in data.files})
+        """Read a file written by :meth:`save`; anything else (damaged, truncated, foreign, a
+        plain ``.npy``, wrong shapes) raises :class:`ResultFileError` naming the problem."""
+        arrays, meta = _read_result_file(FilePath(path))
         return cls(
             **arrays,
             status=meta["status"],
@@ -300,6 +301,125 @@ class Result:
             metadata=meta["metadata"],
             path_length=meta.get("path_length"),
         )
+
+
+def _write_npz(path: FilePath, arrays: dict) -> None:
+    """``np.savez_compressed`` with every zip member dated 1980-01-01: the same arrays give the
+    same bytes (NumPy stamps members with the current time; docs/reliability.md)."""
+    import zipfile
+
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+        for name, value in arrays.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            with archive.open(info, "w", force_zip64=True) as member:
+                np.lib.format.write_array(member, np.asanyarray(value), allow_pickle=False)
+
+
+class ResultFileError(ValueError):
+    """A result file that cannot be read: the message names the file and what is wrong."""
+
+
+#: ``meta`` keys every result file has, and their JSON types
+_META_TYPES = {
+    "status": str,
+    "message": str,
+    "state_names": list,
+    "controller": str,
+    "metadata": dict,
+}
+
+
+def _read_result_file(path: FilePath) -> tuple[dict, dict]:
+    """The arrays and ``meta`` of a result file, each checked; else :class:`ResultFileError`."""
+    import zipfile
+
+    def bad(what: str) -> ResultFileError:
+        return ResultFileError(f"{path}: {what}; it is not a complete snakepath result file (write one with "
+                               "snakepath run, or Result.save)")  # fmt: skip
+
+    if not path.is_file():
+        raise ResultFileError(f"{path}: no such result file")
+    try:
+        archive = np.load(path, allow_pickle=False)
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        raise bad(f"not a readable .npz archive ({_short(exc)})") from None
+    if not isinstance(archive, np.lib.npyio.NpzFile):
+        raise bad("holds a single array (.npy), not an .npz archive of named arrays")
+    try:
+        with archive as data:
+            missing = [k for k in ("meta", *ARRAYS) if k not in data.files]
+            if missing:
+                raise bad(f"misses the array(s) {', '.join(missing)}")
+            try:
+                raw = data["meta"]
+                arrays = {k: data[k] for k in ARRAYS}
+                arrays.update({k: data[k] for k in OPTIONAL_ARRAYS if k in data.files})
+            except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+                raise bad(f"has a damaged array ({_short(exc)})") from None
+    except ResultFileError:
+        raise
+    except Exception as exc:  # zlib / zipfile errors from a truncated member
+        raise bad(f"is damaged ({_short(exc)})") from None
+    if raw.dtype.kind != "U" or raw.shape != ():
+        raise bad("has a 'meta' entry that is not one JSON string")
+    try:
+        meta = json.loads(str(raw))
+    except ValueError as exc:
+        raise bad(f"has metadata that is not valid JSON ({_short(exc)})") from None
+    if not isinstance(meta, dict):
+        raise bad("has metadata that is not a JSON object")
+    for key, kind in _META_TYPES.items():
+        if not isinstance(meta.get(key), kind):
+            raise bad(f"has no metadata field {key!r} of type {kind.__name__}")
+    if not all(isinstance(n, str) for n in meta["state_names"]):
+        raise bad("has metadata.state_names that are not all strings")
+    if meta["status"] not in {s.value for s in Status}:
+        raise bad(f"has an unknown status {meta['status']!r}")
+    length = meta.get("path_length")
+    if length is not None and not (isinstance(length, int | float) and math.isfinite(length) and length > 0):
+        raise bad(f"has a path_length that is not a positive number ({length!r})")
+    _check_shapes(arrays, meta, bad)
+    return arrays, meta
+
+
+def _check_shapes(arrays: dict, meta: dict, bad) -> None:
+    for name, a in arrays.items():
+        if a.dtype.kind not in "fiu":
+            raise bad(f"has a non-numeric array {name!r} (dtype {a.dtype})")
+    t = arrays["t"]
+    if t.ndim != 1 or len(t) < 1:
+        raise bad(f"has an array 't' of shape {t.shape}; expected (T,) with T >= 1")
+    if not np.isfinite(t).all() or np.any(np.diff(t) <= 0):
+        raise bad("has sample times 't' that are not finite and increasing")
+    x = arrays["x"]
+    if x.ndim != 2 or x.shape[1] < 4:
+        raise bad(f"has an array 'x' of shape {x.shape}; expected (T, N+2) with N >= 2")
+    T, n = len(t), x.shape[1] - 2
+    if "n_links" in meta and meta["n_links"] != n:
+        raise bad(f"has metadata.n_links = {meta['n_links']!r} but x holds {n} links")
+    expected = {
+        "x": (T, n + 2),
+        "xdot": (T, n + 2),
+        "z": (T, len(meta["state_names"])),
+        "tau": (T, n - 1),
+        "y": (T, n),
+        "ydot": (T, n),
+        "cross_track": (T,),
+        "los_angle": (T,),
+        "path_s": (T,),
+        "v_ref": (T,),
+    }
+    for name, shape in expected.items():
+        if name in arrays and arrays[name].shape != shape:
+            raise bad(f"has an array {name!r} of shape {arrays[name].shape}; expected {shape}")
+    for name in arrays:  # float64 as every saved array; a file of ints is not ours but readable
+        arrays[name] = arrays[name].astype(float, copy=False)
+
+
+def _short(exc: Exception) -> str:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= 120 else text[:117] + "..."
 
 
 def _state_column(name: str) -> str:
