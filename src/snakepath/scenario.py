@@ -482,7 +482,7 @@ def buildable_problem(scenario: Scenario) -> str | None:
     if p.problems():  # reported by the field checks first
         return None
     try:
-        p.build()
+        path = p.build()
     except (ValueError, TypeError) as exc:
         message = str(exc)
         field = next(
@@ -490,6 +490,14 @@ def buildable_problem(scenario: Scenario) -> str | None:
             "points" if p.type in ("waypoints", "spline") else PATH_FIELDS[p.type][0],
         )
         return f"path.{field}: {message} (path.type = {p.type!r}); fix the path geometry"
+    start = path.project(np.asarray(scenario.initial.p, dtype=float))
+    scale = 1.0 - start.curvature * start.cross_track  # ds/dt = (t . p') / (1 - kappa e)
+    if not (all(math.isfinite(v) for v in start) and abs(scale) > 1e-9):
+        return (
+            f"initial.p: the start {scenario.initial.p} lies at the path's centre of curvature "
+            f"(1 - kappa e = {scale:.3g}), where the closest path point is undefined; "
+            f"move initial.p or change {', '.join(f'path.{f}' for f in PATH_FIELDS[p.type][:3])}"
+        )
     g = scenario.gait
     if scenario.controller.type == "vhc-headswing":
         if g.frequency == 0:

@@ -57,6 +57,13 @@ def check_out(path, option: str = "--out") -> FilePath:
         raise UserError(f"{option} {text}: the file system root cannot be an output folder; name one in it")
     if out.exists() and not out.is_dir():
         raise UserError(f"{option} {text}: exists and is not a folder; choose a folder name")
+    ancestor = out.parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise UserError(f"{option} {text}: {ancestor} is a file, so no folder can be made below it")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise UserError(f"{option} {text}: cannot create a folder in {ancestor} (permission denied)")
     return out
 
 

@@ -37,7 +37,18 @@ def _write_run_files(result, scenario, out: FilePath, *, summary=True):
 
 
 def _check(args, scenario: Scenario) -> int:
-    """``--check``: the scenario and ``--out`` are valid; nothing simulated or written."""
+    """``--check``: the scenario and ``--out`` are valid; nothing simulated or written.
+
+    Builds the robot, the path, the guidance and the controller with its initial state, as a
+    run would (the head-swing VHC's fit of ``H`` is left out: it takes a simulation)."""
+    plant = scenario.build_plant()
+    if scenario.controller.type != "vhc-headswing":
+        controller = scenario.build_controller(plant)
+        controller.initial_state(*scenario.initial_state())
+    else:
+        scenario.build_guidance()
+        scenario.gait.build()
+        scenario.build_controller_model(plant)
     r = scenario
     print(
         f"{args.scenario or 'the paper scenario'}: valid ({r.name}: {r.robot.n_links} links, "
