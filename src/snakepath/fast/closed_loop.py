@@ -177,16 +177,11 @@ def pack_controller(controller, max_state: float = 1e6) -> np.ndarray:
         guidance = controller.guidance
         circle = path_kind == "circle"
         block = [
-            PATH_KINDS[path_kind],
-            GUIDANCE_KINDS[guide_kind],
-            path.center[0] if circle else 0.0,
-            path.center[1] if circle else 0.0,
-            path.radius if circle else 0.0,
-            path.direction if circle else 0.0,
-            path.start_angle if circle else 0.0,
-            float(controller.path_tracking_gain),
-            getattr(guidance, "integral_gain", 0.0),
-            getattr(guidance, "curvature_lead", 0.0),
+            PATH_KINDS[path_kind], GUIDANCE_KINDS[guide_kind],
+            path.center[0] if circle else 0.0, path.center[1] if circle else 0.0,
+            path.radius if circle else 0.0, path.direction if circle else 0.0,
+            path.start_angle if circle else 0.0, float(controller.path_tracking_gain),
+            getattr(guidance, "integral_gain", 0.0), getattr(guidance, "curvature_lead", 0.0),
         ]
     return np.array(
         [

@@ -118,7 +118,9 @@ def qacc_to_xddot(qpos, qvel, qacc, half_length: float) -> np.ndarray:
     th, dth, ddth = link_angles(x), link_angles(xdot), link_angles(xddot)
     k = centre_offsets(n)[-1]
     c, s = np.cos(th), np.sin(th)
-    offset_acc = half_length * np.stack([(-c * dth**2 - s * ddth) @ k, (-s * dth**2 + c * ddth) @ k], axis=-1)
+    offset_acc = half_length * np.stack(
+        [(-c * dth**2 - s * ddth) @ k, (-s * dth**2 + c * ddth) @ k], axis=-1
+    )
     xddot[..., n:] = qacc[..., :2] - offset_acc
     return xddot
 

@@ -176,12 +176,7 @@ class ReferencePlant:
             # Step boundaries from an integer count, so they match MuJoCo's clock without drift.
             t1 = self._t0 + (self._steps + 1) * self.timestep
             sol = solve_ivp(
-                rhs,
-                (self._t, t1),
-                self._y,
-                method="DOP853",
-                rtol=self.rtol,
-                atol=self.atol,
+                rhs, (self._t, t1), self._y, method="DOP853", rtol=self.rtol, atol=self.atol,
                 first_step=t1 - self._t,
             )
             if not sol.success:

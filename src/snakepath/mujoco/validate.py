@@ -271,17 +271,8 @@ def run_case(
     except (RuntimeError, ValueError) as exc:  # ControllerError is a RuntimeError
         dev, message = {"position": math.nan, "energy": math.nan, "max_energy": math.nan}, str(exc)
     return ValidationRow(
-        case,
-        n_links,
-        duration,
-        timestep,
-        dev["position"],
-        dev["energy"],
-        dev["max_energy"],
-        pos_tol,
-        e_tol,
-        time.perf_counter() - start,
-        message,
+        case, n_links, duration, timestep, dev["position"], dev["energy"], dev["max_energy"],
+        pos_tol, e_tol, time.perf_counter() - start, message,
     )
 
 
