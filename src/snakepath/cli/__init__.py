@@ -10,6 +10,7 @@ traceback (docs/reliability.md).
 from __future__ import annotations
 
 import importlib
+import os
 import signal
 import sys
 import threading
@@ -47,6 +48,9 @@ def _raise_terminated(signum, frame):
 
 
 def main(argv=None) -> int:
+    """Run ``snakepath ARGV`` (default: ``sys.argv[1:]``; paths may be ``os.PathLike``)."""
+    if argv is not None:
+        argv = [os.fspath(a) if isinstance(a, os.PathLike) else a for a in argv]
     parser = build_parser()
     args = parser.parse_args(argv)
     previous = None

@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import secrets
 import shutil
 import sys
 import tempfile
@@ -114,7 +115,8 @@ def atomic_write_text(path: FilePath, text: str) -> None:
     """Write ``path`` through a temporary file in the same folder and ``os.replace``: a reader
     (or a kill) sees the old file or the new one, never half of one."""
     path = FilePath(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)  # the umask applies, as for open()
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
             fh.write(text)
@@ -162,6 +164,7 @@ class OutputFolder:
             parent.mkdir(parents=True, exist_ok=True)
             prefix = f".{self.target.name}{PARTIAL}{os.getpid()}-"
             self.tmp = FilePath(tempfile.mkdtemp(dir=parent, prefix=prefix))
+            os.chmod(self.tmp, 0o777 & ~_umask())  # mkdtemp makes it private; a folder is not
         except OSError as exc:
             raise UserError(f"{self.option}: cannot write in {parent} ({exc.strerror})") from None
         return self.tmp
@@ -233,6 +236,12 @@ class OutputFolder:
             pid = entry.name[len(prefix) :].split("-")[0]
             if pid.isdigit() and not _alive(int(pid)):
                 shutil.rmtree(entry, ignore_errors=True)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def _alive(pid: int) -> bool:

@@ -132,7 +132,7 @@ def cmd_sweep(args) -> int:
     client = connect_dask(args.dask, args.dask_timeout) if args.dask else None
     store = RunStore.in_folder(out)
     stored = sum(1 for _, sc in runs if _stored(store, sc))
-    if stored and not args.quiet:
+    if stored:
         print(f"resuming: {stored} of {len(runs)} runs already in {out / STORE_FILE}", file=sys.stderr)
     try:
         results = simulate_many(
