@@ -88,6 +88,20 @@ def test_a_foreign_folder_is_refused_before_simulating_unless_forced(tmp_path, c
     assert "notes.txt" not in json.loads((out / MANIFEST).read_text())["files"]
 
 
+def test_another_subcommands_folder_is_refused(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["run", "--t-final", "2", "--out", out, "--quiet", "--json"]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    capsys.readouterr()
+    for argv in (["compare", "--t-final", "2"], ["sweep", "--set", "robot.mass=0.5"]):
+        assert main([*argv, "--out", out, "--quiet"]) == 2
+        err = capsys.readouterr().err
+        assert "snakepath run" in err and "--force" in err and len(err.strip().splitlines()) == 1
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert main(["reproduce", "--t-final", "2", "--out", out, "--quiet"]) == 0  # a run replaces a run
+    assert "report.md" in _files(out) and "summary.png" not in _files(out)
+
+
 def test_an_interrupted_write_leaves_the_old_output(tmp_path, capsys, monkeypatch):
     out = tmp_path / "out"
     assert main(["run", "--t-final", "2", "--out", out, "--quiet", "--json"]) == 0

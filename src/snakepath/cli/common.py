@@ -4,8 +4,8 @@ output-folder handling.
 Output folders (docs/reliability.md): a subcommand that writes a folder of files uses
 :class:`OutputFolder`, which
 
-* refuses, before any work, a folder that holds files snakepath did not write (``--force``
-  writes beside them instead, never deleting them);
+* refuses, before any work, a folder that holds files snakepath did not write, or the output
+  of another subcommand (``--force`` writes beside them instead, never deleting them);
 * writes every file into a temporary sibling folder ``.NAME.snakepath-partial-PID`` and, once
   all are written, puts it in place of the old folder in one step (an atomic exchange of the
   two folders on Linux), with ``snakepath-manifest.json`` listing what the folder holds.
@@ -96,11 +96,32 @@ def foreign_entries(folder: FilePath, own: set[str] = frozenset()) -> list[str]:
     return sorted(e.name for e in folder.iterdir() if e.name not in listed)
 
 
-def refuse_foreign(out: FilePath, foreign: list[str], option: str) -> None:
-    shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
+#: subcommands whose folders replace each other (one simulation's files)
+_FAMILIES = {"reproduce": "run"}
+
+
+def ownership_problem(folder: FilePath, command: str, own: set[str] = frozenset()) -> str | None:
+    """Why ``command`` must not replace ``folder`` (None: it may): the folder holds files
+    snakepath did not write, or the output of another subcommand."""
+    if not folder.is_dir():
+        return None
+    try:
+        foreign = foreign_entries(folder, own)
+    except OSError as exc:
+        return f"cannot read the folder ({exc.strerror})"
+    if foreign:
+        shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
+        return f"the folder holds files snakepath did not write ({shown})"
+    manifest = read_manifest(folder)
+    other = manifest.get("command") if manifest else None
+    if other and _FAMILIES.get(other, other) != _FAMILIES.get(command, command):
+        return f"the folder holds the output of `snakepath {other}`"
+    return None
+
+
+def refuse(out: FilePath, problem: str, option: str) -> None:
     raise UserError(
-        f"{option} {out}: the folder holds files snakepath did not write ({shown}); "
-        "choose a new or empty folder, or add --force to write beside them"
+        f"{option} {out}: {problem}; choose a new or empty folder, or add --force to write beside them"
     )
 
 
@@ -147,14 +168,11 @@ class OutputFolder:
         self.update = update
         if update:
             self.mode = "merge"
-        elif self.target.is_dir():
-            try:
-                foreign = foreign_entries(self.target)
-            except OSError as exc:
-                raise UserError(f"{option} {self.target}: cannot read the folder ({exc.strerror})") from None
-            if foreign:
+        else:
+            problem = ownership_problem(self.target, command)
+            if problem:
                 if not force:
-                    refuse_foreign(self.target, foreign, option)
+                    refuse(self.target, problem, option)
                 self.mode = "merge"
         self._remove_stale_partials()
 
@@ -203,26 +221,23 @@ class OutputFolder:
         shutil.rmtree(old, ignore_errors=True)
 
     def _merge(self, files: list[str]) -> None:
-        """Write beside files snakepath does not own: mark the folder partial, move each file
-        in with ``os.replace``, drop what the previous manifest listed and this run did not
-        write (``update``: keep it), then mark the folder complete."""
-        previous = read_manifest(self.target)
-        owned = set(previous["files"]) - {MANIFEST} if previous else set()
-        keep = owned - set(files) if self.update else set()
+        """Write beside files that stay (``--force``, or ``plot`` into its run's folder): mark
+        the folder partial, move each new file in with ``os.replace``, mark it complete. Nothing
+        but the files written is replaced or removed."""
         for name in files:
             if (self.target / name).is_dir():
                 raise UserError(
                     f"{self.option} {self.target}: {name} is a folder where snakepath writes a file; "
                     "remove it or choose another folder"
                 )
+        previous = read_manifest(self.target)
+        listed = set(previous["files"]) - {MANIFEST} if previous else set()
+        command = previous.get("command", self.command) if self.update and previous else self.command
         self.target.mkdir(parents=True, exist_ok=True)
-        write_manifest(self.target, self.command, set(files) | owned, status="partial")
+        write_manifest(self.target, command, listed | set(files), status="partial")
         for name in files:
             os.replace(self.tmp / name, self.target / name)
-        for name in owned - set(files) - keep:
-            if (self.target / name).is_file():
-                (self.target / name).unlink()
-        write_manifest(self.target, self.command, set(files) | keep)
+        write_manifest(self.target, command, listed | set(files))
         shutil.rmtree(self.tmp, ignore_errors=True)
 
     def _remove_stale_partials(self) -> None:

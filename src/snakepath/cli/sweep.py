@@ -110,10 +110,10 @@ def cmd_sweep(args) -> int:
         UserError,
         atomic_write_text,
         check_out,
-        foreign_entries,
         load_scenario,
         out_dir,
-        refuse_foreign,
+        ownership_problem,
+        refuse,
         write_manifest,
     )
 
@@ -124,10 +124,9 @@ def cmd_sweep(args) -> int:
     base = load_scenario(args.scenario)
     runs = variants(base, [parse_assignment(a) for a in args.set])
     target = check_out(args.out)
-    if target.is_dir():
-        foreign = foreign_entries(target, own={STORE_FILE, *SWEEP_FILES, MANIFEST})
-        if foreign and not args.force:
-            refuse_foreign(target, foreign, "--out")
+    problem = ownership_problem(target, "sweep", own={STORE_FILE, *SWEEP_FILES, MANIFEST})
+    if problem and not args.force:
+        refuse(target, problem, "--out")
     out = out_dir(args.out)
     client = connect_dask(args.dask, args.dask_timeout) if args.dask else None
     store = RunStore.in_folder(out)
