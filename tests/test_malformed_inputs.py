@@ -301,6 +301,9 @@ def test_command_line_misuse(tmp_path, capsys):
         (["compare", "--offsets", "nan", "--out", tmp_path / "c"], "--offsets"),
         (["compare", "--out", blocked], "--force"),
         (["plot", tmp_path / "missing.npz"], "no result file"),
+        (["export-mjcf", "--out", ""], "--out"),
+        (["export-mjcf", "--out", tmp_path], "not a folder"),
+        (["export-mjcf", "--out", a_file / "robot.xml"], "cannot write"),
         (["frobnicate"], "invalid choice"),
     ]
     for argv, needle in cases:

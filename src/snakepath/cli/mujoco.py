@@ -90,9 +90,13 @@ def cmd_export_mjcf(args) -> int:
     if args.out in (None, "-"):
         sys.stdout.write(xml)
         return 0
+    from .common import atomic_write_text
+
     out = FilePath(args.out)
+    if out.is_dir() or not out.name:
+        _user_error("export-mjcf", f"--out {args.out!r}: name a file, not a folder")
     try:
-        out.write_text(xml)
+        atomic_write_text(out, xml)  # the old file or the new one, never half of one
     except OSError as exc:
         _user_error("export-mjcf", f"cannot write {out}: {exc.strerror}")
     print(f"wrote {out} ({robot.n_links} links, nq = nv = {robot.n_links + 2}, nu = {robot.n_links - 1})")
