@@ -393,3 +393,13 @@ def test_a_failing_controller_is_a_failed_row_not_an_aborted_table(monkeypatch, 
     assert code == 1
     assert "the baseline broke" in (tmp_path / "c" / "compare.md").read_text()
     assert [r["status"] for r in json.loads(capsys.readouterr().out)] == ["completed", "error"]
+
+
+def test_the_store_works_on_dask_too(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    scenarios = [_short(p=[0.0, y]) for y in (0.5, 1.5)]
+    with distributed.Client(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None) as c:
+        first = simulate_many(scenarios[:1], client=c, store=RunStore.in_folder(tmp_path))
+        both = simulate_many(scenarios, client=c, store=RunStore.in_folder(tmp_path))
+    assert first[0].ok and isinstance(both[0], StoredRun) and both[1].ok
+    assert RunStore.in_folder(tmp_path).lines() == 2
