@@ -74,6 +74,17 @@ def test_a_run_replaces_the_folder_of_the_previous_run(tmp_path, capsys):
     assert not [p for p in tmp_path.iterdir() if "partial" in p.name]  # nothing left beside it
 
 
+def test_a_nested_output_folder_survives_the_replacement_of_its_parent(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["run", "--t-final", "2", "--out", out, "--quiet", "--json"]) == 0
+    argv = ["sweep", "--set", "simulation.t_final=2", "--set", "controller.look_ahead=2,3", "--workers", "1"]
+    assert main([*argv, "--out", out / "sweep", "--quiet", "--json"]) == 0
+    stored = (out / "sweep" / STORE_FILE).read_bytes()
+    assert main(["run", "--t-final", "3", "--out", out, "--quiet", "--json"]) == 0
+    assert (out / "sweep" / STORE_FILE).read_bytes() == stored
+    assert "t_final = 3.0" in (out / "scenario.toml").read_text()
+
+
 def test_a_foreign_folder_is_refused_before_simulating_unless_forced(tmp_path, capsys):
     out = tmp_path / "mine"
     out.mkdir()

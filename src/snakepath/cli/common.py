@@ -10,9 +10,11 @@ Output folders (docs/reliability.md): a subcommand that writes a folder of files
   all are written, puts it in place of the old folder in one step (an atomic exchange of the
   two folders on Linux), with ``snakepath-manifest.json`` listing what the folder holds.
 
-So a folder is either the old complete output or the new complete output, never a mix of two
-runs; a run killed while writing leaves the old folder untouched and, at worst, a hidden
-``...snakepath-partial-PID`` folder beside it (removed by the next run into the same folder).
+Sub-folders that are snakepath output folders themselves (``out/sweep`` inside ``out``) are
+not foreign and are carried over into the new folder. So a folder is either the old complete
+output or the new complete output, never a mix of two runs; a run killed while writing leaves
+the old folder untouched and, at worst, a hidden ``...snakepath-partial-PID`` folder beside it
+(removed by the next run into the same folder).
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ from ..scenario import Scenario
 #: written last into every output folder; lists the folder's files
 MANIFEST = "snakepath-manifest.json"
 PARTIAL = ".snakepath-partial-"
+OLD = ".snakepath-old-"
 
 
 class UserError(Exception):
@@ -109,6 +112,7 @@ def ownership_problem(folder: FilePath, command: str, own: set[str] = frozenset(
         foreign = foreign_entries(folder, own)
     except OSError as exc:
         return f"cannot read the folder ({exc.strerror})"
+    foreign = [name for name in foreign if name not in nested_outputs(folder)]
     if foreign:
         shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
         return f"the folder holds files snakepath did not write ({shown})"
@@ -191,9 +195,11 @@ class OutputFolder:
         if kind is None:
             try:
                 self._commit()
-            except OSError as err:
+            except BaseException as err:
                 shutil.rmtree(self.tmp, ignore_errors=True)
-                raise self._cannot_write(err) from None
+                if isinstance(err, OSError):
+                    raise self._cannot_write(err) from None
+                raise
             return False
         shutil.rmtree(self.tmp, ignore_errors=True)
         if isinstance(exc, OSError):  # a file that could not be written: the old folder is untouched
@@ -212,12 +218,14 @@ class OutputFolder:
         if not self.target.exists():
             os.rename(self.tmp, self.target)
             return
+        nested = [n for n in nested_outputs(self.target) if n not in files]
         if _exchange(self.tmp, self.target):  # the old folder is now at self.tmp
-            shutil.rmtree(self.tmp, ignore_errors=True)
-            return
-        old = self.target.with_name(f".{self.target.name}.snakepath-old-{os.getpid()}")
-        os.rename(self.target, old)
-        os.rename(self.tmp, self.target)
+            old = self.tmp
+        else:
+            old = self.target.with_name(f".{self.target.name}{OLD}{os.getpid()}")
+            os.rename(self.target, old)
+            os.rename(self.tmp, self.target)
+        _rescue(old, self.target, nested)
         shutil.rmtree(old, ignore_errors=True)
 
     def _merge(self, files: list[str]) -> None:
@@ -241,16 +249,39 @@ class OutputFolder:
         shutil.rmtree(self.tmp, ignore_errors=True)
 
     def _remove_stale_partials(self) -> None:
-        """Partial folders of earlier runs into the same target whose process is gone."""
-        prefix = f".{self.target.name}{PARTIAL}"
-        try:
-            entries = list(self.target.parent.glob(f"{prefix}*"))
-        except OSError:
-            return
-        for entry in entries:
-            pid = entry.name[len(prefix) :].split("-")[0]
-            if pid.isdigit() and not _alive(int(pid)):
+        """Partial and old folders of earlier runs into the same target whose process is gone
+        (an old folder is put back if the target is missing; nested outputs are kept)."""
+        for marker in (PARTIAL, OLD):
+            prefix = f".{self.target.name}{marker}"
+            try:
+                entries = sorted(self.target.parent.glob(f"{prefix}*"))
+            except OSError:
+                return
+            for entry in entries:
+                pid = entry.name[len(prefix) :].split("-")[0]
+                if not pid.isdigit() or _alive(int(pid)):
+                    continue
+                if marker == OLD and not self.target.exists():
+                    os.rename(entry, self.target)  # killed between the two renames: undo
+                    continue
+                if self.target.is_dir():
+                    _rescue(entry, self.target, nested_outputs(entry))
                 shutil.rmtree(entry, ignore_errors=True)
+
+
+def nested_outputs(folder: FilePath) -> list[str]:
+    """Sub-folders of ``folder`` that are snakepath output folders themselves (``--out
+    out/sweep`` inside ``--out out``): kept when ``folder`` is replaced."""
+    try:
+        return sorted(e.name for e in folder.iterdir() if e.is_dir() and read_manifest(e) is not None)
+    except OSError:
+        return []
+
+
+def _rescue(source: FilePath, target: FilePath, names) -> None:
+    for name in names:
+        if not (target / name).exists():
+            os.rename(source / name, target / name)
 
 
 def _umask() -> int:
