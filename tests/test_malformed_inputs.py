@@ -344,6 +344,7 @@ def _damaged(good: bytes, good_path, folder) -> dict:
     """``name -> file content`` of damaged, truncated, foreign and hand-made result files."""
     loaded = dict(np.load(good_path))
     meta = loaded.pop("meta")
+    n_z = loaded["z"].shape[1]
 
     def npz(**arrays) -> bytes:
         import io
@@ -372,6 +373,10 @@ def _damaged(good: bytes, good_path, folder) -> dict:
         "t two-dimensional": npz(meta=meta, **{**loaded, "t": loaded["t"][:, None]}),
         "t decreasing": npz(meta=meta, **{**loaded, "t": loaded["t"][::-1].copy()}),
         "string array": npz(meta=meta, **{**loaded, "y": np.array(["a"] * len(loaded["t"]))}),
+        "renamed controller states": npz(
+            meta=_meta(meta, state_names=[f"s{k}" for k in range(n_z)]), **loaded
+        ),  # fmt: skip
+        "values no figure can show": npz(meta=meta, **{**loaded, "x": np.full_like(loaded["x"], 1e308)}),
     }
     import io
 
@@ -384,6 +389,16 @@ def _damaged(good: bytes, good_path, folder) -> dict:
     return out
 
 
+#: files that load (they are well formed) but that ``plot`` cannot draw
+PLOT_ONLY = ("renamed controller states", "values no figure can show")
+
+
+def _meta(meta, **changes):
+    import json
+
+    return np.array(json.dumps({**json.loads(meta.item()), **changes}))
+
+
 def test_damaged_result_files(good_npz, tmp_path, capsys):
     from snakepath.sim import ResultFileError
 
@@ -391,8 +406,9 @@ def test_damaged_result_files(good_npz, tmp_path, capsys):
     for label, content in cases.items():
         path = tmp_path / "damaged.npz"
         path.write_bytes(content)
-        with pytest.raises(ResultFileError, match="damaged.npz"):
-            Result.load(path)
+        if label not in PLOT_ONLY:
+            with pytest.raises(ResultFileError, match="damaged.npz"):
+                Result.load(path)
         code, _, err = run_cli(["plot", path, "--out", tmp_path / "p"], capsys)
         assert_one_line_error(code, err, "damaged.npz", what=f"plot {label}")
     assert Result.load(good_npz).n_links == 4  # the intact file still loads

@@ -170,15 +170,25 @@ def cmd_plot(args) -> int:
             f"{path}: holds a {result.n_links}-link run but its metadata.scenario has "
             f"robot.n_links = {scenario.robot.n_links}; the file is not one snakepath wrote"
         )
+    missing = [name for name in ("phi_0", "dphi_0") if name not in result.state_names]
+    if missing:
+        raise UserError(
+            f"{path}: has no controller state {', '.join(missing)} (states: "
+            f"{', '.join(result.state_names) or 'none'}), which the figures plot"
+        )
     into_source = check_out(args.out) == FilePath(path).resolve().parent  # redraw beside the run
     folder = OutputFolder(args.out, command="plot", force=args.force, update=into_source)
     with folder as tmp:
-        written = figures.save_paper_figures(
-            result, tmp, path=scenario.path.build(), robot=scenario.build_plant()
-        )
-        fig = figures.summary(result, path=scenario.path.build(), robot=scenario.build_plant())
-        fig.savefig(tmp / "summary.png", dpi=120)
-        plt.close(fig)
+        try:
+            written = figures.save_paper_figures(
+                result, tmp, path=scenario.path.build(), robot=scenario.build_plant()
+            )
+            fig = figures.summary(result, path=scenario.path.build(), robot=scenario.build_plant())
+            fig.savefig(tmp / "summary.png", dpi=120)
+            plt.close(fig)
+        except (ValueError, OverflowError, FloatingPointError) as exc:  # values no figure can show
+            plt.close("all")
+            raise UserError(f"{path}: cannot draw its figures ({type(exc).__name__}: {exc})") from None
     print(f"wrote {', '.join(p.name for p in written)}, summary.png to {folder.target}")
     return 0
 
