@@ -6,10 +6,13 @@
 - :class:`CubicSplinePath` - C² cubic spline through points;
 - :class:`CustomPath` - any curve ``u -> (x, y)`` the user supplies.
 
-All but the straight line project locally around ``s_hint`` (see :mod:`.finite`).
+All but the straight line project locally around ``s_hint`` (see :mod:`.finite`). The
+built-in paths are frozen parameter objects; their geometry is written once, as compiled
+functions over ``path.pack()`` (:mod:`.kernels`). :func:`packable` tells a built-in path from
+one written in Python.
 """
 
-from .base import Path, Projection, StraightLine
+from .base import Path, Projection, StraightLine, packable
 from .circle import Circle
 from .custom import CustomPath
 from .finite import FinitePath
@@ -25,4 +28,5 @@ __all__ = [
     "Polyline",
     "Projection",
     "StraightLine",
+    "packable",
 ]

@@ -1,20 +1,28 @@
-"""Path interface and the straight line of the paper (Section III, READING-NOTES 9).
+"""Path interface and the straight line of the paper (Section III).
 
 A path is a curve ``c(s)`` parameterized by arc length ``s``. Its tangent angle ``gamma(s)``
 is continuous (never wrapped to (-pi, pi]), so a closed path gains ``2 pi`` a lap and the
 LOS reference built on it never jumps. The signed cross-track error is positive to the left
 of the direction of travel: ``e = n(s*) . (p - c(s*))`` with ``n = (-sin gamma, cos gamma)``;
 on the paper's x-axis this is ``p_y``.
+
+The built-in paths are frozen parameter objects whose geometry is written once, in
+:mod:`snakepath.paths.kernels`; ``pack()`` gives the float array those compiled functions
+read. A path written in Python (a subclass of :class:`Path`, or of
+:class:`~snakepath.paths.finite.FinitePath` implementing ``_core``) works everywhere but has
+no packed form: :func:`packable` says which is which.
 """
 
 from __future__ import annotations
 
 import math
-from abc import ABC, abstractmethod
+from abc import ABC, ABCMeta, abstractmethod
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+
+from . import kernels
 
 
 class Projection(NamedTuple):
@@ -26,6 +34,21 @@ class Projection(NamedTuple):
     tangent_angle: float
     curvature: float
     dcurvature: float
+
+
+#: methods that define a path's geometry: a subclass of a built-in path that overrides one
+#: of them is written in Python (its own code runs; it has no packed form)
+GEOMETRY_METHODS = (
+    "_core",
+    "_eval",
+    "point",
+    "tangent_angle",
+    "curvature",
+    "dcurvature",
+    "frame",
+    "project",
+    "_points",
+)
 
 
 class Path(ABC):
@@ -41,6 +64,17 @@ class Path(ABC):
     #: True when the closest point is not unique over the whole plane, so that ``project``
     #: needs ``s_hint`` to stay on one branch (every path but the straight line)
     tracked: bool = True
+    #: kind code of :mod:`.kernels` a built-in path class declares (None: written in Python)
+    _kind: int | None = None
+    #: True when the geometry of this class is the compiled one of its ``_kind``
+    _packable: bool = False
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if "_kind" in cls.__dict__:
+            cls._packable = cls._kind is not None
+        elif cls._packable and any(name in cls.__dict__ for name in GEOMETRY_METHODS):
+            cls._packable = False
 
     @abstractmethod
     def point(self, s: float) -> np.ndarray:
@@ -66,14 +100,112 @@ class Path(ABC):
         """``(point, tangent_angle, curvature, dcurvature)`` at ``s`` in one call."""
         return self.point(s), self.tangent_angle(s), self.curvature(s), self.dcurvature(s)
 
+    def _points(self, s_values: np.ndarray) -> np.ndarray:
+        """Points at each of ``s_values``, shape (n, 2)."""
+        return np.array([self.point(s) for s in s_values])
+
     def sample(self, n: int = 400, s_max: float | None = None) -> np.ndarray:
         """``n`` points along the path for plotting, shape (n, 2)."""
         top = self.length if math.isfinite(self.length) else (s_max if s_max is not None else 10.0)
-        return np.array([self.point(s) for s in np.linspace(0.0, top, n)])
+        return self._points(np.linspace(0.0, top, n))
+
+    def pack(self) -> np.ndarray:
+        """The float array :mod:`snakepath.paths.kernels` reads (read-only, made once).
+
+        Raises
+        ------
+        TypeError
+            For a path written in Python, which has no packed form (it runs on the readable
+            engine only).
+        """
+        if not type(self)._packable:
+            raise TypeError(
+                f"path {type(self).__name__} is written in Python: it has no packed form "
+                "(only the built-in paths run compiled; this one runs on the readable engine)"
+            )
+        return self._packed
+
+
+def packable(path) -> bool:
+    """True when ``path`` is a built-in path whose geometry is the compiled one
+    (:meth:`Path.pack` works), False for a path written in Python."""
+    return isinstance(path, Path) and type(path)._packable
+
+
+class _FreezeAfterInit(ABCMeta):
+    """Marks an instance frozen once its outermost ``__init__`` has returned."""
+
+    def __call__(cls, *args, **kwargs):
+        obj = super().__call__(*args, **kwargs)
+        object.__setattr__(obj, "_frozen", True)
+        return obj
+
+
+def _read_only(value, copy=False):
+    """Arrays held by a frozen path are read-only (copied first when they came from outside)."""
+    if isinstance(value, np.ndarray):
+        value = value.copy() if copy else value
+        value.flags.writeable = False
+    return value
+
+
+class CompiledPath(Path, metaclass=_FreezeAfterInit):
+    """Base of the built-in paths: frozen after construction (setting an attribute raises),
+    geometry and projection by the compiled functions of :mod:`.kernels` on :meth:`pack`.
+
+    A subclass calls :meth:`_set_packed` at the end of its ``__init__``.
+    """
+
+    def __setattr__(self, name, value):
+        if self.__dict__.get("_frozen", False):
+            raise AttributeError(f"{type(self).__name__} is frozen: build a new one (cannot set {name!r})")
+        object.__setattr__(self, name, _read_only(value, copy=True))
+
+    def __delattr__(self, name):
+        raise AttributeError(f"{type(self).__name__} is frozen (cannot delete {name!r})")
+
+    def __setstate__(self, state):  # unpickling: keep the arrays read-only as built
+        for value in state.values():
+            _read_only(value)
+        self.__dict__.update(state)
+
+    def _set_packed(self, packed):
+        object.__setattr__(self, "_packed", _read_only(np.ascontiguousarray(packed, dtype=float)))
+
+    def _core(self, s):
+        return kernels.path_core(self._packed, float(s))
+
+    def _eval(self, s):
+        return kernels.path_eval(self._packed, float(s))
+
+    def point(self, s):
+        x, y, _, _, _ = kernels.path_eval(self._packed, float(s))
+        return np.array([x, y])
+
+    def tangent_angle(self, s):
+        return kernels.path_eval(self._packed, float(s))[2]
+
+    def curvature(self, s):
+        return kernels.path_eval(self._packed, float(s))[3]
+
+    def dcurvature(self, s):
+        return kernels.path_eval(self._packed, float(s))[4]
+
+    def frame(self, s):
+        x, y, g, k, dk = kernels.path_eval(self._packed, float(s))
+        return np.array([x, y]), g, k, dk
+
+    def project(self, p, s_hint=None):
+        px, py = (float(v) for v in np.asarray(p, dtype=float)[:2])
+        hint = 0.0 if s_hint is None else float(s_hint)
+        return Projection(*kernels.path_project(self._packed, px, py, hint, s_hint is not None))
+
+    def _points(self, s_values):
+        return kernels.path_eval_many(self._packed, np.ascontiguousarray(s_values, dtype=float))[:, :2]
 
 
 @dataclass(frozen=True)
-class StraightLine(Path):
+class StraightLine(CompiledPath):
     """The line through ``origin`` with direction ``angle`` (rad); the paper's x-axis by default.
 
     ``s`` is measured from ``origin`` and may be negative (the line is unbounded both ways).
@@ -84,6 +216,7 @@ class StraightLine(Path):
 
     end = "extend"
     tracked = False
+    _kind = kernels.LINE
 
     def __post_init__(self):
         origin = tuple(float(v) for v in self.origin)
@@ -93,25 +226,12 @@ class StraightLine(Path):
             raise ValueError(f"angle must be finite (got {self.angle!r})")
         object.__setattr__(self, "origin", origin)
         object.__setattr__(self, "angle", float(self.angle))
-
-    @property
-    def _t(self):
-        return np.array([math.cos(self.angle), math.sin(self.angle)])
-
-    def point(self, s):
-        return np.asarray(self.origin) + s * self._t
-
-    def tangent_angle(self, s):
-        return self.angle
-
-    def curvature(self, s):
-        return 0.0
-
-    def project(self, p, s_hint=None):
-        d = np.asarray(p, dtype=float) - np.asarray(self.origin)
-        c, s_ = math.cos(self.angle), math.sin(self.angle)
-        return Projection(float(c * d[0] + s_ * d[1]), float(-s_ * d[0] + c * d[1]), self.angle, 0.0, 0.0)
+        self._set_packed(
+            np.concatenate(
+                [kernels.header(kernels.LINE, False, math.inf, 0.0, math.inf, False), [*origin, self.angle]]
+            )
+        )
 
     def sample(self, n=400, s_max=None, s_min=0.0):
         top = s_max if s_max is not None else 10.0
-        return np.array([self.point(s) for s in np.linspace(s_min, top, n)])
+        return self._points(np.linspace(s_min, top, n))

@@ -1,4 +1,5 @@
-"""Circles and circular arcs, in either direction, with a closed-form projection."""
+"""Circles and circular arcs, in either direction, with a closed-form projection
+(:func:`snakepath.paths.kernels.path_project`)."""
 
 from __future__ import annotations
 
@@ -6,11 +7,12 @@ import math
 
 import numpy as np
 
-from .base import Projection
+from . import kernels
+from .base import CompiledPath
 from .finite import FinitePath
 
 
-class Circle(FinitePath):
+class Circle(CompiledPath, FinitePath):
     """Circle (``sweep=None``, closed, loops) or arc of ``sweep`` rad (open, stops).
 
     Parameters
@@ -29,7 +31,13 @@ class Circle(FinitePath):
     with ``d = +1`` (counter-clockwise) or ``-1``; tangent angle ``gamma = phi + d pi/2``;
     cross-track error ``e = d (R - |p - center|)`` (positive to the left of travel, so inside a
     counter-clockwise circle).
+
+    The projection is closed form: the polar angle of ``p``, on the lap (closed) or the arc
+    (open) nearest ``s_hint``, so the tracked ``s`` never jumps by a lap; past the ends of an
+    arc, Newton's method along the end tangent.
     """
+
+    _kind = kernels.CIRCLE
 
     def __init__(self, center=(0.0, 0.0), radius=1.0, clockwise=False, start_angle=0.0, sweep=None):
         center = tuple(float(v) for v in center)
@@ -52,6 +60,11 @@ class Circle(FinitePath):
         self.length = radius * (2 * math.pi if sweep is None else self.sweep)
         self.turning = self.direction * 2 * math.pi if self.closed else self.direction * self.sweep
         self.search_window = 0.25 * math.pi * radius
+        data = [*center, radius, self.direction, self.start_angle, 0.0 if self.closed else self.sweep]
+        head = kernels.header(
+            kernels.CIRCLE, self.closed, self.length, self.turning, self.search_window, True
+        )
+        self._set_packed(np.concatenate([head, data]))
 
     def __repr__(self):
         return (
@@ -62,47 +75,5 @@ class Circle(FinitePath):
     def __eq__(self, other):
         return isinstance(other, Circle) and repr(self) == repr(other)
 
-    __hash__ = None  # mutable-looking attributes; equality by value only
-
-    def _core(self, s):
-        d, R = self.direction, self.radius
-        phi = self.start_angle + d * s / R
-        return (
-            self.center[0] + R * math.cos(phi),
-            self.center[1] + R * math.sin(phi),
-            phi + d * math.pi / 2,
-            d / R,
-            0.0,
-        )
-
-    def _eval(self, s):
-        if self.closed:  # analytic for every s: no lap bookkeeping needed
-            return self._core(float(s))
-        return super()._eval(s)
-
-    def project(self, p, s_hint=None):
-        """Closed form: the polar angle of ``p``; the lap (closed) or the arc (open) nearest
-        ``s_hint`` is chosen, so the tracked ``s`` never jumps by a lap."""
-        p = np.asarray(p, dtype=float)
-        d, R = self.direction, self.radius
-        dx, dy = p[0] - self.center[0], p[1] - self.center[1]
-        r = math.hypot(dx, dy)
-        if r == 0.0:  # every point is closest: stay at the hint
-            s = float(s_hint) if s_hint is not None else 0.0
-            return self._projection(p, s)
-        s0 = d * R * (math.atan2(dy, dx) - self.start_angle)
-        lap = 2 * math.pi * R
-        if self.closed:
-            ref = float(s_hint) if s_hint is not None else 0.5 * lap
-            s = s0 + lap * round((ref - s0) / lap)
-            return Projection(
-                float(s), float(d * (R - r)), self.start_angle + d * s / R + d * math.pi / 2, d / R, 0.0
-            )
-        # open arc: the polar candidate nearest the arc, or the tangent extension past an end
-        s = s0 - lap * math.floor(s0 / lap)  # in [0, lap)
-        if s > self.length:
-            s = self.length if (s - self.length) < (lap - s) else 0.0
-            return super().project(p, s)  # Newton along the end extension
-        if s_hint is not None and abs(s - s_hint) > self.search_window:
-            return super().project(p, s_hint)
-        return self._projection(p, s)
+    def __hash__(self):  # frozen: equal circles hash alike
+        return hash(repr(self))

@@ -39,6 +39,7 @@ class CustomPath(CubicSplinePath):
             raise ValueError(f"need finite u_start < u_end (got {u_start}, {u_end})")
         if int(samples) < 8:
             raise ValueError(f"samples must be >= 8 (got {samples})")
+        self.curve = curve
         u = np.linspace(u_start, u_end, int(samples) + 1)
         pts = np.array([np.asarray(curve(v), dtype=float).reshape(2) for v in u])
         if closed:
@@ -47,7 +48,6 @@ class CustomPath(CubicSplinePath):
             super().__init__(pts[:-1], closed=True, parameter=u, search_window=search_window)
         else:
             super().__init__(pts, closed=False, parameter=u, search_window=search_window)
-        self.curve = curve
 
     def __repr__(self):
         return f"CustomPath({self.curve!r}, closed={self.closed})"

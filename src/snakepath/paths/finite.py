@@ -14,6 +14,12 @@ Projection with a hint is local: Newton's method on ``g(s) = |p - c(s)|^2 / 2`` 
 window is sampled and Newton restarted from the nearest sample. It therefore never jumps to a
 piece of the path farther than ``search_window`` along the path, which is what keeps the
 tracked branch on a nearly self-touching path. Without a hint the whole path is sampled.
+
+The built-in paths run this algorithm compiled (:func:`snakepath.paths.kernels.path_eval`
+and :func:`~snakepath.paths.kernels.path_project`); the Python methods of this class are
+the same algorithm for a path written in Python, a subclass that implements :meth:`_core`.
+A subclass of a built-in path that overrides ``_core`` (or ``_eval``) is evaluated by them
+too, so its own code is what runs.
 """
 
 from __future__ import annotations
@@ -23,10 +29,11 @@ from abc import abstractmethod
 
 import numpy as np
 
-from .base import Path, Projection
+from . import kernels
+from .base import GEOMETRY_METHODS, CompiledPath, Path, Projection
 
-NEWTON_ITERATIONS = 30
-NEWTON_TOLERANCE = 1e-12
+NEWTON_ITERATIONS = kernels.NEWTON_ITERATIONS
+NEWTON_TOLERANCE = kernels.NEWTON_TOLERANCE
 
 
 class FinitePath(Path):
@@ -38,6 +45,19 @@ class FinitePath(Path):
 
     turning: float = 0.0
     search_window: float = 1.0
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if issubclass(cls, CompiledPath) and not cls._packable:
+            # a built-in path with Python geometry: the Python methods below, not the kernels
+            own = [
+                b
+                for b in cls.__mro__
+                if issubclass(b, CompiledPath) and b is not CompiledPath and "_kind" not in b.__dict__
+            ]
+            for name in GEOMETRY_METHODS:
+                if name != "_core" and not any(name in b.__dict__ for b in own):
+                    setattr(cls, name, getattr(FinitePath, name))
 
     @abstractmethod
     def _core(self, s: float) -> tuple[float, float, float, float, float]:
@@ -83,7 +103,7 @@ class FinitePath(Path):
 
     def sample(self, n=400, s_max=None):
         top = self.length if s_max is None or not self.closed else max(self.length, s_max)
-        return np.array([self.point(s) for s in np.linspace(0.0, top, n)])
+        return self._points(np.linspace(0.0, top, n))
 
     # -- projection --------------------------------------------------------------------
     def project(self, p, s_hint=None):
@@ -95,7 +115,7 @@ class FinitePath(Path):
             lo, hi = s0 - self.search_window, s0 + self.search_window
         s, ok = self._newton(p, s0, lo, hi)
         if not ok:
-            grid = np.linspace(lo, hi, 65)
+            grid = np.linspace(lo, hi, kernels.FALLBACK_SAMPLES)
             s, _ = self._newton(p, float(grid[int(np.argmin([self._dist2(p, v) for v in grid]))]), lo, hi)
         return self._projection(p, s)
 
@@ -104,7 +124,7 @@ class FinitePath(Path):
         return (p[0] - x) ** 2 + (p[1] - y) ** 2
 
     def _global_guess(self, p):
-        n = max(400, int(self.length / 0.02))
+        n = max(kernels.GLOBAL_SAMPLES, int(self.length / kernels.GLOBAL_SPACING))
         grid = np.linspace(0.0, self.length, n + 1)
         s0 = float(grid[int(np.argmin([self._dist2(p, v) for v in grid]))])
         step = self.length / n
@@ -148,6 +168,5 @@ def check_points(name: str, points, closed: bool) -> np.ndarray:
     return arr
 
 
-def wrap_angle(a):
-    """``a`` wrapped to ``(-pi, pi]``."""
-    return a - 2 * math.pi * math.floor((a + math.pi) / (2 * math.pi))
+#: ``a`` wrapped to ``(-pi, pi]`` (the compiled function's Python source, for scalars)
+wrap_angle = kernels.wrap_angle.py_func

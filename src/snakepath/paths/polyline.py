@@ -14,15 +14,16 @@ radius of both is reduced so that they meet exactly (never silently enlarged).
 
 from __future__ import annotations
 
-import bisect
 import math
 
 import numpy as np
 
+from . import kernels
+from .base import CompiledPath
 from .finite import FinitePath, check_points, wrap_angle
 
 
-class Polyline(FinitePath):
+class Polyline(CompiledPath, FinitePath):
     """Waypoints joined by straight legs, corners rounded with radius ``corner_radius``.
 
     Parameters
@@ -35,7 +36,14 @@ class Polyline(FinitePath):
         Fillet radius, m (> 0).
     closed : bool
         Loop over the course instead of stopping at the last waypoint.
+    search_window : float
+        Half-width in ``s`` of the local projection search, m (see :mod:`.finite`).
+
+    The course is a table of pieces, each a straight leg or a fillet arc (start ``s0``, start
+    point, start tangent angle, curvature); :func:`snakepath.paths.kernels.path_eval` reads it.
     """
+
+    _kind = kernels.POLYLINE
 
     def __init__(self, waypoints, corner_radius=1.0, closed=False, search_window=1.0):
         w = check_points("waypoints", waypoints, closed)
@@ -45,6 +53,8 @@ class Polyline(FinitePath):
         self.waypoints = w
         self.corner_radius = r
         self.closed = bool(closed)
+        if not (math.isfinite(float(search_window)) and float(search_window) > 0):
+            raise ValueError(f"search_window must be finite and > 0 (got {search_window})")
         self.search_window = float(search_window)
 
         pts = np.vstack([w, w[:1]]) if closed else w
@@ -115,29 +125,16 @@ class Polyline(FinitePath):
                 ("line", s, split - start_cut[0], a0[0], a0[1], heading[0] + float(turn.sum()), 0.0)
             )
             s += split - start_cut[0]
-        self._pieces = pieces
-        self._starts = [pc[1] for pc in pieces]
         self.length = float(s)
         self.turning = float(turn.sum()) if closed else float(heading[-1] - heading[0])
+        table = np.array([pc[1:] for pc in pieces], dtype=float)  # s0, length, x0, y0, gamma0, kappa
+        head = kernels.header(
+            kernels.POLYLINE, self.closed, self.length, self.turning, self.search_window, True
+        )
+        self._set_packed(np.concatenate([head, [len(pieces)], table[:, [0, 2, 3, 4, 5]].T.ravel()]))
 
     def __repr__(self):
         return (
             f"Polyline(waypoints={self.waypoints.tolist()}, corner_radius={self.corner_radius}, "
             f"closed={self.closed})"
-        )
-
-    def _core(self, s):
-        i = max(0, bisect.bisect_right(self._starts, s) - 1)
-        kind, s0, _, x0, y0, g0, k = self._pieces[i]
-        d = s - s0
-        if kind == "line":
-            return x0 + d * math.cos(g0), y0 + d * math.sin(g0), g0, 0.0, 0.0
-        g = g0 + k * d
-        # centre = start + n0 / k; point = centre - n(g) / k
-        return (
-            x0 + (-math.sin(g0) + math.sin(g)) / k,
-            y0 + (math.cos(g0) - math.cos(g)) / k,
-            g,
-            k,
-            0.0,
         )

@@ -8,6 +8,9 @@ The spline ``c(u)`` is built on the chord-length parameter ``u`` (or one given b
 always evaluated on the exact spline at ``u(s)``: ``kappa = (x'y'' - y'x'') / |c'|^3`` and
 ``dkappa/ds = (dkappa/du) / |c'|``. The tangent angle is ``atan2(y', x')`` lifted onto the
 unwrapped table, so it is continuous and gains the total turning a lap on a closed spline.
+
+SciPy builds the spline and the table; the path is then evaluated from their coefficients by
+:func:`snakepath.paths.kernels.path_eval` (no SciPy call per evaluation).
 """
 
 from __future__ import annotations
@@ -15,14 +18,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
-from .finite import FinitePath, check_points, wrap_angle
+from . import kernels
+from .base import CompiledPath
+from .finite import FinitePath, check_points
 
 SUB_INTERVAL_M = 0.02  # target length of the quadrature sub-intervals
 
 
-class CubicSplinePath(FinitePath):
+class CubicSplinePath(CompiledPath, FinitePath):
     """Cubic spline through ``points`` (shape (n, 2), n >= 2), ``closed`` for a periodic loop.
 
     Parameters
@@ -38,7 +42,11 @@ class CubicSplinePath(FinitePath):
         Half-width in ``s`` of the local projection search, m (see :mod:`.finite`).
     """
 
+    _kind = kernels.SPLINE
+
     def __init__(self, points, closed=False, parameter=None, search_window=1.0):
+        from scipy.interpolate import CubicHermiteSpline, CubicSpline  # ~0.2 s: only when built
+
         pts = check_points("points", points, closed)
         if closed:
             pts = np.vstack([pts, pts[:1]])
@@ -56,8 +64,8 @@ class CubicSplinePath(FinitePath):
         self.points = pts[:-1] if closed else pts
         self.closed = bool(closed)
         self.search_window = float(search_window)
-        self._c = CubicSpline(u, pts, bc_type="periodic" if closed else "not-a-knot")
-        self._d1, self._d2, self._d3 = (self._c.derivative(k) for k in (1, 2, 3))
+        curve = CubicSpline(u, pts, bc_type="periodic" if closed else "not-a-knot")
+        d1_curve = curve.derivative(1)
 
         # arc-length table s(u)
         xg, wg = np.polynomial.legendre.leggauss(8)
@@ -68,31 +76,36 @@ class CubicSplinePath(FinitePath):
         )
         a, b = edges[:-1], edges[1:]
         nodes = 0.5 * (b - a)[:, None] * xg[None, :] + 0.5 * (a + b)[:, None]
-        speed = np.hypot(*self._d1(nodes.ravel()).T).reshape(nodes.shape)
+        speed = np.hypot(*d1_curve(nodes.ravel()).T).reshape(nodes.shape)
         pieces = 0.5 * (b - a) * (speed * wg[None, :]).sum(axis=1)
         s_table = np.concatenate([[0.0], np.cumsum(pieces)])
         self.length = float(s_table[-1])
-        d1 = self._d1(edges)
-        self._u_of_s = CubicHermiteSpline(s_table, edges, 1.0 / np.hypot(d1[:, 0], d1[:, 1]))
-        self._s_table = s_table
-        self._gamma_table = np.unwrap(np.arctan2(d1[:, 1], d1[:, 0]))
-        self.turning = float(self._gamma_table[-1] - self._gamma_table[0])
+        d1 = d1_curve(edges)
+        u_of_s = CubicHermiteSpline(s_table, edges, 1.0 / np.hypot(d1[:, 0], d1[:, 1]))
+        gamma_table = np.unwrap(np.arctan2(d1[:, 1], d1[:, 0]))
+        self.turning = float(gamma_table[-1] - gamma_table[0])
+
+        # packed: the curve's pieces and their derivatives (as scipy differentiates them),
+        # the arc-length table, u(s) and the tangent-angle table (kernels module docstring)
+        coefficients = [curve.derivative(k).c if k else curve.c for k in range(4)]  # (4 - k, m, 2)
+        blocks = np.concatenate([c[:, :, j].T for c in coefficients for j in (0, 1)], axis=1)
+        m, n = len(u) - 1, len(s_table) - 1
+        head = kernels.header(
+            kernels.SPLINE, self.closed, self.length, self.turning, self.search_window, True
+        )
+        self._set_packed(
+            np.concatenate(
+                [
+                    head,
+                    [m, n, 1.0 if closed else 0.0],
+                    u,
+                    blocks.ravel(),
+                    s_table,
+                    u_of_s.c.T.ravel(),
+                    gamma_table,
+                ]
+            )
+        )
 
     def __repr__(self):
         return f"CubicSplinePath(points={self.points.tolist()}, closed={self.closed})"
-
-    def _core(self, s):
-        u = float(self._u_of_s(s))
-        x, y = self._c(u)
-        x1, y1 = self._d1(u)
-        x2, y2 = self._d2(u)
-        x3, y3 = self._d3(u)
-        D = x1 * x1 + y1 * y1
-        N = x1 * y2 - y1 * x2
-        dN = x1 * y3 - y1 * x3
-        dD = 2 * (x1 * x2 + y1 * y2)
-        k = N / D**1.5
-        dk_du = dN / D**1.5 - 1.5 * N * dD / D**2.5
-        g_ref = float(np.interp(s, self._s_table, self._gamma_table))
-        g = g_ref + wrap_angle(math.atan2(y1, x1) - g_ref)
-        return float(x), float(y), g, float(k), float(dk_du / math.sqrt(D))
