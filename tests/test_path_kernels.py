@@ -8,13 +8,13 @@ import math
 import pickle
 from dataclasses import FrozenInstanceError
 
-import numba
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import path_reference as ref
+from snakepath._jit import kernel
 from snakepath.paths import (
     Circle,
     CubicSplinePath,
@@ -212,9 +212,10 @@ def test_kernels_agree_with_their_python_source():
         )
 
 
-@numba.njit
+@kernel
 def _track(P, points, s0):
-    """Projection of each point from the previous one, inside compiled code (as a fused loop)."""
+    """Projection of each point from the previous one, inside a cached compiled function (as
+    the fused closed loop calls them)."""
     out = np.empty((points.shape[0], 10))
     s = s0
     for i in range(points.shape[0]):
@@ -267,9 +268,9 @@ def test_paths_are_frozen_and_pack_once(name):
             setattr(path, attr, 1.0)
     with pytest.raises(AttributeError, match="frozen"):
         del path.length
-    for value in vars(path).values():
-        if isinstance(value, np.ndarray):
-            assert not value.flags.writeable
+    for name, value in vars(path).items():
+        if isinstance(value, np.ndarray) and not name.startswith("_"):
+            assert not value.flags.writeable, name
     with pytest.raises(ValueError):
         P[0] = 5.0
     copy = pickle.loads(pickle.dumps(path)) if name != "custom-open" else path

@@ -164,44 +164,62 @@ class CompiledPath(Path, metaclass=_FreezeAfterInit):
     def __delattr__(self, name):
         raise AttributeError(f"{type(self).__name__} is frozen (cannot delete {name!r})")
 
-    def __setstate__(self, state):  # unpickling: keep the arrays read-only as built
-        for value in state.values():
-            _read_only(value)
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state.pop("_packed", None)  # a view of ``_P``: rebuilt on unpickling
+        return state
+
+    def __setstate__(self, state):  # unpickling: the arrays read-only as built
+        for name, value in state.items():
+            if name != "_P":
+                _read_only(value)
         self.__dict__.update(state)
+        if "_P" in state:
+            self._set_packed(state["_P"])
 
     def _set_packed(self, packed):
-        object.__setattr__(self, "_packed", _read_only(np.ascontiguousarray(packed, dtype=float)))
+        # ``_P`` (writable, private) is what the methods pass to the kernels: one array type,
+        # one compiled version of the entry point; ``pack()`` hands out a read-only view
+        P = np.ascontiguousarray(packed, dtype=float)
+        view = P.view()
+        view.flags.writeable = False
+        object.__setattr__(self, "_P", P)
+        object.__setattr__(self, "_packed", view)
+
+    def _call(self, op, s):
+        return kernels.path_call(self._P, op, float(s), 0.0, 0.0, False)
 
     def _core(self, s):
-        return kernels.path_core(self._packed, float(s))
+        return self._call(kernels.OP_CORE, s)
 
     def _eval(self, s):
-        return kernels.path_eval(self._packed, float(s))
+        return self._call(kernels.OP_EVAL, s)
 
     def point(self, s):
-        x, y, _, _, _ = kernels.path_eval(self._packed, float(s))
+        x, y, _, _, _ = self._call(kernels.OP_EVAL, s)
         return np.array([x, y])
 
     def tangent_angle(self, s):
-        return kernels.path_eval(self._packed, float(s))[2]
+        return self._call(kernels.OP_EVAL, s)[2]
 
     def curvature(self, s):
-        return kernels.path_eval(self._packed, float(s))[3]
+        return self._call(kernels.OP_EVAL, s)[3]
 
     def dcurvature(self, s):
-        return kernels.path_eval(self._packed, float(s))[4]
+        return self._call(kernels.OP_EVAL, s)[4]
 
     def frame(self, s):
-        x, y, g, k, dk = kernels.path_eval(self._packed, float(s))
+        x, y, g, k, dk = self._call(kernels.OP_EVAL, s)
         return np.array([x, y]), g, k, dk
 
     def project(self, p, s_hint=None):
-        px, py = (float(v) for v in np.asarray(p, dtype=float)[:2])
-        hint = 0.0 if s_hint is None else float(s_hint)
-        return Projection(*kernels.path_project(self._packed, px, py, hint, s_hint is not None))
+        px, py = float(p[0]), float(p[1])
+        if s_hint is None:
+            return Projection._make(kernels.path_call(self._P, kernels.OP_PROJECT, px, py, 0.0, False))
+        return Projection._make(kernels.path_call(self._P, kernels.OP_PROJECT, px, py, float(s_hint), True))
 
     def _points(self, s_values):
-        return kernels.path_eval_many(self._packed, np.ascontiguousarray(s_values, dtype=float))[:, :2]
+        return kernels.path_eval_many(self._P, np.ascontiguousarray(s_values, dtype=float))[:, :2]
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,9 @@ function (they take and return only arrays, floats, ints and tuples):
 - :func:`path_core` ``(P, s)``: one pass, ``0 <= s <= length`` (``FinitePath._core``);
 - :func:`path_eval_many` ``(P, s_values) -> (n, 5)`` array, rows as :func:`path_eval`.
 
+The Python methods reach all of these through one entry point, :func:`path_call`, so that a
+fresh process loads one compiled function from the disk cache, not one per method.
+
 Layout of ``P`` (indices are the module constants):
 
 ==================  =================================================================
@@ -66,6 +69,9 @@ HEADER = 6
 # -- kind codes ----------------------------------------------------------------------------
 LINE, CIRCLE, POLYLINE, SPLINE = 0, 1, 2, 3
 KIND_NAMES = {LINE: "line", CIRCLE: "circle", POLYLINE: "polyline", SPLINE: "spline"}
+
+#: operations of :func:`path_call`
+OP_EVAL, OP_CORE, OP_PROJECT = 0, 1, 2
 
 #: coefficients a spline interval holds in ``P`` (see the module docstring)
 SPLINE_BLOCK = 20
@@ -385,3 +391,16 @@ def path_project(P, px, py, s_hint, use_hint):
     if kind == CIRCLE:
         return _circle_project(P, px, py, s_hint, use_hint)
     return _finite_project(P, px, py, s_hint, use_hint)
+
+
+@kernel
+def path_call(P, op, a, b, s_hint, use_hint):
+    """The entry point of the Python methods: :func:`path_eval` at ``s = a`` (``op =``
+    :data:`OP_EVAL`), :func:`path_core` at ``a`` (:data:`OP_CORE`) or :func:`path_project` of
+    ``(a, b)`` (:data:`OP_PROJECT`). Call with ``int, float, float, float, bool`` so that one
+    compiled version serves every path."""
+    if op == OP_EVAL:
+        return path_eval(P, a)
+    if op == OP_CORE:
+        return path_core(P, a)
+    return path_project(P, a, b, s_hint, use_hint)
