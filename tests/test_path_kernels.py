@@ -259,10 +259,14 @@ def test_header_layout():
 
 
 @pytest.mark.parametrize("name", ["circle-ccw", "polyline-closed", "spline-open", "custom-open"])
-def test_paths_are_frozen_and_pack_once(name):
+def test_paths_are_frozen_and_pack_a_copy(name):
     path = PATHS[name][0]
     P = path.pack()
-    assert P is path.pack() and P.dtype == float and P.ndim == 1 and not P.flags.writeable
+    assert P.dtype == float and P.ndim == 1 and P.flags.c_contiguous and P.flags.writeable
+    assert P is not path.pack()
+    P[kernels.LENGTH] = 123.0  # a copy: the path is unchanged
+    assert path.pack()[kernels.LENGTH] == path.length != 123.0
+    P = path.pack()
     for attr in ("length", "closed", "search_window", "turning", "new_attribute"):
         with pytest.raises(AttributeError, match="frozen"):
             setattr(path, attr, 1.0)
@@ -271,11 +275,8 @@ def test_paths_are_frozen_and_pack_once(name):
     for name, value in vars(path).items():
         if isinstance(value, np.ndarray) and not name.startswith("_"):
             assert not value.flags.writeable, name
-    with pytest.raises(ValueError):
-        P[0] = 5.0
     copy = pickle.loads(pickle.dumps(path)) if name != "custom-open" else path
     np.testing.assert_array_equal(copy.pack(), P)
-    assert not copy.pack().flags.writeable
     with pytest.raises(AttributeError, match="frozen"):
         copy.length = 1.0
 

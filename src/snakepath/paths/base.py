@@ -110,7 +110,8 @@ class Path(ABC):
         return self._points(np.linspace(0.0, top, n))
 
     def pack(self) -> np.ndarray:
-        """The float array :mod:`snakepath.paths.kernels` reads (read-only, made once).
+        """The float array :mod:`snakepath.paths.kernels` reads, shape (n,): a copy of the one
+        built with the path (changing it does not change the path).
 
         Raises
         ------
@@ -123,7 +124,7 @@ class Path(ABC):
                 f"path {type(self).__name__} is written in Python: it has no packed form "
                 "(only the built-in paths run compiled; this one runs on the readable engine)"
             )
-        return self._packed
+        return self._P.copy()
 
 
 def packable(path) -> bool:
@@ -164,27 +165,16 @@ class CompiledPath(Path, metaclass=_FreezeAfterInit):
     def __delattr__(self, name):
         raise AttributeError(f"{type(self).__name__} is frozen (cannot delete {name!r})")
 
-    def __getstate__(self):
-        state = dict(self.__dict__)
-        state.pop("_packed", None)  # a view of ``_P``: rebuilt on unpickling
-        return state
-
     def __setstate__(self, state):  # unpickling: the arrays read-only as built
         for name, value in state.items():
             if name != "_P":
                 _read_only(value)
         self.__dict__.update(state)
-        if "_P" in state:
-            self._set_packed(state["_P"])
 
     def _set_packed(self, packed):
-        # ``_P`` (writable, private) is what the methods pass to the kernels: one array type,
-        # one compiled version of the entry point; ``pack()`` hands out a read-only view
-        P = np.ascontiguousarray(packed, dtype=float)
-        view = P.view()
-        view.flags.writeable = False
-        object.__setattr__(self, "_P", P)
-        object.__setattr__(self, "_packed", view)
+        # the kernels get the private, writable ``_P``: one array type for every caller
+        # (Python methods and compiled code given ``pack()``), so one compiled version each
+        object.__setattr__(self, "_P", np.array(packed, dtype=float))
 
     def _call(self, op, s):
         return kernels.path_call(self._P, op, float(s), 0.0, 0.0, False)
