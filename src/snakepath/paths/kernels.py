@@ -20,6 +20,12 @@ function (they take and return only arrays, floats, ints and tuples):
 The Python methods reach all of these through one entry point, :func:`path_call`, so that a
 fresh process loads one compiled function from the disk cache, not one per method.
 
+Numba compiles a function once per combination of argument types, and a literal (``True``,
+``1``) is a type of its own. The public functions therefore only convert their arguments
+(``float(s)``, ``use_hint != 0``) and call the implementation, which is compiled once for
+``(P, float, ...)`` and shared by every caller, compiled or not; give them a C-contiguous
+float64 array ``P`` (``pack()`` returns one) so that the array type is shared too.
+
 Layout of ``P`` (indices are the module constants):
 
 ==================  =================================================================
@@ -216,8 +222,7 @@ def _spline(P, s):
 
 
 @kernel
-def path_core(P, s):
-    """``(x, y, gamma, kappa, dkappa)`` of one pass, ``0 <= s <= P[LENGTH]``."""
+def _core(P, s):
     kind = P[KIND]
     if kind == LINE:
         return _line(P, s)
@@ -229,9 +234,7 @@ def path_core(P, s):
 
 
 @kernel
-def path_eval(P, s):
-    """``(x, y, gamma, kappa, dkappa)`` at any arc length ``s`` (m): laps on a closed path,
-    the end tangent past the ends of an open one, the whole line."""
+def _eval(P, s):
     kind = P[KIND]
     if kind == LINE:
         return _line(P, s)
@@ -241,16 +244,31 @@ def path_eval(P, s):
     L = P[LENGTH]
     if closed:
         lap = np.floor(s / L)
-        x, y, g, k, dk = path_core(P, s - lap * L)
+        x, y, g, k, dk = _core(P, s - lap * L)
         return x, y, g + lap * P[TURNING], k, dk
     if s < 0.0:
-        x, y, g, _, _ = path_core(P, 0.0)
+        x, y, g, _, _ = _core(P, 0.0)
         return x + s * math.cos(g), y + s * math.sin(g), g, 0.0, 0.0
     if s > L:
-        x, y, g, _, _ = path_core(P, L)
+        x, y, g, _, _ = _core(P, L)
         d = s - L
         return x + d * math.cos(g), y + d * math.sin(g), g, 0.0, 0.0
-    return path_core(P, s)
+    return _core(P, s)
+
+
+# The public functions only normalize their argument types (a literal ``True`` or an integer
+# ``s`` would otherwise compile every function below once more) and call the ones above.
+@kernel
+def path_core(P, s):
+    """``(x, y, gamma, kappa, dkappa)`` of one pass, ``0 <= s <= P[LENGTH]``."""
+    return _core(P, float(s))
+
+
+@kernel
+def path_eval(P, s):
+    """``(x, y, gamma, kappa, dkappa)`` at any arc length ``s`` (m): laps on a closed path,
+    the end tangent past the ends of an open one, the whole line."""
+    return _eval(P, float(s))
 
 
 @kernel
@@ -258,7 +276,7 @@ def path_eval_many(P, s_values):
     """:func:`path_eval` at each of ``s_values`` (1-D), rows ``(x, y, gamma, kappa, dkappa)``."""
     out = np.empty((s_values.shape[0], 5))
     for i in range(s_values.shape[0]):
-        x, y, g, k, dk = path_eval(P, s_values[i])
+        x, y, g, k, dk = _eval(P, float(s_values[i]))
         out[i, 0] = x
         out[i, 1] = y
         out[i, 2] = g
@@ -270,14 +288,14 @@ def path_eval_many(P, s_values):
 # -- projection ------------------------------------------------------------------------------
 @kernel
 def _projection(P, px, py, s):
-    x, y, g, k, dk = path_eval(P, s)
+    x, y, g, k, dk = _eval(P, s)
     e = -math.sin(g) * (px - x) + math.cos(g) * (py - y)
     return s, e, g, k, dk
 
 
 @kernel
 def _dist2(P, px, py, s):
-    x, y, _, _, _ = path_eval(P, s)
+    x, y, _, _, _ = _eval(P, s)
     return (px - x) ** 2 + (py - y) ** 2
 
 
@@ -307,7 +325,7 @@ def _nearest_sample(P, px, py, lo, hi, num):
 def _newton(P, px, py, s, lo, hi):
     """Minimize ``|p - c(s)|^2 / 2`` on ``[lo, hi]`` from ``s``; ``ok`` if it settled inside."""
     for _ in range(NEWTON_ITERATIONS):
-        x, y, g, k, _ = path_eval(P, s)
+        x, y, g, k, _ = _eval(P, s)
         dx, dy = px - x, py - y
         c, sn = math.cos(g), math.sin(g)
         along = c * dx + sn * dy  # -g'(s)
@@ -328,27 +346,33 @@ def _newton(P, px, py, s, lo, hi):
 
 
 @kernel
-def _finite_project(P, px, py, s_hint, use_hint):
-    """Newton in ``s_hint +- search_window`` (or from the nearest of the global samples),
-    restarted from the nearest of :data:`FALLBACK_SAMPLES` if it does not settle."""
-    L = P[LENGTH]
-    if use_hint:
-        s0 = s_hint
-        lo, hi = s0 - P[SEARCH_WINDOW], s0 + P[SEARCH_WINDOW]
-    else:
-        n = max(GLOBAL_SAMPLES, int(L / GLOBAL_SPACING))
-        s0 = _nearest_sample(P, px, py, 0.0, L, n + 1)
-        step = L / n
-        lo, hi = s0 - 2 * step, s0 + 2 * step
-        if P[CLOSED] == 0.0:
-            if s0 <= 0:
-                lo = -math.inf
-            if s0 >= L:
-                hi = math.inf
+def _settle(P, px, py, s0, lo, hi):
+    """Newton from ``s0`` in ``[lo, hi]``, restarted from the nearest of
+    :data:`FALLBACK_SAMPLES` samples of ``[lo, hi]`` if it does not settle inside."""
     s, ok = _newton(P, px, py, s0, lo, hi)
     if not ok:
-        s, _ = _newton(P, px, py, _nearest_sample(P, px, py, lo, hi, FALLBACK_SAMPLES), lo, hi)
+        start = _nearest_sample(P, px, py, lo, hi, np.int64(FALLBACK_SAMPLES))  # int64, not a literal
+        s, _ = _newton(P, px, py, start, lo, hi)
     return _projection(P, px, py, s)
+
+
+@kernel
+def _finite_project(P, px, py, s_hint, use_hint):
+    """Newton in ``s_hint +- search_window``, or from the nearest of the samples of the whole
+    path every :data:`GLOBAL_SPACING` (at least :data:`GLOBAL_SAMPLES`) without a hint."""
+    if use_hint:
+        return _settle(P, px, py, s_hint, s_hint - P[SEARCH_WINDOW], s_hint + P[SEARCH_WINDOW])
+    L = P[LENGTH]
+    n = max(GLOBAL_SAMPLES, int(L / GLOBAL_SPACING))
+    s0 = _nearest_sample(P, px, py, 0.0, L, n + 1)
+    step = L / n
+    lo, hi = s0 - 2 * step, s0 + 2 * step
+    if P[CLOSED] == 0.0:
+        if s0 <= 0:
+            lo = -math.inf
+        if s0 >= L:
+            hi = math.inf
+    return _settle(P, px, py, s0, lo, hi)
 
 
 @kernel
@@ -367,21 +391,18 @@ def _circle_project(P, px, py, s_hint, use_hint):
         s = s0 + lap * np.rint((ref - s0) / lap)
         return s, d * (R - r), a0 + d * s / R + d * math.pi / 2, d / R, 0.0
     # open arc: the polar candidate nearest the arc, or the tangent extension past an end
-    L = P[LENGTH]
+    L, w = P[LENGTH], P[SEARCH_WINDOW]
     s = s0 - lap * math.floor(s0 / lap)  # in [0, lap)
     if s > L:
         s = L if (s - L) < (lap - s) else 0.0
-        return _finite_project(P, px, py, s, True)  # Newton along the end extension
-    if use_hint and abs(s - s_hint) > P[SEARCH_WINDOW]:
-        return _finite_project(P, px, py, s_hint, True)
+        return _settle(P, px, py, s, s - w, s + w)  # Newton along the end extension
+    if use_hint and abs(s - s_hint) > w:
+        return _settle(P, px, py, s_hint, s_hint - w, s_hint + w)
     return _projection(P, px, py, s)
 
 
 @kernel
-def path_project(P, px, py, s_hint, use_hint):
-    """Closest point of the path to ``(px, py)``: ``(s, e, gamma, kappa, dkappa)`` with the
-    signed cross-track error ``e = n(s) . (p - c(s))``; ``use_hint`` keeps the search local
-    around ``s_hint`` (ignored by the line, whose projection is global)."""
+def _project(P, px, py, s_hint, use_hint):
     kind = P[KIND]
     if kind == LINE:
         g = P[HEADER + 2]
@@ -394,13 +415,21 @@ def path_project(P, px, py, s_hint, use_hint):
 
 
 @kernel
+def path_project(P, px, py, s_hint, use_hint):
+    """Closest point of the path to ``(px, py)``: ``(s, e, gamma, kappa, dkappa)`` with the
+    signed cross-track error ``e = n(s) . (p - c(s))``; ``use_hint`` (true or false) keeps the
+    search local around ``s_hint`` (ignored by the line, whose projection is global)."""
+    return _project(P, float(px), float(py), float(s_hint), use_hint != 0)
+
+
+@kernel
 def path_call(P, op, a, b, s_hint, use_hint):
     """The entry point of the Python methods: :func:`path_eval` at ``s = a`` (``op =``
     :data:`OP_EVAL`), :func:`path_core` at ``a`` (:data:`OP_CORE`) or :func:`path_project` of
     ``(a, b)`` (:data:`OP_PROJECT`). Call with ``int, float, float, float, bool`` so that one
     compiled version serves every path."""
     if op == OP_EVAL:
-        return path_eval(P, a)
+        return _eval(P, a)
     if op == OP_CORE:
-        return path_core(P, a)
-    return path_project(P, a, b, s_hint, use_hint)
+        return _core(P, a)
+    return _project(P, a, b, s_hint, use_hint)
