@@ -239,6 +239,9 @@ def test_kernels_run_inside_another_compiled_function():
             hint = pr.s
     line = StraightLine((1.0, 2.0), 0.4)
     _assert_same(_track(line.pack(), np.array([[3.0, -1.0]]), 0.0)[0, :5], line.project([3.0, -1.0]), "line")
+    # called with a literal True from compiled code and with a bool from Python: one
+    # compiled implementation serves both (a literal is a type of its own to numba)
+    assert len(kernels._project.signatures) == 1 and len(kernels._eval.signatures) == 1
 
 
 # -- frozen parameter objects, pack(), paths written in Python ---------------------------------
