@@ -28,16 +28,16 @@ float64 array ``P`` (``pack()`` returns one) so that the array type is shared to
 
 Layout of ``P`` (indices are the module constants):
 
-==================  =================================================================
-``P[KIND]``         kind code: :data:`LINE` 0, :data:`CIRCLE` 1, :data:`POLYLINE` 2,
-                    :data:`SPLINE` 3 (also :class:`~snakepath.paths.CustomPath`)
-``P[CLOSED]``       1.0 for a closed path (loops), else 0.0
-``P[LENGTH]``       length ``L``, m (``inf`` for the line)
-``P[TURNING]``      ``gamma(L) - gamma(0)``, rad (0 for the line)
-``P[SEARCH_WINDOW]`` half-width of the local projection search, m (``inf`` for the line)
-``P[TRACKED]``      1.0 when the projection needs the hint to stay on a branch, else 0.0
-``P[HEADER:]``      kind-specific data, below
-==================  =================================================================
+=====================  ==============================================================
+``P[KIND]``            kind code: :data:`LINE` 0, :data:`CIRCLE` 1, :data:`POLYLINE` 2,
+                       :data:`SPLINE` 3 (also :class:`~snakepath.paths.CustomPath`)
+``P[CLOSED]``          1.0 for a closed path (loops), else 0.0
+``P[LENGTH]``          length ``L``, m (``inf`` for the line)
+``P[TURNING]``         ``gamma(L) - gamma(0)``, rad (0 for the line)
+``P[SEARCH_WINDOW]``   half-width of the local projection search, m (``inf`` for the line)
+``P[TRACKED]``         1.0 when the projection needs the hint to stay on a branch, else 0.0
+``P[HEADER:]``         kind-specific data, below
+=====================  ==============================================================
 
 - line: ``x0, y0, angle`` (origin, direction in rad);
 - circle: ``cx, cy, R, d, start_angle, sweep`` (``d = +1`` counter-clockwise, ``-1``
