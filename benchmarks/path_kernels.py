@@ -168,12 +168,15 @@ paths = [sp.StraightLine(), sp.Circle((0.0, 0.0), 2.0),
          sp.Polyline([[0, 0], [4, 0], [4, 3]], corner_radius=1.0),
          sp.CubicSplinePath([[0, 0], [1, 1], [2, 0], [3, 1]])]
 t1 = time.perf_counter()
+sp.kernels.wrap_angle(0.5)  # a tiny cached kernel: numba's one-time start, whatever it loads
+t_numba = time.perf_counter() - t1
+t1 = time.perf_counter()
 paths[0].project([1.0, 1.0])
 t_first = time.perf_counter() - t1
 for p in paths:
     p.project([1.0, 0.5], 0.5), p.frame(0.3), p.sample(10)
 t_all = time.perf_counter() - t1
-print(json.dumps({"import": t_import, "first_project": t_first, "all_kinds": t_all}))
+print(json.dumps({"import": t_import, "numba": t_numba, "first_project": t_first, "all_kinds": t_all}))
 """
 
 
@@ -188,12 +191,15 @@ def startup_table():
     with tempfile.TemporaryDirectory() as cache:
         cold, warm, warm2 = run(cache), run(cache), run(cache)
     print("## Start-up in a fresh interpreter (s)\n")
-    print("`import snakepath.paths` (imports the whole package), then the first `project` (line), then")
-    print("`project`, `frame` and `sample` on a line, a circle, a polyline and a spline.\n")
-    print("| Numba cache | import snakepath.paths | first project | first calls, every kind |")
-    print("|---|---:|---:|---:|")
+    print("`import snakepath.paths` (imports the whole package); the first call of a tiny cached kernel")
+    print("(numba's one-time start in a process); then the first `project` (line: loads or compiles")
+    print("`path_call`), then `project`, `frame` and `sample` on a line, a circle, a polyline and a")
+    print("spline (adds `path_eval_many`).\n")
+    print("| Numba cache | import snakepath.paths | numba start | first project | first calls, every kind |")
+    print("|---|---:|---:|---:|---:|")
     for label, r in (("empty (compiles)", cold), ("warm (loads)", warm), ("warm, again", warm2)):
-        print(f"| {label} | {r['import']:.3f} | {r['first_project']:.3f} | {r['all_kinds']:.3f} |")
+        cells = [r[key] for key in ("import", "numba", "first_project", "all_kinds")]
+        print(f"| {label} | " + " | ".join(f"{v:.3f}" for v in cells) + " |")
     print()
 
 
