@@ -21,6 +21,7 @@ from ..control.base import UnsupportedByKernels
 from ..control.kernels import D_BETA_SUM
 from ..control.law import KernelController
 from ..model.kernels import FastModel, make_work, pack_robot, supports
+from ..paths import packable
 from .integrator import N_STATS, STEP_TOO_SMALL, make_integrator, sample_grid
 from .loop import (
     BETA_VANISHED,
@@ -67,14 +68,6 @@ def _friction_reason(robot, who: str) -> str | None:
     return None
 
 
-def _pack_path(path):
-    if hasattr(path, "pack"):
-        return path.pack()
-    from ..paths.kernels import pack_path  # TEMPORARY until every path has pack()
-
-    return pack_path(path)
-
-
 def why_not(plant, controller, options=None) -> str | None:
     """Why the compiled engine cannot run this closed loop exactly, or None when it can.
 
@@ -111,9 +104,7 @@ def why_not(plant, controller, options=None) -> str | None:
     except UnsupportedByKernels as exc:
         return str(exc)
     path = controller.guidance.path
-    try:
-        _pack_path(path)
-    except (UnsupportedByKernels, TypeError, AttributeError, NotImplementedError):
+    if not packable(path):
         return f"path {type(path).__name__} is written in Python (no packed form)"
     return None
 
@@ -143,7 +134,7 @@ class CompiledLoop:
         self.pp = pack_robot(plant)
         self.pc = pack_robot(controller.model)
         self.C = np.array(controller.packed)
-        self.P = np.ascontiguousarray(_pack_path(controller.guidance.path), dtype=np.float64)
+        self.P = np.ascontiguousarray(controller.guidance.path.pack(), dtype=np.float64)
         self.work = make_work(plant.n_links)
         self.D = np.zeros(N_D)
         self.D[D_MAX_STATE] = max_state
