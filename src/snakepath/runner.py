@@ -34,7 +34,9 @@ def simulate(
     controller = scenario.build_controller(plant)
     x0, xdot0 = scenario.initial_state()
     sim = scenario.simulation
-    options = SolverOptions(method=sim.method, rtol=sim.rtol, atol=sim.atol, sample_dt=sim.sample_dt)
+    options = SolverOptions(
+        method=sim.method, rtol=sim.rtol, atol=sim.atol, sample_dt=sim.sample_dt, max_state=sim.max_state
+    )
     try:
         choose_engine(plant, controller, options, engine)
     except ValueError as exc:

@@ -285,6 +285,9 @@ class SimulationSpec(_Section):
     #: else the readable reference; "fast" insists (an error
     #: when it does not cover the run); "reference" forces the NumPy model with SciPy.
     engine: Literal["auto", "fast", "reference"] = "auto"
+    #: divergence guard: the run stops with status "diverged" once a joint angle or a velocity
+    #: (the compiled engine) or any state (the readable engine) exceeds it in magnitude
+    max_state: Positive = 1e6
 
 
 class Scenario(_Section):

@@ -39,7 +39,7 @@ _LABELS = ("name", "description")
 def run_key(scenario, engine: str | None = None) -> str:
     """SHA-256 hex digest of what a run computes: the scenario minus its labels, the engine
     asked for (None: the scenario's own ``simulation.engine``) and the package version."""
-    from . import __version__
+    from ._version import __version__
 
     data = {k: v for k, v in scenario.to_dict().items() if k not in _LABELS}
     payload = {"scenario": data, "engine": engine or data["simulation"]["engine"], "version": __version__}

@@ -35,7 +35,7 @@ from .runner import simulate
 from .scenario import Scenario
 from .sim import Result
 
-__all__ = ["MAX_ATTEMPTS", "FailedRun", "StoredRun", "default_workers", "simulate_many"]
+__all__ = ["MAX_ATTEMPTS", "FailedRun", "StoredRun", "SummarizedRun", "default_workers", "simulate_many"]
 
 #: attempts a run gets when its worker process dies under it (one retry)
 MAX_ATTEMPTS = 2
@@ -90,12 +90,44 @@ class StoredRun:
             out["error"] = self.record["error"]
         return out
 
+    @property
+    def summary(self) -> dict | None:
+        """What ``summarize`` returned for the run when it was computed (None: not given)."""
+        return self.record.get("summary")
 
-def _run_one(index: int, scenario: Scenario, engine: str | None):
+
+@dataclass(frozen=True)
+class SummarizedRun:
+    """A run reduced, in its worker, to what a study keeps: ``simulate_many(summarize=...)``.
+
+    ``metrics()`` is the run's :meth:`~snakepath.sim.Result.metrics`, ``summary`` what
+    ``summarize(scenario, result)`` returned (a JSON-able dict); no arrays travel back.
+    """
+
+    index: int
+    status: str
+    message: str
+    run_metrics: dict
+    summary: dict
+    metadata: dict
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "completed"
+
+    def metrics(self) -> dict:
+        return dict(self.run_metrics)
+
+
+def _run_one(index: int, scenario: Scenario, engine: str | None, summarize: Callable | None = None):
     """``(result or FailedRun, wall time in s)``; never raises for a failing run."""
     start = time.perf_counter()
     try:
         result = simulate(scenario, engine=engine)
+        if summarize is not None:
+            summary = summarize(scenario, result)
+            keep = {k: result.metadata[k] for k in ("engine", "engine_reason") if k in result.metadata}
+            result = SummarizedRun(index, result.status, result.message, result.metrics(), summary, keep)
     except Exception as exc:  # reported in the list, not raised: one bad run must not lose the rest
         result = FailedRun(index, scenario.name, type(exc).__name__, str(exc), traceback.format_exc())
     return result, time.perf_counter() - start
@@ -118,7 +150,8 @@ def simulate_many(
     progress: bool = False,
     store=None,
     on_result: Callable | None = None,
-) -> list[Result | FailedRun | StoredRun]:
+    summarize: Callable | None = None,
+) -> list[Result | FailedRun | StoredRun | SummarizedRun]:
     """Run every scenario; return results in input order.
 
     Parameters
@@ -139,6 +172,13 @@ def simulate_many(
     on_result : callable, optional
         ``on_result(index, result, wall_time_s)`` in this process as each new run finishes,
         in finishing order.
+    summarize : callable, optional
+        ``summarize(scenario, result) -> dict``, called in the worker right after each run
+        (a module-level function, so that it pickles): the run's place then holds a
+        :class:`SummarizedRun` instead of the :class:`~snakepath.sim.Result`, so a study of
+        thousands of runs never holds their arrays, and the dict is kept in the store record
+        under ``"summary"`` (a :class:`StoredRun` gives it back as ``.summary``). A
+        ``summarize`` that raises makes the run a :class:`FailedRun`.
     """
     from .store import run_key
 
@@ -172,14 +212,14 @@ def simulate_many(
 
     try:
         if client is not None:
-            _on_dask(client, scenarios, todo, engine, finished)
+            _on_dask(client, scenarios, todo, engine, finished, summarize)
         else:
             n = default_workers() if workers is None else int(workers)
             if n == 1 or len(todo) <= 1:
                 for i in todo:
-                    finished(i, *_run_one(i, scenarios[i], engine))
+                    finished(i, *_run_one(i, scenarios[i], engine, summarize))
             else:
-                _on_processes(scenarios, todo, min(n, len(todo)), engine, finished)
+                _on_processes(scenarios, todo, min(n, len(todo)), engine, finished, summarize)
     finally:
         if bar is not None:
             bar.close()
@@ -191,20 +231,20 @@ def simulate_many(
 
 
 def _record(key: str, scenario: Scenario, engine, result, seconds: float) -> dict:
-    from . import __version__
+    from ._version import __version__
 
     error = None
     if isinstance(result, FailedRun):
         error = f"{result.error_type}: {result.message}"
     metrics = {k: v for k, v in result.metrics().items() if k not in ("status", "error")}
-    if isinstance(result, Result) and result.message and not result.ok:
+    if isinstance(result, Result | SummarizedRun) and result.message and not result.ok:
         error = result.message
-    return {
+    record = {
         "key": key,
         "name": scenario.name,
         "scenario": scenario.to_dict(),
         "engine": engine or scenario.simulation.engine,
-        "engine_used": result.metadata.get("engine") if isinstance(result, Result) else None,
+        "engine_used": result.metadata.get("engine") if isinstance(result, Result | SummarizedRun) else None,
         "version": __version__,
         "status": result.status,
         "metrics": metrics,
@@ -212,6 +252,9 @@ def _record(key: str, scenario: Scenario, engine, result, seconds: float) -> dic
         "attempts": getattr(result, "attempts", 1),
         "wall_time_s": seconds,
     }
+    if isinstance(result, SummarizedRun):
+        record["summary"] = result.summary
+    return record
 
 
 # -- local processes ------------------------------------------------------------------------
@@ -226,7 +269,7 @@ class _Worker:
         self.task: int | None = None
 
 
-def _on_processes(scenarios, todo, n_workers, engine, finished) -> None:
+def _on_processes(scenarios, todo, n_workers, engine, finished, summarize=None) -> None:
     ctx = multiprocessing.get_context()
     pending = deque(todo)
     deaths = dict.fromkeys(todo, 0)
@@ -236,7 +279,7 @@ def _on_processes(scenarios, todo, n_workers, engine, finished) -> None:
         while pending:
             i = pending.popleft()
             try:
-                worker.conn.send((i, scenarios[i], engine))
+                worker.conn.send((i, scenarios[i], engine, summarize))
             except OSError:  # the worker died before it got the task: it goes back in line
                 pending.appendleft(i)
                 return False
@@ -335,8 +378,8 @@ def _worker_main(conn, parent_pid: int) -> None:
             return
         if task is None:
             return
-        i, scenario, engine = task
-        result = _run_one(i, scenario, engine)
+        i, scenario, engine, summarize = task
+        result = _run_one(i, scenario, engine, summarize)
         try:
             conn.send((i, result))
         except (OSError, EOFError):
@@ -371,10 +414,10 @@ def _die_with_parent(parent_pid: int) -> None:
 # -- Dask -----------------------------------------------------------------------------------
 
 
-def _on_dask(client, scenarios: Sequence[Scenario], todo, engine, finished) -> None:
+def _on_dask(client, scenarios: Sequence[Scenario], todo, engine, finished, summarize=None) -> None:
     from dask.distributed import as_completed
 
-    futures = {client.submit(_run_one, i, scenarios[i], engine, pure=False): i for i in todo}
+    futures = {client.submit(_run_one, i, scenarios[i], engine, summarize, pure=False): i for i in todo}
     for fut in as_completed(list(futures)):
         i = futures[fut]
         try:

@@ -1,0 +1,259 @@
+"""``snakepath robustness``: how each controller copes with a ground it does not know
+(:mod:`snakepath.robustness`, docs/robust.md).
+
+    snakepath robustness [SCENARIO.toml] --controllers vhc,vhc-robust,classic-los --out DIR
+        [--samples N] [--seed S] [--workers N | --dask ADDRESS] [--t-final T] [--quiet] [--force]
+
+Writes ``robustness.csv`` (one row per run), ``robustness.json`` (the study, the per-controller
+summary and the rows), ``report.md`` (the tables) and ``heatmap-CONTROLLER.png`` (one map per
+controller). Every run is recorded in ``DIR/runs.jsonl`` the moment it finishes, so the same
+command after a kill or Ctrl-C computes only what is missing.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import sys
+import time
+
+#: the controllers of the study when --controllers is not given (those this version has)
+DEFAULT_CONTROLLERS = ("vhc", "vhc-robust", "classic-los")
+REPORT_FILES = ("robustness.csv", "robustness.json", "report.md")
+
+
+def _numbers(text: str, option: str, *, count: int | None = None) -> list[float]:
+    from .common import UserError
+
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise UserError(f"{option}: expected comma-separated numbers (got {text!r})") from None
+    if not values or not all(math.isfinite(v) and v > 0 for v in values):
+        raise UserError(f"{option}: expected finite numbers > 0 (got {text!r})")
+    if count is not None and len(values) != count:
+        raise UserError(f"{option}: expected {count} comma-separated numbers (got {text!r})")
+    return values
+
+
+def _controllers(text: str | None) -> list[str]:
+    from ..robustness import controller_types
+    from .common import UserError
+
+    known = controller_types()
+    if text is None:
+        return [c for c in DEFAULT_CONTROLLERS if c in known]
+    names = [c.strip() for c in text.split(",") if c.strip()]
+    if not names:
+        raise UserError(f"--controllers: give one or more of {', '.join(known)} (comma-separated)")
+    for name in names:
+        if name not in known:
+            raise UserError(f"--controllers: unknown controller {name!r}; choose from {', '.join(known)}")
+    return list(dict.fromkeys(names))
+
+
+def _optional_pair(text: str | None, option: str, default):
+    if text is None:
+        return default
+    if text.strip().lower() == "none":
+        return None
+    return tuple(_numbers(text, option, count=2))
+
+
+def cmd_robustness(args) -> int:
+    import matplotlib.pyplot as plt
+
+    from .. import robustness as study
+    from ..store import STORE_FILE, RunStore, run_key
+    from ..sweep import simulate_many
+    from .common import (
+        MANIFEST,
+        UserError,
+        atomic_write_text,
+        check_out,
+        load_scenario,
+        out_dir,
+        ownership_problem,
+        refuse,
+        with_t_final,
+        write_manifest,
+    )
+    from .sweep import connect_dask
+
+    controllers = _controllers(args.controllers)
+    if args.samples < 0:
+        raise UserError(f"--samples must be >= 0 (got {args.samples})")
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers must be >= 1 (got {args.workers})")
+    if args.workers is not None and args.dask:
+        raise UserError("--workers and --dask exclude each other: the Dask cluster has its own workers")
+    grid = sorted(set(_numbers(args.grid, "--grid")))
+    masses = sorted(set(_numbers(args.masses, "--masses")))
+    coulomb = _optional_pair(args.coulomb, "--coulomb", study.COULOMB_MU)
+    notes = []
+    if args.friction_step is not None and args.friction_step.strip().lower() != "none":
+        if not study.terrain_supported():
+            raise UserError("--friction-step: this version of snakepath has no [terrain] section; give none")
+    default_step = study.FRICTION_STEP if study.terrain_supported() else None
+    if default_step is None and args.friction_step is None:
+        notes.append("the friction step is left out: this version of snakepath has no [terrain] section")
+    step = _optional_pair(args.friction_step, "--friction-step", default_step)
+    base = with_t_final(load_scenario(args.scenario), args.t_final)
+    t_final = base.simulation.t_final
+    if step is not None and not step[0] < t_final:
+        raise UserError(
+            f"--friction-step: the step at t = {step[0]:g} s must come before the end of the run "
+            f"(t_final = {t_final:g} s); give an earlier time or none"
+        )
+    cases = study.study_cases(args.samples, args.seed, grid=grid, masses=masses, coulomb=coulomb, step=step)
+    runs = []
+    for case in cases:
+        for controller in controllers:
+            try:
+                runs.append((controller, case, study.case_scenario(base, controller, case)))
+            except ValueError as exc:
+                raise UserError(str(exc)) from None
+    files = [*REPORT_FILES, *(f"heatmap-{c}.png" for c in controllers)]
+    target = check_out(args.out)
+    problem = ownership_problem(target, "robustness", own={STORE_FILE, MANIFEST, *files})
+    if problem and not args.force:
+        refuse(target, problem, "--out")
+    out = out_dir(args.out)
+    store = RunStore.in_folder(out)
+    stored = sum(1 for _, _, sc in runs if run_key(sc) in store)
+    if stored and not args.quiet:
+        print(f"resuming: {stored} of {len(runs)} runs already in {out / STORE_FILE}", file=sys.stderr)
+    client = connect_dask(args.dask, args.dask_timeout) if args.dask else None
+    seconds: dict[int, float] = {}
+    start = time.perf_counter()
+    try:
+        results = simulate_many(
+            [sc for _, _, sc in runs], workers=args.workers, client=client, store=store,
+            progress=not args.quiet and sys.stderr.isatty(), summarize=study.judge,
+            on_result=lambda i, result, s: seconds.__setitem__(i, s),
+        )  # fmt: skip
+    finally:
+        if client is not None:
+            client.close()
+    wall = time.perf_counter() - start
+    rows = [
+        study.row(c, case, result, seconds.get(i))
+        for i, ((c, case, _), result) in enumerate(zip(runs, results, strict=True))
+    ]
+    nominal = study.nominal_model(base)
+    viscous = (nominal["friction"] or {}).get("viscous") or {}
+    info = {
+        "scenario": base.name,
+        "controllers": controllers,
+        "t_final_s": t_final,
+        "model_ct": viscous.get("ct"),
+        "model_cn": viscous.get("cn"),
+        "model_mass_kg": nominal["mass"],
+        "grid_scales": grid,
+        "mass_scales": masses,
+        "grid_cells": len(grid) ** 2 * len(masses),
+        "samples": args.samples,
+        "seed": args.seed,
+        "coulomb_mu": list(coulomb) if coulomb else None,
+        "coulomb_smoothing_mps": study.COULOMB_SMOOTHING if coulomb else None,
+        "friction_step": list(step) if step else None,
+        "bound_rad": study.BOUND_RAD,
+        "recovery_within_s": study.RECOVERY_WITHIN_S,
+        "runs": len(runs),
+        "runs_from_store": stored,
+        "wall_time_s": wall,
+        "notes": notes,
+    }
+    summary = study.summarize_study(rows)
+    buffer = io.StringIO(newline="")
+    writer = csv.DictWriter(buffer, fieldnames=list(study.COLUMNS))
+    writer.writeheader()
+    writer.writerows(rows)
+    atomic_write_text(out / "robustness.csv", buffer.getvalue())
+    document = {"study": info, "summary": summary, "runs": rows}
+    atomic_write_text(out / "robustness.json", json.dumps(document, indent=2, allow_nan=False) + "\n")
+    atomic_write_text(out / "report.md", study.report_markdown(rows, info))
+    for controller in controllers:
+        fig = study.heatmap(rows, controller, t_final, title=f"{controller} on scenario {base.name!r}")
+        tmp = out / f".heatmap-{controller}.png.partial"
+        try:
+            fig.savefig(tmp, dpi=110, format="png")
+            tmp.replace(out / f"heatmap-{controller}.png")
+        finally:
+            plt.close(fig)
+            tmp.unlink(missing_ok=True)
+    write_manifest(out, "robustness", [STORE_FILE, *files])
+    if not args.quiet:
+        for note in notes:
+            print(f"note: {note}", file=sys.stderr)
+    print(_summary_lines(summary))
+    print(
+        f"{len(runs)} runs ({len(runs) - stored} computed, {stored} from {STORE_FILE}) in {wall:.1f} s wall; "
+        f"wrote {out / 'report.md'}, robustness.csv, robustness.json and {len(controllers)} heatmaps"
+    )
+    errors = [r for r in rows if r["outcome"] == "failed" and r["bounded"] is None]
+    if errors:
+        print(f"{len(errors)} of {len(rows)} runs raised instead of finishing (see report.md)", file=sys.stderr)
+    return 1 if errors else 0
+
+
+def _summary_lines(summary: dict) -> str:
+    from ..comparison.compare import format_cell
+    from ..robustness import SUMMARY_COLUMNS
+
+    shown = SUMMARY_COLUMNS[:6]
+    lines = ["| controller | " + " | ".join(t for _, t in shown) + " |", "|---|" + "---|" * len(shown)]
+    for controller, s in summary.items():
+        lines.append(f"| {controller} | " + " | ".join(format_cell(s[k]) for k, _ in shown) + " |")
+    return "\n".join(lines)
+
+
+def add_subcommands(sub) -> None:
+    from .sweep import DEFAULT_DASK_TIMEOUT_S
+
+    p = sub.add_parser(
+        "robustness",
+        help="each controller on many plants its model does not match: report.md, CSV, JSON, heatmaps",
+    )
+    p.add_argument(
+        "scenario", nargs="?", metavar="SCENARIO.toml", help="base scenario (default: the paper's)"
+    )
+    p.add_argument(
+        "--controllers", default=None, metavar="NAME,NAME",
+        help=f"comma-separated controller types (default: {','.join(DEFAULT_CONTROLLERS)}, those present)",
+    )  # fmt: skip
+    p.add_argument(
+        "--out", default="out/robustness",
+        help="output folder; holds runs.jsonl, so the same command resumes (default: out/robustness)",
+    )  # fmt: skip
+    p.add_argument("--samples", type=int, default=20, help="random plants besides the grid (default: 20)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random plants (default: 0)")
+    p.add_argument(
+        "--grid", default="0.3,0.5,1,2,3", metavar="S,S",
+        help="scales of c_t and of c_n on the grid (default: 0.3,0.5,1,2,3)",
+    )  # fmt: skip
+    p.add_argument(
+        "--masses", default="0.8,1,1.2", metavar="S,S", help="link-mass scales on the grid (default: 0.8,1,1.2)"
+    )
+    p.add_argument(
+        "--coulomb", default=None, metavar="MU_T,MU_N",
+        help="Coulomb friction added to the nominal ground, or none (default: 0.05,0.15)",
+    )  # fmt: skip
+    p.add_argument(
+        "--friction-step", default=None, metavar="T,FACTOR",
+        help="from time T the plant's friction is FACTOR times larger, or none (default: 150,4)",
+    )  # fmt: skip
+    p.add_argument("--t-final", type=float, default=None, help="override simulation.t_final, s")
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: usable cores)")
+    p.add_argument("--dask", metavar="ADDRESS", default=None, help="run on this Dask scheduler instead")
+    p.add_argument(
+        "--dask-timeout", type=float, default=DEFAULT_DASK_TIMEOUT_S, metavar="S",
+        help=f"give up connecting to --dask after S seconds (default: {DEFAULT_DASK_TIMEOUT_S:g})",
+    )  # fmt: skip
+    p.add_argument(
+        "--force", action="store_true", help="use a folder that holds files snakepath did not write"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no notes")
+    p.set_defaults(func=cmd_robustness)
