@@ -426,9 +426,8 @@ def _cell_text(r: dict | None) -> str:
 def outcome_grid_table(rows: list[dict], controller: str, mass_scale: float) -> str:
     """A markdown table of one controller's grid at one mass scale: c_n scale down, c_t scale
     across; each cell the convergence time, or the outcome (final |e| when bounded)."""
-    grid = [
-        r for r in rows if r["controller"] == controller and r["case"] == "grid" and r["mass_scale"] == mass_scale
-    ]  # fmt: skip
+    grid = [r for r in rows if r["controller"] == controller and r["case"] == "grid"]
+    grid = [r for r in grid if r["mass_scale"] == mass_scale]
     cts = sorted({r["ct_scale"] for r in grid})
     cns = sorted({r["cn_scale"] for r in grid})
     cell = {(r["ct_scale"], r["cn_scale"]): r for r in grid}
@@ -445,7 +444,8 @@ def report_markdown(rows: list[dict], study: dict) -> str:
         f"# Robustness to the ground: scenario `{study['scenario']}`, {study['t_final_s']:g} s per run",
         "",
         "The controller's model is the nominal robot "
-        f"(c_t = {study['model_ct']:g}, c_n = {study['model_cn']:g}, link mass {study['model_mass_kg']:g} kg); "
+        f"(c_t = {study['model_ct']:g}, c_n = {study['model_cn']:g}, "
+        f"link mass {study['model_mass_kg']:g} kg); "
         "only the plant changes. "
         f"Grid: c_t, c_n scales {', '.join(f'{s:g}' for s in study['grid_scales'])} x mass scales "
         f"{', '.join(f'{s:g}' for s in study['mass_scales'])} ({study['grid_cells']} cells); "

@@ -195,7 +195,9 @@ def cmd_robustness(args) -> int:
     )
     errors = [r for r in rows if r["outcome"] == "failed" and r["bounded"] is None]
     if errors:
-        print(f"{len(errors)} of {len(rows)} runs raised instead of finishing (see report.md)", file=sys.stderr)
+        print(
+            f"{len(errors)} of {len(rows)} runs raised instead of finishing (see report.md)", file=sys.stderr
+        )
     return 1 if errors else 0
 
 
@@ -235,7 +237,10 @@ def add_subcommands(sub) -> None:
         help="scales of c_t and of c_n on the grid (default: 0.3,0.5,1,2,3)",
     )  # fmt: skip
     p.add_argument(
-        "--masses", default="0.8,1,1.2", metavar="S,S", help="link-mass scales on the grid (default: 0.8,1,1.2)"
+        "--masses",
+        default="0.8,1,1.2",
+        metavar="S,S",
+        help="link-mass scales on the grid (default: 0.8,1,1.2)",
     )
     p.add_argument(
         "--coulomb", default=None, metavar="MU_T,MU_N",
