@@ -16,7 +16,7 @@ from ..scenario import ScenarioError
 from .common import Parser, UserError
 
 #: modules of this package that register subcommands, in the order ``--help`` lists them
-SUBCOMMANDS = ("run", "compare", "sweep", "mujoco")
+SUBCOMMANDS = ("run", "compare", "sweep", "animate", "scenarios", "mujoco")
 
 __all__ = ["SUBCOMMANDS", "UserError", "build_parser", "main"]
 

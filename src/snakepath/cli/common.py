@@ -18,8 +18,32 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def load_scenario(path) -> Scenario:
-    return Scenario.paper() if path is None else Scenario.from_toml(path)
+def load_scenario(spec) -> Scenario:
+    """The paper's scenario for None, else a TOML file path or a shipped name (``circle``)."""
+    from ..scenarios import resolve
+
+    return Scenario.paper() if spec is None else resolve(spec)
+
+
+def progress_wanted(quiet: bool) -> bool:
+    """A progress bar only when not ``--quiet`` and stderr is a terminal (a redirected log gets
+    no carriage-return updates)."""
+    import sys
+
+    return not quiet and sys.stderr.isatty()
+
+
+def load_result(path):
+    """A saved ``result.npz``, or a one-line :class:`UserError`."""
+    from ..sim import Result
+
+    path = FilePath(path)
+    if not path.is_file():
+        raise UserError(f"no result file at {path}")
+    try:
+        return Result.load(path)
+    except (OSError, ValueError, KeyError) as exc:
+        raise UserError(f"{path}: not a snakepath result file ({exc})") from None
 
 
 def out_dir(path) -> FilePath:

@@ -32,12 +32,21 @@ def add_subcommands(subparsers) -> None:
     p.add_argument("--workers", type=int, default=2, help="parallel processes (default: 2)")
     p.add_argument("--json", action="store_true", help="print the table as a JSON list of objects")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument(
+        "--animate", nargs="?", const="compare.mp4", default=None, metavar="FILE",
+        help="every case racing on the same path in one video in the output folder (compare.mp4)",
+    )  # fmt: skip
+    p.add_argument(
+        "--view", nargs="?", const="compare.html", default=None, metavar="FILE",
+        help="every case in one HTML viewer in the output folder (compare.html)",
+    )  # fmt: skip
+    from .animate import add_animation_options
+
+    add_animation_options(p)
     p.set_defaults(func=cmd_compare)
 
 
 def cmd_compare(args) -> int:
-    import matplotlib.pyplot as plt
-
     from ..comparison.compare import figure, markdown_table, run_comparison
     from .common import UserError, load_scenario, out_dir, with_t_final
 
@@ -48,6 +57,12 @@ def cmd_compare(args) -> int:
             raise UserError(f"{name} must be finite numbers (got {values})")
     scenario = with_t_final(load_scenario(args.scenario), args.t_final)
     out = out_dir(args.out)
+    if args.animate:
+        from .animate import check_animation_target
+
+        check_animation_target(out / args.animate, args.speedup, args.fps)
+    if args.view and not args.view.lower().endswith((".html", ".htm")):
+        raise UserError(f"--view must name an .html file (got {args.view!r})")
     rows, traces = run_comparison(
         scenario,
         controllers=tuple(dict.fromkeys(args.controllers)),
@@ -55,6 +70,7 @@ def cmd_compare(args) -> int:
         headings=args.headings,
         workers=args.workers,
         progress=not (args.quiet or args.json),
+        keep_results=bool(args.animate or args.view),
     )
     table = markdown_table(rows)
     title = f"# Controllers compared on scenario `{scenario.name}` ({scenario.simulation.t_final:g} s)"
@@ -62,10 +78,43 @@ def cmd_compare(args) -> int:
     (out / "compare.json").write_text(json.dumps(rows, indent=2) + "\n")
     fig = figure(rows, traces, scenario)
     fig.savefig(out / "compare.png", dpi=120)
-    plt.close(fig)
+    extras = _write_extras(args, rows, traces, out)
     if args.json:
         print(json.dumps(rows))
     else:
         print(table)
         print(f"wrote {out / 'compare.md'}, {out / 'compare.json'}, {out / 'compare.png'}")
+        for path in extras:
+            print(f"wrote {path}")
     return 0 if all(r["status"] == "completed" for r in rows) else 1
+
+
+def _write_extras(args, rows, traces, out):
+    """Each case's ``runs/*.npz`` and the racing animation / viewer of ``--animate``/``--view``."""
+    if not (args.animate or args.view):
+        return []
+    results = [trace["result"] for trace in traces]
+    labels = []
+    for row in rows:
+        label = row["controller"]
+        if args.offsets or args.headings:
+            label += f" e0={row['initial_offset_m']:g} m, {row['initial_heading_rad']:g} rad"
+        labels.append(label)
+    runs = out / "runs"
+    runs.mkdir(exist_ok=True)
+    written = [
+        result.save(runs / f"{k:02d}-{label.split()[0]}.npz")
+        for k, (result, label) in enumerate(zip(results, labels, strict=True))
+    ]
+    if args.animate:
+        from .animate import write_animation
+
+        written.append(
+            write_animation(results, out / args.animate, labels, speedup=args.speedup, fps=args.fps,
+                            quiet=args.quiet)
+        )  # fmt: skip
+    if args.view:
+        from ..viz import viewer
+
+        written.append(viewer.write_html(results, out / args.view, labels=labels))
+    return written

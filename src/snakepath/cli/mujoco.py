@@ -62,11 +62,13 @@ def _robot_from(path):
     if path is None:
         return SnakeRobot.paper()
     try:
-        from ..scenario import Scenario, ScenarioError
+        from ..scenario import ScenarioError
     except ImportError:  # scenarios not available in this build
         _user_error("export-mjcf", "scenario files are not supported by this version; omit SCENARIO.toml")
     try:
-        scenario = Scenario.from_toml(path)
+        from ..scenarios import resolve
+
+        scenario = resolve(path)
     except ScenarioError as exc:
         _user_error("export-mjcf", str(exc))
     robot = scenario.robot

@@ -8,18 +8,41 @@ import time
 from pathlib import Path as FilePath
 
 from ..scenario import Scenario
-from .common import UserError, format_metrics, load_scenario, out_dir, with_t_final
+from .common import UserError, format_metrics, load_scenario, out_dir, progress_wanted, with_t_final
 
 
 def _simulate(scenario, quiet):
     from ..runner import simulate
 
-    return simulate(scenario, progress=not quiet)
+    return simulate(scenario, progress=progress_wanted(quiet))
 
 
-def _write_run_files(result, scenario, out: FilePath, *, summary=True):
-    import matplotlib.pyplot as plt
+def _check_extras(args, out):
+    """Check ``--animate``/``--view`` file names before simulating."""
+    from .animate import check_animation_target
 
+    if getattr(args, "animate", None):
+        check_animation_target(out / args.animate, args.speedup, args.fps)
+    if getattr(args, "view", None) and FilePath(args.view).suffix.lower() not in (".html", ".htm"):
+        raise UserError(f"--view must name an .html file (got {args.view!r})")
+
+
+def _write_extras(args, result, out) -> list[FilePath]:
+    """The ``--animate`` video and the ``--view`` page of a finished run."""
+    written = []
+    if getattr(args, "animate", None):
+        from .animate import write_animation
+
+        written.append(write_animation([result], out / args.animate, [result.controller],
+                                       speedup=args.speedup, fps=args.fps, quiet=args.quiet))  # fmt: skip
+    if getattr(args, "view", None):
+        from ..viz import viewer
+
+        written.append(viewer.write_html(result, out / args.view))
+    return written
+
+
+def _write_run_files(result, scenario, out: FilePath, *, summary=True, fmt="png", dpi=120):
     from ..viz import figures
 
     result.save(out / "result.npz")
@@ -28,25 +51,30 @@ def _write_run_files(result, scenario, out: FilePath, *, summary=True):
     (out / "metrics.json").write_text(json.dumps(result.metrics(), indent=2) + "\n")
     if summary:
         fig = figures.summary(result, path=scenario.path.build(), robot=scenario.build_plant())
-        fig.savefig(out / "summary.png", dpi=120)
-        plt.close(fig)
-        if scenario.path.type != "line" or scenario.speed is not None:  # issue 4 figures
+        figures.save_figure(fig, out / f"summary.{fmt}", dpi=dpi)
+        if scenario.path.type != "line" or scenario.speed is not None:  # curved paths, speed loops
             from ..viz import path_figures
 
-            path_figures.save_path_figures(result, out, scenario.path.build(), scenario.build_plant())
+            path_figures.save_path_figures(
+                result, out, scenario.path.build(), scenario.build_plant(), dpi=dpi, fmt=fmt
+            )
 
 
 def cmd_run(args) -> int:
     scenario = with_t_final(load_scenario(args.scenario), args.t_final)
     out = out_dir(args.out)
+    _check_extras(args, out)
     result = _simulate(scenario, args.quiet or args.json)
-    _write_run_files(result, scenario, out)
+    _write_run_files(result, scenario, out, fmt=args.format, dpi=args.dpi or 120)
+    extras = _write_extras(args, result, out)
     metrics = result.metrics()
     if args.json:
         print(json.dumps(metrics))
     else:
         print(format_metrics(metrics))
-        print(f"wrote {out / 'result.npz'}, {out / 'trajectory.csv'}, {out / 'summary.png'}")
+        print(f"wrote {out / 'result.npz'}, {out / 'trajectory.csv'}, {out / f'summary.{args.format}'}")
+        for path in extras:
+            print(f"wrote {path}")
         if not result.ok:
             print(f"run stopped early: {result.message}", file=sys.stderr)
     return 0 if result.ok else 1
@@ -57,13 +85,16 @@ def cmd_reproduce(args) -> int:
 
     scenario = with_t_final(load_scenario(args.scenario), args.t_final)
     out = out_dir(args.out)
+    _check_extras(args, out)
     start = time.perf_counter()
     result = _simulate(scenario, args.quiet)
     sim_seconds = time.perf_counter() - start
     _write_run_files(result, scenario, out, summary=False)
     written = figures.save_paper_figures(
-        result, out, path=scenario.path.build(), robot=scenario.build_plant()
-    )
+        result, out, path=scenario.path.build(), robot=scenario.build_plant(), dpi=args.dpi or 130,
+        fmt=args.format,
+    )  # fmt: skip
+    written += _write_extras(args, result, out)
     report = _report(scenario, result, sim_seconds)
     (out / "report.md").write_text(report)
     total = time.perf_counter() - start
@@ -115,43 +146,63 @@ Gains: k_p = {c.kp}, k_d = {c.kd}, k_pθN = {c.kp_head}, k_dθN = {c.kd_head},
 - `fig2_compensator.png`: φ0 and φ̇0 (paper Fig. 2: "the states of the dynamic compensator remain bounded").
 - `fig3_joints.png`: joints against the serpenoid references, and the joint errors (Fig. 3).
 - `fig4_head_angle.png`: the head-angle error y_N (Fig. 4).
-- `fig5_path.png`: the CM path against the desired path, the x-axis (Fig. 5).
+- `fig5_path.png`: the CM path against the desired path, the x-axis (Fig. 5), the robot at
+  labelled times, and the cross-track error along the path.
+- `phase_portrait.png`: e against ė, and φ0 against φ̇0 (the compensator (58)).
+- `torque_power.png`: the joint torques τ_i, the actuator power Σ|τ_i q̇_i| and the energy spent.
 """
 
 
 def cmd_plot(args) -> int:
-    import matplotlib.pyplot as plt
-
-    from ..sim import Result
     from ..viz import figures
+    from .common import load_result
 
-    path = FilePath(args.result)
-    if not path.is_file():
-        raise UserError(f"no result file at {path}")
-    result = Result.load(path)
+    result = load_result(args.result)
     scenario = (
         Scenario.from_dict(result.metadata["scenario"]) if "scenario" in result.metadata else Scenario.paper()
     )
     out = out_dir(args.out)
     written = figures.save_paper_figures(
-        result, out, path=scenario.path.build(), robot=scenario.build_plant()
-    )
+        result, out, path=scenario.path.build(), robot=scenario.build_plant(), dpi=args.dpi or 130,
+        fmt=args.format,
+    )  # fmt: skip
     fig = figures.summary(result, path=scenario.path.build(), robot=scenario.build_plant())
-    fig.savefig(out / "summary.png", dpi=120)
-    plt.close(fig)
-    print(f"wrote {', '.join(p.name for p in written)}, summary.png to {out}")
+    written.append(figures.save_figure(fig, out / f"summary.{args.format}", dpi=args.dpi or 120))
+    print(f"wrote {', '.join(p.name for p in written)} to {out}")
     return 0
 
 
 def add_subcommands(sub) -> None:
     """Register ``run``, ``reproduce`` and ``plot``."""
+    from .animate import add_animation_options
 
     def scenario_arg(p):
         p.add_argument(
-            "scenario", nargs="?", metavar="SCENARIO.toml", help="scenario file (default: the paper's)"
+            "scenario",
+            nargs="?",
+            metavar="SCENARIO",
+            help="a TOML file or a shipped scenario's name (`snakepath scenarios`; default: the paper's)",
         )
         p.add_argument("--t-final", type=float, default=None, help="override simulation.t_final, s")
-        p.add_argument("--quiet", action="store_true", help="no progress bar")
+        p.add_argument(
+            "--quiet", action="store_true", help="no progress bar (none either when not a terminal)"
+        )
+        figure_args(p)
+        p.add_argument(
+            "--animate", nargs="?", const="run.mp4", default=None, metavar="FILE",
+            help="also write an animation into the output folder (default name run.mp4; .gif, .png too)",
+        )  # fmt: skip
+        p.add_argument(
+            "--view", nargs="?", const="run.html", default=None, metavar="FILE",
+            help="also write the HTML viewer into the output folder (default name run.html)",
+        )  # fmt: skip
+        add_animation_options(p)
+
+    def figure_args(p):
+        from ..viz.figures import FORMATS
+
+        p.add_argument("--format", choices=FORMATS, default="png", help="figure format (default: png)")
+        p.add_argument("--dpi", type=float, default=None, help="figure resolution (default: 120-130)")
 
     p = sub.add_parser("run", help="simulate a scenario; write result, CSV and a summary figure")
     scenario_arg(p)
@@ -167,4 +218,5 @@ def add_subcommands(sub) -> None:
     p = sub.add_parser("plot", help="redraw the figures of a saved result.npz without simulating")
     p.add_argument("result", metavar="RESULT.npz")
     p.add_argument("--out", default="out", help="output folder (default: out)")
+    figure_args(p)
     p.set_defaults(func=cmd_plot)

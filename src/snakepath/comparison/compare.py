@@ -121,10 +121,31 @@ def summarize(result, scenario: Scenario, case: Case) -> dict:
     }
 
 
-def run_case(scenario_data: dict, case: Case, keep_every: int = 1) -> tuple[dict, dict]:
+def run_case(
+    scenario_data: dict, case: Case, keep_every: int = 1, keep_result: bool = False
+) -> tuple[dict, dict]:
     """Simulate one case; return its row and the trajectory (t, p, e) for the figure.
 
     A plain function of plain data, so it can run in a worker process.
+
+    Parameters
+    ----------
+    scenario_data : dict
+        ``Scenario.to_dict()`` of the base scenario.
+    case : Case
+        The controller and initial state.
+    keep_every : int
+        Keep every ``keep_every``-th sample in the trace.
+    keep_result : bool
+        Also return the whole :class:`~snakepath.sim.Result` as ``trace["result"]``
+        (for animations and the viewer).
+
+    Returns
+    -------
+    row : dict
+        :func:`summarize` plus ``wall_time_s``.
+    trace : dict
+        ``t``, ``p`` (CM, shape (T, 2)) and ``cross_track`` (and ``result``).
     """
     from ..runner import simulate
 
@@ -140,6 +161,8 @@ def run_case(scenario_data: dict, case: Case, keep_every: int = 1) -> tuple[dict
         "p": result.x[sl, n : n + 2],
         "cross_track": result.cross_track[sl],
     }
+    if keep_result:
+        trace["result"] = result
     return row, trace
 
 
@@ -151,11 +174,13 @@ def run_comparison(
     *,
     workers: int = 2,
     progress: bool = True,
+    keep_results: bool = False,
 ) -> tuple[list[dict], list[dict]]:
     """Run every controller from every (offset, heading); rows and traces in case order.
 
     ``offsets``/``headings`` None keep the scenario's initial state. ``workers`` processes run
-    the cases (1: in this process). Progress lines go to stderr.
+    the cases (1: in this process). Progress lines go to stderr. ``keep_results`` adds each
+    case's whole :class:`~snakepath.sim.Result` to its trace as ``"result"``.
     """
     if workers < 1:
         raise ValueError(f"workers must be >= 1 (got {workers})")
@@ -187,11 +212,13 @@ def run_comparison(
 
     if workers == 1 or len(cases) == 1:
         for k, case in enumerate(cases):
-            results[k] = run_case(data, case, keep_every)
+            results[k] = run_case(data, case, keep_every, keep_results)
             report(k, k + 1, results[k][0])
     else:
         with ProcessPoolExecutor(max_workers=min(workers, len(cases))) as pool:
-            futures = {pool.submit(run_case, data, case, keep_every): k for k, case in enumerate(cases)}
+            futures = {
+                pool.submit(run_case, data, case, keep_every, keep_results): k for k, case in enumerate(cases)
+            }
             for done, fut in enumerate(as_completed(futures), start=1):
                 k = futures[fut]
                 results[k] = fut.result()
@@ -220,12 +247,12 @@ def markdown_table(rows: list[dict]) -> str:
 
 def figure(rows: list[dict], traces: list[dict], scenario: Scenario):
     """Every case's CM path (top) and cross-track error (bottom); colour = controller."""
-    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(2, 1, figsize=(8, 7), constrained_layout=True)
+    fig = Figure(figsize=(8, 7), layout="constrained")  # no pyplot: the global backend stays
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(2, 1)
     colours = {c: f"C{k}" for k, c in enumerate(CONTROLLERS)}
     styles = ["-", "--", ":", "-."]
     starts = sorted({(r["initial_offset_m"], r["initial_heading_rad"]) for r in rows})

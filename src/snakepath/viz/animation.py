@@ -53,11 +53,13 @@ class _Race:
         lo, hi = everything.min(axis=0), everything.max(axis=0)
         wide = (hi[0] - lo[0]) > 2.2 * (hi[1] - lo[1])
         if wide:  # a long straight run: the whole run as a strip on top, the close-up below
-            grid = self.fig.add_gridspec(2, 1, height_ratios=(1.0, 1.3), left=0.07, right=0.98,
-                                         top=0.88, bottom=0.09, hspace=0.35)  # fmt: skip
+            grid = self.fig.add_gridspec(
+                2, 1, height_ratios=(1.0, 1.3), left=0.07, right=0.98, top=0.88, bottom=0.09, hspace=0.35
+            )
         else:
-            grid = self.fig.add_gridspec(1, 2, width_ratios=(1.4, 1.0), left=0.07, right=0.98,
-                                         top=0.88, bottom=0.1, wspace=0.2)  # fmt: skip
+            grid = self.fig.add_gridspec(
+                1, 2, width_ratios=(1.4, 1.0), left=0.07, right=0.98, top=0.88, bottom=0.1, wspace=0.2
+            )
         self.overview = self.fig.add_subplot(grid[0])
         self.close = self.fig.add_subplot(grid[1])
         ov = self.overview
@@ -85,14 +87,30 @@ class _Race:
             per = {}
             for p, ax in (("o", ov), ("c", cl)):
                 big = p == "c"
-                (per[p + "trail"],) = ax.plot([], [], color=colour, lw=1, alpha=0.6,
-                                              label=None if many else "CM trail")  # fmt: skip
-                (per[p + "body"],) = ax.plot([], [], "-", color=colour, lw=3.5 if big else 2,
-                                             solid_capstyle="round", label=label if many else "body")  # fmt: skip
-                (per[p + "head"],) = ax.plot([], [], "o", color="k", ms=6 if big else 3,
-                                             label="head" if k == 0 else None)  # fmt: skip
-                (per[p + "target"],) = ax.plot([], [], "x", color=colour, ms=8 if big else 5, mew=2,
-                                               label="LOS target" if k == 0 else None)  # fmt: skip
+                (per[p + "trail"],) = ax.plot(
+                    [], [], color=colour, lw=1, alpha=0.6, label=None if many else "CM trail"
+                )
+                (per[p + "body"],) = ax.plot(
+                    [],
+                    [],
+                    "-",
+                    color=colour,
+                    lw=3.5 if big else 2,
+                    solid_capstyle="round",
+                    label=label if many else "body",
+                )
+                (per[p + "head"],) = ax.plot(
+                    [], [], "o", color="k", ms=6 if big else 3, label="head" if k == 0 else None
+                )
+                (per[p + "target"],) = ax.plot(
+                    [],
+                    [],
+                    "x",
+                    color=colour,
+                    ms=8 if big else 5,
+                    mew=2,
+                    label="LOS target" if k == 0 else None,
+                )
             self.artists.append(per)
         ov.legend(loc="upper right", fontsize=7, ncol=3 if wide else 1, framealpha=0.8)
         self.clock = self.fig.text(0.07, 0.94, "", fontsize=11, family="monospace")
@@ -110,7 +128,9 @@ class _Race:
         ks = [self.index(r, t) for r in self.results]
         centre = [cm[k] for cm, k in zip(self.cms, ks, strict=True) if np.isfinite(cm[k]).all()]
         c = np.mean(centre, axis=0) if centre else np.zeros(2)
-        for k, body, target, cm, per in zip(ks, self.bodies, self.targets, self.cms, self.artists, strict=True):
+        for k, body, target, cm, per in zip(
+            ks, self.bodies, self.targets, self.cms, self.artists, strict=True
+        ):
             for p, shift in (("o", np.zeros(2)), ("c", c)):
                 per[p + "trail"].set_data(cm[: k + 1, 0] - shift[0], cm[: k + 1, 1] - shift[1])
                 per[p + "body"].set_data(body[k, :, 0] - shift[0], body[k, :, 1] - shift[1])
@@ -269,9 +289,15 @@ def _write_mp4(out: FilePath, frames, size, fps):
     # yuv420p needs even sizes; H.264 at CRF 23: a 30 s video of the paper run is well below 1 MB
     even = (size[0] - size[0] % 2, size[1] - size[1] % 2)
     writer = imageio_ffmpeg.write_frames(
-        str(out), even, fps=fps, codec="libx264", pix_fmt_in="rgba", pix_fmt_out="yuv420p",
-        macro_block_size=1, output_params=["-crf", "23", "-preset", "veryfast"],
-    )  # fmt: skip
+        str(out),
+        even,
+        fps=fps,
+        codec="libx264",
+        pix_fmt_in="rgba",
+        pix_fmt_out="yuv420p",
+        macro_block_size=1,
+        output_params=["-crf", "23", "-preset", "veryfast"],
+    )
     writer.send(None)
     try:
         for rgba in frames:
@@ -285,5 +311,6 @@ def _write_gif(out: FilePath, frames, fps):
 
     # 64-colour frames, 1 byte per pixel: a 300 s run stays a few hundred MB at most in memory
     images = [Image.fromarray(rgba[..., :3]).quantize(colors=64) for rgba in frames]
-    images[0].save(out, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0,
-                   optimize=False)  # fmt: skip
+    images[0].save(
+        out, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0, optimize=False
+    )

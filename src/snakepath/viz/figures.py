@@ -1,20 +1,44 @@
-"""Figures of a run: the paper's Figures 2-5 and a one-page summary.
+"""Figures of a run: the paper's Figures 2-5, a phase portrait, torque and power, and a
+one-page summary.
 
-Each function takes a :class:`~snakepath.sim.Result` and returns a Matplotlib ``Figure``;
-nothing is shown or saved unless asked (``save_paper_figures`` writes PNGs).
+Each function takes a :class:`~snakepath.sim.Result` and returns a
+:class:`matplotlib.figure.Figure` built on the Agg canvas: importing this module or drawing
+a figure never switches Matplotlib's global backend (inline plots in Jupyter keep working,
+and ``fig`` displays there as usual). Nothing is shown or saved unless asked;
+:func:`save_paper_figures` writes PNG, PDF or SVG.
 """
 
 from __future__ import annotations
 
 from pathlib import Path as FilePath
 
-import matplotlib
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg", force=False)
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from ..model import kinematics
 
-from ..model import kinematics  # noqa: E402
+#: file formats :func:`save_paper_figures` and ``--format`` accept
+FORMATS = ("png", "pdf", "svg")
+#: the band drawn around zero cross-track error, m (the convergence band of ``metrics()``)
+BAND_M = 0.05
+
+
+def new_figure(figsize) -> Figure:
+    """An empty constrained-layout Figure on its own Agg canvas (no pyplot, no global state).
+
+    Parameters
+    ----------
+    figsize : tuple of float
+        Width and height, inches.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig = Figure(figsize=figsize, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def _serpenoid_reference(result):
@@ -23,33 +47,99 @@ def _serpenoid_reference(result):
     return result.x[:, : n - 1] - result.y[:, : n - 1]
 
 
-def fig2_compensator(result):
-    """Fig. 2: the dynamic compensator states (phi_0, dphi_0) remain bounded."""
-    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 4.5), constrained_layout=True)
-    axes[0].plot(result.t, result.state("phi_0"))
+def _first_seconds_inset(ax, t, series, seconds, labels=None, loc=(0.55, 0.55, 0.42, 0.4)):
+    """An inset of the first ``seconds`` of ``series`` (fast transients vanish on long axes)."""
+    if len(t) < 2 or t[-1] - t[0] <= 2 * seconds:
+        return None
+    sel = t <= t[0] + seconds
+    inset = ax.inset_axes(loc)
+    for k, y in enumerate(series):
+        inset.plot(t[sel], y[sel], lw=0.8, color=f"C{k}" if labels is None or len(series) > 1 else "C0")
+    inset.set_title(f"first {seconds:g} s", fontsize=7, pad=2)
+    inset.tick_params(labelsize=6)
+    inset.grid(alpha=0.3)
+    return inset
+
+
+def _snapshots(ax, result, robot, count, colour="C3", points=True):
+    """The body at ``count`` instants, each labelled with its time at the head end."""
+    for j, k in enumerate(np.linspace(0, len(result.t) - 1, count).astype(int)):
+        body = kinematics.joint_positions(result.x[k], robot.half_length)
+        ax.plot(
+            body[:, 0],
+            body[:, 1],
+            "-o" if points else "-",
+            color=colour,
+            ms=2,
+            lw=1.5,
+            alpha=0.75,
+            label="robot at the labelled times" if j == 0 else None,
+        )
+        ax.plot(body[-1, 0], body[-1, 1], "o", color="k", ms=3, label="head" if j == 0 else None)
+        ax.annotate(f"{result.t[k]:.0f} s", body[-1], fontsize=7, xytext=(3, 4), textcoords="offset points")
+
+
+def fig2_compensator(result) -> Figure:
+    """Fig. 2: the dynamic compensator states (eq. 58) remain bounded.
+
+    Parameters
+    ----------
+    result : Result
+        A run of a controller with the states ``phi_0`` and ``dphi_0``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig = new_figure((7, 4.5))
+    axes = fig.subplots(2, 1, sharex=True)
+    phi, dphi = result.state("phi_0"), result.state("dphi_0")
+    axes[0].plot(result.t, phi, label=r"$\phi_0$")
     axes[0].set_ylabel(r"$\phi_0$ [rad]")
-    axes[1].plot(result.t, result.state("dphi_0"), color="C1")
+    axes[1].plot(result.t, dphi, color="C1", label=r"$\dot\phi_0$")
     axes[1].set_ylabel(r"$\dot\phi_0$ [rad/s]")
     axes[1].set_xlabel("time [s]")
     axes[0].set_title("Fig. 2: states of the dynamic compensator (58)")
     for ax in axes:
         ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="lower right")
+    _first_seconds_inset(axes[1], result.t, [dphi], 10.0, loc=(0.6, 0.08, 0.37, 0.42))
     return fig
 
 
-def fig3_joints(result, window=(0.0, 20.0)):
-    """Fig. 3: joints track the serpenoid references (above); joint errors decay (below)."""
+def fig3_joints(result, window=(0.0, 20.0)) -> Figure:
+    """Fig. 3: joints track the serpenoid references (above); joint errors decay (below).
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+    window : tuple of float
+        Time window shown, s.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     n = result.n_links
     ref = _serpenoid_reference(result)
-    fig, axes = plt.subplots(2, 1, sharex=False, figsize=(7, 6), constrained_layout=True)
+    fig = new_figure((7, 6))
+    axes = fig.subplots(2, 1)
     sel = (result.t >= window[0]) & (result.t <= window[1])
     for i in range(n - 1):
         (line,) = axes[0].plot(result.t[sel], result.x[sel, i], label=f"$q_{i + 1}$")
-        axes[0].plot(result.t[sel], ref[sel, i], "--", color=line.get_color(), lw=1)
+        axes[0].plot(
+            result.t[sel],
+            ref[sel, i],
+            "--",
+            color=line.get_color(),
+            lw=1,
+            label=rf"$\Phi_{i + 1}$ (reference)",
+        )
         axes[1].plot(result.t[sel], result.y[sel, i], label=f"$y_{i + 1}$")
     axes[0].set_ylabel("joint angle [rad]")
     axes[0].set_title(f"Fig. 3: joints (solid) and serpenoid references (dashed), first {window[1]:g} s")
-    axes[0].legend(ncol=min(n - 1, 6), fontsize=8)
+    axes[0].legend(ncol=min(n - 1, 6), fontsize=7)
     axes[1].set_ylabel(r"joint error $y_i$ [rad]")
     axes[1].set_xlabel("time [s]")
     axes[1].legend(ncol=min(n - 1, 6), fontsize=8)
@@ -58,28 +148,61 @@ def fig3_joints(result, window=(0.0, 20.0)):
     return fig
 
 
-def fig4_head_angle(result, window=(0.0, 20.0)):
-    """Fig. 4: the head-angle tracking error y_N converges exponentially to zero."""
-    fig, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
+def fig4_head_angle(result, window=(0.0, 20.0)) -> Figure:
+    """Fig. 4: the head-angle tracking error ``y_N`` (eq. 47) converges exponentially to zero.
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+    window : tuple of float
+        Time window shown, s.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig = new_figure((7, 3.5))
+    ax = fig.subplots()
     sel = (result.t >= window[0]) & (result.t <= window[1])
-    ax.plot(result.t[sel], result.y[sel, -1])
+    ax.plot(result.t[sel], result.y[sel, -1], label=r"$y_N = \theta_N - \Phi_N$")
     ax.set_xlabel("time [s]")
     ax.set_ylabel(r"head-angle error $y_N$ [rad]")
     ax.set_title("Fig. 4: head-angle tracking error")
+    ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     return fig
 
 
-def fig5_path(result, path=None, robot=None, snapshots=6):
-    """Fig. 5: the CM (blue) converges to and follows the desired path."""
+def fig5_path(result, path=None, robot=None, snapshots=6) -> Figure:
+    """Fig. 5: the CM converges to and follows the desired path (above, equal aspect, the robot
+    drawn at labelled times); the cross-track error along the way (below, magnified).
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+    path : Path, optional
+        The desired path (default: the x-axis).
+    robot : SnakeRobot, optional
+        Draws the body at ``snapshots`` instants when given.
+    snapshots : int
+        Number of body snapshots.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     from ..paths import StraightLine
 
     path = path or StraightLine()
     n = result.n_links
-    fig, ax = plt.subplots(figsize=(8, 4), constrained_layout=True)
+    fig = new_figure((8, 6))
+    ax, err = fig.subplots(2, 1, height_ratios=(1.4, 1.0))
     px, py = result.x[:, n], result.x[:, n + 1]
-    s_min = float(np.nanmin(result.path_s)) if np.isfinite(result.path_s).any() else 0.0
-    s_max = float(np.nanmax(result.path_s)) if np.isfinite(result.path_s).any() else 1.0
+    finite = np.isfinite(result.path_s)
+    s_min = float(np.nanmin(result.path_s)) if finite.any() else 0.0
+    s_max = float(np.nanmax(result.path_s)) if finite.any() else 1.0
     if isinstance(path, StraightLine):
         pts = path.sample(200, s_max=s_max + 0.5, s_min=min(s_min, 0.0) - 0.5)
     else:
@@ -87,76 +210,247 @@ def fig5_path(result, path=None, robot=None, snapshots=6):
     ax.plot(pts[:, 0], pts[:, 1], "k--", lw=1, label="desired path")
     ax.plot(px, py, color="C0", label="CM of the robot")
     if robot is not None and snapshots:
-        for k in np.linspace(0, len(result.t) - 1, snapshots).astype(int):
-            body = kinematics.joint_positions(result.x[k], robot.half_length)
-            ax.plot(body[:, 0], body[:, 1], "-o", color="C3", ms=2, lw=1.5, alpha=0.7)
+        _snapshots(ax, result, robot, snapshots)
     ax.set_xlabel("$p_x$ [m]")
     ax.set_ylabel("$p_y$ [m]")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_title("Fig. 5: CM path (blue) and the desired path")
-    ax.legend(fontsize=8)
+    ax.set_title("Fig. 5: CM path and the desired path")
+    ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
+    along = result.path_s
+    err.plot(along, result.cross_track, color="C0", lw=1, label="cross-track error $e$")
+    err.axhspan(-BAND_M, BAND_M, color="0.9", label=f"±{BAND_M * 100:g} cm band")
+    err.set_xlabel("arc length along the path $s$ [m]")
+    err.set_ylabel("$e$ [m]")
+    err.legend(fontsize=7)
+    err.grid(alpha=0.3)
     return fig
 
 
-def summary(result, path=None, robot=None):
-    """One page: path, cross-track error, outputs, torques."""
+def phase_portrait(result) -> Figure:
+    """Phase portraits: cross-track error ``e`` against ``de/dt`` (left), ``phi_0`` against
+    ``dphi_0`` (right, eq. 58) with the start and end marked.
+
+    Parameters
+    ----------
+    result : Result
+        A run (the right panel needs the states ``phi_0`` and ``dphi_0``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig = new_figure((10, 4.2))
+    left, right = fig.subplots(1, 2)
+    e = result.cross_track
+    ok = np.isfinite(e)
+    edot = np.full_like(e, np.nan)
+    if ok.sum() > 2:
+        edot[ok] = np.gradient(e[ok], result.t[ok])
+    panels = [(left, e, edot, "$e$ [m]", r"$\dot e$ [m/s]", "cross-track error")]
+    if "phi_0" in result.state_names and "dphi_0" in result.state_names:
+        panels.append(
+            (
+                right,
+                result.state("phi_0"),
+                result.state("dphi_0"),
+                r"$\phi_0$ [rad]",
+                r"$\dot\phi_0$ [rad/s]",
+                "dynamic compensator (58)",
+            )
+        )
+    else:
+        right.set_axis_off()
+    for ax, a, b, xl, yl, title in panels:
+        ax.plot(a, b, lw=0.6, color="C0", label="trajectory")
+        ax.plot(a[:1], b[:1], "o", color="C2", label=f"start, t = {result.t[0]:g} s")
+        ax.plot(a[-1:], b[-1:], "s", color="C3", label=f"end, t = {result.t[-1]:g} s")
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
+        ax.set_title(f"phase portrait: {title}")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    return fig
+
+
+def joint_power(result) -> np.ndarray:
+    """Actuator power ``sum_i |tau_i dq_i/dt|`` at every sample, W (the integrand of
+    ``metrics()["energy_J"]``).
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+
+    Returns
+    -------
+    ndarray, shape (T,)
+    """
+    qdot = result.xdot[:, : result.n_links - 1]
+    return np.nansum(np.abs(result.tau * qdot), axis=1)
+
+
+def torque_and_power(result) -> Figure:
+    """Joint torques ``tau_i`` (above, the first seconds inset), actuator power and the energy
+    spent (below).
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig = new_figure((8, 6))
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    for i in range(result.tau.shape[1]):
+        top.plot(result.t, result.tau[:, i], lw=0.7, label=rf"$\tau_{i + 1}$")
+    top.set_ylabel("joint torque [N m]")
+    top.set_title("joint torques and actuator power")
+    top.legend(fontsize=7, ncol=result.tau.shape[1], loc="lower left")
+    _first_seconds_inset(top, result.t, list(result.tau.T), 5.0, labels=True)
+    power = joint_power(result)
+    bottom.plot(result.t, power, lw=0.6, color="C0", label=r"power $\sum_i |\tau_i \dot q_i|$")
+    bottom.set_ylabel("power [W]")
+    bottom.set_xlabel("time [s]")
+    energy = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(result.t))])
+    twin = bottom.twinx()
+    twin.plot(result.t, energy, color="C3", lw=1.2, label="energy spent")
+    twin.set_ylabel("energy [J]")
+    lines = bottom.get_lines() + twin.get_lines()
+    bottom.legend(lines, [ln.get_label() for ln in lines], fontsize=7, loc="upper left")
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+    return fig
+
+
+def summary(result, path=None, robot=None) -> Figure:
+    """One page: path with timed snapshots, cross-track error, outputs ``y_i``, torques.
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+    path : Path, optional
+        The desired path (default: the x-axis).
+    robot : SnakeRobot, optional
+        Draws the body at five labelled instants when given.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     from ..paths import StraightLine
 
     path = path or StraightLine()
     n = result.n_links
-    fig, axes = plt.subplots(2, 2, figsize=(11, 7), constrained_layout=True)
+    fig = new_figure((11, 7.5))
+    axes = fig.subplots(2, 2)
     ax = axes[0, 0]
     s_max = float(np.nanmax(result.path_s)) if np.isfinite(result.path_s).any() else 1.0
     pts = path.sample(300, s_max=s_max + 0.5)
-    ax.plot(pts[:, 0], pts[:, 1], "k--", lw=1, label="path")
+    ax.plot(pts[:, 0], pts[:, 1], "k--", lw=1, label="desired path")
     ax.plot(result.x[:, n], result.x[:, n + 1], label="CM")
     if robot is not None:
-        for k in np.linspace(0, len(result.t) - 1, 5).astype(int):
-            body = kinematics.joint_positions(result.x[k], robot.half_length)
-            ax.plot(body[:, 0], body[:, 1], "-", color="C3", lw=1.5, alpha=0.7)
+        _snapshots(ax, result, robot, 5, points=False)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7)
     ax.set_title(f"{result.controller}: {result.status}")
     ax = axes[0, 1]
-    ax.plot(result.t, result.cross_track)
-    ax.axhline(0.05, color="k", lw=0.5, ls=":")
-    ax.axhline(-0.05, color="k", lw=0.5, ls=":")
+    ax.plot(result.t, result.cross_track, label="cross-track error $e$")
+    ax.axhline(BAND_M, color="k", lw=0.6, ls=":", label=f"±{BAND_M * 100:g} cm (convergence band)")
+    ax.axhline(-BAND_M, color="k", lw=0.6, ls=":")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("cross-track error [m]")
+    ax.legend(fontsize=7, loc="lower left")
+    _first_seconds_inset(ax, result.t, [result.cross_track], 20.0)
     ax = axes[1, 0]
-    ax.plot(result.t, result.y[:, :-1], lw=0.8)
-    ax.plot(result.t, result.y[:, -1], "k", lw=1.2, label="head $y_N$")
+    for i in range(n - 1):
+        ax.plot(result.t, result.y[:, i], lw=0.8, label=f"joint $y_{i + 1}$")
+    ax.plot(result.t, result.y[:, -1], "k", lw=1.2, label=f"head $y_{n}$")
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("outputs y [rad]")
-    ax.legend(fontsize=8)
+    ax.set_ylabel("outputs y [rad] (eq. 47)")
+    ax.legend(fontsize=7, ncol=2, loc="lower right")
+    _first_seconds_inset(ax, result.t, list(result.y.T), 5.0, labels=True)
     ax = axes[1, 1]
-    ax.plot(result.t, result.tau, lw=0.8)
+    for i in range(n - 1):
+        ax.plot(result.t, result.tau[:, i], lw=0.8, label=rf"$\tau_{i + 1}$")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("joint torque [N m]")
+    ax.legend(fontsize=7, ncol=n - 1, loc="lower left")
+    _first_seconds_inset(ax, result.t, list(result.tau.T), 5.0, labels=True)
     for a in axes.flat:
         a.grid(alpha=0.3)
     return fig
 
 
 PAPER_FIGURES = {
-    "fig2_compensator.png": fig2_compensator,
-    "fig3_joints.png": fig3_joints,
-    "fig4_head_angle.png": fig4_head_angle,
-    "fig5_path.png": fig5_path,
+    "fig2_compensator": fig2_compensator,
+    "fig3_joints": fig3_joints,
+    "fig4_head_angle": fig4_head_angle,
+    "fig5_path": fig5_path,
+    "phase_portrait": phase_portrait,
+    "torque_power": torque_and_power,
 }
 
 
-def save_paper_figures(result, out_dir, path=None, robot=None, dpi=130) -> list[FilePath]:
-    """Write the four figures of the paper as PNG into ``out_dir``."""
+def save_figure(fig: Figure, out, dpi: float = 130) -> FilePath:
+    """Write ``fig`` to ``out`` (the format follows the suffix: .png, .pdf or .svg).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    out : str or pathlib.Path
+        File name.
+    dpi : float
+        Resolution of raster output (and of raster parts of PDF/SVG).
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+    """
+    out = FilePath(out)
+    if out.suffix.lstrip(".").lower() not in FORMATS:
+        raise ValueError(f"figure format must be one of {FORMATS} (got {out.suffix!r})")
+    fig.savefig(out, dpi=dpi)
+    return out
+
+
+def save_paper_figures(result, out_dir, path=None, robot=None, dpi=130, fmt="png") -> list[FilePath]:
+    """Write the paper's Figures 2-5, the phase portrait and torque/power into ``out_dir``.
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+    out_dir : str or pathlib.Path
+        Folder (created if missing).
+    path : Path, optional
+        The desired path (default: the x-axis).
+    robot : SnakeRobot, optional
+        Draws body snapshots in Fig. 5.
+    dpi : float
+        Resolution.
+    fmt : {"png", "pdf", "svg"}
+        File format.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written (``fig2_compensator.png`` ... ``torque_power.png``).
+    """
+    if fmt not in FORMATS:
+        raise ValueError(f"fmt must be one of {FORMATS} (got {fmt!r})")
     out_dir = FilePath(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for name, make in PAPER_FIGURES.items():
         fig = make(result, path=path, robot=robot) if make is fig5_path else make(result)
-        fig.savefig(out_dir / name, dpi=dpi)
-        plt.close(fig)
-        written.append(out_dir / name)
+        written.append(save_figure(fig, out_dir / f"{name}.{fmt}", dpi=dpi))
     return written

@@ -2,7 +2,8 @@
 the robot drawn at several instants, and cross-track error and speed against time.
 
 Each function takes a :class:`~snakepath.sim.Result` and returns a Matplotlib ``Figure``;
-:func:`save_path_figures` writes them as PNG.
+:func:`save_path_figures` writes them as PNG, PDF or SVG. The global Matplotlib backend is
+never switched (see :mod:`snakepath.viz.figures`).
 """
 
 from __future__ import annotations
@@ -10,13 +11,10 @@ from __future__ import annotations
 import math
 from pathlib import Path as FilePath
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg", force=False)
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ..model import kinematics  # noqa: E402
+from ..model import kinematics
+from .figures import FORMATS, new_figure, save_figure
 
 
 def _path_points(path, result, n=600):
@@ -31,17 +29,45 @@ def _path_points(path, result, n=600):
 
 
 def trajectory(result, path, robot=None, snapshots=8):
-    """The desired path (dashed), the CM trajectory and the robot's links at ``snapshots`` instants."""
+    """The desired path (dashed), the CM trajectory and the robot's links at ``snapshots``
+    instants, each labelled with its time.
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+    path : Path
+        The desired path.
+    robot : SnakeRobot, optional
+        Draws the body when given.
+    snapshots : int
+        Number of body snapshots.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     n = result.n_links
-    fig, ax = plt.subplots(figsize=(7, 6), constrained_layout=True)
+    fig = new_figure((7, 6))
+    ax = fig.subplots()
     pts = _path_points(path, result)
     ax.plot(pts[:, 0], pts[:, 1], "k--", lw=1, label="desired path")
     ax.plot(result.x[:, n], result.x[:, n + 1], color="C0", lw=1, label="CM")
     if robot is not None and snapshots:
         for k in np.linspace(0, len(result.t) - 1, snapshots).astype(int):
             body = kinematics.joint_positions(result.x[k], robot.half_length)
-            ax.plot(body[:, 0], body[:, 1], "-o", color="C3", ms=2, lw=1.8, alpha=0.8)
-            ax.plot(body[-1, 0], body[-1, 1], "o", color="k", ms=3)  # head end
+            first = k == 0
+            ax.plot(
+                body[:, 0],
+                body[:, 1],
+                "-o",
+                color="C3",
+                ms=2,
+                lw=1.8,
+                alpha=0.8,
+                label="robot at the labelled times" if first else None,
+            )
+            ax.plot(body[-1, 0], body[-1, 1], "o", color="k", ms=3, label="head" if first else None)
             ax.annotate(
                 f"{result.t[k]:.0f} s", body[-1], fontsize=7, xytext=(3, 3), textcoords="offset points"
             )
@@ -56,11 +82,24 @@ def trajectory(result, path, robot=None, snapshots=8):
 
 def cross_track_and_speed(result):
     """Cross-track error against time (above); speed along the path per gait period with the
-    command ``v_ref`` (below)."""
-    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 6), constrained_layout=True)
+    command ``v_ref`` (below).
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig = new_figure((8, 6))
+    axes = fig.subplots(2, 1, sharex=True)
     ax = axes[0]
-    ax.plot(result.t, result.cross_track, lw=0.8)
+    ax.plot(result.t, result.cross_track, lw=0.8, label="cross-track error $e$")
+    ax.axhspan(-0.05, 0.05, color="0.9", label="±5 cm band")
     ax.axhline(0.0, color="k", lw=0.5)
+    ax.legend(fontsize=8)
     ax.set_ylabel("cross-track error e [m]")
     ax.grid(alpha=0.3)
     ax = axes[1]
@@ -79,16 +118,37 @@ def cross_track_and_speed(result):
     return fig
 
 
-def save_path_figures(result, out_dir, path, robot=None, dpi=120) -> list[FilePath]:
-    """Write ``path_trajectory.png`` and ``cross_track_speed.png`` into ``out_dir``."""
+def save_path_figures(result, out_dir, path, robot=None, dpi=120, fmt="png") -> list[FilePath]:
+    """Write ``path_trajectory`` and ``cross_track_speed`` figures into ``out_dir``.
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+    out_dir : str or pathlib.Path
+        Folder (created if missing).
+    path : Path
+        The desired path.
+    robot : SnakeRobot, optional
+        Draws body snapshots when given.
+    dpi : float
+        Resolution.
+    fmt : {"png", "pdf", "svg"}
+        File format.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+    """
+    if fmt not in FORMATS:
+        raise ValueError(f"fmt must be one of {FORMATS} (got {fmt!r})")
     out_dir = FilePath(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for name, fig in (
-        ("path_trajectory.png", trajectory(result, path, robot)),
-        ("cross_track_speed.png", cross_track_and_speed(result)),
+        (f"path_trajectory.{fmt}", trajectory(result, path, robot)),
+        (f"cross_track_speed.{fmt}", cross_track_and_speed(result)),
     ):
-        fig.savefig(out_dir / name, dpi=dpi)
-        plt.close(fig)
-        written.append(out_dir / name)
+        written.append(save_figure(fig, out_dir / name, dpi=dpi))
     return written

@@ -53,8 +53,14 @@ def _run_data(result, label: str, scene: Scene, max_samples: int) -> dict:
     }
 
 
-def html_page(results, *, labels=None, scene: Scene | None = None, title: str | None = None,
-              max_samples: int = MAX_SAMPLES) -> str:  # fmt: skip
+def html_page(
+    results,
+    *,
+    labels=None,
+    scene: Scene | None = None,
+    title: str | None = None,
+    max_samples: int = MAX_SAMPLES,
+) -> str:
     """The viewer page as a string (see :func:`write_html`).
 
     Parameters
@@ -98,8 +104,15 @@ def html_page(results, *, labels=None, scene: Scene | None = None, title: str | 
     return template.replace("__TITLE__", html.escape(title)).replace("__DATA__", payload)
 
 
-def write_html(results, out, *, labels=None, scene: Scene | None = None, title: str | None = None,
-               max_samples: int = MAX_SAMPLES) -> FilePath:  # fmt: skip
+def write_html(
+    results,
+    out,
+    *,
+    labels=None,
+    scene: Scene | None = None,
+    title: str | None = None,
+    max_samples: int = MAX_SAMPLES,
+) -> FilePath:
     """Write the viewer of ``results`` to ``out`` (one self-contained ``.html`` file).
 
     Parameters
@@ -123,6 +136,7 @@ def write_html(results, out, *, labels=None, scene: Scene | None = None, title: 
         The file written.
     """
     out = FilePath(out)
-    out.write_text(html_page(results, labels=labels, scene=scene, title=title, max_samples=max_samples),
-                   encoding="utf-8")  # fmt: skip
+    out.write_text(
+        html_page(results, labels=labels, scene=scene, title=title, max_samples=max_samples), encoding="utf-8"
+    )
     return out
