@@ -7,6 +7,7 @@ place in the list holds a :class:`FailedRun` with the error, and ``ok`` is False
 from __future__ import annotations
 
 import os
+import time
 import traceback
 from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -36,7 +37,10 @@ class FailedRun:
 
 def _run_one(index: int, scenario: Scenario, engine: str | None) -> Result | FailedRun:
     try:
-        return simulate(scenario, engine=engine)
+        start = time.perf_counter()
+        result = simulate(scenario, engine=engine)
+        result.metadata["wall_time_s"] = time.perf_counter() - start
+        return result
     except Exception as exc:  # reported in the list, not raised: one bad run must not lose the rest
         return FailedRun(index, scenario.name, type(exc).__name__, str(exc), traceback.format_exc())
 

@@ -4,8 +4,9 @@
         --out DIR [--workers N] [--dask tcp://scheduler:8786] [--json]
 
 Each ``--set FIELD=V1,V2,...`` names a scenario field by its dotted TOML path; the runs are the
-Cartesian product. Writes ``sweep.csv`` (one row per run: the swept values, then every metric of
-``snakepath run --json``) and ``sweep.json``; prints the table. A run that fails keeps its row,
+Cartesian product. Writes ``sweep.csv`` (one row per run: ``run_id`` (its position in the
+grid, 0-based), the swept values, ``engine`` (fast or reference), ``wall_time_s``, then every
+metric of ``snakepath run --json``) and ``sweep.json``; prints the table. A run that fails keeps its row,
 with ``status = error`` and the reason.
 """
 
@@ -72,7 +73,7 @@ def _assign(data: dict, field: str, value) -> None:
 def cmd_sweep(args) -> int:
     from ..comparison.compare import format_cell
     from ..sweep import simulate_many
-    from .common import UserError, load_scenario, out_dir
+    from .common import UserError, load_scenario, out_dir, progress_wanted
 
     if not args.set:
         raise UserError("nothing to sweep: give at least one --set FIELD=V1,V2,...")
@@ -89,9 +90,12 @@ def cmd_sweep(args) -> int:
             raise UserError("--dask needs the dask extra: pip install -e '.[dask]'") from None
         client = Client(args.dask)
     results = simulate_many(
-        [sc for _, sc in runs], workers=args.workers, client=client, progress=not args.quiet
+        [sc for _, sc in runs], workers=args.workers, client=client, progress=progress_wanted(args.quiet)
     )
-    rows = [{**setting, **result.metrics()} for (setting, _), result in zip(runs, results, strict=True)]
+    rows = [
+        {"run_id": k, **setting, **_run_columns(result), **result.metrics()}
+        for k, ((setting, _), result) in enumerate(zip(runs, results, strict=True))
+    ]
     columns = list(dict.fromkeys(k for row in rows for k in row))
     with (out / "sweep.csv").open("w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns)
@@ -114,6 +118,12 @@ def cmd_sweep(args) -> int:
     if failed:
         print(f"{len(failed)} of {len(rows)} runs did not complete", file=sys.stderr)
     return 0 if not failed else 1
+
+
+def _run_columns(result) -> dict:
+    """``engine`` and ``wall_time_s`` of one run (None for a run that raised)."""
+    meta = getattr(result, "metadata", {})
+    return {"engine": meta.get("engine"), "wall_time_s": meta.get("wall_time_s")}
 
 
 def add_subcommands(sub) -> None:

@@ -223,7 +223,19 @@ class Result:
         return _num(np.mean(np.abs(v[keep] - ref[keep]) / ref[keep]))
 
     # -- files ------------------------------------------------------------------------------
-    def column_names(self) -> list[str]:
+    def column_names(self, half_length: float | None = None) -> list[str]:
+        """Names of the columns of :meth:`table` and ``trajectory.csv`` (docs/results.md).
+
+        Parameters
+        ----------
+        half_length : float, optional
+            Link half-length ``l``, m; default: the stored scenario's. Without either, the
+            position columns (``head_x`` ... ``link_N_y``) are left out.
+
+        Returns
+        -------
+        list of str
+        """
         n = self.n_links
         q = [f"q_{i}" for i in range(1, n)]
         dq = [f"dq_{i}" for i in range(1, n)]
@@ -232,9 +244,40 @@ class Result:
         names += [f"tau_{i}" for i in range(1, n)]
         names += [f"y_{i}" for i in range(1, n + 1)]
         names += ["cross_track", "los_angle", "path_s"]
+        names += [f"dy_{i}" for i in range(1, n + 1)] + ["v_ref"]
+        if self._half_length(half_length) is not None:
+            names += ["head_x", "head_y"]
+            names += [f"link_{i}_{c}" for i in range(1, n + 1) for c in "xy"]
         return names
 
-    def table(self) -> np.ndarray:
+    def _half_length(self, half_length: float | None = None) -> float | None:
+        if half_length is not None:
+            return float(half_length)
+        robot = self.metadata.get("scenario", {}).get("robot", {})
+        return float(robot["half_length"]) if "half_length" in robot else None
+
+    def table(self, half_length: float | None = None) -> np.ndarray:
+        """One row per sample, the columns of :meth:`column_names`, shape (T, columns).
+
+        Parameters
+        ----------
+        half_length : float, optional
+            Link half-length ``l``, m (default: the stored scenario's).
+
+        Returns
+        -------
+        ndarray
+        """
+        from ..model import kinematics
+
+        T = len(self.t)
+        v_ref = self.v_ref if self.v_ref is not None else np.full(T, np.nan)
+        extra = [self.ydot, v_ref]
+        l_half = self._half_length(half_length)
+        if l_half is not None:
+            head = kinematics.head_position(self.x, l_half)
+            links = kinematics.link_positions(self.x, l_half).reshape(T, -1)
+            extra += [head, links]
         return np.column_stack(
             [
                 self.t,
@@ -246,22 +289,192 @@ class Result:
                 self.cross_track,
                 self.los_angle,
                 self.path_s,
+                *extra,
             ]
         )
 
-    def to_csv(self, path) -> FilePath:
-        """One header row, one row per sample (columns: :meth:`column_names`)."""
+    def to_csv(self, path, half_length: float | None = None) -> FilePath:
+        """One header row, one row per sample (columns: :meth:`column_names`, their units and
+        equations in docs/results.md).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file to write.
+        half_length : float, optional
+            Link half-length ``l``, m (default: the stored scenario's).
+
+        Returns
+        -------
+        pathlib.Path
+        """
         path = FilePath(path)
         with path.open("w", newline="") as fh:
             writer = csv.writer(fh)
-            writer.writerow(self.column_names())
-            writer.writerows(self.table().tolist())
+            writer.writerow(self.column_names(half_length))
+            writer.writerows(self.table(half_length).tolist())
         return path
 
-    def to_pandas(self):
-        import pandas as pd  # optional
+    def to_pandas(self, half_length: float | None = None):
+        """The table as a :class:`pandas.DataFrame` indexed by time ``t`` (the ``pandas`` extra).
 
-        return pd.DataFrame(self.table(), columns=self.column_names())
+        Parameters
+        ----------
+        half_length : float, optional
+            Link half-length ``l``, m (default: the stored scenario's).
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns as in ``trajectory.csv`` but ``t``, which is the index; ``df.attrs["units"]``
+            maps each column to its unit.
+        """
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError("Result.to_pandas needs pandas: pip install 'snakepath[pandas]'") from None
+        names = self.column_names(half_length)
+        df = pd.DataFrame(self.table(half_length)[:, 1:], columns=names[1:], index=pd.Index(self.t, name="t"))
+        df.attrs["units"] = {name: column_info(name)[0] for name in names}
+        df.attrs["controller"] = self.controller
+        df.attrs["status"] = self.status
+        return df
+
+    # -- xarray / NetCDF ----------------------------------------------------------------------
+    def to_xarray(self):
+        """The run as an :class:`xarray.Dataset` with dimension ``t`` (the ``xarray`` extra).
+
+        Variables are the arrays of the ``.npz`` layout (``x``, ``xdot``, ``z``, ``tau``, ``y``,
+        ``ydot``, ``cross_track``, ``los_angle``, ``path_s``, ``v_ref`` when present), with
+        named coordinates (``coordinate``: ``q_1 ... p_y``; ``state``; ``joint``; ``output``)
+        and ``units`` and ``long_name`` attributes; the dataset's attributes hold ``status``,
+        ``message``, ``controller``, ``path_length`` and the stored metadata as JSON.
+
+        Returns
+        -------
+        xarray.Dataset
+        """
+        try:
+            import xarray as xr
+        except ImportError:
+            raise ImportError("Result.to_xarray needs xarray: pip install 'snakepath[xarray]'") from None
+        from .. import __version__
+
+        n = self.n_links
+        coords = {
+            "t": ("t", self.t, {"units": "s", "long_name": "time"}),
+            "coordinate": [f"q_{i}" for i in range(1, n)] + ["theta_N", "p_x", "p_y"],
+            "state": list(self.state_names),
+            "joint": np.arange(1, n),
+            "output": np.arange(1, n + 1),
+        }
+        dims = {"x": ("t", "coordinate"), "xdot": ("t", "coordinate"), "z": ("t", "state"),
+                "tau": ("t", "joint"), "y": ("t", "output"), "ydot": ("t", "output")}  # fmt: skip
+        data = {}
+        for name in ARRAYS[1:] + OPTIONAL_ARRAYS:
+            value = getattr(self, name)
+            if value is None:
+                continue
+            unit, long_name = _VARIABLES[name]
+            data[name] = (dims.get(name, ("t",)), value, {"units": unit, "long_name": long_name})
+        attrs = {
+            "status": self.status,
+            "message": self.message,
+            "controller": self.controller,
+            "state_names": json.dumps(list(self.state_names)),
+            "metadata": json.dumps(self.metadata),
+            "snakepath_version": __version__,
+            "title": f"snakepath run ({self.controller})",
+        }
+        if self.path_length is not None:
+            attrs["path_length"] = float(self.path_length)
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    @classmethod
+    def from_xarray(cls, ds) -> Result:
+        """The inverse of :meth:`to_xarray`.
+
+        Parameters
+        ----------
+        ds : xarray.Dataset
+            A dataset written by :meth:`to_xarray` (or read back from NetCDF).
+
+        Returns
+        -------
+        Result
+        """
+        arrays = {name: np.asarray(ds[name].values) for name in ARRAYS if name != "t"}
+        arrays["t"] = np.asarray(ds["t"].values)
+        state_names = tuple(json.loads(ds.attrs["state_names"]))
+        if arrays["z"].ndim == 1 or not state_names:  # no controller states: keep the shape
+            arrays["z"] = arrays["z"].reshape(len(arrays["t"]), len(state_names))
+        return cls(
+            **arrays,
+            v_ref=np.asarray(ds["v_ref"].values) if "v_ref" in ds else None,
+            status=str(ds.attrs["status"]),
+            message=str(ds.attrs.get("message", "")),
+            state_names=state_names,
+            controller=str(ds.attrs.get("controller", "")),
+            metadata=json.loads(ds.attrs.get("metadata", "{}")),
+            path_length=float(ds.attrs["path_length"]) if "path_length" in ds.attrs else None,
+        )
+
+    def to_netcdf(self, path) -> FilePath:
+        """Write :meth:`to_xarray` as a NetCDF file (lossless; units and long names as attributes).
+
+        Uses the netCDF4 or h5netcdf engine when one is installed (NetCDF-4), else SciPy's
+        (NetCDF-3, 64-bit offset), which needs nothing beyond the ``xarray`` extra.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file to write (``.nc``).
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        path = FilePath(path)
+        self.to_xarray().to_netcdf(path)
+        return path
+
+    @classmethod
+    def load_netcdf(cls, path) -> Result:
+        """Read a file written by :meth:`to_netcdf`.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            A ``.nc`` file.
+
+        Returns
+        -------
+        Result
+        """
+        import xarray as xr
+
+        with xr.open_dataset(FilePath(path)) as ds:
+            return cls.from_xarray(ds.load())
+
+    def plot(self, kind: str = "summary", **kwargs):
+        """A figure of this run, drawn by :mod:`snakepath.viz.figures` (the path and robot
+        are read from the stored scenario).
+
+        Parameters
+        ----------
+        kind : str
+            ``"summary"`` (default), ``"fig2_compensator"``, ``"fig3_joints"``,
+            ``"fig4_head_angle"``, ``"fig5_path"``, ``"phase_portrait"`` or ``"torque_power"``.
+        **kwargs
+            Passed to the figure function.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from ..viz.figures import plot_result  # viz sits above sim: imported only when drawing
+
+        return plot_result(self, kind, **kwargs)
 
     def save(self, path) -> FilePath:
         """Lossless ``.npz`` (see the module docstring for the layout)."""
@@ -300,6 +513,74 @@ class Result:
             metadata=meta["metadata"],
             path_length=meta.get("path_length"),
         )
+
+
+#: unit and long name of every array of a result (``to_xarray`` attributes)
+_VARIABLES = {
+    "t": ("s", "time"),
+    "x": ("rad, rad, m", "plant coordinates [q_1..q_{N-1}, theta_N, p_x, p_y] (eq. 1, 7-8)"),
+    "xdot": ("rad/s, rad/s, m/s", "time derivative of x"),
+    "z": ("1", "controller states, named by the state coordinate"),
+    "tau": ("N m", "joint torques tau = psi (eq. 24)"),
+    "y": ("rad", "controller outputs: joint errors y_1..y_{N-1} and head-angle error y_N (eq. 47)"),
+    "ydot": ("rad/s", "time derivative of the outputs (eq. 49)"),
+    "cross_track": ("m", "signed cross-track error e of the CM, left of the path positive"),
+    "los_angle": ("rad", "LOS angle Phi_N (eq. 44)"),
+    "path_s": ("m", "arc length s* of the CM's projection onto the path"),
+    "v_ref": ("m/s", "commanded speed along the path"),
+}
+
+#: column (digits replaced by ``i``) -> (unit, meaning); the same table is docs/results.md
+COLUMNS = {
+    "t": ("s", "time"),
+    "q_i": ("rad", "joint angle i, theta_i - theta_{i+1} (eq. 1)"),
+    "theta_N": ("rad", "absolute angle of the head link N (eq. 1)"),
+    "p_x": ("m", "x of the centre of mass (eq. 7)"),
+    "p_y": ("m", "y of the centre of mass (eq. 8)"),
+    "dq_i": ("rad/s", "joint angular velocity"),
+    "dtheta_N": ("rad/s", "head angular velocity"),
+    "dp_x": ("m/s", "CM velocity, x"),
+    "dp_y": ("m/s", "CM velocity, y"),
+    "phi_0": ("rad", "joint offset phi_0, state of the dynamic compensator (eq. 58)"),
+    "dphi_0": ("rad/s", "its rate (eq. 58)"),
+    "eta": ("rad", "gait phase eta of the serpenoid (43), eta_dot = omega"),
+    "tau_i": ("N m", "torque of joint i, tau = psi of eq. (24)"),
+    "y_i": (
+        "rad",
+        "output i: joint error y_i = q_i - Phi_i (i < N, eq. 33) or head-angle error y_N (eq. 34, 47)",
+    ),
+    "cross_track": ("m", "signed cross-track error e, left of the path positive"),
+    "los_angle": ("rad", "LOS angle Phi_N (eq. 44)"),
+    "path_s": ("m", "arc length s* of the CM's projection onto the path"),
+    "dy_i": ("rad/s", "output rate y_dot_i (eq. 49)"),
+    "v_ref": ("m/s", "commanded speed along the path (NaN without a speed loop)"),
+    "head_x": ("m", "x of the head tip, front end of link N (eq. 2 with 7)"),
+    "head_y": ("m", "y of the head tip (eq. 3 with 8)"),
+    "link_i_x": ("m", "x of the centre of link i (eq. 2 with 7)"),
+    "link_i_y": ("m", "y of the centre of link i (eq. 3 with 8)"),
+}
+
+
+def column_info(name: str) -> tuple[str, str]:
+    """Unit and meaning of a ``trajectory.csv`` column.
+
+    Parameters
+    ----------
+    name : str
+        A column name, e.g. ``"tau_2"``.
+
+    Returns
+    -------
+    unit : str
+        ``"1"`` for a controller state this table does not know.
+    meaning : str
+    """
+    import re
+
+    if name in COLUMNS:
+        return COLUMNS[name]
+    key = re.sub(r"_\d+", "_i", name)
+    return COLUMNS.get(key, ("1", "controller state"))
 
 
 def _state_column(name: str) -> str:

@@ -454,3 +454,34 @@ def save_paper_figures(result, out_dir, path=None, robot=None, dpi=130, fmt="png
         fig = make(result, path=path, robot=robot) if make is fig5_path else make(result)
         written.append(save_figure(fig, out_dir / f"{name}.{fmt}", dpi=dpi))
     return written
+
+
+def plot_result(result, kind: str = "summary", **kwargs) -> Figure:
+    """The figure ``kind`` of ``result`` with the path and robot of its stored scenario (what
+    :meth:`snakepath.sim.Result.plot` calls).
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+    kind : str
+        ``"summary"`` or a key of :data:`PAPER_FIGURES`.
+    **kwargs
+        Passed to the figure function.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from ..scenario import Scenario
+
+    makers = {"summary": summary, **PAPER_FIGURES}
+    if kind not in makers:
+        raise ValueError(f"kind must be one of {sorted(makers)} (got {kind!r})")
+    make = makers[kind]
+    if make in (summary, fig5_path):
+        stored = result.metadata.get("scenario")
+        scenario = Scenario.from_dict(stored) if stored else Scenario.paper()
+        kwargs.setdefault("path", scenario.path.build())
+        kwargs.setdefault("robot", scenario.build_plant())
+    return make(result, **kwargs)
