@@ -2,13 +2,12 @@
 
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from snakepath import Scenario, simulate, simulate_system
+from snakepath import Scenario, scenarios, simulate, simulate_system
 from snakepath.cli import main
 from snakepath.comparison import CONTROLLERS, EXTRA_KEYS, markdown_table, run_comparison
 from snakepath.control import ClassicLOSController, OpenLoopGait
@@ -128,7 +127,7 @@ def test_classic_baseline_circles_a_closed_path_without_2pi_jumps():
     reference and the reported arc length must not (the projection of the start lies at s = 0 = L)."""
     from snakepath import Scenario, simulate
 
-    data = Scenario.from_toml(Path(__file__).resolve().parents[1] / "scenarios" / "circle.toml").to_dict()
+    data = scenarios.load("circle").to_dict()
     data["controller"] = {"type": "classic-los"}
     data["simulation"]["t_final"] = 300.0
     res = simulate(Scenario.from_dict(data))

@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from conftest import random_robot, random_state
-from snakepath import CoulombFriction, FrictionModel, NoFriction, SnakeRobot, ViscousFriction
+from snakepath import CoulombFriction, FrictionModel, NoFriction, SnakeRobot, ViscousFriction, scenarios
 from snakepath.control import (
     HeadSwing,
     HeadSwingVHC,
@@ -455,7 +455,7 @@ def test_head_swing_scenario_equals_reference():
 
 
 def _circle_scenario(**changes):
-    data = Scenario.from_toml("scenarios/circle.toml").to_dict()
+    data = scenarios.load("circle").to_dict()
     for section, values in changes.items():
         data[section] = {**data.get(section, {}), **values}
     return Scenario.from_dict(data)
@@ -464,7 +464,7 @@ def _circle_scenario(**changes):
 @pytest.mark.parametrize(
     "changes",
     [
-        {},  # scenarios/circle.toml: integral LOS with curvature lead, R = 2 m
+        {},  # the shipped circle scenario: integral LOS with curvature lead, R = 2 m
         # plain LOS clockwise, exact head reference, started just below the atan2 cut of the
         # polar angle (phi ~ -pi + 0.02) and 0.1 m before s = L: the run crosses both
         {

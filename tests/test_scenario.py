@@ -6,13 +6,14 @@ from pathlib import Path
 import pytest
 
 from helpers import assert_scenario_error_names
-from snakepath import Scenario, ScenarioError
+from snakepath import Scenario, ScenarioError, scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = Path(scenarios.__file__).parent  # the shipped TOML files
 
 
 def test_shipped_paper_scenario_equals_the_builtin():
-    assert Scenario.from_toml(ROOT / "scenarios" / "paper.toml") == Scenario.paper()
+    assert Scenario.from_toml(SCENARIOS / "paper.toml") == Scenario.paper()
 
 
 def test_paper_scenario_values():

@@ -7,12 +7,12 @@ from pathlib import Path
 import pytest
 
 from helpers import assert_scenario_error_names
-from snakepath import Scenario
+from snakepath import Scenario, scenarios
 from snakepath.control.integral_los import IntegralLOSGuidance
 from snakepath.control.speed import SpeedRegulator
 from snakepath.paths import Circle, CubicSplinePath, Polyline, StraightLine
 
-ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = Path(scenarios.__file__).parent  # the shipped TOML files
 
 
 def test_paper_scenario_is_unchanged_by_the_new_sections():
@@ -32,7 +32,7 @@ def test_paper_scenario_is_unchanged_by_the_new_sections():
     ],
 )
 def test_shipped_scenarios_build(name, kind, states, tmp_path):
-    sc = Scenario.from_toml(ROOT / "scenarios" / f"{name}.toml")
+    sc = Scenario.from_toml(SCENARIOS / f"{name}.toml")
     assert isinstance(sc.path.build(), kind)
     ctrl = sc.build_controller()
     assert ctrl.state_names[5:] == states

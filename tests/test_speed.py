@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from snakepath import Result, Scenario, simulate
+from snakepath import Result, Scenario, scenarios, simulate
 from snakepath.control.speed import SpeedRegulator
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,8 +60,8 @@ def test_speed_loop_reaches_v_ref_within_10_percent(tmp_path):
 
 
 def test_circle_run_converges_into_the_measured_band():
-    """scenarios/circle.toml: measured RMS 0.023 m after convergence at 216 s (docs)."""
-    r = simulate(Scenario.from_toml(ROOT / "scenarios" / "circle.toml"))
+    """The shipped circle scenario: measured RMS 0.023 m after convergence at 216 s (docs)."""
+    r = simulate(scenarios.load("circle"))
     assert r.ok, r.message
     m = r.metrics()
     assert m["converged_at_s"] is not None and m["converged_at_s"] < 270

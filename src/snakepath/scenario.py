@@ -1,5 +1,6 @@
 """Scenarios: robot, gait, controller, path, initial state and solver settings in one
-validated object, loadable from TOML (``scenarios/paper.toml`` is Section V of the paper).
+validated object, loadable from TOML (the shipped ``paper`` scenario,
+:mod:`snakepath.scenarios`, is Section V of the paper).
 
 Every field is checked when the scenario is built; a bad file raises :class:`ScenarioError`
 naming the field, e.g. ``robot.n_links: must be >= 2 (got 1)``.

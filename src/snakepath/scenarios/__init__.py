@@ -90,7 +90,8 @@ def resolve(spec) -> Scenario:
     Raises
     ------
     ScenarioError
-        Neither a readable file nor a shipped name (the message lists the names).
+        A file name that cannot be read, or a bare name that is not shipped (the message
+        lists the shipped names).
     """
     path = FilePath(spec)
     if path.is_file():
@@ -98,6 +99,8 @@ def resolve(spec) -> Scenario:
     stem = path.name[: -len(".toml")] if path.name.endswith(".toml") else path.name
     if str(spec) in (stem, f"{stem}.toml") and stem in names():
         return load(stem)
+    if path.suffix or len(path.parts) > 1:  # meant as a file: say why it cannot be read
+        return Scenario.from_toml(path)
     raise ScenarioError(
         f"{spec}: no such scenario file and no shipped scenario of that name "
         f"(shipped: {', '.join(names())}; `snakepath scenarios` lists them)"

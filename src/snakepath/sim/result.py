@@ -544,6 +544,14 @@ COLUMNS = {
     "phi_0": ("rad", "joint offset phi_0, state of the dynamic compensator (eq. 58)"),
     "dphi_0": ("rad/s", "its rate (eq. 58)"),
     "eta": ("rad", "gait phase eta of the serpenoid (43), eta_dot = omega"),
+    "Omega_1": ("rad", "reference-filter state Omega_1, the filtered LOS angle (eq. 62)"),
+    "Omega_2": ("rad/s", "reference-filter state Omega_2, the rate of Omega_1 (eq. 62)"),
+    "path_s_state": ("m", "arc length tracked by the controller on a curved path (its state)"),
+    "los_integral": ("m s", "integral-LOS state"),
+    "speed_lp1": ("m/s", "speed along the path after the first low-pass filter"),
+    "speed_lp2": ("m/s", "speed along the path after the second low-pass filter"),
+    "speed_integral": ("m", "integral of the speed error v_ref - v"),
+    "omega": ("rad/s", "gait frequency omega = eta_dot (speed loop)"),
     "tau_i": ("N m", "torque of joint i, tau = psi of eq. (24)"),
     "y_i": (
         "rad",
@@ -584,7 +592,8 @@ def column_info(name: str) -> tuple[str, str]:
 
 
 def _state_column(name: str) -> str:
-    return {"phi_0": "phi_0", "dphi_0": "dphi_0", "eta": "eta"}.get(name, name)
+    # the controller's own arc-length state must not clash with the path_s column
+    return {"path_s": "path_s_state"}.get(name, name)
 
 
 def _num(v) -> float | None:
