@@ -1,6 +1,6 @@
 """Optional: the same closed loop integrated with CyRK's ``nbsolve_ivp`` (DOP853), if installed.
 
-    PYTHONPATH=/path/to/cyrk /work/venv/bin/python benchmarks/cyrk_compare.py
+    python benchmarks/cyrk_compare.py  (with CyRK installed: pip install CyRK)
 
 Prints wall times (medians) and the largest difference to SciPy's DOP853 on the same RHS.
 CyRK is not a dependency of snakepath; this only measured whether it would be worth one.

@@ -1,4 +1,4 @@
-"""simulate_many: 200 paper-scenario runs of 60 s on 1 and 2 worker processes (issue 5, target 3).
+"""simulate_many: 200 paper-scenario runs of 60 s on 1 and 2 worker processes.
 
 Usage::
 

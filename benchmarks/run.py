@@ -1,8 +1,8 @@
-"""Benchmarks of the compiled fast path (issue 5) against the reference model and MuJoCo.
+"""Benchmarks of the compiled fast path against the reference model and MuJoCo.
 
 Usage::
 
-    /work/venv/bin/python benchmarks/run.py [--quick] [--out benchmarks/RESULTS.md]
+    python benchmarks/run.py [--quick] [--out benchmarks/RESULTS.md]
 
 Every number is a median over repeats (the machine is shared: expect noise). Columns:
 
@@ -146,7 +146,7 @@ def us(v):
 
 def table(rows, starts, quick) -> str:
     lines = [
-        "# Fast path benchmarks (issue 5)",
+        "# Fast path benchmarks",
         "",
         f"`{sys.executable} benchmarks/run.py{' --quick' if quick else ''}` on "
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores (shared), "

@@ -1,7 +1,7 @@
 """Anisotropic ground friction, eq. (12)-(17) of the paper.
 
 A friction model maps each link's velocity in its own frame ``(v_t, v_n)`` (eq. 13) to the
-friction vector ``f^{link,i}`` of eq. (14)-(16). Following the paper (and READING-NOTES 3),
+friction vector ``f^{link,i}`` of eq. (14)-(16). Following the paper,
 that vector points *along* the velocity it resists; the force acting on link ``i`` is
 ``-R_i f^{link,i}``, which is why ``tau_f`` is subtracted in eq. (10)-(11).
 

@@ -1,6 +1,6 @@
 """Kinematics of the planar N-link snake in the paper's coordinates, eq. (1)-(8) and (19).
 
-The generalized coordinates are ``x = [q_1 ... q_{N-1}, theta_N, p_x, p_y]`` (READING-NOTES 1):
+The generalized coordinates are ``x = [q_1 ... q_{N-1}, theta_N, p_x, p_y]`` (as in the paper):
 link N is the head, link 1 the tail, ``(p_x, p_y)`` the centre of mass of the whole robot.
 Every function accepts a single state of shape ``(N+2,)`` or a batch ``(..., N+2)``.
 

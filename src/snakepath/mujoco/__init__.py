@@ -1,4 +1,4 @@
-"""An independent check against MuJoCo, and MJCF export of any snake robot (issue 6).
+"""An independent check against MuJoCo, and MJCF export of any snake robot.
 
 :func:`export_mjcf` and the state maps need only NumPy; everything that steps MuJoCo
 (:class:`MujocoPlant`, :func:`passive_friction`, :func:`run_validation`) imports ``mujoco``

@@ -3,7 +3,7 @@
 For every link the velocity of its centre is read from MuJoCo's own state (``data.cvel``,
 ``data.xpos``, ``data.xmat``; not from snakepath's kinematics), resolved in the link frame
 ``(v_t, v_n)`` (eq. 13), passed to the robot's :class:`~snakepath.model.FrictionModel`, and the
-force ``-R_i f^{link,i}`` (eq. 17, READING-NOTES 3) is applied at the link centre with
+force ``-R_i f^{link,i}`` (eq. 17) is applied at the link centre with
 ``mujoco.mj_applyFT`` into ``data.qfrc_passive``. MuJoCo calls the passive callback in every
 ``mj_forward``, so each RK4 stage sees the friction of its own stage state.
 
