@@ -9,7 +9,21 @@ ENGINES = ("auto", "fast", "reference")
 
 
 def fast_engine_applies(plant, controller, options: SolverOptions) -> bool:
-    """True when the compiled engine (``snakepath.fast``) can run this closed loop exactly."""
+    """True when the compiled engine (``snakepath.fast``) can run this closed loop exactly.
+
+    Parameters
+    ----------
+    plant : SnakeRobot
+        The plant.
+    controller : Controller
+        The controller.
+    options : SolverOptions
+        Solver settings.
+
+    Returns
+    -------
+    bool
+    """
     from . import fast
 
     return options.method == "DOP853" and fast.supports(plant) and fast.supports_controller(controller)
@@ -32,6 +46,11 @@ def simulate(
         error control; agrees with the reference to ~1e-12, ``tests/test_fast.py``).
         ``"auto"`` (default: the scenario's ``simulation.engine``) takes the fast engine
         whenever it covers the plant, controller and method, else the reference.
+
+    Returns
+    -------
+    Result
+        The run; ``metadata`` holds the scenario and the engine used.
     """
     scenario = scenario or Scenario.paper()
     engine = engine or scenario.simulation.engine

@@ -20,7 +20,21 @@ from .sim import Result
 
 @dataclass(frozen=True)
 class FailedRun:
-    """A run that raised instead of returning a :class:`~snakepath.sim.Result`."""
+    """A run that raised instead of returning a :class:`~snakepath.sim.Result`.
+
+    Parameters
+    ----------
+    index : int
+        Position of the run in the input.
+    scenario_name : str
+        Its scenario's name.
+    error_type : str
+        The exception's class name.
+    message : str
+        The exception's message.
+    traceback : str
+        The formatted traceback (empty when a worker process died).
+    """
 
     index: int
     scenario_name: str
@@ -32,6 +46,12 @@ class FailedRun:
     status = "error"
 
     def metrics(self) -> dict:
+        """The row of a run that raised: ``status = "error"`` and the error.
+
+        Returns
+        -------
+        dict
+        """
         return {"status": self.status, "error": f"{self.error_type}: {self.message}"}
 
 
@@ -46,7 +66,12 @@ def _run_one(index: int, scenario: Scenario, engine: str | None) -> Result | Fai
 
 
 def default_workers() -> int:
-    """Usable cores of this machine (respects CPU affinity)."""
+    """Usable cores of this machine (respects CPU affinity).
+
+    Returns
+    -------
+    int
+    """
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - not Linux
@@ -74,6 +99,11 @@ def simulate_many(
         Run on this Dask cluster instead of local processes (``pip install -e '.[dask]'``).
     progress : bool
         A progress bar over finished runs.
+
+    Returns
+    -------
+    list of Result or FailedRun
+        In input order.
     """
     scenarios = list(scenarios)
     for i, sc in enumerate(scenarios):

@@ -51,7 +51,17 @@ TABLE_COLUMNS = (
 
 @dataclass(frozen=True)
 class Case:
-    """One controller from one initial state; ``offset``/``heading`` None keep the scenario's."""
+    """One controller from one initial state; ``offset``/``heading`` None keep the scenario's.
+
+    Parameters
+    ----------
+    controller : str
+        One of :data:`CONTROLLERS`.
+    offset : float, optional
+        Initial cross-track offset, m.
+    heading : float, optional
+        Initial heading relative to the path, rad.
+    """
 
     controller: str
     offset: float | None = None
@@ -63,6 +73,17 @@ def case_scenario(scenario: Scenario, case: Case) -> Scenario:
 
     The offset is measured along the path normal at ``s = 0`` (left positive, like the
     cross-track error) and the heading from the path's tangent there.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The base scenario.
+    case : Case
+        The controller and initial state.
+
+    Returns
+    -------
+    Scenario
     """
     if case.controller not in CONTROLLERS:
         raise ValueError(f"controller must be one of {CONTROLLERS} (got {case.controller!r})")
@@ -94,7 +115,22 @@ def _joint_offset(result, scenario: Scenario) -> np.ndarray:
 
 
 def summarize(result, scenario: Scenario, case: Case) -> dict:
-    """The row of one case: ``Result.metrics()`` keys plus :data:`EXTRA_KEYS`."""
+    """The row of one case: ``Result.metrics()`` keys plus :data:`EXTRA_KEYS`.
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+    scenario : Scenario
+        The case's scenario.
+    case : Case
+        The controller and initial state.
+
+    Returns
+    -------
+    dict
+        The table row.
+    """
     metrics = result.metrics()
     n = result.n_links
     distance = float(result.path_s[-1] - result.path_s[0]) if len(result.t) > 1 else 0.0
@@ -181,6 +217,30 @@ def run_comparison(
     ``offsets``/``headings`` None keep the scenario's initial state. ``workers`` processes run
     the cases (1: in this process). Progress lines go to stderr. ``keep_results`` adds each
     case's whole :class:`~snakepath.sim.Result` to its trace as ``"result"``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The base scenario.
+    controllers : sequence of str
+        Names from :data:`CONTROLLERS`.
+    offsets : sequence of float, optional
+        Initial cross-track offsets, m.
+    headings : sequence of float, optional
+        Initial headings relative to the path, rad.
+    workers : int
+        Processes.
+    progress : bool
+        Print a line per finished case to stderr.
+    keep_results : bool
+        Put each case's Result into its trace as ``"result"``.
+
+    Returns
+    -------
+    rows : list of dict
+        One per case (:func:`summarize` plus ``wall_time_s``).
+    traces : list of dict
+        One per case (see :func:`run_case`).
     """
     if workers < 1:
         raise ValueError(f"workers must be >= 1 (got {workers})")
@@ -229,7 +289,17 @@ def run_comparison(
 
 
 def format_cell(value) -> str:
-    """A markdown table cell: 4 significant digits for floats, an em dash for None."""
+    """A markdown table cell: 4 significant digits for floats, an em dash for None.
+
+    Parameters
+    ----------
+    value : object
+        A table value.
+
+    Returns
+    -------
+    str
+    """
     if value is None:
         return "—"
     if isinstance(value, float):
@@ -238,7 +308,17 @@ def format_cell(value) -> str:
 
 
 def markdown_table(rows: list[dict]) -> str:
-    """The comparison as a markdown table (columns: :data:`TABLE_COLUMNS`)."""
+    """The comparison as a markdown table (columns: :data:`TABLE_COLUMNS`).
+
+    Parameters
+    ----------
+    rows : list of dict
+        Rows of :func:`run_comparison`.
+
+    Returns
+    -------
+    str
+    """
     head = "| " + " | ".join(title for _, title in TABLE_COLUMNS) + " |"
     rule = "|" + "|".join("---" for _ in TABLE_COLUMNS) + "|"
     body = ["| " + " | ".join(format_cell(row.get(key)) for key, _ in TABLE_COLUMNS) + " |" for row in rows]
@@ -246,7 +326,21 @@ def markdown_table(rows: list[dict]) -> str:
 
 
 def figure(rows: list[dict], traces: list[dict], scenario: Scenario):
-    """Every case's CM path (top) and cross-track error (bottom); colour = controller."""
+    """Every case's CM path (top) and cross-track error (bottom); colour = controller.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Rows of :func:`run_comparison`.
+    traces : list of dict
+        Its traces.
+    scenario : Scenario
+        The base scenario.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 

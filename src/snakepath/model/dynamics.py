@@ -43,7 +43,20 @@ def _link_inertia(theta: np.ndarray, robot) -> np.ndarray:
 
 
 def mass_matrix(x: np.ndarray, robot) -> np.ndarray:
-    """Inertia matrix ``M(q_a)`` of eq. (11), symmetric positive definite, shape (N+2, N+2)."""
+    """Inertia matrix ``M(q_a)`` of eq. (11), symmetric positive definite, shape (N+2, N+2).
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    robot : SnakeRobot
+        Anything with ``n_links, mass, half_length, inertia, friction``.
+
+    Returns
+    -------
+    ndarray, shape (N+2, N+2)
+        ``M(q_a)``, kg m^2 in the angular block, kg in the CM block.
+    """
     x = np.asarray(x, dtype=float)
     n = robot.n_links
     T = angle_map(n)
@@ -54,7 +67,22 @@ def mass_matrix(x: np.ndarray, robot) -> np.ndarray:
 
 
 def coriolis_forces(x: np.ndarray, xdot: np.ndarray, robot) -> np.ndarray:
-    """Coriolis and centrifugal forces ``C(x, x_dot) x_dot`` of eq. (11), shape (N+2,)."""
+    """Coriolis and centrifugal forces ``C(x, x_dot) x_dot`` of eq. (11), shape (N+2,).
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot : array_like, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    robot : SnakeRobot
+        Anything with ``n_links, mass, half_length, inertia, friction``.
+
+    Returns
+    -------
+    ndarray, shape (N+2,)
+        ``C(x, x_dot) x_dot``.
+    """
     x = np.asarray(x, dtype=float)
     n = robot.n_links
     theta = link_angles(x)
@@ -70,6 +98,20 @@ def link_friction_global(x: np.ndarray, xdot: np.ndarray, robot) -> np.ndarray:
     """Friction vector of every link in the global frame, ``R_i f^{link,i}`` (eq. 17), (N, 2).
 
     It points along the velocity it resists; the force on the link is its negative.
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot : array_like, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    robot : SnakeRobot
+        Anything with ``n_links, mass, half_length, inertia, friction``.
+
+    Returns
+    -------
+    ndarray, shape (N, 2)
+        One row per link (tail first), N.
     """
     v_t, v_n = link_frame_velocities(x, xdot, robot.half_length)
     f_t, f_n = robot.friction.link_forces(v_t, v_n, robot.mass)
@@ -83,6 +125,20 @@ def friction_forces(x: np.ndarray, xdot: np.ndarray, robot) -> np.ndarray:
 
     Computed without forming the Jacobians: the angular part is
     ``T^T l (-sin(theta) o K^T f_x + cos(theta) o K^T f_y)``.
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot : array_like, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    robot : SnakeRobot
+        Anything with ``n_links, mass, half_length, inertia, friction``.
+
+    Returns
+    -------
+    ndarray, shape (N+2,)
+        ``tau_f``, N m on the angles, N on the CM.
     """
     x = np.asarray(x, dtype=float)
     n = robot.n_links
@@ -98,22 +154,80 @@ def friction_forces(x: np.ndarray, xdot: np.ndarray, robot) -> np.ndarray:
 
 
 def friction_power(x: np.ndarray, xdot: np.ndarray, robot) -> float:
-    """Power delivered by ground friction, ``-tau_f . x_dot`` in W (never positive)."""
+    """Power delivered by ground friction, ``-tau_f . x_dot`` in W (never positive).
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot : array_like, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    robot : SnakeRobot
+        Anything with ``n_links, mass, half_length, inertia, friction``.
+
+    Returns
+    -------
+    float
+        Power, W, ``<= 0``.
+    """
     return -float(friction_forces(x, xdot, robot) @ np.asarray(xdot, dtype=float))
 
 
 def bias_forces(x: np.ndarray, xdot: np.ndarray, robot) -> np.ndarray:
-    """``h = C(x, x_dot) x_dot + tau_f`` so that ``M x_ddot + h = B tau`` (eq. 11), (N+2,)."""
+    """``h = C(x, x_dot) x_dot + tau_f`` so that ``M x_ddot + h = B tau`` (eq. 11), (N+2,).
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot : array_like, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    robot : SnakeRobot
+        Anything with ``n_links, mass, half_length, inertia, friction``.
+
+    Returns
+    -------
+    ndarray, shape (N+2,)
+        ``h``.
+    """
     return coriolis_forces(x, xdot, robot) + friction_forces(x, xdot, robot)
 
 
 def actuation_matrix(n_links: int) -> np.ndarray:
-    """``B = [e_1 ... e_{N-1}]`` of eq. (10): joint torques act on ``q_i`` only, (N+2, N-1)."""
+    """``B = [e_1 ... e_{N-1}]`` of eq. (10): joint torques act on ``q_i`` only, (N+2, N-1).
+
+    Parameters
+    ----------
+    n_links : int
+        Number of links ``N``.
+
+    Returns
+    -------
+    ndarray, shape (N+2, N-1)
+        ``B``.
+    """
     return np.eye(n_links + 2, n_links - 1)
 
 
 def forward_dynamics(x: np.ndarray, xdot: np.ndarray, tau: np.ndarray, robot) -> np.ndarray:
-    """Accelerations ``x_ddot = M^{-1} (B tau - h)`` (eq. 11), shape (N+2,)."""
+    """Accelerations ``x_ddot = M^{-1} (B tau - h)`` (eq. 11), shape (N+2,).
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot : array_like, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    tau : array_like, shape (N-1,)
+        Joint torques, N m.
+    robot : SnakeRobot
+        Anything with ``n_links, mass, half_length, inertia, friction``.
+
+    Returns
+    -------
+    ndarray, shape (N+2,)
+        ``x_ddot``.
+    """
     n = robot.n_links
     tau = np.asarray(tau, dtype=float)
     if tau.shape != (n - 1,):
@@ -128,6 +242,22 @@ def inverse_dynamics(x: np.ndarray, xdot: np.ndarray, xddot: np.ndarray, robot) 
 
     ``Q[:N-1]`` are the joint torques; ``x_ddot`` is reachable with the robot's actuators only
     if ``Q[N-1:]`` vanishes (the system is underactuated, eq. 21).
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot : array_like, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    xddot : array_like, shape (N+2,)
+        Accelerations, rad/s^2 and m/s^2.
+    robot : SnakeRobot
+        Anything with ``n_links, mass, half_length, inertia, friction``.
+
+    Returns
+    -------
+    ndarray, shape (N+2,)
+        ``Q``.
     """
     return mass_matrix(x, robot) @ np.asarray(xddot, dtype=float) + bias_forces(x, xdot, robot)
 
@@ -136,6 +266,17 @@ class PartialLinearization(NamedTuple):
     """Drift and input coupling of the unactuated coordinates, eq. (26)-(30).
 
     ``theta_N_ddot = f_theta + beta @ vartheta``, ``p_x_ddot = f_x``, ``p_y_ddot = f_y``.
+
+    Parameters
+    ----------
+    f_theta : float
+        Drift of the head-angle acceleration, rad/s^2.
+    f_x : float
+        CM acceleration along x, m/s^2 (eq. 29).
+    f_y : float
+        CM acceleration along y, m/s^2 (eq. 30).
+    beta : ndarray, shape (N-1,)
+        Coupling of the joint accelerations into ``theta_N_ddot`` (eq. 28).
     """
 
     f_theta: float
@@ -155,6 +296,20 @@ def _blocks(x, xdot, robot):
 def partial_linearization(x: np.ndarray, xdot: np.ndarray, robot) -> PartialLinearization:
     """``D = -m22^{-1} h2 = [f_theta, f_x, f_y]`` and ``beta``, the first row of
     ``C = -m22^{-1} m21`` (eq. 22, 26). ``h`` holds Coriolis *and* friction terms (eq. 20-21).
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot : array_like, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    robot : SnakeRobot
+        Anything with ``n_links, mass, half_length, inertia, friction``.
+
+    Returns
+    -------
+    PartialLinearization
+        ``(f_theta, f_x, f_y, beta)``.
     """
     _, _, m21, m22, _, h2 = _blocks(x, xdot, robot)
     drift = -np.linalg.solve(m22, h2)
@@ -166,6 +321,22 @@ def linearizing_torque(x: np.ndarray, xdot: np.ndarray, vartheta: np.ndarray, ro
     """Joint torques of eq. (24) that make ``q_a_ddot = vartheta`` (eq. 25), shape (N-1,).
 
     ``psi = (m11 - m12 m22^{-1} m21) vartheta - m12 m22^{-1} h2 + h1``.
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot : array_like, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    vartheta : array_like, shape (N-1,)
+        Commanded joint accelerations ``q_a_ddot`` (eq. 25), rad/s^2.
+    robot : SnakeRobot
+        Anything with ``n_links, mass, half_length, inertia, friction``.
+
+    Returns
+    -------
+    ndarray, shape (N-1,)
+        ``psi``, N m.
     """
     m11, m12, m21, m22, h1, h2 = _blocks(x, xdot, robot)
     schur = m11 - m12 @ np.linalg.solve(m22, m21)
@@ -173,26 +344,84 @@ def linearizing_torque(x: np.ndarray, xdot: np.ndarray, vartheta: np.ndarray, ro
 
 
 def kinetic_energy(x: np.ndarray, xdot: np.ndarray, robot) -> float:
-    """Kinetic energy (9), J: ``1/2 x_dot^T M x_dot``."""
+    """Kinetic energy (9), J: ``1/2 x_dot^T M x_dot``.
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot : array_like, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    robot : SnakeRobot
+        Anything with ``n_links, mass, half_length, inertia, friction``.
+
+    Returns
+    -------
+    float
+        J.
+    """
     xdot = np.asarray(xdot, dtype=float)
     return 0.5 * float(xdot @ mass_matrix(x, robot) @ xdot)
 
 
 def kinetic_energy_direct(x: np.ndarray, xdot: np.ndarray, robot) -> float:
-    """Kinetic energy summed link by link as written in eq. (9), J (independent of ``M``)."""
+    """Kinetic energy summed link by link as written in eq. (9), J (independent of ``M``).
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot : array_like, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    robot : SnakeRobot
+        Anything with ``n_links, mass, half_length, inertia, friction``.
+
+    Returns
+    -------
+    float
+        J.
+    """
     v = link_velocities(x, xdot, robot.half_length)
     dtheta = link_angles(np.asarray(xdot, dtype=float))
     return 0.5 * robot.mass * float(np.sum(v**2)) + 0.5 * robot.inertia * float(np.sum(dtheta**2))
 
 
 def linear_momentum(xdot: np.ndarray, robot) -> np.ndarray:
-    """Total linear momentum ``N m p_dot``, kg m/s, shape (2,)."""
+    """Total linear momentum ``N m p_dot``, kg m/s, shape (2,).
+
+    Parameters
+    ----------
+    xdot : array_like, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    robot : SnakeRobot
+        Anything with ``n_links, mass, half_length, inertia, friction``.
+
+    Returns
+    -------
+    ndarray, shape (2,)
+        kg m/s.
+    """
     n = robot.n_links
     return n * robot.mass * np.asarray(xdot, dtype=float)[n : n + 2]
 
 
 def angular_momentum(x: np.ndarray, xdot: np.ndarray, robot) -> float:
-    """Angular momentum about the world origin, kg m^2/s: ``sum m p_i x v_i + J dtheta_i``."""
+    """Angular momentum about the world origin, kg m^2/s: ``sum m p_i x v_i + J dtheta_i``.
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot : array_like, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    robot : SnakeRobot
+        Anything with ``n_links, mass, half_length, inertia, friction``.
+
+    Returns
+    -------
+    float
+        kg m^2/s.
+    """
     p = link_positions(x, robot.half_length)
     v = link_velocities(x, xdot, robot.half_length)
     dtheta = link_angles(np.asarray(xdot, dtype=float))

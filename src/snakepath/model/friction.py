@@ -152,7 +152,13 @@ class CoulombFriction(FrictionModel):
 
 @dataclass(frozen=True)
 class FrictionSum(FrictionModel):
-    """The sum of several friction laws, eq. (14) (``f = f_c + f_v``)."""
+    """The sum of several friction laws, eq. (14) (``f = f_c + f_v``).
+
+    Parameters
+    ----------
+    models : tuple of FrictionModel
+        The laws added up (normally built with ``+``).
+    """
 
     models: tuple[FrictionModel, ...]
 

@@ -49,19 +49,54 @@ def _n_links(x: np.ndarray) -> int:
 
 
 def link_angles(x: np.ndarray) -> np.ndarray:
-    """Absolute link angles ``theta_i`` (eq. 1), rad, shape (..., N)."""
+    """Absolute link angles ``theta_i`` (eq. 1), rad, shape (..., N).
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,) or (..., N+2)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m, or a batch of them.
+
+    Returns
+    -------
+    ndarray, shape (..., N)
+        ``theta_i``, rad.
+    """
     x = np.asarray(x, dtype=float)
     n = _n_links(x)
     return x[..., :n] @ angle_map(n).T
 
 
 def link_angular_velocities(xdot: np.ndarray) -> np.ndarray:
-    """Absolute link angular velocities ``dtheta_i/dt``, rad/s, shape (..., N)."""
+    """Absolute link angular velocities ``dtheta_i/dt``, rad/s, shape (..., N).
+
+    Parameters
+    ----------
+    xdot : array_like, shape (..., N+2)
+        Time derivative of the state.
+
+    Returns
+    -------
+    ndarray, shape (..., N)
+        rad/s.
+    """
     return link_angles(xdot)
 
 
 def link_positions(x: np.ndarray, half_length: float) -> np.ndarray:
-    """Link centre positions (eq. 2-3 with 7-8), m, shape (..., N, 2)."""
+    """Link centre positions (eq. 2-3 with 7-8), m, shape (..., N, 2).
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,) or (..., N+2)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m, or a batch of them.
+    half_length : float
+        Link half-length ``l``, m.
+
+    Returns
+    -------
+    ndarray, shape (..., N, 2)
+        Link centres, tail first, m.
+    """
     x = np.asarray(x, dtype=float)
     n = _n_links(x)
     theta = link_angles(x)
@@ -72,7 +107,22 @@ def link_positions(x: np.ndarray, half_length: float) -> np.ndarray:
 
 
 def link_velocities(x: np.ndarray, xdot: np.ndarray, half_length: float) -> np.ndarray:
-    """Link centre velocities (eq. 4-5 with the time derivative of 7-8), m/s, (..., N, 2)."""
+    """Link centre velocities (eq. 4-5 with the time derivative of 7-8), m/s, (..., N, 2).
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,) or (..., N+2)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m, or a batch of them.
+    xdot : array_like, same shape as ``x``
+        Its time derivative, rad/s and m/s.
+    half_length : float
+        Link half-length ``l``, m.
+
+    Returns
+    -------
+    ndarray, shape (..., N, 2)
+        m/s.
+    """
     x = np.asarray(x, dtype=float)
     xdot = np.asarray(xdot, dtype=float)
     n = _n_links(x)
@@ -86,6 +136,16 @@ def link_velocities(x: np.ndarray, xdot: np.ndarray, half_length: float) -> np.n
 
 def link_frame_velocities(x: np.ndarray, xdot: np.ndarray, half_length: float):
     """Velocities in each link's own frame, ``v^{link,i} = R_i^T v_i`` (eq. 12-13).
+
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,) or (..., N+2)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m, or a batch of them.
+    xdot : array_like, same shape as ``x``
+        Its time derivative, rad/s and m/s.
+    half_length : float
+        Link half-length ``l``, m.
 
     Returns
     -------
@@ -105,6 +165,18 @@ def link_jacobians(x: np.ndarray, half_length: float) -> np.ndarray:
 
     ``link_velocities(x, xdot) == link_jacobians(x) @ xdot`` for every ``xdot``; eq. (19)
     writes the transpose of each ``(2, N+2)`` block.
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    half_length : float
+        Link half-length ``l``, m.
+
+    Returns
+    -------
+    ndarray, shape (N, 2, N+2)
+        One ``(2, N+2)`` block per link.
     """
     x = np.asarray(x, dtype=float)
     if x.ndim != 1:
@@ -126,6 +198,18 @@ def joint_positions(x: np.ndarray, half_length: float) -> np.ndarray:
     """The N+1 points along the body, tail end first, head end last, m, shape (..., N+1, 2).
 
     Point ``i`` (0-based) is the tail end of link ``i+1``; the last is the head tip.
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,) or (..., N+2)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m, or a batch of them.
+    half_length : float
+        Link half-length ``l``, m.
+
+    Returns
+    -------
+    ndarray, shape (..., N+1, 2)
+        m.
     """
     theta = link_angles(x)
     centres = link_positions(x, half_length)
@@ -136,10 +220,36 @@ def joint_positions(x: np.ndarray, half_length: float) -> np.ndarray:
 
 
 def head_position(x: np.ndarray, half_length: float) -> np.ndarray:
-    """Head tip (front end of link N), m, shape (..., 2)."""
+    """Head tip (front end of link N), m, shape (..., 2).
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,) or (..., N+2)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m, or a batch of them.
+    half_length : float
+        Link half-length ``l``, m.
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+        m.
+    """
     return joint_positions(x, half_length)[..., -1, :]
 
 
 def tail_position(x: np.ndarray, half_length: float) -> np.ndarray:
-    """Tail tip (rear end of link 1), ``(p_x0, p_y0)`` of eq. (7)-(8), m, shape (..., 2)."""
+    """Tail tip (rear end of link 1), ``(p_x0, p_y0)`` of eq. (7)-(8), m, shape (..., 2).
+
+    Parameters
+    ----------
+    x : array_like, shape (N+2,) or (..., N+2)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m, or a batch of them.
+    half_length : float
+        Link half-length ``l``, m.
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+        m.
+    """
     return joint_positions(x, half_length)[..., 0, :]

@@ -35,17 +35,47 @@ __all__ = ["base_body_name", "export_mjcf", "joint_name", "link_body_name"]
 
 
 def link_body_name(i: int) -> str:
-    """Name of the body of link ``i`` (1 = tail, N = head)."""
+    """Name of the body of link ``i`` (1 = tail, N = head).
+
+    Parameters
+    ----------
+    i : int
+        Link number, 1 (tail) .. N (head).
+
+    Returns
+    -------
+    str
+    """
     return f"link{i}"
 
 
 def joint_name(i: int) -> str:
-    """Name of the hinge measuring ``q_i`` (between links ``i`` and ``i+1``)."""
+    """Name of the hinge measuring ``q_i`` (between links ``i`` and ``i+1``).
+
+    Parameters
+    ----------
+    i : int
+        Joint number, 1 .. N-1.
+
+    Returns
+    -------
+    str
+    """
     return f"q{i}"
 
 
 def base_body_name(n_links: int) -> str:
-    """The root body carrying the planar floating base: the head, link N."""
+    """The root body carrying the planar floating base: the head, link N.
+
+    Parameters
+    ----------
+    n_links : int
+        Number of links ``N``.
+
+    Returns
+    -------
+    str
+    """
     return link_body_name(n_links)
 
 

@@ -50,6 +50,18 @@ class LinkFriction:
 
         ``cvel`` is ``[omega, v]`` in world orientation at the subtree CM of the root body, so
         the centre moves with ``v + omega x (x_i - c_root)``.
+
+        Parameters
+        ----------
+        model : mujoco.MjModel
+            A model exported by :func:`snakepath.mujoco.export_mjcf`.
+        data : mujoco.MjData
+            Its data, after ``mj_forward`` or a step.
+
+        Returns
+        -------
+        v_t, v_n : ndarray, shape (N,)
+            Along and across each link, m/s.
         """
         ids = self.body_ids
         cvel = data.cvel[ids]
@@ -61,7 +73,20 @@ class LinkFriction:
         return v_t, v_n
 
     def link_forces_world(self, model, data) -> np.ndarray:
-        """Force acting on each link, ``-R_i f^{link,i}`` in the world frame, N, shape (N, 3)."""
+        """Force acting on each link, ``-R_i f^{link,i}`` in the world frame, N, shape (N, 3).
+
+        Parameters
+        ----------
+        model : mujoco.MjModel
+            A model exported by :func:`snakepath.mujoco.export_mjcf`.
+        data : mujoco.MjData
+            Its data, after ``mj_forward`` or a step.
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            N.
+        """
         v_t, v_n = self.link_frame_velocities(model, data)
         f_t, f_n = self.robot.friction.link_forces(v_t, v_n, self.robot.mass)
         axes = data.xmat[self.body_ids].reshape(-1, 3, 3)
@@ -95,6 +120,14 @@ def passive_friction(model, robot):
 
     Nestable and re-entrant; the innermost registration for a model wins. The process-global
     passive callback is restored when the last context exits.
+
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+        A model exported by :func:`snakepath.mujoco.export_mjcf`.
+    robot : SnakeRobot
+        Whose friction law is applied.
 
     Yields
     ------

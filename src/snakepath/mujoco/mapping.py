@@ -63,7 +63,20 @@ def _angles_from_mj(a: np.ndarray, n: int) -> np.ndarray:
 
 
 def x_to_qpos(x, half_length: float) -> np.ndarray:
-    """MuJoCo ``qpos`` of the paper's configuration ``x``, shape (..., N+2)."""
+    """MuJoCo ``qpos`` of the paper's configuration ``x``, shape (..., N+2).
+
+    Parameters
+    ----------
+    x : array_like, shape (..., N+2)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]`` (or a batch), rad and m.
+    half_length : float
+        Link half-length ``l``, m.
+
+    Returns
+    -------
+    ndarray, shape (..., N+2)
+        ``qpos``.
+    """
     x = np.asarray(x, dtype=float)
     n = _n_from_state(x)
     head = x[..., n:] + _head_offset(link_angles(x), half_length)
@@ -71,7 +84,20 @@ def x_to_qpos(x, half_length: float) -> np.ndarray:
 
 
 def qpos_to_x(qpos, half_length: float) -> np.ndarray:
-    """The paper's ``x`` of a MuJoCo ``qpos``, shape (..., N+2) (inverse of :func:`x_to_qpos`)."""
+    """The paper's ``x`` of a MuJoCo ``qpos``, shape (..., N+2) (inverse of :func:`x_to_qpos`).
+
+    Parameters
+    ----------
+    qpos : array_like, shape (..., N+2)
+        MuJoCo positions: head x, y, angle, then the hinges.
+    half_length : float
+        Link half-length ``l``, m.
+
+    Returns
+    -------
+    ndarray, shape (..., N+2)
+        ``x``.
+    """
     qpos = np.asarray(qpos, dtype=float)
     n = _n_from_state(qpos)
     angles = _angles_from_mj(qpos[..., 2:], n)
@@ -81,7 +107,22 @@ def qpos_to_x(qpos, half_length: float) -> np.ndarray:
 
 
 def xdot_to_qvel(x, xdot, half_length: float) -> np.ndarray:
-    """MuJoCo ``qvel`` of ``(x, xdot)``, shape (..., N+2)."""
+    """MuJoCo ``qvel`` of ``(x, xdot)``, shape (..., N+2).
+
+    Parameters
+    ----------
+    x : array_like, shape (..., N+2)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]`` (or a batch), rad and m.
+    xdot : array_like, same shape as ``x``
+        Its time derivative.
+    half_length : float
+        Link half-length ``l``, m.
+
+    Returns
+    -------
+    ndarray, shape (..., N+2)
+        ``qvel``.
+    """
     x = np.asarray(x, dtype=float)
     xdot = np.asarray(xdot, dtype=float)
     n = _n_from_state(x)
@@ -90,7 +131,22 @@ def xdot_to_qvel(x, xdot, half_length: float) -> np.ndarray:
 
 
 def qvel_to_xdot(qpos, qvel, half_length: float) -> np.ndarray:
-    """The paper's ``xdot`` of MuJoCo ``(qpos, qvel)``, shape (..., N+2)."""
+    """The paper's ``xdot`` of MuJoCo ``(qpos, qvel)``, shape (..., N+2).
+
+    Parameters
+    ----------
+    qpos : array_like, shape (..., N+2)
+        MuJoCo positions: head x, y, angle, then the hinges.
+    qvel : array_like, shape (..., N+2)
+        MuJoCo velocities (same layout as ``qpos``).
+    half_length : float
+        Link half-length ``l``, m.
+
+    Returns
+    -------
+    ndarray, shape (..., N+2)
+        ``xdot``.
+    """
     qpos = np.asarray(qpos, dtype=float)
     qvel = np.asarray(qvel, dtype=float)
     n = _n_from_state(qpos)
@@ -101,7 +157,22 @@ def qvel_to_xdot(qpos, qvel, half_length: float) -> np.ndarray:
 
 
 def mujoco_to_paper(qpos, qvel, half_length: float) -> tuple[np.ndarray, np.ndarray]:
-    """``(x, xdot)`` of a MuJoCo state."""
+    """``(x, xdot)`` of a MuJoCo state.
+
+    Parameters
+    ----------
+    qpos : array_like, shape (..., N+2)
+        MuJoCo positions: head x, y, angle, then the hinges.
+    qvel : array_like, shape (..., N+2)
+        MuJoCo velocities (same layout as ``qpos``).
+    half_length : float
+        Link half-length ``l``, m.
+
+    Returns
+    -------
+    x, xdot : ndarray, shape (..., N+2)
+        State and its time derivative.
+    """
     return qpos_to_x(qpos, half_length), qvel_to_xdot(qpos, qvel, half_length)
 
 
@@ -110,6 +181,22 @@ def qacc_to_xddot(qpos, qvel, qacc, half_length: float) -> np.ndarray:
 
     Angles map linearly; the CM acceleration is the head's minus the second derivative of the
     head offset, ``l sum_j K_Nj (-cos th_j dth_j^2 - sin th_j ddth_j, -sin th_j dth_j^2 + cos th_j ddth_j)``.
+
+    Parameters
+    ----------
+    qpos : array_like, shape (..., N+2)
+        MuJoCo positions: head x, y, angle, then the hinges.
+    qvel : array_like, shape (..., N+2)
+        MuJoCo velocities (same layout as ``qpos``).
+    qacc : array_like, shape (N+2,)
+        MuJoCo accelerations (same layout as ``qvel``).
+    half_length : float
+        Link half-length ``l``, m.
+
+    Returns
+    -------
+    ndarray, shape (N+2,)
+        ``xddot``.
     """
     qpos, qvel, qacc = (np.asarray(a, dtype=float) for a in (qpos, qvel, qacc))
     n = _n_from_state(qpos)
@@ -118,20 +205,40 @@ def qacc_to_xddot(qpos, qvel, qacc, half_length: float) -> np.ndarray:
     th, dth, ddth = link_angles(x), link_angles(xdot), link_angles(xddot)
     k = centre_offsets(n)[-1]
     c, s = np.cos(th), np.sin(th)
-    offset_acc = half_length * np.stack(
-        [(-c * dth**2 - s * ddth) @ k, (-s * dth**2 + c * ddth) @ k], axis=-1
-    )
+    offset_acc = half_length * np.stack([(-c * dth**2 - s * ddth) @ k, (-s * dth**2 + c * ddth) @ k], axis=-1)
     xddot[..., n:] = qacc[..., :2] - offset_acc
     return xddot
 
 
 def tau_to_ctrl(tau) -> np.ndarray:
-    """Motor controls of the paper's joint torques ``tau`` (eq. 10): the identity, (N-1,)."""
+    """Motor controls of the paper's joint torques ``tau`` (eq. 10): the identity, (N-1,).
+
+    Parameters
+    ----------
+    tau : array_like, shape (N-1,)
+        Joint torques, N m.
+
+    Returns
+    -------
+    ndarray, shape (N-1,)
+        ``ctrl``.
+    """
     return np.array(tau, dtype=float)
 
 
 def ctrl_to_tau(ctrl) -> np.ndarray:
-    """Joint torques ``tau`` of motor controls (inverse of :func:`tau_to_ctrl`), (N-1,)."""
+    """Joint torques ``tau`` of motor controls (inverse of :func:`tau_to_ctrl`), (N-1,).
+
+    Parameters
+    ----------
+    ctrl : array_like, shape (N-1,)
+        MuJoCo motor controls.
+
+    Returns
+    -------
+    ndarray, shape (N-1,)
+        ``tau``, N m.
+    """
     return np.array(ctrl, dtype=float)
 
 
@@ -140,6 +247,20 @@ def generalized_force_from_mujoco(qpos, qfrc, half_length: float) -> np.ndarray:
 
     Forces are covectors: ``Q_x = (dqpos/dx)^T Q_mj`` with ``qpos = x_to_qpos(x)``. The head
     centre depends on every angle, so a force on the base slides also shows up on ``q, theta_N``.
+
+    Parameters
+    ----------
+    qpos : array_like, shape (..., N+2)
+        MuJoCo positions: head x, y, angle, then the hinges.
+    qfrc : array_like, shape (N+2,)
+        A MuJoCo generalized force (``qvel`` layout).
+    half_length : float
+        Link half-length ``l``, m.
+
+    Returns
+    -------
+    ndarray, shape (N+2,)
+        The force on ``x``.
     """
     qpos = np.asarray(qpos, dtype=float)
     qfrc = np.asarray(qfrc, dtype=float)
@@ -157,7 +278,17 @@ def generalized_force_from_mujoco(qpos, qfrc, half_length: float) -> np.ndarray:
 
 
 def link_body_ids(model) -> np.ndarray:
-    """MuJoCo body ids of links 1 .. N (tail first), shape (N,); needs ``mujoco``."""
+    """MuJoCo body ids of links 1 .. N (tail first), shape (N,); needs ``mujoco``.
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+        A model exported by :func:`snakepath.mujoco.export_mjcf`.
+
+    Returns
+    -------
+    ndarray of int, shape (N,)
+    """
     import mujoco
 
     from .export import link_body_name

@@ -69,7 +69,17 @@ class MujocoPlant:
         return float(self.data.time)
 
     def set_state(self, x, xdot, t: float = 0.0) -> None:
-        """Set MuJoCo's ``qpos, qvel`` from the paper's ``(x, xdot)`` and run ``mj_forward``."""
+        """Set MuJoCo's ``qpos, qvel`` from the paper's ``(x, xdot)`` and run ``mj_forward``.
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+        t : float
+            Time, s.
+        """
         x = self.robot.check_state(x)
         xdot = self.robot.check_state(xdot, "xdot")
         l = self.robot.half_length
@@ -81,11 +91,24 @@ class MujocoPlant:
             self._mj.mj_forward(self.model, self.data)
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(x, xdot)`` in the paper's coordinates."""
+        """``(x, xdot)`` in the paper's coordinates.
+
+        Returns
+        -------
+        x, xdot : ndarray, shape (N+2,)
+        """
         return mapping.mujoco_to_paper(self.data.qpos.copy(), self.data.qvel.copy(), self.robot.half_length)
 
     def step(self, tau, n_steps: int = 1) -> None:
-        """Advance ``n_steps`` timesteps holding ``ctrl = tau`` (eq. 10), N m."""
+        """Advance ``n_steps`` timesteps holding ``ctrl = tau`` (eq. 10), N m.
+
+        Parameters
+        ----------
+        tau : array_like, shape (N-1,)
+            Joint torques, N m.
+        n_steps : int
+            Number of MuJoCo timesteps.
+        """
         self.data.ctrl[:] = mapping.tau_to_ctrl(tau)
         with self:
             for _ in range(n_steps):
@@ -95,6 +118,19 @@ class MujocoPlant:
         """The paper's ``xddot`` computed by MuJoCo (``mj_forward`` with friction), (N+2,).
 
         Sets the plant's state to ``(x, xdot)`` on the way.
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+        tau : array_like, shape (N-1,)
+            Joint torques, N m.
+
+        Returns
+        -------
+        ndarray, shape (N+2,)
         """
         self.set_state(x, xdot, self.time)
         self.data.ctrl[:] = mapping.tau_to_ctrl(tau)
@@ -113,11 +149,23 @@ class MujocoPlant:
             self._mj.mj_forward(self.model, self.data)
 
     def link_positions(self) -> np.ndarray:
-        """Link centres from MuJoCo's ``xpos`` (call :meth:`refresh` after stepping), m, (N, 2)."""
+        """Link centres from MuJoCo's ``xpos`` (call :meth:`refresh` after stepping), m, (N, 2).
+
+        Returns
+        -------
+        ndarray, shape (N, 2)
+            m.
+        """
         return self.data.xpos[self.body_ids, :2].copy()
 
     def kinetic_energy(self) -> float:
-        """MuJoCo's kinetic energy ``data.energy[1]`` (call :meth:`refresh` first), J."""
+        """MuJoCo's kinetic energy ``data.energy[1]`` (call :meth:`refresh` first), J.
+
+        Returns
+        -------
+        float
+            J.
+        """
         return float(self.data.energy[1])
 
 
@@ -156,15 +204,41 @@ class ReferencePlant:
         return self._t
 
     def set_state(self, x, xdot, t: float = 0.0) -> None:
+        """Set the state and the time.
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+        t : float
+            Time, s.
+        """
         self._y = np.concatenate([self.robot.check_state(x), self.robot.check_state(xdot, "xdot")])
         self._t = self._t0 = float(t)
         self._steps = 0
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """The current state.
+
+        Returns
+        -------
+        x, xdot : ndarray, shape (N+2,)
+        """
         n = self.robot.n_coordinates
         return self._y[:n].copy(), self._y[n:].copy()
 
     def step(self, tau, n_steps: int = 1) -> None:
+        """Advance ``n_steps`` hold intervals with ``tau`` held.
+
+        Parameters
+        ----------
+        tau : array_like, shape (N-1,)
+            Joint torques, N m.
+        n_steps : int
+            Number of MuJoCo timesteps.
+        """
         tau = np.asarray(tau, dtype=float)
         n = self.robot.n_coordinates
         robot = self.robot
@@ -176,7 +250,12 @@ class ReferencePlant:
             # Step boundaries from an integer count, so they match MuJoCo's clock without drift.
             t1 = self._t0 + (self._steps + 1) * self.timestep
             sol = solve_ivp(
-                rhs, (self._t, t1), self._y, method="DOP853", rtol=self.rtol, atol=self.atol,
+                rhs,
+                (self._t, t1),
+                self._y,
+                method="DOP853",
+                rtol=self.rtol,
+                atol=self.atol,
                 first_step=t1 - self._t,
             )
             if not sol.success:
@@ -186,13 +265,43 @@ class ReferencePlant:
             self._steps += 1
 
     def refresh(self) -> None:
+        """Nothing to recompute (present for the interface of :class:`MujocoPlant`)."""
         return None
 
     def accelerations(self, x, xdot, tau) -> np.ndarray:
+        """``robot.forward_dynamics(x, xdot, tau)`` (eq. 11).
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+        tau : array_like, shape (N-1,)
+            Joint torques, N m.
+
+        Returns
+        -------
+        ndarray, shape (N+2,)
+        """
         return self.robot.forward_dynamics(x, xdot, tau)
 
     def link_positions(self) -> np.ndarray:
+        """Link centres of the current state (eq. 2-8).
+
+        Returns
+        -------
+        ndarray, shape (N, 2)
+            m.
+        """
         return self.robot.link_positions(self.state()[0])
 
     def kinetic_energy(self) -> float:
+        """Kinetic energy (9) of the current state.
+
+        Returns
+        -------
+        float
+            J.
+        """
         return self.robot.kinetic_energy(*self.state())

@@ -110,37 +110,100 @@ class ValidationRow:
         )
 
     def to_dict(self) -> dict:
-        """Plain JSON-ready values (NaN of a case that did not run becomes ``None``)."""
+        """Plain JSON-ready values (NaN of a case that did not run becomes ``None``).
+
+        Returns
+        -------
+        dict
+        """
         data = {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in asdict(self).items()}
         return {**data, "passed": self.passed}
 
 
 # -- torque policies (zero-order hold; the same object type drives either plant) -------------
 class OpenLoopTorque:
-    """``tau_i(t) = A r(t) sin(2 pi f t + (i-1) pi/2)`` with a half-cosine ramp ``r`` (N m)."""
+    """``tau_i(t) = A r(t) sin(2 pi f t + (i-1) pi/2)`` with a half-cosine ramp ``r`` (N m).
+
+    Parameters
+    ----------
+    n_links : int
+        Number of links ``N``.
+    amplitude : float
+        ``A``, N m.
+    frequency : float
+        ``f``, Hz.
+    ramp : float
+        Duration of the ramp, s (0: none).
+    """
 
     def __init__(self, n_links, amplitude=TORQUE_AMPLITUDE, frequency=TORQUE_FREQUENCY, ramp=TORQUE_RAMP):
         self.phases = 0.5 * math.pi * np.arange(n_links - 1)
         self.amplitude, self.frequency, self.ramp = amplitude, frequency, ramp
 
     def reset(self, x0, xdot0) -> None:
+        """Start a run (nothing to reset).
+
+        Parameters
+        ----------
+        x0 : array_like, shape (N+2,)
+            Initial state.
+        xdot0 : array_like, shape (N+2,)
+            Initial velocities.
+        """
         return None
 
     def torque(self, t, x, xdot) -> np.ndarray:
+        """The torques at time ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+
+        Returns
+        -------
+        ndarray, shape (N-1,)
+            N m.
+        """
         r = 1.0 if self.ramp <= 0 or t >= self.ramp else 0.5 - 0.5 * math.cos(math.pi * t / self.ramp)
         return self.amplitude * r * np.sin(2 * math.pi * self.frequency * t + self.phases)
 
     def advance(self, dt) -> None:
+        """Move on by ``dt`` (no state).
+
+        Parameters
+        ----------
+        dt : float
+            Time step, s.
+        """
         return None
 
 
 class ZeroTorque(OpenLoopTorque):
+    """No torque at all: the unforced robot.
+
+    Parameters
+    ----------
+    n_links : int
+        Number of links ``N``.
+    """
+
     def __init__(self, n_links):
         super().__init__(n_links, amplitude=0.0)
 
 
 class SampledController:
-    """A :class:`~snakepath.control.Controller` sampled every step: ``tau`` held, ``z`` by Euler."""
+    """A :class:`~snakepath.control.Controller` sampled every step: ``tau`` held, ``z`` by Euler.
+
+    Parameters
+    ----------
+    controller : Controller
+        The controller to sample.
+    """
 
     def __init__(self, controller):
         self.controller = controller
@@ -148,14 +211,46 @@ class SampledController:
         self._zdot = None
 
     def reset(self, x0, xdot0) -> None:
+        """Start a run: the controller's initial states.
+
+        Parameters
+        ----------
+        x0 : array_like, shape (N+2,)
+            Initial state.
+        xdot0 : array_like, shape (N+2,)
+            Initial velocities.
+        """
         self.z = np.asarray(self.controller.initial_state(x0, xdot0), dtype=float)
 
     def torque(self, t, x, xdot) -> np.ndarray:
+        """The controller's torque at ``(t, x, xdot)`` and its current states.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+
+        Returns
+        -------
+        ndarray, shape (N-1,)
+            N m.
+        """
         out = self.controller.evaluate(t, x, xdot, self.z)
         self._zdot = np.asarray(out.zdot, dtype=float)
         return np.asarray(out.tau, dtype=float)
 
     def advance(self, dt) -> None:
+        """Advance the controller states by one Euler step of ``dt``.
+
+        Parameters
+        ----------
+        dt : float
+            Time step, s.
+        """
         self.z = self.z + dt * self._zdot
 
 
@@ -213,7 +308,20 @@ def compare(robot, x0, xdot0, make_policy, duration, *, timestep=1e-3, sample_ev
 
 def tolerances(case: str, timestep: float = 1e-3) -> tuple[float, float]:
     """Position (m) and energy (J) tolerances of a case: :data:`CASES`, scaled by
-    ``max(1, (timestep / 1e-3)^4)`` (the global error order of MuJoCo's RK4)."""
+    ``max(1, (timestep / 1e-3)^4)`` (the global error order of MuJoCo's RK4).
+
+    Parameters
+    ----------
+    case : str
+        A key of :data:`CASES`.
+    timestep : float
+        MuJoCo timestep, s.
+
+    Returns
+    -------
+    position, energy : float
+        m and J.
+    """
     _, pos_tol, e_tol = CASES[case]
     scale = max(1.0, (float(timestep) / 1e-3) ** 4)
     return pos_tol * scale, e_tol * scale
@@ -256,7 +364,25 @@ def _policy_factory(robot: SnakeRobot, case: str):
 def run_case(
     case: str, n_links: int, *, timestep: float = 1e-3, duration: float | None = None, seed: int = 0
 ) -> ValidationRow:
-    """One :class:`ValidationRow`; ``duration`` defaults to the case's (see :data:`CASES`)."""
+    """One :class:`ValidationRow`; ``duration`` defaults to the case's (see :data:`CASES`).
+
+    Parameters
+    ----------
+    case : str
+        A key of :data:`CASES`.
+    n_links : int
+        Number of links ``N``.
+    timestep : float
+        MuJoCo timestep, s.
+    duration : float, optional
+        Simulated time, s.
+    seed : int
+        Seed of the random initial state.
+
+    Returns
+    -------
+    ValidationRow
+    """
     if case not in CASES:
         raise ValueError(f"case must be one of {sorted(CASES)} (got {case!r})")
     default_duration = CASES[case][0]
@@ -271,8 +397,17 @@ def run_case(
     except (RuntimeError, ValueError) as exc:  # ControllerError is a RuntimeError
         dev, message = {"position": math.nan, "energy": math.nan, "max_energy": math.nan}, str(exc)
     return ValidationRow(
-        case, n_links, duration, timestep, dev["position"], dev["energy"], dev["max_energy"],
-        pos_tol, e_tol, time.perf_counter() - start, message,
+        case,
+        n_links,
+        duration,
+        timestep,
+        dev["position"],
+        dev["energy"],
+        dev["max_energy"],
+        pos_tol,
+        e_tol,
+        time.perf_counter() - start,
+        message,
     )
 
 
@@ -308,7 +443,17 @@ def run_validation(
 
 
 def format_table(rows) -> str:
-    """A markdown table of the rows, then one line naming the worst case (relative to tolerance)."""
+    """A markdown table of the rows, then one line naming the worst case (relative to tolerance).
+
+    Parameters
+    ----------
+    rows : list of ValidationRow
+        The validation results.
+
+    Returns
+    -------
+    str
+    """
     head = (
         "| case | N | T (s) | dt (s) | max link-centre dev (m) | tol (m) | max energy dev (J) | tol (J) "
         "| max KE (J) | ok |"
@@ -327,7 +472,17 @@ def format_table(rows) -> str:
 
 
 def summary_line(rows) -> str:
-    """``worst case: ...`` -- the row closest to (or furthest beyond) its tolerance."""
+    """``worst case: ...`` -- the row closest to (or furthest beyond) its tolerance.
+
+    Parameters
+    ----------
+    rows : list of ValidationRow
+        The validation results.
+
+    Returns
+    -------
+    str
+    """
     if not rows:
         return "worst case: (no cases run)"
 

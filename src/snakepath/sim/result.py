@@ -53,6 +53,9 @@ class Result:
     status, message : how the run ended
     v_ref : (T,) commanded speed along the path, m/s, or None without a speed loop
     path_length : length of the path, m, or None for unbounded paths
+    state_names : names of the columns of ``z``
+    controller : name of the controller
+    metadata : the scenario, the engine and anything else stored with the run
     """
 
     t: np.ndarray
@@ -75,6 +78,30 @@ class Result:
 
     @classmethod
     def from_samples(cls, plant, controller, t, S, status, message, metadata):
+        """A Result from the sampled closed-loop state, re-evaluating the controller at every sample
+        for torques, outputs and guidance values (NaN where it fails).
+
+        Parameters
+        ----------
+        plant : SnakeRobot
+            The plant.
+        controller : Controller
+            The controller of the run.
+        t : ndarray, shape (T,)
+            Sample times, s.
+        S : ndarray, shape (T, 2(N+2) + n_z)
+            ``[x, xdot, z]`` at each sample.
+        status : str
+            A :class:`Status` value.
+        message : str
+            How the run ended.
+        metadata : dict
+            Stored with the result (scenario, engine, ...).
+
+        Returns
+        -------
+        Result
+        """
         n = plant.n_coordinates
         T = len(t)
         x, xdot, z = S[:, :n], S[:, n : 2 * n], S[:, 2 * n :]
@@ -128,7 +155,17 @@ class Result:
         return self.status == Status.COMPLETED.value
 
     def state(self, name: str) -> np.ndarray:
-        """A controller state by name, e.g. ``result.state("phi_0")``."""
+        """A controller state by name, e.g. ``result.state("phi_0")``.
+
+        Parameters
+        ----------
+        name : str
+            One of ``state_names``.
+
+        Returns
+        -------
+        ndarray, shape (T,)
+        """
         return self.z[:, self.state_names.index(name)]
 
     def __iter__(self):
@@ -137,7 +174,18 @@ class Result:
 
     # -- metrics ----------------------------------------------------------------------------
     def converged_at(self, band: float = CONVERGENCE_BAND_M) -> float | None:
-        """First time after which ``|e|`` stays below ``band``; None if it never does."""
+        """First time after which ``|e|`` stays below ``band``; None if it never does.
+
+        Parameters
+        ----------
+        band : float
+            Convergence band, m.
+
+        Returns
+        -------
+        float or None
+            s.
+        """
         e = np.abs(self.cross_track)
         outside = np.flatnonzero(~(e < band))
         if len(outside) == 0:
@@ -146,7 +194,13 @@ class Result:
         return None if last + 1 >= len(self.t) else float(self.t[last + 1])
 
     def metrics(self) -> dict:
-        """The metrics of ``snakepath run --json`` (keys are a contract)."""
+        """The metrics of ``snakepath run --json`` (keys are a contract).
+
+        Returns
+        -------
+        dict
+            Metric name -> value (None where undefined); docs/results.md.
+        """
         t, e = self.t, self.cross_track
         conv = self.converged_at()
         after = t >= conv if conv is not None else np.zeros_like(t, dtype=bool)
@@ -179,7 +233,13 @@ class Result:
         }
 
     def gait_periods(self) -> np.ndarray:
-        """Start times of whole gait periods (``eta`` crossing multiples of ``2 pi``), s."""
+        """Start times of whole gait periods (``eta`` crossing multiples of ``2 pi``), s.
+
+        Returns
+        -------
+        ndarray
+            s.
+        """
         if "eta" not in self.state_names or len(self.t) < 2:
             return np.zeros(0)
         cycles = np.floor(self.state("eta") / (2 * math.pi))
@@ -193,7 +253,13 @@ class Result:
     def speed_per_period(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(t_start, v, v_ref)`` over each whole gait period: ``v = delta s / delta t`` of the
         projection along the path; ``v_ref`` the command (NaN where it changed within the period
-        or without a speed loop)."""
+        or without a speed loop).
+
+        Returns
+        -------
+        t_start, v, v_ref : ndarray
+            s, m/s, m/s.
+        """
         edges = self.gait_periods()
         if len(edges) < 2:
             return np.zeros(0), np.zeros(0), np.zeros(0)
@@ -210,7 +276,17 @@ class Result:
 
     def speed_error_after_settling(self, settling: float = SPEED_SETTLING_S) -> float | None:
         """Mean ``|v - v_ref| / v_ref`` over whole gait periods that start at least ``settling``
-        seconds after the last change of ``v_ref``; None without a speed loop or such periods."""
+        seconds after the last change of ``v_ref``; None without a speed loop or such periods.
+
+        Parameters
+        ----------
+        settling : float
+            Settling time after each change of ``v_ref``, s.
+
+        Returns
+        -------
+        float or None
+        """
         if self.v_ref is None or not np.isfinite(self.v_ref).any():
             return None
         start, v, ref = self.speed_per_period()
@@ -477,7 +553,17 @@ class Result:
         return plot_result(self, kind, **kwargs)
 
     def save(self, path) -> FilePath:
-        """Lossless ``.npz`` (see the module docstring for the layout)."""
+        """Lossless ``.npz`` (see the module docstring for the layout).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file to write (``.npz``).
+
+        Returns
+        -------
+        pathlib.Path
+        """
         from .. import __version__
 
         path = FilePath(path)
@@ -500,6 +586,17 @@ class Result:
 
     @classmethod
     def load(cls, path) -> Result:
+        """Read a file written by :meth:`save`.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            An ``.npz`` file.
+
+        Returns
+        -------
+        Result
+        """
         with np.load(FilePath(path), allow_pickle=False) as data:
             meta = json.loads(str(data["meta"]))
             arrays = {k: data[k] for k in ARRAYS}
