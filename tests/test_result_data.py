@@ -99,3 +99,16 @@ def test_sweep_csv_has_run_id_engine_and_wall_time(tmp_path):
     assert [r["run_id"] for r in table] == ["0", "1"]
     assert {r["engine"] for r in table} == {"fast"}
     assert all(float(r["wall_time_s"]) > 0 for r in table)
+
+
+def test_sweep_takes_toml_values_and_t_final(tmp_path, capsys):
+    argv = ["sweep", "--set", "initial.p=[0,0.5],[0.0,1.0]", "--set", "controller.type=vhc,open-loop",
+            "--t-final", "1", "--out", str(tmp_path), "--workers", "1", "--quiet", "--json"]  # fmt: skip
+    assert main(argv) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["initial.p"] for r in rows] == [[0, 0.5], [0, 0.5], [0.0, 1.0], [0.0, 1.0]]
+    assert [r["controller.type"] for r in rows] == ["vhc", "open-loop"] * 2
+    result_ends = {r["status"] for r in rows}
+    assert result_ends == {"completed"}
+    assert main(["sweep", "--set", "initial.p=[0,0.5", "--out", str(tmp_path)]) == 2
+    assert "not a valid TOML value" in capsys.readouterr().err

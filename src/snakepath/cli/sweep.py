@@ -3,11 +3,13 @@
     snakepath sweep [SCENARIO.toml] --set controller.look_ahead=1,2,3 --set gait.amplitude=0.4,0.6 \\
         --out DIR [--workers N] [--dask tcp://scheduler:8786] [--json]
 
-Each ``--set FIELD=V1,V2,...`` names a scenario field by its dotted TOML path; the runs are the
-Cartesian product. Writes ``sweep.csv`` (one row per run: ``run_id`` (its position in the
-grid, 0-based), the swept values, ``engine`` (fast or reference), ``wall_time_s``, then every
-metric of ``snakepath run --json``) and ``sweep.json``; prints the table. A run that fails keeps its row,
-with ``status = error`` and the reason.
+Each ``--set FIELD=V1,V2,...`` names a scenario field by its dotted TOML path and gives TOML
+values (``--set "initial.p=[0,0.5],[0,1]"`` sweeps a vector); the runs are the Cartesian
+product. ``--t-final`` overrides ``simulation.t_final`` of every run. Writes ``sweep.csv``
+(one row per run: ``run_id`` (its position in the grid, 0-based), the swept values,
+``engine`` (fast or reference), ``wall_time_s``, then every metric of ``snakepath run
+--json``; docs/results.md) and ``sweep.json``; prints the table. A run that fails keeps its
+row, with ``status = error`` and the reason.
 """
 
 from __future__ import annotations
@@ -16,19 +18,60 @@ import csv
 import itertools
 import json
 import sys
+import tomllib
 
 from ..scenario import Scenario, ScenarioError
 
 
 def parse_assignment(text: str) -> tuple[str, list]:
-    """``"gait.amplitude=0.4,0.6"`` -> ``("gait.amplitude", [0.4, 0.6])`` (numbers, booleans or strings)."""
+    """``"gait.amplitude=0.4,0.6"`` -> ``("gait.amplitude", [0.4, 0.6])``.
+
+    The values are TOML values separated by commas, so vectors sweep too:
+    ``"initial.p=[0,0.5],[0,1]"`` -> ``("initial.p", [[0, 0.5], [0, 1]])``. A bare word that is
+    not a TOML value is taken as a string (``controller.type=vhc,classic-los``).
+    """
     if "=" not in text:
         raise ScenarioError(f"--set {text!r}: expected FIELD=VALUE[,VALUE...]")
     field, values = text.split("=", 1)
     field = field.strip()
     if not field or not values.strip():
         raise ScenarioError(f"--set {text!r}: expected FIELD=VALUE[,VALUE...]")
-    return field, [_value(v.strip()) for v in values.split(",")]
+    try:
+        return field, tomllib.loads(f"v = [{values}]")["v"]
+    except tomllib.TOMLDecodeError:
+        pass
+    items = _split_top_level(values)
+    if any(not item.strip() for item in items):
+        raise ScenarioError(f"--set {text!r}: an empty value between commas")
+    return field, [_item(item.strip(), text) for item in items]
+
+
+def _split_top_level(values: str) -> list[str]:
+    """Split on the commas outside brackets and quotes."""
+    items, depth, quote, start = [], 0, None, 0
+    for k, ch in enumerate(values):
+        if quote:
+            quote = None if ch == quote else quote
+        elif ch in "\"'":
+            quote = ch
+        elif ch in "[{":
+            depth += 1
+        elif ch in "]}":
+            depth -= 1
+        elif ch == "," and depth == 0:
+            items.append(values[start:k])
+            start = k + 1
+    items.append(values[start:])
+    return items
+
+
+def _item(text: str, whole: str):
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        if text[:1] in "[{\"'":
+            raise ScenarioError(f"--set {whole!r}: {text!r} is not a valid TOML value") from None
+        return _value(text)
 
 
 def _value(text: str):
@@ -73,13 +116,13 @@ def _assign(data: dict, field: str, value) -> None:
 def cmd_sweep(args) -> int:
     from ..comparison.compare import format_cell
     from ..sweep import simulate_many
-    from .common import UserError, load_scenario, out_dir, progress_wanted
+    from .common import UserError, load_scenario, out_dir, progress_wanted, with_t_final
 
     if not args.set:
         raise UserError("nothing to sweep: give at least one --set FIELD=V1,V2,...")
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers must be >= 1 (got {args.workers})")
-    base = load_scenario(args.scenario)
+    base = with_t_final(load_scenario(args.scenario), args.t_final)
     runs = variants(base, [parse_assignment(a) for a in args.set])
     out = out_dir(args.out)
     client = None
@@ -137,6 +180,7 @@ def add_subcommands(sub) -> None:
         metavar="FIELD=V1,V2",
         help="a dotted scenario field and its values (repeatable)",
     )
+    p.add_argument("--t-final", type=float, default=None, help="override simulation.t_final of every run, s")
     p.add_argument("--out", default="out/sweep", help="output folder (default: out/sweep)")
     p.add_argument("--workers", type=int, default=None, help="local processes (default: usable cores)")
     p.add_argument("--dask", metavar="ADDRESS", default=None, help="run on this Dask scheduler instead")
