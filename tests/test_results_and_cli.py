@@ -101,14 +101,20 @@ def test_cli_reproduce_and_plot(tmp_path, capsys):
         "fig3_joints.png",
         "fig4_head_angle.png",
         "fig5_path.png",
+        "phase_portrait.png",
+        "torque_power.png",
         "trajectory.csv",
         "report.md",
     ):
         assert (tmp_path / name).stat().st_size > 0
     assert "Initial state" in (tmp_path / "report.md").read_text()
+    assert "`torque_power.png`" in (tmp_path / "report.md").read_text()
     replot = tmp_path / "replot"
     assert main(["plot", str(tmp_path / "result.npz"), "--out", str(replot)]) == 0
     assert (replot / "fig5_path.png").is_file()
+    argv = ["plot", str(tmp_path / "result.npz"), "--out", str(replot), "--format", "svg", "--dpi", "50"]
+    assert main(argv) == 0
+    assert (replot / "torque_power.svg").read_text().startswith("<?xml")
 
 
 @pytest.mark.parametrize(

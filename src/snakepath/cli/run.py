@@ -95,7 +95,7 @@ def cmd_reproduce(args) -> int:
         fmt=args.format,
     )  # fmt: skip
     written += _write_extras(args, result, out)
-    report = _report(scenario, result, sim_seconds)
+    report = _report(scenario, result, sim_seconds, args.format)
     (out / "report.md").write_text(report)
     total = time.perf_counter() - start
     if not args.quiet:
@@ -104,7 +104,7 @@ def cmd_reproduce(args) -> int:
     return 0 if result.ok else 1
 
 
-def _report(scenario: Scenario, result, sim_seconds: float) -> str:
+def _report(scenario: Scenario, result, sim_seconds: float, fmt: str = "png") -> str:
     x0, xdot0 = scenario.initial_state()
     z0 = result.z[0]
     m = result.metrics()
@@ -143,13 +143,13 @@ Gains: k_p = {c.kp}, k_d = {c.kd}, k_pθN = {c.kp_head}, k_dθN = {c.kd_head},
 
 ## Figures
 
-- `fig2_compensator.png`: φ0 and φ̇0 (paper Fig. 2: "the states of the dynamic compensator remain bounded").
-- `fig3_joints.png`: joints against the serpenoid references, and the joint errors (Fig. 3).
-- `fig4_head_angle.png`: the head-angle error y_N (Fig. 4).
-- `fig5_path.png`: the CM path against the desired path, the x-axis (Fig. 5), the robot at
+- `fig2_compensator.{fmt}`: φ0 and φ̇0 (paper Fig. 2: "the states of the dynamic compensator remain bounded").
+- `fig3_joints.{fmt}`: joints against the serpenoid references, and the joint errors (Fig. 3).
+- `fig4_head_angle.{fmt}`: the head-angle error y_N (Fig. 4).
+- `fig5_path.{fmt}`: the CM path against the desired path, the x-axis (Fig. 5), the robot at
   labelled times, and the cross-track error along the path.
-- `phase_portrait.png`: e against ė, and φ0 against φ̇0 (the compensator (58)).
-- `torque_power.png`: the joint torques τ_i, the actuator power Σ|τ_i q̇_i| and the energy spent.
+- `phase_portrait.{fmt}`: e against ė, and φ0 against φ̇0 (the compensator (58)).
+- `torque_power.{fmt}`: the joint torques τ_i, the actuator power Σ|τ_i q̇_i| and the energy spent.
 """
 
 
