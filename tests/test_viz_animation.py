@@ -63,7 +63,7 @@ def test_gif_and_still(short_run, tmp_path):
         last = np.asarray(im.convert("RGB"), dtype=int)
     assert np.abs(first - last).mean() > 0.1
     fig = animation.frame(result, 6.0)
-    assert "t =    6.0 s" in fig.texts[0].get_text()
+    assert fig.texts[0].get_text() == "t =    6.0 s" and fig.texts[1].get_text() == "(10x real time)"
     with pytest.raises(ValueError, match="mp4 or .gif"):
         animation.animate(result, tmp_path / "x.avi")
     with pytest.raises(ValueError, match="labels"):

@@ -113,9 +113,19 @@ class _Race:
                 )
             self.artists.append(per)
         ov.legend(loc="upper right", fontsize=7, ncol=3 if wide else 1, framealpha=0.8)
+        # only the numbers change from frame to frame: the rest is drawn once (text is the
+        # costliest artist to redraw)
         self.clock = self.fig.text(0.07, 0.94, "", fontsize=11, family="monospace")
+        self.fig.text(0.24, 0.94, f"({speedup:g}x real time)", fontsize=11)
+        if len(results) == 1:
+            self.fig.text(0.42, 0.94, "cross-track error", fontsize=11)
+            self.error = self.fig.text(0.56, 0.94, "", fontsize=11, family="monospace")
+        else:
+            self.error = None
         self.labels = labels
         self.moving = [self.close_path, *(a for per in self.artists for a in per.values()), self.clock]
+        if self.error is not None:
+            self.moving.append(self.error)
         for a in self.moving:
             a.set_animated(True)
 
@@ -137,9 +147,10 @@ class _Race:
                 per[p + "head"].set_data(body[k, -1:, 0] - shift[0], body[k, -1:, 1] - shift[1])
                 per[p + "target"].set_data(target[k : k + 1, 0] - shift[0], target[k : k + 1, 1] - shift[1])
         self.close_path.set_data(self.path_xy[:, 0] - c[0], self.path_xy[:, 1] - c[1])
-        e = [r.cross_track[k] for r, k in zip(self.results, ks, strict=True)]
-        shown = f"cross-track error {e[0]:+.3f} m" if len(e) == 1 and math.isfinite(e[0]) else ""
-        self.clock.set_text(f"t = {t:6.1f} s   ({self.speedup:g}x real time)   {shown}")
+        self.clock.set_text(f"t = {t:6.1f} s")
+        if self.error is not None:
+            e = self.results[0].cross_track[ks[0]]
+            self.error.set_text(f"{e:+.3f} m" if math.isfinite(e) else "")
         return self.moving
 
     def render(self, t: float) -> Figure:
