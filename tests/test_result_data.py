@@ -112,3 +112,10 @@ def test_sweep_takes_toml_values_and_t_final(tmp_path, capsys):
     assert result_ends == {"completed"}
     assert main(["sweep", "--set", "initial.p=[0,0.5", "--out", str(tmp_path)]) == 2
     assert "not a valid TOML value" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("module, method", [("pandas", "to_pandas"), ("xarray", "to_xarray")])
+def test_missing_extra_names_the_install(paper_run, monkeypatch, module, method):
+    monkeypatch.setitem(__import__("sys").modules, module, None)  # as if not installed
+    with pytest.raises(ImportError, match=rf"pip install 'snakepath\[{module}\]'"):
+        getattr(paper_run, method)()
