@@ -1,8 +1,8 @@
-"""Benchmarks of the compiled fast path (issue 5) against the reference model and MuJoCo.
+"""Benchmarks of the compiled fast path against the reference model and MuJoCo.
 
 Usage::
 
-    /work/venv/bin/python benchmarks/run.py [--quick] [--out benchmarks/RESULTS.md]
+    python benchmarks/run.py [--quick] [--out benchmarks/RESULTS.md]
 
 Every number is a median over repeats (the machine is shared: expect noise). Columns:
 
@@ -39,12 +39,13 @@ import numpy as np  # noqa: E402
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
+from snakepath.fast.closed_loop import closed_loop_rhs as fast_rhs  # noqa: E402
+from snakepath.fast.plant import forward_dynamics_kernel, make_work  # noqa: E402
+
 from mujoco_chain import make_chain  # noqa: E402
 from snakepath import SnakeRobot  # noqa: E402
 from snakepath.control import VHCController  # noqa: E402
 from snakepath.fast import FastClosedLoop, integrate_closed_loop, pack_robot  # noqa: E402
-from snakepath.fast.closed_loop import closed_loop_rhs as fast_rhs  # noqa: E402
-from snakepath.fast.plant import forward_dynamics_kernel, make_work  # noqa: E402
 from snakepath.sim import SolverOptions, closed_loop_rhs, integrate  # noqa: E402
 
 SIZES = (4, 10, 20, 50, 100)
@@ -146,7 +147,7 @@ def us(v):
 
 def table(rows, starts, quick) -> str:
     lines = [
-        "# Fast path benchmarks (issue 5)",
+        "# Fast path benchmarks",
         "",
         f"`{sys.executable} benchmarks/run.py{' --quick' if quick else ''}` on "
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores (shared), "

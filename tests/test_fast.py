@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from scipy.integrate import DOP853, solve_ivp
 
 from conftest import random_robot, random_state
-from snakepath import CoulombFriction, FrictionModel, NoFriction, SnakeRobot, ViscousFriction
+from snakepath import CoulombFriction, FrictionModel, NoFriction, SnakeRobot, ViscousFriction, scenarios
 from snakepath.control import (
     ClassicLOSController,
     HeadSwing,
@@ -419,10 +419,7 @@ SHIPPED = ["paper", "circle", "waypoints", "speed_step", "compare"]
 def test_shipped_scenarios_run_compiled_and_agree_with_the_readable_engine(name):
     """Each shipped scenario runs on the compiled engine by default, and over 60 s its trajectory
     is within 1e-8 m (and rad) of the readable engine's."""
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "scenarios" / f"{name}.toml"
-    data = Scenario.from_toml(path).to_dict()
+    data = scenarios.load(name).to_dict()
     data["simulation"]["t_final"] = 60.0
     scenario = Scenario.from_dict(data)
     fast = simulate(scenario)

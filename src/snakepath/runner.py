@@ -27,6 +27,11 @@ def simulate(
         whenever it covers the plant, controller and method, else the reference; the
         result's ``metadata["engine"]`` and ``metadata["engine_reason"]`` say which and why
         (:func:`snakepath.fast.why_not`).
+
+    Returns
+    -------
+    Result
+        The run; ``metadata`` holds the scenario, the engine used and why.
     """
     scenario = scenario or Scenario.paper()
     engine = engine or scenario.simulation.engine

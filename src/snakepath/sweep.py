@@ -50,6 +50,23 @@ class FailedRun:
     ``retryable`` is True when the run itself did not fail but the machinery around it did
     (its worker process died, the Dask cluster lost it): such a run is not stored, so the next
     resume computes it again.
+
+    Parameters
+    ----------
+    index : int
+        Position of the run in the input.
+    scenario_name : str
+        Its scenario's name.
+    error_type : str
+        The exception's class name.
+    message : str
+        The exception's message.
+    traceback : str
+        The formatted traceback (empty when a worker process died).
+    attempts : int
+        How many times it was tried.
+    retryable : bool
+        See above.
     """
 
     index: int
@@ -64,6 +81,12 @@ class FailedRun:
     status = "error"
 
     def metrics(self) -> dict:
+        """The row of a run that raised: ``status = "error"`` and the error.
+
+        Returns
+        -------
+        dict
+        """
         return {"status": self.status, "error": f"{self.error_type}: {self.message}"}
 
 
@@ -96,13 +119,19 @@ def _run_one(index: int, scenario: Scenario, engine: str | None):
     start = time.perf_counter()
     try:
         result = simulate(scenario, engine=engine)
+        result.metadata["wall_time_s"] = time.perf_counter() - start
     except Exception as exc:  # reported in the list, not raised: one bad run must not lose the rest
         result = FailedRun(index, scenario.name, type(exc).__name__, str(exc), traceback.format_exc())
     return result, time.perf_counter() - start
 
 
 def default_workers() -> int:
-    """Usable cores of this machine (respects CPU affinity)."""
+    """Usable cores of this machine (respects CPU affinity).
+
+    Returns
+    -------
+    int
+    """
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - not Linux
@@ -139,6 +168,11 @@ def simulate_many(
     on_result : callable, optional
         ``on_result(index, result, wall_time_s)`` in this process as each new run finishes,
         in finishing order.
+
+    Returns
+    -------
+    list of Result or FailedRun
+        In input order.
     """
     from .store import run_key
 
@@ -191,7 +225,7 @@ def simulate_many(
 
 
 def _record(key: str, scenario: Scenario, engine, result, seconds: float) -> dict:
-    from . import __version__
+    from ._version import __version__
 
     error = None
     if isinstance(result, FailedRun):
