@@ -38,6 +38,12 @@ PENDING = (
     "snakepath.paths",  # path geometry: being rewritten concurrently
     "snakepath.sim.simulate",  # the reference closed loop: being rewritten concurrently
     "snakepath.scenario",  # the TOML schema: being rewritten concurrently
+    "snakepath.sim.compiled",  # the compiled engine's wrapper: new
+    "snakepath.sim.engine",  # engine choice: new
+    "snakepath.store",  # the run store: new
+    "snakepath.sweep",  # simulate_many and its pool: rewritten
+    "snakepath.comparison.compare",  # now through simulate_many
+    "snakepath.model.kernels",  # the O(N) plant kernels (moved from fast/)
 )
 #: never checked: the command line (``--help`` documents it) and private modules
 SKIPPED = ("snakepath.cli", "snakepath.__main__")

@@ -25,6 +25,7 @@ from .control import (
     LOSGuidance,
     OpenLoopGait,
     ReferenceFilter,
+    RobustVHC,
     Serpenoid,
     VHCController,
     VHCGains,
@@ -111,16 +112,17 @@ class GaitSpec(_Section):
         return Serpenoid(self.amplitude, self.frequency, self.phase_shift)
 
 
-CONTROLLER_TYPES = ("vhc", "vhc-headswing", "classic-los", "open-loop")
+CONTROLLER_TYPES = ("vhc", "vhc-headswing", "vhc-robust", "classic-los", "open-loop")
 
 
 class ControllerSpec(_Section):
     """``type`` picks the controller: ``"vhc"`` (the paper's, default), ``"vhc-headswing"``
-    (head constraint plus the free gait's head swing), ``"classic-los"`` (LOS on the mean link
+    (head constraint plus the free gait's head swing), ``"vhc-robust"`` (the head-swing VHC with
+    a disturbance observer: ground friction need not be known), ``"classic-los"`` (LOS on the mean link
     angle, gain ``heading_gain``) or ``"open-loop"`` (the gait, no steering). The baselines use
     ``kp``, ``kd`` for their joints and ``look_ahead`` for their LOS angle."""
 
-    type: Literal["vhc", "vhc-headswing", "classic-los", "open-loop"] = "vhc"
+    type: Literal["vhc", "vhc-headswing", "vhc-robust", "classic-los", "open-loop"] = "vhc"
     kp: Positive = 5.0
     kd: Positive = 4.0
     kp_head: Positive = 5.0
@@ -138,6 +140,8 @@ class ControllerSpec(_Section):
     # vhc-headswing: H scaled for the fastest own gait, or the free gait's H (docs/comparison.md)
     swing_design: Literal["free-gait", "max-speed"] = "free-gait"
     swing_scale: Positive = 1.0  # vhc-headswing, free-gait design: multiplies the gait's own H
+    # vhc-robust (the head-swing VHC plus a disturbance observer, docs/robust.md): its bandwidth, 1/s
+    disturbance_bandwidth: Positive = 10.0
 
 
 PATH_FIELDS = {  # fields each path type accepts (besides ``type``); docs/paths-and-speed.md
@@ -408,8 +412,10 @@ class Scenario(_Section):
             head_reference=c.head_reference,
             speed=speed,
         )
-        if c.type == "vhc-headswing":
-            return HeadSwingVHC(
+        if c.type in ("vhc-headswing", "vhc-robust"):
+            robust = {"disturbance_bandwidth": c.disturbance_bandwidth} if c.type == "vhc-robust" else {}
+            return (RobustVHC if robust else HeadSwingVHC)(
+                **robust,
                 **common,
                 swing_harmonics=c.swing_harmonics,
                 align_with_travel=c.swing_align_with_travel,
@@ -496,11 +502,12 @@ def buildable_problem(scenario: Scenario) -> str | None:
             f"move initial.p or change {', '.join(f'path.{f}' for f in PATH_FIELDS[p.type][:3])}"
         )
     g = scenario.gait
-    if scenario.controller.type == "vhc-headswing":
+    kind = scenario.controller.type
+    if kind in ("vhc-headswing", "vhc-robust"):
         if g.frequency == 0:
-            return "gait.frequency: must be non-zero for controller.type = 'vhc-headswing' (the head swing is fitted to the moving gait)"  # noqa: E501
+            return f"gait.frequency: must be non-zero for controller.type = '{kind}' (the head swing is fitted to the moving gait)"  # noqa: E501
         if g.amplitude == 0:
-            return "gait.amplitude: must be non-zero for controller.type = 'vhc-headswing' (a gait that does not move has no head swing)"  # noqa: E501
+            return f"gait.amplitude: must be non-zero for controller.type = '{kind}' (a gait that does not move has no head swing)"  # noqa: E501
     return None
 
 

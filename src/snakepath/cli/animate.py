@@ -23,8 +23,9 @@ def _labels(results, paths, labels):
     return names
 
 
-def check_animation_target(out, speedup: float, fps) -> FilePath:
-    """The ``--out`` of an animation, checked (suffix, speed-up, fps) before any work."""
+def check_animation_target(out, speedup: float, fps, *, folder_made_later: bool = False) -> FilePath:
+    """The ``--out`` of an animation, checked (suffix, speed-up, fps) before any work;
+    ``folder_made_later``: the file goes into an output folder not created yet."""
     out = FilePath(out)
     if out.suffix.lower() not in ANIMATION_SUFFIXES:
         raise UserError(f"--out must end in .mp4, .gif or .png (a still frame), got {out.name!r}")
@@ -32,7 +33,7 @@ def check_animation_target(out, speedup: float, fps) -> FilePath:
         raise UserError(f"--speedup must be > 0 (got {speedup})")
     if fps is not None and not (math.isfinite(fps) and fps > 0):
         raise UserError(f"--fps must be > 0 (got {fps})")
-    if not out.parent.is_dir():
+    if not folder_made_later and not out.parent.is_dir():
         raise UserError(f"--out: folder {out.parent} does not exist")
     return out
 

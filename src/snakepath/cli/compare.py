@@ -64,7 +64,7 @@ def cmd_compare(args) -> int:
     if args.animate:
         from .animate import check_animation_target
 
-        check_animation_target(folder.target / args.animate, args.speedup, args.fps)
+        check_animation_target(folder.target / args.animate, args.speedup, args.fps, folder_made_later=True)
     if args.view and not args.view.lower().endswith((".html", ".htm")):
         raise UserError(f"--view must name an .html file (got {args.view!r})")
     rows, traces = run_comparison(

@@ -22,7 +22,7 @@ def _check_extras(args, out):
     from .animate import check_animation_target
 
     if getattr(args, "animate", None):
-        check_animation_target(out / args.animate, args.speedup, args.fps)
+        check_animation_target(out / args.animate, args.speedup, args.fps, folder_made_later=True)
     if getattr(args, "view", None) and FilePath(args.view).suffix.lower() not in (".html", ".htm"):
         raise UserError(f"--view must name an .html file (got {args.view!r})")
 
@@ -77,7 +77,7 @@ def _check(args, scenario: Scenario) -> int:
     Builds the robot, the path, the guidance and the controller with its initial state, as a
     run would (the head-swing VHC's fit of ``H`` is left out: it takes a simulation)."""
     plant = scenario.build_plant()
-    if scenario.controller.type != "vhc-headswing":
+    if scenario.controller.type not in ("vhc-headswing", "vhc-robust"):
         controller = scenario.build_controller(plant)
         controller.initial_state(*scenario.initial_state())
     else:

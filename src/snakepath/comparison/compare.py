@@ -28,7 +28,7 @@ from ..scenario import Scenario
 from ..sim import Result
 
 #: ``controller`` column name -> ``controller.type`` of the scenario
-CONTROLLERS = ("vhc", "vhc-headswing", "classic-los", "open-loop")
+CONTROLLERS = ("vhc", "vhc-headswing", "vhc-robust", "classic-los", "open-loop")
 EXTRA_KEYS = (
     "p_x_final_m",
     "distance_along_path_m",

@@ -5,7 +5,7 @@ from .base import Controller, ControllerError, ControlOutput, UnsupportedByKerne
 from .baselines import ClassicLOSController, JointPDGains, OpenLoopGait
 from .gait import Serpenoid
 from .guidance import LOSGuidance, LOSReference, ReferenceFilter
-from .headswing import HeadSwing, HeadSwingVHC, free_gait_head_swing
+from .headswing import HeadSwing, HeadSwingVHC, RobustVHC, free_gait_head_swing
 from .integral_los import IntegralLOSGuidance
 from .law import KernelController
 from .speed import SpeedRegulator
@@ -25,6 +25,7 @@ __all__ = [
     "LOSReference",
     "OpenLoopGait",
     "ReferenceFilter",
+    "RobustVHC",
     "Serpenoid",
     "SpeedRegulator",
     "UnsupportedByKernels",

@@ -414,3 +414,43 @@ def design_head_swing(model: SnakeRobot, gait: Serpenoid, design: tuple) -> Head
     re-derives it."""
     _, _, harmonics, align, swing_design, scale = design
     return replace(_design(model, gait, harmonics, align, swing_design, scale), design=design)
+
+
+@dataclass(frozen=True)
+class RobustVHC(HeadSwingVHC):
+    """The head-swing VHC with a disturbance observer: it does not need to know the ground.
+
+    The partial feedback linearization (24) and the compensator (58) use the controller's own
+    model, friction included; on other ground the joints and the head get accelerations the
+    model does not predict, ``d_q = q'' - vartheta`` and ``d_N = theta_N'' - f_theta -
+    beta . vartheta``. A nonlinear disturbance observer (Chen, "A nonlinear disturbance
+    observer for robotic manipulators", IEEE T-IE 2000) estimates them from the measured
+    velocities, ``d_hat = zeta + L v``, ``zeta' = -L (predicted acceleration + d_hat)``, so that
+    ``d_hat' = L (d - d_hat)``; the joint law subtracts ``d_q_hat`` from ``vartheta`` and (58)
+    is solved with ``d_N_hat`` and ``beta . d_q_hat``. On the model's own ground ``d = 0`` and
+    ``d_hat`` stays 0: the outputs decay exactly as (53), (59), as for :class:`HeadSwingVHC`.
+    docs/robust.md derives it and states the bound.
+
+    Parameters (in addition to :class:`HeadSwingVHC`'s)
+    ----------------------------------------------------
+    disturbance_bandwidth : float
+        ``L`` > 0, 1/s: how fast the estimates follow the disturbance (default 10).
+
+    Controller states: those of :class:`HeadSwingVHC`, then ``dob_1 .. dob_{N-1}, dob_head``.
+    """
+
+    disturbance_bandwidth: float = 10.0
+
+    name = "vhc-robust"
+    packed_fields = HeadSwingVHC.packed_fields + ("disturbance_bandwidth",)
+
+    def __post_init__(self):
+        super().__post_init__()
+        v = float(self.disturbance_bandwidth)
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"disturbance_bandwidth must be finite and > 0 (got {v})")
+
+    def pack(self) -> np.ndarray:
+        C = super().pack()
+        C[K.DOB_GAIN], C[K.N_DOB] = self.disturbance_bandwidth, self.model.n_links
+        return C

@@ -35,11 +35,14 @@ Layout of ``C`` (indices are the module constants)::
     SPEED           0 constant omega, 1 speed loop on omega
     V_KP V_KI OMEGA_MIN OMEGA_MAX SPEED_PER_OMEGA FILTER_TIME OMEGA_TIME N_STEPS
     N_HARM C0                    head swing H(eta) = c_0 + sum a_k cos k eta + b_k sin k eta
+    DOB_GAIN N_DOB               disturbance observer of the robust VHC: bandwidth L (1/s) and
+                                 its number of states (N, or 0 without one)
     then a_1..a_K, b_1..b_K, then N_STEPS pairs (t_i, v_ref_i)
 
 Controller states ``z``: ``[phi_0, phi_0', eta, Omega_1, Omega_2]`` for the VHC, ``[eta]``
 for the baselines, then ``path_s`` (tracked paths), ``los_integral`` (integral LOS) and
-``speed_lp1, speed_lp2, speed_integral, omega`` (speed loop), each only when used.
+``speed_lp1, speed_lp2, speed_integral, omega`` (speed loop) and the disturbance observer's
+``dob_1 .. dob_{N-1}, dob_head`` (robust VHC), each only when used.
 
 Angles on the right branch: the LOS angle is taken on the branch (``+ 2 pi k``) nearest the
 angle it is compared with - the filter state ``Omega_1`` (filtered head reference), the head
@@ -63,7 +66,8 @@ SPEED, V_KP, V_KI, OMEGA_MIN, OMEGA_MAX, SPEED_PER_OMEGA, FILTER_TIME, OMEGA_TIM
     19, 20, 21, 22, 23, 24, 25, 26, 27,
 )  # fmt: skip
 N_HARM, C0 = 28, 29
-HEADER = 30  # a_k start here
+DOB_GAIN, N_DOB = 30, 31
+HEADER = 32  # a_k start here
 
 VHC, CLASSIC_LOS, OPEN_LOOP = 0, 1, 2
 KINDS = {"vhc": VHC, "classic-los": CLASSIC_LOS, "open-loop": OPEN_LOOP}
@@ -71,7 +75,7 @@ HEAD_MODES = {"filtered": 0.0, "exact": 1.0}
 GUIDES = {"los": 0.0, "integral_los": 1.0}
 
 # -- rows of W used here (beyond the plant kernels' rows) -----------------------------------
-ROW_S, ROW_Y, ROW_YD = _R0, _R0 + 1, _R0 + 2
+ROW_S, ROW_Y, ROW_YD, ROW_DQ = _R0, _R0 + 1, _R0 + 2, _R0 + 3
 
 # -- diagnostics in D -------------------------------------------------------------------------
 D_CROSS_TRACK, D_LOS_ANGLE, D_PATH_S, D_PHI0_DDOT, D_BETA_SUM, D_HEAD_REF = 0, 1, 2, 3, 4, 5
@@ -100,6 +104,7 @@ def n_states(C):
         n += 1
     if C[SPEED] != 0.0:
         n += 4
+    n += int(C[N_DOB])
     return n
 
 
@@ -255,6 +260,8 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
     if ilos:
         i += 1
     i_speed = i
+    i_dob = i + (4 if speed else 0)
+    dob = C[N_DOB] != 0.0
 
     # Gait frequency: constant (the paper) or the speed loop's state.
     v_ref = 0.0
@@ -322,9 +329,30 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
                 g -= domega * alpha * math.cos(eta + j * delta)
             W[ROW_S, j] = g  # the gait term from here on
             total += W[_BETA, j] * (g + kp * W[ROW_Y, j] + kd * W[ROW_YD, j])
+        if dob:
+            # Robust VHC: the estimates d_hat = zeta + L * velocity of the acceleration the model
+            # does not predict, d_q = q'' - vartheta and d_N = theta_N'' - f_theta - beta.vartheta,
+            # are cancelled: vartheta -= d_q_hat, and (58) solves with d_N_hat and beta.d_q_hat.
+            gain = C[DOB_GAIN]
+            for j in range(n - 1):
+                d_j = s[i_dob + j] + gain * s[nq + j]
+                W[ROW_DQ, j] = d_j
+                total += W[_BETA, j] * d_j
+            total -= s[i_dob + n - 1] + gain * s[nq + n - 1]
         phi0dd = (total + ddref - f_theta - C[KP_HEAD] * y_n - C[KD_HEAD] * yd_n) / sb
         for j in range(n - 1):
             W[_VAR, j] = -W[ROW_S, j] + phi0dd - kp * W[ROW_Y, j] - kd * W[ROW_YD, j]
+        if dob:
+            # disturbance observer (Chen 2000): zeta' = -L (predicted acceleration + d_hat),
+            # hence d_hat' = L (d - d_hat): each estimate follows its disturbance at bandwidth L
+            gain = C[DOB_GAIN]
+            head_pred = f_theta
+            for j in range(n - 1):
+                W[_VAR, j] -= W[ROW_DQ, j]
+                head_pred += W[_BETA, j] * W[_VAR, j]
+                out[zo + (i_dob - z0) + j] = -gain * (W[_VAR, j] + W[ROW_DQ, j])
+            d_n = s[i_dob + n - 1] + gain * s[nq + n - 1]
+            out[zo + (i_dob - z0) + n - 1] = -gain * (head_pred + d_n)
         out[zo] = dphi0
         out[zo + 1] = phi0dd
         out[zo + 2] = omega

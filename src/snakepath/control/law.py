@@ -32,7 +32,7 @@ STATUS_MESSAGES = {
 
 def pack_parts(kind, gait, kp, kd, guidance, speed, path_tracking_gain, *, kp_head=0.0, kd_head=0.0,
                reference_filter=None, head_mode=0.0, beta_tolerance=0.0, heading_gain=0.0,
-               swing=None) -> np.ndarray:  # fmt: skip
+               swing=None, dob_gain=0.0, n_links=0) -> np.ndarray:  # fmt: skip
     """The array ``C`` (layout in :mod:`snakepath.control.kernels`) from validated parts.
 
     Raises :class:`~snakepath.control.base.UnsupportedByKernels` for a part the kernels cannot
@@ -73,6 +73,8 @@ def pack_parts(kind, gait, kp, kd, guidance, speed, path_tracking_gain, *, kp_he
         )  # fmt: skip
         C[K.N_STEPS] = len(speed.v_ref)
         steps = [v for step in speed.v_ref for v in step]
+    if dob_gain > 0:
+        C[K.DOB_GAIN], C[K.N_DOB] = dob_gain, n_links
     harmonics = []
     if swing is not None:
         C[K.N_HARM], C[K.C0] = len(swing.cosines), swing.offset
@@ -117,6 +119,8 @@ class KernelController(Controller):
         names += ("path_s",) if C[K.TRACKED] else ()
         names += ("los_integral",) if C[K.GUIDE] == 1.0 else ()
         names += tuple(SpeedRegulator.state_names) if C[K.SPEED] else ()
+        n_dob = int(C[K.N_DOB])
+        names += tuple(f"dob_{i}" for i in range(1, n_dob)) + (("dob_head",) if n_dob else ())
         return names
 
     @property
@@ -158,6 +162,9 @@ class KernelController(Controller):
         if C[K.KIND] == K.VHC:
             z[3] = D[K.D_LOS_ANGLE]
             z[4] = 0.0
+        n_dob = int(C[K.N_DOB])
+        if n_dob:  # the observer starts with no disturbance estimated: zeta = -L * velocity
+            z[len(z) - n_dob :] = -C[K.DOB_GAIN] * np.append(xdot0[: n - 1], xdot0[n - 1])
         return z
 
     def project(self, x, z):
