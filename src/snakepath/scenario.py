@@ -2,7 +2,10 @@
 validated object, loadable from TOML (``scenarios/paper.toml`` is Section V of the paper).
 
 Every field is checked when the scenario is built; a bad file raises :class:`ScenarioError`
-naming the field, e.g. ``robot.n_links: must be >= 2 (got 1)``.
+naming the field, e.g. ``robot.n_links: must be >= 2 (got 1)``. Physical parameters must lie
+in documented plausible ranges (a robot from millimetres to metres and from grams to tonnes;
+the table is in docs/envelope.md), and the samples of the run must fit
+``simulation.max_memory_gb`` (:func:`snakepath.sim.budget.check_budget`).
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ from pathlib import Path as FilePath
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from .control import (
     ClassicLOSController,
@@ -31,6 +34,8 @@ from .control.integral_los import IntegralLOSGuidance
 from .control.speed import SpeedRegulator
 from .model import CoulombFriction, FrictionModel, NoFriction, SnakeRobot, ViscousFriction
 from .paths import Circle, CubicSplinePath, Path, Polyline, StraightLine
+from .sim import Envelope, SolverOptions
+from .sim.budget import DEFAULT_MAX_MEMORY_GB, BudgetError, check_budget
 
 
 class ScenarioError(ValueError):
@@ -39,7 +44,31 @@ class ScenarioError(ValueError):
 
 Positive = Annotated[float, Field(gt=0)]
 NonNegative = Annotated[float, Field(ge=0)]
-Point = Annotated[list[float], Field(min_length=2, max_length=2)]
+
+
+def Plausible(low: float, high: float, unit: str = "", *, open_low: bool = False):
+    """A float field limited to its plausible range ``[low, high]`` (``(low, high]`` with
+    ``open_low``); outside it the scenario is refused, naming the field and the range."""
+    shown = f"{'(' if open_low else '['}{low:g}, {high:g}]" + (f" {unit}" if unit else "")
+
+    def check(v: float) -> float:
+        if not ((low < v) if open_low else (low <= v)) or not v <= high:
+            raise ValueError(f"outside the plausible range {shown} (docs/envelope.md)")
+        return v
+
+    return Annotated[float, AfterValidator(check)]
+
+
+#: plausible ranges of the physical parameters (docs/envelope.md has the table and the reasons)
+LINK_MASS_KG = (1e-4, 1e4)  # 0.1 g to 10 t per link
+HALF_LENGTH_M = (1e-4, 10.0)  # links of 0.2 mm to 20 m
+INERTIA_RATIO = (1e-4, 10.0)  # J / (m l^2): a thin rod has 1/3, mass at both ends 1
+FRICTION_RATE_PER_S = 1e4  # viscous c / m: velocity decay faster than 0.1 ms is not a snake on ground
+COORDINATE_M = 1e9  # |positions| (map coordinates allowed)
+Coordinate = Plausible(-COORDINATE_M, COORDINATE_M, "m")
+Point = Annotated[list[Coordinate], Field(min_length=2, max_length=2)]
+Pair = Annotated[list[float], Field(min_length=2, max_length=2)]
+Gain = Plausible(0.0, 1e4, open_low=True)
 
 
 class _Section(BaseModel):
@@ -47,15 +76,15 @@ class _Section(BaseModel):
 
 
 class ViscousSpec(_Section):
-    ct: NonNegative
-    cn: NonNegative
+    ct: Plausible(0.0, 1e6, "N s/m")
+    cn: Plausible(0.0, 1e6, "N s/m")
 
 
 class CoulombSpec(_Section):
-    mu_t: NonNegative
-    mu_n: NonNegative
-    smoothing: NonNegative = 0.0
-    g: Positive = 9.81
+    mu_t: Plausible(0.0, 10.0)
+    mu_n: Plausible(0.0, 10.0)
+    smoothing: Plausible(0.0, 10.0, "m/s") = 0.0
+    g: Plausible(0.1, 100.0, "m/s^2") = 9.81
 
 
 class FrictionSpec(_Section):
@@ -79,13 +108,42 @@ class FrictionSpec(_Section):
             total = total + p
         return total
 
+    def viscous_rate(self, mass: float) -> float:
+        """The fastest viscous velocity decay ``max(c_t, c_n) / m``, 1/s (0 without viscous friction)."""
+        return 0.0 if self.viscous is None else max(self.viscous.ct, self.viscous.cn) / mass
+
+
+def _body_problems(where: str, mass: float, half_length: float, inertia: float, friction) -> list[str]:
+    """Cross-field plausibility of one link: ``J / (m l^2)`` and the viscous decay rate."""
+    out = []
+    ratio = inertia / (mass * half_length**2)
+    low, high = INERTIA_RATIO
+    if not low <= ratio <= high:
+        out.append(
+            f"{where}.inertia: J / (m l^2) = {ratio:.3g} is outside the plausible range [{low:g}, {high:g}] "
+            "(a thin rod has 1/3; docs/envelope.md)"
+        )
+    if friction is not None and friction.viscous_rate(mass) > FRICTION_RATE_PER_S:
+        out.append(
+            f"{where}.friction.viscous: max(ct, cn) / mass = {friction.viscous_rate(mass):.3g} 1/s is past "
+            f"the plausible {FRICTION_RATE_PER_S:g} 1/s (docs/envelope.md)"
+        )
+    return out
+
 
 class RobotSpec(_Section):
     n_links: Annotated[int, Field(ge=2, le=1000)] = 4
-    mass: Positive = 0.5
-    half_length: Positive = 0.15
-    inertia: Positive = 0.0016
+    mass: Plausible(*LINK_MASS_KG, "kg") = 0.5
+    half_length: Plausible(*HALF_LENGTH_M, "m") = 0.15
+    inertia: Plausible(1e-16, 1e7, "kg m^2", open_low=True) = 0.0016
     friction: FrictionSpec = FrictionSpec(viscous=ViscousSpec(ct=1.0, cn=10.0))
+
+    @model_validator(mode="after")
+    def _plausible_body(self):
+        problems = _body_problems("robot", self.mass, self.half_length, self.inertia, self.friction)
+        if problems:
+            raise ValueError(problems[0])
+        return self
 
     def build(self) -> SnakeRobot:
         return SnakeRobot(self.n_links, self.mass, self.half_length, self.inertia, self.friction.build())
@@ -94,16 +152,16 @@ class RobotSpec(_Section):
 class ModelOverrideSpec(_Section):
     """The controller's own model: any field left out is copied from the plant."""
 
-    mass: Positive | None = None
-    half_length: Positive | None = None
-    inertia: Positive | None = None
+    mass: Plausible(*LINK_MASS_KG, "kg") | None = None
+    half_length: Plausible(*HALF_LENGTH_M, "m") | None = None
+    inertia: Plausible(1e-16, 1e7, "kg m^2", open_low=True) | None = None
     friction: FrictionSpec | None = None
 
 
 class GaitSpec(_Section):
-    amplitude: float = math.pi / 6
-    frequency: float = 80 * math.pi / 180
-    phase_shift: float = math.pi / 2
+    amplitude: Plausible(-math.pi / 2, math.pi / 2, "rad") = math.pi / 6
+    frequency: Plausible(-100.0, 100.0, "rad/s") = 80 * math.pi / 180
+    phase_shift: Plausible(-2 * math.pi, 2 * math.pi, "rad") = math.pi / 2
 
     def build(self) -> Serpenoid:
         return Serpenoid(self.amplitude, self.frequency, self.phase_shift)
@@ -119,23 +177,24 @@ class ControllerSpec(_Section):
     ``kp``, ``kd`` for their joints and ``look_ahead`` for their LOS angle."""
 
     type: Literal["vhc", "vhc-headswing", "classic-los", "open-loop"] = "vhc"
-    kp: Positive = 5.0
-    kd: Positive = 4.0
-    kp_head: Positive = 5.0
-    kd_head: Positive = 5.0
-    look_ahead: Positive = 3.0
+    kp: Gain = 5.0
+    kd: Gain = 4.0
+    kp_head: Gain = 5.0
+    kd_head: Gain = 5.0
+    look_ahead: Plausible(1e-4, 1e4, "m") = 3.0
     head_reference: Literal["filtered", "exact"] = "filtered"
-    filter_natural_frequency: Positive = 0.8
-    filter_damping: Positive = 0.8
+    filter_natural_frequency: Plausible(0.0, 100.0, "rad/s", open_low=True) = 0.8
+    filter_damping: Plausible(0.0, 10.0, open_low=True) = 0.8
     model: ModelOverrideSpec | None = None
-    heading_gain: float = 0.2  # classic-los: phi_0 = heading_gain (theta_bar - theta_ref)
+    heading_gain: Plausible(-100.0, 100.0) = 0.2  # classic-los: phi_0 = heading_gain (theta_bar - theta_ref)
     swing_harmonics: Annotated[int, Field(ge=1, le=20)] = 1  # vhc-headswing: harmonics of H(eta)
     swing_align_with_travel: bool = False  # vhc-headswing: constant term of H (docs/comparison.md)
     # vhc-headswing: head-reference filter; "triple-pole" ignores filter_natural_frequency/damping
     swing_reference: Literal["triple-pole", "paper"] = "triple-pole"
     # vhc-headswing: H scaled for the fastest own gait, or the free gait's H (docs/comparison.md)
     swing_design: Literal["free-gait", "max-speed"] = "free-gait"
-    swing_scale: Positive = 1.0  # vhc-headswing, free-gait design: multiplies the gait's own H
+    # vhc-headswing, free-gait design: multiplies the gait's own H
+    swing_scale: Plausible(0.0, 10.0, open_low=True) = 1.0
 
 
 PATH_FIELDS = {  # fields each path type accepts (besides ``type``); docs/paths-and-speed.md
@@ -153,16 +212,16 @@ class PathSpec(_Section):
 
     type: Literal["line", "circle", "waypoints", "spline"] = "line"
     origin: Point = [0.0, 0.0]
-    angle: float = 0.0
+    angle: Plausible(-1e3, 1e3, "rad") = 0.0
     center: Point | None = None
-    radius: Positive | None = None
+    radius: Plausible(1e-4, 1e6, "m") | None = None
     clockwise: bool | None = None
-    start_angle: float | None = None
-    sweep: Positive | None = None
+    start_angle: Plausible(-1e3, 1e3, "rad") | None = None
+    sweep: Plausible(0.0, 1e3, "rad", open_low=True) | None = None
     points: list[Point] | None = None
-    corner_radius: Positive | None = None
+    corner_radius: Plausible(1e-4, 1e6, "m") | None = None
     closed: bool | None = None
-    search_window: Positive | None = None
+    search_window: Plausible(0.0, 1e6, "m", open_low=True) | None = None
 
     def problems(self) -> list[str]:
         """What is wrong with the type-specific fields, each message naming ``path.<field>``."""
@@ -211,8 +270,8 @@ class GuidanceSpec(_Section):
     curved paths; ``integral_gain`` sigma, 1/s, and curvature feed-forward ``curvature_lead``, m)."""
 
     type: Literal["los", "integral_los"] = "los"
-    integral_gain: NonNegative = 0.3
-    curvature_lead: NonNegative = 0.0  # m: Phi_N += curvature_lead * kappa(s*) (integral_los)
+    integral_gain: Plausible(0.0, 100.0, "1/s") = 0.3
+    curvature_lead: Plausible(0.0, 1e4, "m") = 0.0  # m: Phi_N += curvature_lead * kappa(s*) (integral_los)
 
 
 class SpeedSpec(_Section):
@@ -220,15 +279,15 @@ class SpeedSpec(_Section):
     paper's constant). ``v_ref`` (m/s) or ``steps = [[t, v_ref], ...]``; the other fields are
     the PI loop on the gait frequency (:class:`~snakepath.control.speed.SpeedRegulator`)."""
 
-    v_ref: Positive | None = None
-    steps: list[Point] | None = None
-    kp: NonNegative = SpeedRegulator.kp
-    ki: NonNegative = SpeedRegulator.ki
-    omega_min: Positive = SpeedRegulator.omega_min
-    omega_max: Positive = SpeedRegulator.omega_max
-    speed_per_omega: Positive = SpeedRegulator.speed_per_omega
-    filter_time: Positive = SpeedRegulator.filter_time
-    omega_time: Positive = SpeedRegulator.omega_time
+    v_ref: Plausible(0.0, 1e3, "m/s", open_low=True) | None = None
+    steps: list[Pair] | None = None
+    kp: Plausible(0.0, 1e4) = SpeedRegulator.kp
+    ki: Plausible(0.0, 1e4) = SpeedRegulator.ki
+    omega_min: Plausible(0.0, 100.0, "rad/s", open_low=True) = SpeedRegulator.omega_min
+    omega_max: Plausible(0.0, 100.0, "rad/s", open_low=True) = SpeedRegulator.omega_max
+    speed_per_omega: Plausible(0.0, 1e3, "m/rad", open_low=True) = SpeedRegulator.speed_per_omega
+    filter_time: Plausible(0.0, 1e6, "s", open_low=True) = SpeedRegulator.filter_time
+    omega_time: Plausible(0.0, 1e6, "s", open_low=True) = SpeedRegulator.omega_time
 
     def problems(self) -> list[str]:
         if (self.v_ref is None) == (self.steps is None):
@@ -241,8 +300,9 @@ class SpeedSpec(_Section):
                 return [f"speed.steps: the first step must be at t = 0 (got {times[0]})"]
             if any(b <= a for a, b in zip(times, times[1:], strict=False)):
                 return [f"speed.steps: times must increase (got {times})"]
-            if any(not v > 0 for _, v in self.steps):
-                return [f"speed.steps: every v_ref must be > 0 (got {[v for _, v in self.steps]})"]
+            if any(not 0 < v <= 1e3 for _, v in self.steps):
+                got = [v for _, v in self.steps]
+                return [f"speed.steps: every v_ref must be in (0, 1000] m/s (got {got})"]
         if not self.omega_min < self.omega_max:
             return [f"speed.omega_min: must be < speed.omega_max ({self.omega_min} >= {self.omega_max})"]
         return []
@@ -265,25 +325,60 @@ class InitialSpec(_Section):
     """Initial state. ``q``/``dq`` default to zeros; the controller starts with
     ``phi_0 = dphi_0 = eta = 0`` and its filter at rest at the initial LOS angle."""
 
-    q: list[float] | None = None
-    theta_N: float = 0.0
+    q: list[Plausible(-math.pi, math.pi, "rad")] | None = None
+    theta_N: Plausible(-1e3, 1e3, "rad") = 0.0
     p: Point = [0.0, 1.0]
-    dq: list[float] | None = None
-    dtheta_N: float = 0.0
-    dp: Point = [0.0, 0.0]
+    dq: list[Plausible(-1e3, 1e3, "rad/s")] | None = None
+    dtheta_N: Plausible(-1e3, 1e3, "rad/s") = 0.0
+    dp: Annotated[list[Plausible(-1e3, 1e3, "m/s")], Field(min_length=2, max_length=2)] = [0.0, 0.0]
 
 
 class SimulationSpec(_Section):
+    """Solver, sampling, engine, the physical envelope and the memory limit of a run.
+
+    ``joint_limit``, ``max_angular_rate``, ``max_speed``, ``max_torque`` and
+    ``max_kinetic_energy`` are the thresholds of :class:`snakepath.sim.Envelope` (left out:
+    its defaults, scaled to the robot); ``max_memory_gb`` caps the samples' memory, GiB
+    (docs/envelope.md).
+    """
+
     t_final: Annotated[float, Field(gt=0, le=1e6)] = 300.0
     method: Literal["RK45", "DOP853", "Radau", "BDF", "LSODA"] = "DOP853"
-    rtol: Annotated[float, Field(gt=0, lt=1)] = 1e-8
-    atol: Positive = 1e-9
-    sample_dt: Positive = 0.05
+    rtol: Plausible(1e-13, 0.1) = 1e-8
+    atol: Plausible(1e-15, 1.0) = 1e-9
+    sample_dt: Plausible(1e-6, 1e4, "s") = 0.05
     #: "auto": the compiled engine when it covers the run (vhc or vhc-headswing on a straight
     #: line or a closed circle, LOS or integral LOS, no speed loop, built-in friction, DOP853),
     #: else the readable reference; "fast" insists (an error
     #: when it does not cover the run); "reference" forces the NumPy model with SciPy.
     engine: Literal["auto", "fast", "reference"] = "auto"
+    joint_limit: Plausible(0.0, math.pi, "rad", open_low=True) = math.pi
+    max_angular_rate: Plausible(0.0, 1e6, "rad/s", open_low=True) = Envelope.max_angular_rate
+    max_speed: Positive | None = None
+    max_torque: Positive | None = None
+    max_kinetic_energy: Positive | None = None
+    max_memory_gb: Plausible(0.0, 1024.0, "GiB", open_low=True) = DEFAULT_MAX_MEMORY_GB
+
+    def envelope(self) -> Envelope:
+        """The run's :class:`snakepath.sim.Envelope`."""
+        return Envelope(
+            joint_limit=self.joint_limit,
+            max_angular_rate=self.max_angular_rate,
+            max_speed=self.max_speed,
+            max_torque=self.max_torque,
+            max_kinetic_energy=self.max_kinetic_energy,
+        )
+
+    def solver_options(self) -> SolverOptions:
+        """The :class:`snakepath.sim.SolverOptions` of this section (envelope and memory limit included)."""
+        return SolverOptions(
+            method=self.method,
+            rtol=self.rtol,
+            atol=self.atol,
+            sample_dt=self.sample_dt,
+            envelope=self.envelope(),
+            max_memory_gb=self.max_memory_gb,
+        )
 
 
 class Scenario(_Section):
@@ -309,11 +404,33 @@ class Scenario(_Section):
                 raise ValueError(
                     f"initial.{name}: needs {n - 1} entries for robot.n_links = {n} (got {len(v)})"
                 )
-        if self.simulation.sample_dt > self.simulation.t_final:
+        sim = self.simulation
+        if sim.sample_dt > sim.t_final:
             raise ValueError(
-                f"simulation.sample_dt: must not exceed simulation.t_final "
-                f"({self.simulation.sample_dt} > {self.simulation.t_final})"
+                f"simulation.sample_dt: must not exceed simulation.t_final ({sim.sample_dt} > {sim.t_final})"
             )
+        for k, q in enumerate(self.initial.q or []):
+            if not abs(q) < sim.joint_limit:
+                raise ValueError(
+                    f"initial.q: entry {k + 1} = {q} is outside (-simulation.joint_limit, "
+                    f"simulation.joint_limit) = (-{sim.joint_limit:.6g}, {sim.joint_limit:.6g}) rad"
+                )
+        override = self.controller.model
+        if override is not None:
+            r = self.robot
+            problems = _body_problems(
+                "controller.model",
+                override.mass if override.mass is not None else r.mass,
+                override.half_length if override.half_length is not None else r.half_length,
+                override.inertia if override.inertia is not None else r.inertia,
+                override.friction if override.friction is not None else r.friction,
+            )
+            if problems:
+                raise ValueError(problems[0])
+        try:
+            check_budget(sim.t_final, sim.sample_dt, n, max_memory_gb=sim.max_memory_gb, prefix="simulation.")
+        except BudgetError as exc:
+            raise ValueError(str(exc)) from None
         c = self.controller
         if c.swing_scale != 1.0 and c.swing_design != "free-gait":
             raise ValueError(

@@ -30,10 +30,17 @@ SPEED_SETTLING_S = 40.0
 
 
 class Status(StrEnum):
+    """How a run ended (``Result.status``; docs/envelope.md)."""
+
     COMPLETED = "completed"
+    #: a state that is not finite, or a joint angle or velocity past ``max_state``
     DIVERGED = "diverged"
     CONTROLLER_ERROR = "controller_error"
     SOLVER_FAILED = "solver_failed"
+    #: joints, rates, speed, torque or kinetic energy past the thresholds of ``sim.Envelope``
+    LEFT_ENVELOPE = "left_envelope"
+    #: a numerical failure (singular matrix, overflow, division by zero) inside the model
+    NUMERICAL_ERROR = "numerical_error"
 
 
 @dataclass

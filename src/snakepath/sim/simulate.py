@@ -5,6 +5,14 @@ The integration uses the solver classes behind :func:`scipy.integrate.solve_ivp`
 diverges stops with a named reason and keeps every sample computed before it, and so that
 long runs can show a progress bar. Samples are taken on a uniform grid from each step's
 dense output, exactly as ``solve_ivp(t_eval=...)`` does.
+
+Before a run starts, :func:`~snakepath.sim.budget.check_budget` refuses one whose samples
+would pass ``SolverOptions.max_memory_gb``. While it runs, every new block of samples and every
+step's end state is checked against the physical envelope (:mod:`snakepath.sim.envelope`):
+a run that leaves it stops with ``left_envelope`` or ``diverged`` and a reason. A numerical
+failure inside the model (``LinAlgError``, ``OverflowError``, ``ZeroDivisionError``,
+``FloatingPointError``) stops the run with ``numerical_error``. In every case the samples
+computed before are kept.
 """
 
 from __future__ import annotations
@@ -18,7 +26,12 @@ from scipy.integrate._ivp.ivp import METHODS  # the same table solve_ivp uses
 
 from ..control.base import Controller, ControllerError
 from ..model import SnakeRobot
+from .budget import DEFAULT_MAX_MEMORY_GB, check_budget
+from .envelope import Envelope, divergence, first_violation
 from .result import Result, Status
+
+#: exceptions of a numerical failure inside the model; they end a run with ``numerical_error``
+NUMERICAL_ERRORS = (np.linalg.LinAlgError, OverflowError, ZeroDivisionError, FloatingPointError)
 
 
 class Divergence(RuntimeError):
@@ -28,7 +41,12 @@ class Divergence(RuntimeError):
 @dataclass(frozen=True)
 class SolverOptions:
     """Integrator settings. Defaults are tight enough that rtol=1e-10 changes nothing visible
-    in the paper scenario (see ``tests/test_simulation.py``)."""
+    in the paper scenario (see ``tests/test_simulation.py``).
+
+    ``max_state`` bounds the joint angles and velocities only (:func:`~snakepath.sim.envelope.divergence`);
+    ``envelope`` holds the physical thresholds (:class:`~snakepath.sim.envelope.Envelope`);
+    ``max_memory_gb`` caps the memory of the samples (:func:`~snakepath.sim.budget.check_budget`), GiB.
+    """
 
     method: str = "DOP853"
     rtol: float = 1e-8
@@ -36,25 +54,33 @@ class SolverOptions:
     sample_dt: float = 0.05
     max_step: float = math.inf
     max_state: float = 1e6
+    envelope: Envelope = Envelope()
+    max_memory_gb: float = DEFAULT_MAX_MEMORY_GB
 
     def __post_init__(self):
         if self.method not in METHODS:
             raise ValueError(f"method must be one of {sorted(METHODS)} (got {self.method!r})")
-        for name in ("rtol", "atol", "sample_dt", "max_step", "max_state"):
+        for name in ("rtol", "atol", "sample_dt", "max_step", "max_state", "max_memory_gb"):
             v = float(getattr(self, name))
             if not v > 0 or math.isnan(v):
                 raise ValueError(f"{name} must be > 0 (got {v})")
+        if not isinstance(self.envelope, Envelope):
+            raise TypeError(f"envelope must be a snakepath.sim.Envelope (got {self.envelope!r})")
 
 
 def closed_loop_rhs(plant: SnakeRobot, controller: Controller, max_state: float = 1e6):
-    """``s_dot = f(t, s)`` for ``s = [x, xdot, z]``: the controller's torques drive the plant."""
+    """``s_dot = f(t, s)`` for ``s = [x, xdot, z]``: the controller's torques drive the plant.
+
+    Raises :class:`Divergence` when ``s`` is not finite or a joint angle or velocity passes
+    ``max_state`` (:func:`~snakepath.sim.envelope.divergence`).
+    """
     n = plant.n_coordinates
+    n_links = plant.n_links
 
     def rhs(t, s):
-        if not np.all(np.isfinite(s)):
-            raise Divergence(f"state is not finite at t = {t:.6g} s")
-        if np.abs(s).max() > max_state:
-            raise Divergence(f"state exceeded {max_state:g} at t = {t:.6g} s")
+        reason = divergence(s, n_links, max_state)
+        if reason is not None:
+            raise Divergence(f"{reason} at t = {t:.6g} s")
         x, xdot, z = s[:n], s[n : 2 * n], s[2 * n :]
         out = controller.evaluate(t, x, xdot, z)
         xddot = plant.forward_dynamics(x, xdot, out.tau)
@@ -63,10 +89,37 @@ def closed_loop_rhs(plant: SnakeRobot, controller: Controller, max_state: float 
     return rhs
 
 
-def integrate(rhs, s0, t_final, options: SolverOptions, progress=False):
+def envelope_check(plant: SnakeRobot, controller: Controller, options: SolverOptions):
+    """``check(t, S) -> Violation | None`` for blocks of closed-loop states ``S = [x, xdot, z]``
+    (rows), the torques recomputed by ``controller``: :func:`~snakepath.sim.envelope.first_violation`
+    with ``options.envelope`` and ``options.max_state``."""
+    n = plant.n_coordinates
+    nj = plant.n_links - 1
+
+    def check(t, S, with_torque=True):
+        x, xdot = S[:, :n], S[:, n : 2 * n]
+        hit = first_violation(t, x, xdot, None, plant, options.envelope, max_state=options.max_state)
+        if hit is not None or not with_torque:
+            return hit
+        tau = np.full((len(t), nj), np.nan)
+        for i in range(len(t)):
+            try:
+                tau[i] = controller.evaluate(t[i], x[i], xdot[i], S[i, 2 * n :]).tau
+            except (ControllerError, *NUMERICAL_ERRORS):  # undefined here: the run itself will say why
+                continue
+        return first_violation(t, x, xdot, tau, plant, options.envelope, max_state=options.max_state)
+
+    return check
+
+
+def integrate(rhs, s0, t_final, options: SolverOptions, progress=False, *, check=None):
     """Step a SciPy solver from 0 to ``t_final``; sample on a uniform grid.
 
-    Returns ``(t, S, status, message)``; on failure the samples up to the failure are kept.
+    ``check(t, S, with_torque=True)``, e.g. :func:`envelope_check`, is called on every new block
+    of samples and (``with_torque=False``) on each step's end state; a
+    :class:`~snakepath.sim.envelope.Violation` stops the run, keeping the samples up to and
+    including the violating one. Returns ``(t, S, status, message)``; on failure the samples up
+    to the failure are kept.
     """
     n_samples = int(math.floor(t_final / options.sample_dt + 1e-9)) + 1
     t_grid = np.arange(n_samples) * options.sample_dt
@@ -76,6 +129,9 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False):
     samples[0] = s0
     k = 1
     status, message = Status.COMPLETED, "reached t_final"
+    hit = check(t_grid[:1], samples[:1]) if check is not None else None
+    if hit is not None:  # the initial state is already outside
+        return t_grid[:1], samples[:1], hit.status, hit.reason
     bar = _progress_bar(t_final) if progress else None
     solver = None
     try:
@@ -99,13 +155,26 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False):
             j = np.searchsorted(t_grid, solver.t, side="right")
             if j > k:
                 samples[k:j] = solver.dense_output()(t_grid[k:j]).T
+                hit = check(t_grid[k:j], samples[k:j]) if check is not None else None
+                if hit is not None:
+                    k += hit.index + 1
+                    status, message = hit.status, hit.reason
+                    break
                 k = j
+            if check is not None:
+                hit = check(np.array([solver.t]), solver.y[None, :], with_torque=False)
+                if hit is not None:
+                    status, message = hit.status, hit.reason
+                    break
             if bar is not None:
                 bar.update(solver.t - bar.n)
     except ControllerError as exc:
         status, message = Status.CONTROLLER_ERROR, f"{exc} near t = {solver.t if solver else 0.0:.6g} s"
     except Divergence as exc:
         status, message = Status.DIVERGED, str(exc)
+    except NUMERICAL_ERRORS as exc:
+        where = f"{solver.t:.6g}" if solver is not None else "0"
+        status, message = Status.NUMERICAL_ERROR, f"{type(exc).__name__} near t = {where} s: {exc}"
     finally:
         if bar is not None:
             bar.close()
@@ -131,12 +200,19 @@ def simulate_system(
     progress: bool = False,
     metadata: dict | None = None,
 ) -> Result:
-    """Simulate ``plant`` driven by ``controller`` from ``(x0, xdot0)`` for ``t_final`` seconds."""
+    """Simulate ``plant`` driven by ``controller`` from ``(x0, xdot0)`` for ``t_final`` seconds.
+
+    Raises :class:`~snakepath.sim.budget.BudgetError` (a ``ValueError``, one line) before
+    starting when the samples would pass ``options.max_memory_gb``. Every way a started run can
+    end is a :class:`~snakepath.sim.Status` of the returned :class:`~snakepath.sim.Result`
+    (module docstring), never an exception.
+    """
     options = options or SolverOptions()
     if not (math.isfinite(t_final) and t_final > 0):
         raise ValueError(f"t_final must be finite and > 0 (got {t_final})")
     x0 = plant.check_state(x0, "x0")
     xdot0 = plant.check_state(xdot0, "xdot0")
+    check_budget(t_final, options.sample_dt, plant.n_links, controller.n_states, options.max_memory_gb)
     if not plant.friction.is_smooth:
         warnings.warn(
             "the plant's friction is discontinuous (exact-sign Coulomb, smoothing = 0): adaptive "
@@ -148,5 +224,6 @@ def simulate_system(
     z0 = controller.initial_state(x0, xdot0)
     s0 = np.concatenate([x0, xdot0, z0])
     rhs = closed_loop_rhs(plant, controller, options.max_state)
-    t, S, status, message = integrate(rhs, s0, t_final, options, progress=progress)
+    check = envelope_check(plant, controller, options)
+    t, S, status, message = integrate(rhs, s0, t_final, options, progress=progress, check=check)
     return Result.from_samples(plant, controller, t, S, status, message, metadata or {})

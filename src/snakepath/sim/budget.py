@@ -1,0 +1,94 @@
+"""How many samples and how much memory a run will need, checked before it starts.
+
+A run keeps every sample of its uniform grid: the integrator's states ``[x, xdot, z]`` (the
+:class:`~snakepath.sim.Result` arrays ``x``, ``xdot``, ``z`` are views of them), the outputs
+computed per sample (``tau``, ``y``, ``ydot``, cross-track error, LOS angle, arc length,
+commanded speed, time) and, when it is written as CSV, one more table of all columns. At
+8 bytes a value that is
+
+    8 * (9 N + 2 n_z + 15) bytes a sample
+
+for ``N`` links and ``n_z`` controller states (about 490 bytes for the paper's robot and
+controller). :func:`check_budget` refuses a run whose total passes ``max_memory_gb`` GiB
+(default 2) in one line, before any memory is taken: ``sample_dt = 1e-9`` over 300 s
+(3e11 samples) or ``t_final = 1e6 s`` at ``sample_dt = 0.05 s`` (2e7 samples, 9 GiB).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+#: default of ``[simulation] max_memory_gb``, GiB
+DEFAULT_MAX_MEMORY_GB = 2.0
+#: controller states assumed when the controller is not built yet (the most any built-in
+#: controller carries: VHC 5 + integral LOS 1 + speed loop 4)
+MAX_CONTROLLER_STATES = 10
+GIB = 2**30
+
+
+class BudgetError(ValueError):
+    """A run that would need more samples or memory than allowed; the message is one line."""
+
+
+class RunBudget(NamedTuple):
+    """Samples and bytes a run will hold."""
+
+    n_samples: int
+    bytes: int
+
+    @property
+    def gib(self) -> float:
+        return self.bytes / GIB
+
+
+def sample_count(t_final: float, sample_dt: float) -> int:
+    """Samples on the grid ``0, sample_dt, 2 sample_dt, ...`` up to and including ``t_final``
+    (``t_final`` is added when it is not on the grid), as :func:`snakepath.sim.integrate`."""
+    k = math.floor(t_final / sample_dt + 1e-9)
+    on_grid = k * sample_dt >= t_final - 1e-12
+    return int(k) + 1 + (0 if on_grid else 1)
+
+
+def run_budget(t_final: float, sample_dt: float, n_links: int, n_controller_states: int) -> RunBudget:
+    """Samples and bytes of a run (module docstring for what is counted)."""
+    n = sample_count(t_final, sample_dt)
+    per_sample = 8 * (9 * n_links + 2 * n_controller_states + 15)
+    return RunBudget(n, n * per_sample)
+
+
+def check_budget(
+    t_final: float,
+    sample_dt: float,
+    n_links: int,
+    n_controller_states: int = MAX_CONTROLLER_STATES,
+    max_memory_gb: float = DEFAULT_MAX_MEMORY_GB,
+    *,
+    prefix: str = "",
+) -> RunBudget:
+    """:func:`run_budget`, or :class:`BudgetError` when it passes ``max_memory_gb`` GiB.
+
+    ``prefix`` goes before the option names in the message (``"simulation."`` for a scenario).
+    """
+    if not (math.isfinite(t_final) and t_final > 0):
+        raise BudgetError(f"t_final must be finite and > 0 (got {t_final})")
+    if not (math.isfinite(sample_dt) and sample_dt > 0):
+        raise BudgetError(f"sample_dt must be finite and > 0 (got {sample_dt})")
+    budget = run_budget(t_final, sample_dt, n_links, n_controller_states)
+    if budget.bytes > max_memory_gb * GIB:
+        raise BudgetError(
+            f"{prefix}sample_dt: t_final = {t_final:g} s sampled every {sample_dt:g} s is "
+            f"{budget.n_samples:.4g} samples, about {budget.gib:.3g} GiB, past {prefix}max_memory_gb = "
+            f"{max_memory_gb:g} GiB; raise {prefix}sample_dt (or {prefix}max_memory_gb)"
+        )
+    return budget
+
+
+__all__ = [
+    "DEFAULT_MAX_MEMORY_GB",
+    "BudgetError",
+    "RunBudget",
+    "check_budget",
+    "run_budget",
+    "sample_count",
+]
