@@ -40,10 +40,17 @@ def with_t_final(scenario: Scenario, t_final):
     return Scenario.from_dict({**scenario.to_dict(), "simulation": sim.model_dump()})
 
 
+def format_value(value) -> str:
+    """A metric for people: 6 significant digits, an em dash for None, lists as ``[a, b]``."""
+    if value is None:
+        return "—"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(format_value(v) for v in value) + "]"
+    return str(value)
+
+
 def format_metrics(metrics: dict) -> str:
     width = max(len(k) for k in metrics)
-    lines = []
-    for key, value in metrics.items():
-        shown = "—" if value is None else (f"{value:.6g}" if isinstance(value, float) else str(value))
-        lines.append(f"{key:<{width}}  {shown}")
-    return "\n".join(lines)
+    return "\n".join(f"{key:<{width}}  {format_value(value)}" for key, value in metrics.items())

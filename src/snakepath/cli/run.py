@@ -8,13 +8,25 @@ import time
 from pathlib import Path as FilePath
 
 from ..scenario import Scenario
-from .common import UserError, format_metrics, load_scenario, out_dir, with_t_final
+from .common import UserError, format_metrics, format_value, load_scenario, out_dir, with_t_final
 
 
 def _simulate(scenario, quiet):
     from ..runner import simulate
 
     return simulate(scenario, progress=not quiet)
+
+
+def _no_samples(result, command: str) -> bool:
+    """A run without a single sample writes no files: say so on stderr (exit code 1)."""
+    if len(result.t):
+        return False
+    print(
+        f"snakepath {command}: the run produced no samples "
+        f"({result.status}: {result.message}); nothing written",
+        file=sys.stderr,
+    )
+    return True
 
 
 def _write_run_files(result, scenario, out: FilePath, *, summary=True):
@@ -40,6 +52,8 @@ def cmd_run(args) -> int:
     scenario = with_t_final(load_scenario(args.scenario), args.t_final)
     out = out_dir(args.out)
     result = _simulate(scenario, args.quiet or args.json)
+    if _no_samples(result, "run"):
+        return 1
     _write_run_files(result, scenario, out)
     metrics = result.metrics()
     if args.json:
@@ -60,6 +74,8 @@ def cmd_reproduce(args) -> int:
     start = time.perf_counter()
     result = _simulate(scenario, args.quiet)
     sim_seconds = time.perf_counter() - start
+    if _no_samples(result, "reproduce"):
+        return 1
     _write_run_files(result, scenario, out, summary=False)
     written = figures.save_paper_figures(
         result, out, path=scenario.path.build(), robot=scenario.build_plant()
@@ -77,10 +93,7 @@ def _report(scenario: Scenario, result, sim_seconds: float) -> str:
     x0, xdot0 = scenario.initial_state()
     z0 = result.z[0]
     m = result.metrics()
-    rows = "\n".join(
-        f"| `{k}` | {'—' if v is None else (f'{v:.6g}' if isinstance(v, float) else v)} |"
-        for k, v in m.items()
-    )
+    rows = "\n".join(f"| `{k}` | {format_value(v)} |" for k, v in m.items())
     names = ", ".join(result.state_names)
     r, g, c = scenario.robot, scenario.gait, scenario.controller
     return f"""# Reproduction of Rezapour et al., Section V

@@ -96,14 +96,16 @@ def cmd_sweep(args) -> int:
     with (out / "sweep.csv").open("w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
-        writer.writerows(rows)
+        # a list (per-segment metrics) is one cell holding its JSON, e.g. [0.14, null]
+        writer.writerows({k: json.dumps(v) if isinstance(v, list) else v for k, v in r.items()} for r in rows)
     (out / "sweep.json").write_text(json.dumps(rows, indent=2) + "\n")
     if args.json:
         print(json.dumps(rows))
     else:
         shown = [c for c in columns if c in {f for f, _ in map(parse_assignment, args.set)}] + [
-            "converged_at_s", "cross_track_rms_after_convergence_m", "mean_forward_speed_mps",
-            "peak_torque_Nm", "status",
+            "converged_at_s", "cross_track_rms_after_convergence_m", "first_entry_s",
+            "cross_track_rms_after_first_entry_m", "cross_track_max_after_first_entry_m",
+            "cross_track_max_per_segment_m", "mean_forward_speed_mps", "peak_torque_Nm", "status",
         ]  # fmt: skip
         print("| " + " | ".join(shown) + " |")
         print("|" + "---|" * len(shown))

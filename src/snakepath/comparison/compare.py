@@ -40,6 +40,10 @@ TABLE_COLUMNS = (
     ("initial_heading_rad", "heading [rad]"),
     ("converged_at_s", "converged at [s]"),
     ("cross_track_rms_after_convergence_m", "e RMS after conv. [m]"),
+    ("first_entry_s", "first entry [s]"),
+    ("cross_track_rms_after_first_entry_m", "e RMS after 1st entry [m]"),
+    ("cross_track_max_after_first_entry_m", "max abs e after 1st entry [m]"),
+    ("cross_track_max_per_segment_m", "max abs e per segment [m]"),
     ("mean_forward_speed_mps", "speed [m/s]"),
     ("p_x_final_m", "p_x final [m]"),
     ("peak_torque_Nm", "peak τ [N m]"),
@@ -95,17 +99,17 @@ def _joint_offset(result, scenario: Scenario) -> np.ndarray:
 
 def summarize(result, scenario: Scenario, case: Case) -> dict:
     """The row of one case: ``Result.metrics()`` keys plus :data:`EXTRA_KEYS`."""
-    metrics = result.metrics()
+    path = scenario.path.build()
+    metrics = result.metrics(path=path)
     n = result.n_links
     distance = float(result.path_s[-1] - result.path_s[0]) if len(result.t) > 1 else 0.0
     tau = result.tau
     energy = metrics["energy_J"]
     phi0 = _joint_offset(result, scenario)
     x0 = scenario.initial_state()[0]
-    path = scenario.path.build()
     e0 = path.project(x0[n : n + 2]).cross_track
     extras = {
-        "p_x_final_m": _num(result.x[-1, n]),
+        "p_x_final_m": _num(result.x[-1, n]) if len(result.t) else None,
         "distance_along_path_m": _num(distance),
         "torque_rms_Nm": _num(np.sqrt(np.nanmean(tau**2))) if np.isfinite(tau).any() else None,
         "energy_per_metre_J_per_m": _num(energy / distance) if energy is not None and distance > 0 else None,
@@ -202,11 +206,14 @@ def run_comparison(
 
 
 def format_cell(value) -> str:
-    """A markdown table cell: 4 significant digits for floats, an em dash for None."""
+    """A markdown table cell: 4 significant digits for floats, an em dash for None, the
+    entries of a list (per-segment metrics) joined by ``/``."""
     if value is None:
         return "—"
     if isinstance(value, float):
         return f"{value:.4g}"
+    if isinstance(value, (list, tuple)):
+        return " / ".join(format_cell(v) for v in value) if value else "—"
     return str(value)
 
 

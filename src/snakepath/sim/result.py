@@ -20,6 +20,8 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
+from .segments import max_per_segment
+
 CONVERGENCE_BAND_M = 0.05
 JOINT_ERROR_AFTER_S = 20.0
 ARRAYS = ("t", "x", "xdot", "z", "tau", "y", "ydot", "cross_track", "los_angle", "path_s")
@@ -27,6 +29,25 @@ OPTIONAL_ARRAYS = ("v_ref",)
 #: after each change of v_ref (and t = 0) the speed loop is given this long to settle before
 #: ``speed_error_rel_after_settling`` counts gait periods (docs/paths-and-speed.md)
 SPEED_SETTLING_S = 40.0
+#: keys of :meth:`Result.metrics`, in order
+METRIC_KEYS = (
+    "converged_at_s",
+    "first_entry_s",
+    "cross_track_final_m",
+    "cross_track_rms_after_convergence_m",
+    "cross_track_max_after_convergence_m",
+    "cross_track_rms_after_first_entry_m",
+    "cross_track_max_after_first_entry_m",
+    "cross_track_max_per_segment_m",
+    "mean_forward_speed_mps",
+    "phi0_max_abs_rad",
+    "joint_error_rms_after_20s_rad",
+    "peak_torque_Nm",
+    "energy_J",
+    "status",
+    "speed_error_rel_after_settling",
+    "path_fraction_completed",
+)
 
 
 class Status(StrEnum):
@@ -144,7 +165,10 @@ class Result:
 
     # -- metrics ----------------------------------------------------------------------------
     def converged_at(self, band: float = CONVERGENCE_BAND_M) -> float | None:
-        """First time after which ``|e|`` stays below ``band``; None if it never does."""
+        """First time after which ``|e|`` stays below ``band`` (the LAST entry into the band);
+        None if it never does."""
+        if len(self.t) == 0:
+            return None
         e = np.abs(self.cross_track)
         outside = np.flatnonzero(~(e < band))
         if len(outside) == 0:
@@ -152,11 +176,26 @@ class Result:
         last = outside[-1]
         return None if last + 1 >= len(self.t) else float(self.t[last + 1])
 
-    def metrics(self) -> dict:
-        """The metrics of ``snakepath run --json`` (keys are a contract)."""
+    def first_entry(self, band: float = CONVERGENCE_BAND_M) -> float | None:
+        """First time ``|e|`` is below ``band`` (the FIRST entry into the band); None if never."""
+        inside = np.flatnonzero(np.abs(self.cross_track) < band)
+        return float(self.t[inside[0]]) if len(inside) else None
+
+    def metrics(self, path=None) -> dict:
+        """The metrics of ``snakepath run --json`` (keys are a contract; docs/metrics.md).
+
+        ``path`` (a :class:`~snakepath.paths.Path`) is the path the run followed, for
+        ``cross_track_max_per_segment_m``; by default it is rebuilt from the scenario in
+        ``metadata`` (None without one). A run without samples gives None for every metric.
+        """
         t, e = self.t, self.cross_track
+        if len(t) == 0:
+            return {**dict.fromkeys(METRIC_KEYS), "status": self.status}
         conv = self.converged_at()
         after = t >= conv if conv is not None else np.zeros_like(t, dtype=bool)
+        first = self.first_entry()
+        after_first = (t >= first) & np.isfinite(e) if first is not None else np.zeros_like(t, dtype=bool)
+        path = path if path is not None else self._scenario_path()
         duration = t[-1] - t[0] if len(t) > 1 else 0.0
         joint_window = t >= JOINT_ERROR_AFTER_S
         qdot = self.xdot[:, : self.n_links - 1]
@@ -164,11 +203,21 @@ class Result:
         phi0 = self.state("phi_0") if "phi_0" in self.state_names else None
         return {
             "converged_at_s": conv,
+            "first_entry_s": first,
             "cross_track_final_m": _num(abs(e[-1])),
             "cross_track_rms_after_convergence_m": _num(np.sqrt(np.mean(e[after] ** 2)))
             if after.any()
             else None,
             "cross_track_max_after_convergence_m": _num(np.abs(e[after]).max()) if after.any() else None,
+            "cross_track_rms_after_first_entry_m": _num(np.sqrt(np.mean(e[after_first] ** 2)))
+            if after_first.any()
+            else None,
+            "cross_track_max_after_first_entry_m": _num(np.abs(e[after_first]).max())
+            if after_first.any()
+            else None,
+            "cross_track_max_per_segment_m": max_per_segment(e, self.path_s, path, after_first)
+            if path is not None and after_first.any()
+            else None,
             "mean_forward_speed_mps": _num((self.path_s[-1] - self.path_s[0]) / duration)
             if duration
             else None,
@@ -184,6 +233,19 @@ class Result:
             if self.path_length and len(t) > 1
             else None,
         }
+
+    def _scenario_path(self):
+        """The path of the scenario in ``metadata``, or None (no scenario, or one that no longer
+        validates)."""
+        spec = self.metadata.get("scenario", {}).get("path") if isinstance(self.metadata, dict) else None
+        if not isinstance(spec, dict):
+            return None
+        from ..scenario import PathSpec  # the scenario schema lives above sim; only read here
+
+        try:
+            return PathSpec.model_validate(spec).build()
+        except ValueError:
+            return None
 
     def gait_periods(self) -> np.ndarray:
         """Start times of whole gait periods (``eta`` crossing multiples of ``2 pi``), s."""

@@ -1,0 +1,70 @@
+"""The pieces of a path that ``cross_track_max_per_segment_m`` reports on (docs/metrics.md).
+
+* A waypoint course (:class:`~snakepath.paths.Polyline`): its pieces in the order of travel,
+  each straight leg and each corner fillet a segment of its own. On a closed course the first
+  leg, which ``s = 0`` splits in two, is one segment (the first).
+* A cubic spline (:class:`~snakepath.paths.CubicSplinePath`, not its :class:`CustomPath`
+  subclass): the stretches between consecutive points it passes through.
+* Any other path (a line, a circle or arc, a custom curve): one segment, the whole path.
+
+A sample belongs to the segment that holds the arc length ``s*`` of the centre of mass's
+projection, taken modulo the length on a closed path (so every lap adds to the same
+segments) and clipped to ``[0, L]`` on an open one (before the start: the first segment,
+past the end: the last).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..paths import CubicSplinePath, Polyline
+from ..paths.custom import CustomPath
+
+
+def segment_starts(path) -> np.ndarray:
+    """Arc length at which each segment begins, m, shape (n_segments,); ``[0.0]`` for a path
+    that is one segment."""
+    if isinstance(path, Polyline):
+        # the polyline's own pieces ("line" or "arc", s0, length, ...); a closed course ends
+        # with the second half of its first leg, which joins the first segment
+        starts = [float(piece[1]) for piece in path._pieces]
+        if path.closed and len(starts) > 1 and path._pieces[-1][0] == "line":
+            starts = starts[:-1]
+        return np.asarray(starts)
+    if isinstance(path, CubicSplinePath) and not isinstance(path, CustomPath):
+        knots = [0.0] + [float(path.project(np.asarray(p)).s) for p in path.points[1:]]
+        knots = [s for s in knots if 0.0 <= s < path.length]
+        return np.unique(knots)
+    return np.zeros(1)
+
+
+def segment_of(path_s, path) -> np.ndarray:
+    """Segment index of each arc length ``path_s`` (NaN gives -1), shape like ``path_s``."""
+    s = np.asarray(path_s, dtype=float)
+    starts = segment_starts(path)
+    out = np.full(s.shape, -1, dtype=int)
+    ok = np.isfinite(s)
+    if len(starts) == 1:
+        out[ok] = 0
+        return out
+    length = float(path.length)
+    local = np.mod(s[ok], length) if getattr(path, "closed", False) else np.clip(s[ok], 0.0, length)
+    out[ok] = np.clip(np.searchsorted(starts, local, side="right") - 1, 0, len(starts) - 1)
+    return out
+
+
+def max_per_segment(cross_track, path_s, path, selected) -> list[float | None]:
+    """``max |e|`` of the ``selected`` samples in each segment (None: no such sample there)."""
+    e = np.abs(np.asarray(cross_track, dtype=float))
+    index = segment_of(path_s, path)
+    out: list[float | None] = []
+    for k in range(len(segment_starts(path))):
+        sel = selected & (index == k) & np.isfinite(e)
+        value = float(e[sel].max()) if sel.any() else math.nan
+        out.append(value if math.isfinite(value) else None)
+    return out
+
+
+__all__ = ["max_per_segment", "segment_of", "segment_starts"]
