@@ -63,12 +63,12 @@ def Plausible(low: float, high: float, unit: str = "", *, open_low: bool = False
 LINK_MASS_KG = (1e-4, 1e4)  # 0.1 g to 10 t per link
 HALF_LENGTH_M = (1e-4, 10.0)  # links of 0.2 mm to 20 m
 INERTIA_RATIO = (1e-4, 10.0)  # J / (m l^2): a thin rod has 1/3, mass at both ends 1
-FRICTION_RATE_PER_S = 1e4  # viscous c / m: velocity decay faster than 0.1 ms is not a snake on ground
+FRICTION_RATE_PER_S = 1e3  # viscous c / m: a velocity decaying within 1 ms is not a snake on the ground
 COORDINATE_M = 1e9  # |positions| (map coordinates allowed)
 Coordinate = Plausible(-COORDINATE_M, COORDINATE_M, "m")
 Point = Annotated[list[Coordinate], Field(min_length=2, max_length=2)]
 Pair = Annotated[list[float], Field(min_length=2, max_length=2)]
-Gain = Plausible(0.0, 1e4, open_low=True)
+Gain = Plausible(0.0, 1e3, open_low=True)  # 1/s^2 or 1/s: faster than 1e3 only makes the ODE stiff
 
 
 class _Section(BaseModel):
@@ -125,7 +125,7 @@ def _body_problems(where: str, mass: float, half_length: float, inertia: float, 
         )
     if friction is not None and friction.viscous_rate(mass) > FRICTION_RATE_PER_S:
         out.append(
-            f"{where}.friction.viscous: max(ct, cn) / mass = {friction.viscous_rate(mass):.3g} 1/s is past "
+            f"{where}.friction.viscous: max(ct, cn) / mass = {friction.viscous_rate(mass):.4g} 1/s is past "
             f"the plausible {FRICTION_RATE_PER_S:g} 1/s (docs/envelope.md)"
         )
     return out
@@ -137,13 +137,6 @@ class RobotSpec(_Section):
     half_length: Plausible(*HALF_LENGTH_M, "m") = 0.15
     inertia: Plausible(1e-16, 1e7, "kg m^2", open_low=True) = 0.0016
     friction: FrictionSpec = FrictionSpec(viscous=ViscousSpec(ct=1.0, cn=10.0))
-
-    @model_validator(mode="after")
-    def _plausible_body(self):
-        problems = _body_problems("robot", self.mass, self.half_length, self.inertia, self.friction)
-        if problems:
-            raise ValueError(problems[0])
-        return self
 
     def build(self) -> SnakeRobot:
         return SnakeRobot(self.n_links, self.mass, self.half_length, self.inertia, self.friction.build())
@@ -415,18 +408,19 @@ class Scenario(_Section):
                     f"initial.q: entry {k + 1} = {q} is outside (-simulation.joint_limit, "
                     f"simulation.joint_limit) = (-{sim.joint_limit:.6g}, {sim.joint_limit:.6g}) rad"
                 )
+        r = self.robot
+        problems = _body_problems("robot", r.mass, r.half_length, r.inertia, r.friction)
         override = self.controller.model
         if override is not None:
-            r = self.robot
-            problems = _body_problems(
+            problems += _body_problems(
                 "controller.model",
                 override.mass if override.mass is not None else r.mass,
                 override.half_length if override.half_length is not None else r.half_length,
                 override.inertia if override.inertia is not None else r.inertia,
                 override.friction if override.friction is not None else r.friction,
             )
-            if problems:
-                raise ValueError(problems[0])
+        if problems:
+            raise ValueError(problems[0])
         try:
             check_budget(sim.t_final, sim.sample_dt, n, max_memory_gb=sim.max_memory_gb, prefix="simulation.")
         except BudgetError as exc:

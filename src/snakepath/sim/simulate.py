@@ -9,7 +9,9 @@ dense output, exactly as ``solve_ivp(t_eval=...)`` does.
 Before a run starts, :func:`~snakepath.sim.budget.check_budget` refuses one whose samples
 would pass ``SolverOptions.max_memory_gb``. While it runs, every new block of samples and every
 step's end state is checked against the physical envelope (:mod:`snakepath.sim.envelope`):
-a run that leaves it stops with ``left_envelope`` or ``diverged`` and a reason. A numerical
+a run that leaves it stops with ``left_envelope`` or ``diverged`` and a reason. Only accepted
+states are checked: the trial stages of a step that error control rejects may pass through
+large values and mean nothing (a trial stage that is not finite still stops the run). A numerical
 failure inside the model (``LinAlgError``, ``OverflowError``, ``ZeroDivisionError``,
 ``FloatingPointError``) stops the run with ``numerical_error``. In every case the samples
 computed before are kept.
@@ -223,7 +225,9 @@ def simulate_system(
         )
     z0 = controller.initial_state(x0, xdot0)
     s0 = np.concatenate([x0, xdot0, z0])
-    rhs = closed_loop_rhs(plant, controller, options.max_state)
+    # stages of a step that the error control will reject can be wild: only accepted states
+    # (each step's end and every sample, in `check`) are held to max_state and the envelope
+    rhs = closed_loop_rhs(plant, controller, math.inf)
     check = envelope_check(plant, controller, options)
     t, S, status, message = integrate(rhs, s0, t_final, options, progress=progress, check=check)
     return Result.from_samples(plant, controller, t, S, status, message, metadata or {})
