@@ -120,8 +120,9 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False, *, check
     ``check(t, S, with_torque=True)``, e.g. :func:`envelope_check`, is called on every new block
     of samples and (``with_torque=False``) on each step's end state; a
     :class:`~snakepath.sim.envelope.Violation` stops the run, keeping the samples up to and
-    including the violating one. Returns ``(t, S, status, message)``; on failure the samples up
-    to the failure are kept.
+    including the violating one (a violating step end between two grid points becomes a last,
+    off-grid sample). Returns ``(t, S, status, message)``; on failure the samples up to the
+    failure are kept.
     """
     n_samples = int(math.floor(t_final / options.sample_dt + 1e-9)) + 1
     t_grid = np.arange(n_samples) * options.sample_dt
@@ -167,6 +168,10 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False, *, check
                 hit = check(np.array([solver.t]), solver.y[None, :], with_torque=False)
                 if hit is not None:
                     status, message = hit.status, hit.reason
+                    if k < len(t_grid):  # keep the violating state as a last, off-grid sample
+                        t_grid = t_grid.copy()
+                        t_grid[k], samples[k] = solver.t, solver.y
+                        k += 1
                     break
             if bar is not None:
                 bar.update(solver.t - bar.n)
