@@ -34,9 +34,8 @@ def segment_starts(path) -> np.ndarray:
             starts = starts[:-1]
         return np.asarray(starts)
     if isinstance(path, CubicSplinePath) and not isinstance(path, CustomPath):
-        knots = [0.0] + [float(path.project(np.asarray(p)).s) for p in path.points[1:]]
-        knots = [s for s in knots if 0.0 <= s < path.length]
-        return np.unique(knots)
+        inner = path.points[1:] if path.closed else path.points[1:-1]  # an open end starts nothing
+        return np.unique([0.0] + [float(path.project(np.asarray(p)).s) for p in inner])
     return np.zeros(1)
 
 
