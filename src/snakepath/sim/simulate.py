@@ -74,7 +74,9 @@ def closed_loop_rhs(plant: SnakeRobot, controller: Controller, max_state: float 
     """``s_dot = f(t, s)`` for ``s = [x, xdot, z]``: the controller's torques drive the plant.
 
     Raises :class:`Divergence` when ``s`` is not finite or a joint angle or velocity passes
-    ``max_state`` (:func:`~snakepath.sim.envelope.divergence`).
+    ``max_state`` (:func:`~snakepath.sim.envelope.divergence`). ``rhs.last`` holds
+    ``(t, s, tau)`` of the latest call, so the torques at a step's end (which explicit
+    Runge-Kutta methods evaluate last) need no second controller call.
     """
     n = plant.n_coordinates
     n_links = plant.n_links
@@ -86,29 +88,41 @@ def closed_loop_rhs(plant: SnakeRobot, controller: Controller, max_state: float 
         x, xdot, z = s[:n], s[n : 2 * n], s[2 * n :]
         out = controller.evaluate(t, x, xdot, z)
         xddot = plant.forward_dynamics(x, xdot, out.tau)
+        rhs.last = (t, np.array(s), out.tau)
         return np.concatenate([xdot, xddot, out.zdot])
 
+    rhs.last = None
     return rhs
 
 
-def envelope_check(plant: SnakeRobot, controller: Controller, options: SolverOptions):
-    """``check(t, S) -> Violation | None`` for blocks of closed-loop states ``S = [x, xdot, z]``
-    (rows), the torques recomputed by ``controller``: :func:`~snakepath.sim.envelope.first_violation`
-    with ``options.envelope`` and ``options.max_state``."""
+def envelope_check(plant: SnakeRobot, controller: Controller, options: SolverOptions, rhs=None):
+    """``check(t, S, with_torque=True) -> Violation | None`` for blocks of closed-loop states
+    ``S = [x, xdot, z]`` (rows): :func:`~snakepath.sim.envelope.first_violation` with
+    ``options.envelope`` and ``options.max_state``. With ``with_torque`` the torques are taken
+    from ``rhs.last`` (:func:`closed_loop_rhs`) when it was called at that very state, else
+    recomputed by ``controller``."""
     n = plant.n_coordinates
     nj = plant.n_links - 1
+
+    def torques(t, S):
+        tau = np.full((len(t), nj), np.nan)
+        last = getattr(rhs, "last", None)
+        for i in range(len(t)):
+            if last is not None and last[0] == t[i] and np.array_equal(last[1], S[i]):
+                tau[i] = last[2]
+                continue
+            try:
+                tau[i] = controller.evaluate(t[i], S[i, :n], S[i, n : 2 * n], S[i, 2 * n :]).tau
+            except (ControllerError, *NUMERICAL_ERRORS):  # undefined here: the run itself will say why
+                continue
+        return tau
 
     def check(t, S, with_torque=True):
         x, xdot = S[:, :n], S[:, n : 2 * n]
         hit = first_violation(t, x, xdot, None, plant, options.envelope, max_state=options.max_state)
         if hit is not None or not with_torque:
             return hit
-        tau = np.full((len(t), nj), np.nan)
-        for i in range(len(t)):
-            try:
-                tau[i] = controller.evaluate(t[i], x[i], xdot[i], S[i, 2 * n :]).tau
-            except (ControllerError, *NUMERICAL_ERRORS):  # undefined here: the run itself will say why
-                continue
+        tau = torques(t, S)
         return first_violation(t, x, xdot, tau, plant, options.envelope, max_state=options.max_state)
 
     return check
@@ -117,8 +131,9 @@ def envelope_check(plant: SnakeRobot, controller: Controller, options: SolverOpt
 def integrate(rhs, s0, t_final, options: SolverOptions, progress=False, *, check=None):
     """Step a SciPy solver from 0 to ``t_final``; sample on a uniform grid.
 
-    ``check(t, S, with_torque=True)``, e.g. :func:`envelope_check`, is called on every new block
-    of samples and (``with_torque=False``) on each step's end state; a
+    ``check(t, S, with_torque)``, e.g. :func:`envelope_check`, is called on each step's end state
+    (with torques) and on every new block of samples (states only, unless the step's end
+    violated the envelope: then with torques, to find the first sample outside); a
     :class:`~snakepath.sim.envelope.Violation` stops the run, keeping the samples up to and
     including the violating one (a violating step end between two grid points becomes a last,
     off-grid sample). Returns ``(t, S, status, message)``; on failure the samples up to the
@@ -155,24 +170,24 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False, *, check
                     f"solver failed at t = {solver.t:.6g} s: step size too small",
                 )
                 break
+            # the step's end first: its torques are still in rhs.last before the dense output
+            end = check(np.array([solver.t]), solver.y[None, :]) if check is not None else None
             j = np.searchsorted(t_grid, solver.t, side="right")
             if j > k:
                 samples[k:j] = solver.dense_output()(t_grid[k:j]).T
-                hit = check(t_grid[k:j], samples[k:j]) if check is not None else None
+                hit = check(t_grid[k:j], samples[k:j], with_torque=end is not None) if check else None
                 if hit is not None:
                     k += hit.index + 1
                     status, message = hit.status, hit.reason
                     break
                 k = j
-            if check is not None:
-                hit = check(np.array([solver.t]), solver.y[None, :], with_torque=False)
-                if hit is not None:
-                    status, message = hit.status, hit.reason
-                    if k < len(t_grid):  # keep the violating state as a last, off-grid sample
-                        t_grid = t_grid.copy()
-                        t_grid[k], samples[k] = solver.t, solver.y
-                        k += 1
-                    break
+            if end is not None:
+                status, message = end.status, end.reason
+                if k < len(t_grid):  # keep the violating state as a last, off-grid sample
+                    t_grid = t_grid.copy()
+                    t_grid[k], samples[k] = solver.t, solver.y
+                    k += 1
+                break
             if bar is not None:
                 bar.update(solver.t - bar.n)
     except ControllerError as exc:
@@ -233,6 +248,6 @@ def simulate_system(
     # stages of a step that the error control will reject can be wild: only accepted states
     # (each step's end and every sample, in `check`) are held to max_state and the envelope
     rhs = closed_loop_rhs(plant, controller, math.inf)
-    check = envelope_check(plant, controller, options)
+    check = envelope_check(plant, controller, options, rhs)
     t, S, status, message = integrate(rhs, s0, t_final, options, progress=progress, check=check)
     return Result.from_samples(plant, controller, t, S, status, message, metadata or {})
