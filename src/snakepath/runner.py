@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from .scenario import Scenario, ScenarioError
-from .sim import ENGINES, Result, SolverOptions, choose_engine, run_closed_loop
+from .sim import ENGINES, Result, choose_engine, run_closed_loop
 
 __all__ = ["ENGINES", "simulate"]
 
@@ -39,7 +39,7 @@ def simulate(
     controller = scenario.build_controller(plant)
     x0, xdot0 = scenario.initial_state()
     sim = scenario.simulation
-    options = SolverOptions(method=sim.method, rtol=sim.rtol, atol=sim.atol, sample_dt=sim.sample_dt)
+    options = sim.solver_options()  # envelope thresholds and the memory limit included
     try:
         choose_engine(plant, controller, options, engine)
     except ValueError as exc:

@@ -8,13 +8,33 @@ import time
 from pathlib import Path as FilePath
 
 from ..scenario import Scenario
-from .common import OutputFolder, UserError, format_metrics, load_scenario, progress_wanted, with_t_final
+from .common import (
+    OutputFolder,
+    UserError,
+    format_metrics,
+    format_value,
+    load_scenario,
+    progress_wanted,
+    with_t_final,
+)
 
 
 def _simulate(scenario, quiet):
     from ..runner import simulate
 
     return simulate(scenario, progress=progress_wanted(quiet))
+
+
+def _no_samples(result, command: str) -> bool:
+    """A run without a single sample writes no files: say so on stderr (exit code 1)."""
+    if len(result.t):
+        return False
+    print(
+        f"snakepath {command}: the run produced no samples "
+        f"({result.status}: {result.message}); nothing written",
+        file=sys.stderr,
+    )
+    return True
 
 
 def _check_extras(args, out):
@@ -99,6 +119,8 @@ def cmd_run(args) -> int:
     if args.check:
         return _check(args, scenario)
     result = _simulate(scenario, args.quiet or args.json)
+    if _no_samples(result, "run"):
+        return 1
     with folder as tmp:
         _write_run_files(result, scenario, tmp, fmt=args.format, dpi=args.dpi or 120)
         extras = [folder.target / p.name for p in _write_extras(args, result, tmp)]
@@ -127,6 +149,8 @@ def cmd_reproduce(args) -> int:
     start = time.perf_counter()
     result = _simulate(scenario, args.quiet)
     sim_seconds = time.perf_counter() - start
+    if _no_samples(result, "reproduce"):
+        return 1
     with folder as tmp:
         _write_run_files(result, scenario, tmp, summary=False)
         written = figures.save_paper_figures(
@@ -149,10 +173,7 @@ def _report(scenario: Scenario, result, sim_seconds: float, fmt: str = "png") ->
     x0, xdot0 = scenario.initial_state()
     z0 = result.z[0]
     m = result.metrics()
-    rows = "\n".join(
-        f"| `{k}` | {'—' if v is None else (f'{v:.6g}' if isinstance(v, float) else v)} |"
-        for k, v in m.items()
-    )
+    rows = "\n".join(f"| `{k}` | {format_value(v)} |" for k, v in m.items())
     names = ", ".join(result.state_names)
     r, g, c = scenario.robot, scenario.gait, scenario.controller
     return f"""# Reproduction of Rezapour et al., Section V

@@ -13,8 +13,8 @@ import numpy as np
 from .. import fast
 from .result import Result, Status
 
-#: accepted steps per compiled chunk (a few milliseconds of wall time at N = 4)
-CHUNK_STEPS = 4000
+#: accepted steps per compiled chunk (a millisecond or so of wall time at N = 4)
+CHUNK_STEPS = 500
 
 
 def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progress=False, metadata=None):
@@ -22,6 +22,8 @@ def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progres
 
     Raises ``TypeError`` when :func:`snakepath.fast.why_not` names a reason.
     """
+    from .budget import check_budget
+    from .envelope import first_violation
     from .simulate import SolverOptions, progress_bar
 
     options = options or SolverOptions()
@@ -40,14 +42,29 @@ def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progres
             RuntimeWarning,
             stacklevel=3,
         )
+    n_z = len(controller.state_names)
+    check_budget(t_final, options.sample_dt, plant.n_links, n_z, options.max_memory_gb)
     loop = fast.CompiledLoop(plant, controller, options.max_state)
     s0 = np.concatenate([x0, xdot0, controller.initial_state(x0, xdot0)])
     t_eval = fast.sample_grid(t_final, options.sample_dt)
     bar = progress_bar(t_final) if progress else None
+    nq = plant.n_links + 2
+    checked = [0]
 
     def after_chunk(t_reached, k, samples):
+        """The physical envelope on the new samples (the readable engine's check), progress."""
         if bar is not None:
             bar.update(min(t_reached, t_final) - bar.n)
+        k0 = checked[0]
+        if k <= k0:
+            return None
+        S = samples[k0:k]
+        tau = loop.outputs(t_eval[k0:k], S)[0]
+        hit = first_violation(t_eval[k0:k], S[:, :nq], S[:, nq : 2 * nq], tau, plant, options.envelope,
+                              max_state=options.max_state)  # fmt: skip
+        checked[0] = k
+        if hit is not None:
+            return k0 + hit.index + 1, hit.status, hit.reason
         return None
 
     try:
@@ -58,8 +75,9 @@ def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progres
     finally:
         if bar is not None:
             bar.close()
+    if len(t) == 0:  # failed on the first evaluation: keep the initial state as the one sample
+        t, S = t_eval[:1], s0[None, :]
     tau, y, ydot, e, los, path_s, v_ref = loop.outputs(t, S)
-    nq = plant.n_links + 2
     path = controller.guidance.path
     length = getattr(path, "length", math.inf)
     if getattr(path, "closed", False) and math.isfinite(length) and np.isfinite(path_s).all():
