@@ -1,6 +1,6 @@
 """Optional: the same closed loop integrated with CyRK's ``nbsolve_ivp`` (DOP853), if installed.
 
-    PYTHONPATH=/path/to/cyrk /work/venv/bin/python benchmarks/cyrk_compare.py
+    python benchmarks/cyrk_compare.py  (with CyRK installed: pip install CyRK)
 
 Prints wall times (medians) and the largest difference to SciPy's DOP853 on the same RHS.
 CyRK is not a dependency of snakepath; this only measured whether it would be worth one.
@@ -12,11 +12,11 @@ import numpy as np
 from CyRK import nbsolve_ivp
 from numba import njit
 from scipy.integrate import solve_ivp
+from snakepath.fast.closed_loop import closed_loop_rhs
 
 from snakepath import SnakeRobot
 from snakepath.control import VHCController
 from snakepath.fast import FastClosedLoop, integrate_closed_loop, sample_grid
-from snakepath.fast.closed_loop import closed_loop_rhs
 
 
 @njit

@@ -61,7 +61,7 @@ def _files(folder: Path) -> set[str]:
 
 def test_a_run_replaces_the_folder_of_the_previous_run(tmp_path, capsys):
     out = tmp_path / "out"
-    circle = ROOT / "scenarios" / "circle.toml"
+    circle = ROOT / "src" / "snakepath" / "scenarios" / "circle.toml"
     assert main(["run", circle, "--t-final", "2", "--out", out, "--quiet", "--json"]) == 0
     first = _files(out)
     assert MANIFEST in first and len(first) > 6  # the circle's path figures too

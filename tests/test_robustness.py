@@ -82,7 +82,7 @@ def test_the_controller_keeps_the_nominal_model_while_the_plant_changes():
     assert plant.friction.models[1].smoothing == study.COULOMB_SMOOTHING
     assert plant.mass == pytest.approx(0.6) and plant.inertia == base.robot.inertia
     assert model.friction == base.build_plant().friction and model.mass == 0.5
-    assert sc.simulation.max_state == study.STUDY_MAX_STATE
+    assert sc.simulation == base.simulation  # the envelope stops a run that spins up
     # a scenario that already overrides part of the controller's model keeps that part
     data = base.to_dict()
     data["controller"]["model"] = {"mass": 0.4}
@@ -97,16 +97,6 @@ def test_a_robot_without_viscous_friction_is_refused():
     data["robot"]["friction"] = {"coulomb": {"mu_t": 0.1, "mu_n": 0.3, "smoothing": 0.01}}
     with pytest.raises(ValueError, match="robot.friction.viscous"):
         study.case_scenario(Scenario.from_dict(data), "vhc", study.PlantCase("grid"))
-
-
-def test_max_state_is_the_divergence_guard_on_both_engines():
-    data = Scenario.paper().to_dict()
-    data["simulation"].update(t_final=5.0, max_state=0.3)  # the gait alone swings the joints 0.52 rad
-    for engine in ("fast", "reference"):
-        data["simulation"]["engine"] = engine
-        result = simulate(Scenario.from_dict(data))
-        assert result.status == "diverged" and result.t[-1] < 5.0, engine
-        assert "0.3" in result.message
 
 
 # -- the verdict ----------------------------------------------------------------------------
@@ -142,8 +132,9 @@ def test_judge_bounded_converged_and_diverged_from_the_arrays():
     far = study.judge(sc, _fake(sc, t, 0.3 * np.ones_like(t), np.full_like(t, 0.2)))
     assert far["outcome"] == "bounded" and far["converged_at_s"] is None
     assert far["cross_track_rms_after_convergence_m"] is None
-    blown = study.judge(sc, _fake(sc, t[:50], np.full(50, 1.0), e[:50], status="diverged"))
-    assert blown["outcome"] == "diverged"  # the run stopped as diverged: not bounded
+    for status in ("diverged", "left_envelope"):  # the run ran away: not bounded, whatever |q| was
+        blown = study.judge(sc, _fake(sc, t[:50], np.full(50, 1.0), e[:50], status=status))
+        assert blown["outcome"] == "diverged" and not blown["bounded"]
     stopped = study.judge(sc, _fake(sc, t[:50], np.full(50, 0.2), e[:50], status="controller_error"))
     assert stopped["outcome"] == "failed" and stopped["bounded"] and not stopped["converged"]
 
@@ -208,7 +199,7 @@ def test_the_command_writes_the_csv_json_report_and_a_heatmap_per_controller(tmp
     for r in rows:
         assert r["outcome"] in study.OUTCOMES
         if r["outcome"] == "diverged":
-            assert r["status"] == "diverged" or float(r["joint_angle_max_abs_rad"]) >= study.BOUND_RAD
+            assert r["status"] in study.RUNAWAY or float(r["joint_angle_max_abs_rad"]) >= study.BOUND_RAD
         if r["bounded"] == "True":
             assert float(r["joint_angle_max_abs_rad"]) < study.BOUND_RAD
         assert float(r["wall_time_s"]) > 0 and r["engine"] == "fast"

@@ -56,6 +56,7 @@ __all__ = [
     "MASS_SCALES",
     "OUTCOMES",
     "RECOVERY_WITHIN_S",
+    "RUNAWAY",
     "PlantCase",
     "case_scenario",
     "controller_types",
@@ -85,9 +86,8 @@ FRICTION_STEP = (150.0, 4.0)
 BOUND_RAD = 1.5
 #: a run recovered from the friction step when it is back in the band within this, s
 RECOVERY_WITHIN_S = 60.0
-#: divergence guard of the study's runs: a joint angle or velocity beyond it ends the run as
-#: diverged (far past BOUND_RAD; without it a run that spins up takes tens of seconds to die)
-STUDY_MAX_STATE = 1e3
+#: statuses of a run that stopped because its state ran away (docs/envelope.md)
+RUNAWAY = ("diverged", "left_envelope")
 #: run outcomes, in the order of the heatmap's legend
 OUTCOMES = ("converged", "bounded", "diverged", "failed")
 OUTCOME_LABELS = {
@@ -141,20 +141,45 @@ JUDGED = (
 
 
 def controller_types() -> tuple[str, ...]:
-    """Every ``controller.type`` this version of the scenario schema accepts."""
+    """Every ``controller.type`` this version of the scenario schema accepts.
+
+    Returns
+    -------
+    tuple of str
+    """
     return typing.get_args(ControllerSpec.model_fields["type"].annotation)
 
 
 def terrain_supported() -> bool:
-    """True when scenarios have the ``[terrain]`` section (``friction_steps``)."""
+    """Whether scenarios have the ``[terrain]`` section (``friction_steps``).
+
+    Returns
+    -------
+    bool
+    """
     return "terrain" in Scenario.model_fields
 
 
 @dataclass(frozen=True)
 class PlantCase:
-    """One plant of the study. ``kind``: ``"grid"``, ``"sample"`` (random draw number
-    ``sample``), ``"coulomb"`` (nominal viscous plus Coulomb ``coulomb = (mu_t, mu_n)``) or
-    ``"step"`` (nominal, friction times ``step[1]`` from ``t = step[0]``)."""
+    """One plant of the study.
+
+    Parameters
+    ----------
+    kind : {"grid", "sample", "coulomb", "step"}
+        A grid cell, a random draw, the nominal viscous ground plus Coulomb friction, or the
+        nominal ground with a friction step.
+    ct_scale, cn_scale : float
+        Plant c_t and c_n over the controller model's, eq. (16).
+    mass_scale : float
+        Plant link mass over the model's.
+    sample : int, optional
+        Number of the random draw (``kind = "sample"``).
+    coulomb : (float, float), optional
+        ``(mu_t, mu_n)`` of the added Coulomb friction, eq. (15).
+    step : (float, float), optional
+        ``(time in s, factor)``: the plant's friction forces times ``factor`` from ``time`` on.
+    """
 
     kind: str
     ct_scale: float = 1.0
@@ -166,6 +191,7 @@ class PlantCase:
 
     @property
     def label(self) -> str:
+        """A short human-readable name of the plant, used in the run's scenario name."""
         text = f"ct x{self.ct_scale:.3g}, cn x{self.cn_scale:.3g}, mass x{self.mass_scale:.3g}"
         if self.kind == "sample":
             text = f"draw {self.sample}: {text}"
@@ -185,8 +211,28 @@ def study_cases(
     coulomb: tuple[float, float] | None = COULOMB_MU,
     step: tuple[float, float] | None = FRICTION_STEP,
 ) -> list[PlantCase]:
-    """The study's plants: the grid (c_t scale x c_n scale x mass scale), ``samples`` seeded
-    random draws, the Coulomb plant and the friction step (None leaves either out)."""
+    """The study's plants, in this order: the grid, the random draws, Coulomb, the step.
+
+    Parameters
+    ----------
+    samples : int
+        Random plants: c_t and c_n scales log-uniform in :data:`SAMPLE_SCALE_RANGE`, mass scale
+        uniform in :data:`SAMPLE_MASS_RANGE`; the first ``k`` draws do not depend on ``samples``.
+    seed : int
+        Seed of :func:`numpy.random.default_rng` for the draws.
+    grid : sequence of float
+        Scales of c_t and of c_n; the grid is every (c_t, c_n, mass) combination.
+    masses : sequence of float
+        Mass scales of the grid.
+    coulomb : (float, float) or None
+        ``(mu_t, mu_n)`` added to the nominal viscous ground; None leaves the case out.
+    step : (float, float) or None
+        ``(time in s, factor)`` of the friction step; None leaves the case out.
+
+    Returns
+    -------
+    list of PlantCase
+    """
     if samples < 0:
         raise ValueError(f"samples must be >= 0 (got {samples})")
     cases = [PlantCase("grid", ct, cn, m) for m in masses for cn in grid for ct in grid]
@@ -204,8 +250,18 @@ def study_cases(
 
 
 def nominal_model(base: Scenario) -> dict:
-    """The controller's model as ``[controller.model]``: the scenario's own override where it
-    gives one, the scenario's robot for every field it leaves out."""
+    """The controller's model as a ``[controller.model]`` table.
+
+    Parameters
+    ----------
+    base : Scenario
+        Its ``[controller.model]`` fields where given, its ``[robot]`` for the rest.
+
+    Returns
+    -------
+    dict
+        ``mass``, ``half_length``, ``inertia`` and ``friction`` (as in the TOML file).
+    """
     robot = base.robot.model_dump(mode="json")
     override = base.controller.model.model_dump(mode="json") if base.controller.model else {}
     return {
@@ -215,11 +271,27 @@ def nominal_model(base: Scenario) -> dict:
 
 
 def case_scenario(base: Scenario, controller: str, case: PlantCase) -> Scenario:
-    """``base`` with ``controller.type = controller``, its model pinned at the nominal robot
-    (:func:`nominal_model`) and the plant of ``case``.
+    """``base`` with another controller, its model pinned at the nominal robot, and the plant of ``case``.
 
-    Raises ``ValueError`` when the scenario's robot has no viscous friction to scale, or the
-    case needs the ``[terrain]`` section this version does not have.
+    Parameters
+    ----------
+    base : Scenario
+        The scenario whose robot is the nominal one (:func:`nominal_model`).
+    controller : str
+        ``controller.type`` of the run; every other ``[controller]`` field is kept.
+    case : PlantCase
+        The plant: viscous coefficients and link mass scaled, Coulomb friction or the
+        friction step (``[terrain] friction_steps``) added.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ValueError
+        The scenario's robot has no viscous friction to scale, or the case needs the
+        ``[terrain]`` section this version does not have.
     """
     data = base.to_dict()
     model = nominal_model(base)
@@ -244,10 +316,6 @@ def case_scenario(base: Scenario, controller: str, case: PlantCase) -> Scenario:
         if not terrain_supported():
             raise ValueError("terrain.friction_steps: this version of snakepath has no [terrain] section")
         data["terrain"] = {**(data.get("terrain") or {}), "friction_steps": [list(case.step)]}
-    data["simulation"] = {
-        **data["simulation"],
-        "max_state": min(data["simulation"]["max_state"], STUDY_MAX_STATE),
-    }
     data["name"] = f"{base.name}[{controller}; {case.label}]"
     return Scenario.from_dict(data, source="robustness")
 
@@ -262,15 +330,25 @@ def _step_of(scenario: Scenario) -> tuple[float, float] | None:
 
 
 def judge(scenario: Scenario, result) -> dict:
-    """The verdict on one run (module docstring): the keys of :data:`JUDGED`.
+    """The verdict on one run (module docstring), in its worker (``simulate_many(summarize=judge)``).
 
-    Called in the worker by :func:`snakepath.sweep.simulate_many` (``summarize=judge``).
+    Parameters
+    ----------
+    scenario : Scenario
+        What was run (its ``[terrain]`` friction step, if any, starts the recovery clock).
+    result : Result
+        The run.
+
+    Returns
+    -------
+    dict
+        The keys of :data:`JUDGED`; JSON values (None for what does not apply).
     """
     n = result.n_links
     q = result.x[:, : n - 1]
     finite = bool(np.isfinite(q).all())
     q_max = float(np.nanmax(np.abs(q))) if np.isfinite(q).any() else None
-    bounded = result.status != "diverged" and finite and q_max is not None and q_max < BOUND_RAD
+    bounded = result.status not in RUNAWAY and finite and q_max is not None and q_max < BOUND_RAD
     converged_at = result.converged_at() if result.ok else None
     converged = converged_at is not None
     if not bounded:
@@ -307,8 +385,24 @@ def judge(scenario: Scenario, result) -> dict:
 
 
 def row(controller: str, case: PlantCase, result, seconds: float | None = None) -> dict:
-    """One line of robustness.csv (:data:`COLUMNS`) from what :func:`snakepath.sweep.simulate_many`
-    put in the run's place (a summarized, stored or failed run)."""
+    """One line of robustness.csv.
+
+    Parameters
+    ----------
+    controller : str
+        The run's controller type.
+    case : PlantCase
+        The run's plant.
+    result : SummarizedRun, StoredRun or FailedRun
+        What :func:`snakepath.sweep.simulate_many` put in the run's place.
+    seconds : float, optional
+        Wall time of a run computed by this call (a stored run keeps its own).
+
+    Returns
+    -------
+    dict
+        The keys of :data:`COLUMNS`.
+    """
     out = dict.fromkeys(COLUMNS)
     out.update(
         controller=controller,
@@ -356,9 +450,20 @@ def _median(values) -> float | None:
 
 
 def summarize_study(rows: list[dict]) -> dict[str, dict]:
-    """Per controller: the grid's and the draws' % bounded and % converged, medians over the
-    converged (time, RMS) and the bounded runs (speed, energy), the nominal cell, the Coulomb
-    run and the friction step."""
+    """The per-controller summary of robustness.json and report.md.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Rows of :func:`row`.
+
+    Returns
+    -------
+    dict
+        Per controller: the grid's and the draws' % bounded and % converged, medians over the
+        converged runs (time, RMS) and the bounded runs (speed, energy), the nominal cell, the
+        Coulomb run and the friction step.
+    """
     out = {}
     for controller in dict.fromkeys(r["controller"] for r in rows):
         mine = [r for r in rows if r["controller"] == controller]
@@ -424,8 +529,23 @@ def _cell_text(r: dict | None) -> str:
 
 
 def outcome_grid_table(rows: list[dict], controller: str, mass_scale: float) -> str:
-    """A markdown table of one controller's grid at one mass scale: c_n scale down, c_t scale
-    across; each cell the convergence time, or the outcome (final |e| when bounded)."""
+    """A markdown table of one controller's grid at one mass scale.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Rows of :func:`row`.
+    controller : str
+        Whose grid.
+    mass_scale : float
+        Which mass scale.
+
+    Returns
+    -------
+    str
+        c_n scale down, c_t scale across; each cell the convergence time, or the outcome
+        (with the final |e| when bounded).
+    """
     grid = [r for r in rows if r["controller"] == controller and r["case"] == "grid"]
     grid = [r for r in grid if r["mass_scale"] == mass_scale]
     cts = sorted({r["ct_scale"] for r in grid})
@@ -438,7 +558,19 @@ def outcome_grid_table(rows: list[dict], controller: str, mass_scale: float) -> 
 
 
 def report_markdown(rows: list[dict], study: dict) -> str:
-    """report.md: what was run, the per-controller table and each controller's grid."""
+    """report.md: what was run, the per-controller table and each controller's grids.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Rows of :func:`row`.
+    study : dict
+        The ``study`` object of robustness.json (scales, draws, Coulomb, step, notes).
+
+    Returns
+    -------
+    str
+    """
     summary = summarize_study(rows)
     lines = [
         f"# Robustness to the ground: scenario `{study['scenario']}`, {study['t_final_s']:g} s per run",
@@ -510,9 +642,26 @@ def _edges(values: list[float]) -> np.ndarray:
 
 
 def heatmap(rows: list[dict], controller: str, t_final: float, title: str = ""):
-    """One controller's map: a panel per mass scale (c_t scale across, c_n scale up, both log),
-    a cell per grid plant coloured by outcome (converged: by the time, darker = later), and a
-    panel of the random draws; the Coulomb and friction-step outcomes in the caption."""
+    """One controller's robustness map.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Rows of :func:`row` (other controllers' rows are ignored).
+    controller : str
+        Whose map.
+    t_final : float
+        End of the runs, s: the top of the colour scale of convergence times.
+    title : str
+        Title (default: the controller's name).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        A panel per mass scale (c_t scale across, c_n scale up, both logarithmic), a cell per
+        grid plant coloured by its outcome (converged: by the time), a panel of the random
+        draws; the Coulomb and friction-step outcomes in the title.
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=False)

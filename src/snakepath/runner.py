@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from .scenario import Scenario, ScenarioError
-from .sim import ENGINES, Result, SolverOptions, choose_engine, run_closed_loop
+from .sim import ENGINES, Result, choose_engine, run_closed_loop
 
 __all__ = ["ENGINES", "simulate"]
 
@@ -27,6 +27,11 @@ def simulate(
         whenever it covers the plant, controller and method, else the reference; the
         result's ``metadata["engine"]`` and ``metadata["engine_reason"]`` say which and why
         (:func:`snakepath.fast.why_not`).
+
+    Returns
+    -------
+    Result
+        The run; ``metadata`` holds the scenario, the engine used and why.
     """
     scenario = scenario or Scenario.paper()
     engine = engine or scenario.simulation.engine
@@ -34,9 +39,7 @@ def simulate(
     controller = scenario.build_controller(plant)
     x0, xdot0 = scenario.initial_state()
     sim = scenario.simulation
-    options = SolverOptions(
-        method=sim.method, rtol=sim.rtol, atol=sim.atol, sample_dt=sim.sample_dt, max_state=sim.max_state
-    )
+    options = sim.solver_options()  # envelope thresholds and the memory limit included
     try:
         choose_engine(plant, controller, options, engine)
     except ValueError as exc:

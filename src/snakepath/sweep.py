@@ -50,6 +50,23 @@ class FailedRun:
     ``retryable`` is True when the run itself did not fail but the machinery around it did
     (its worker process died, the Dask cluster lost it): such a run is not stored, so the next
     resume computes it again.
+
+    Parameters
+    ----------
+    index : int
+        Position of the run in the input.
+    scenario_name : str
+        Its scenario's name.
+    error_type : str
+        The exception's class name.
+    message : str
+        The exception's message.
+    traceback : str
+        The formatted traceback (empty when a worker process died).
+    attempts : int
+        How many times it was tried.
+    retryable : bool
+        See above.
     """
 
     index: int
@@ -64,6 +81,12 @@ class FailedRun:
     status = "error"
 
     def metrics(self) -> dict:
+        """The row of a run that raised: ``status = "error"`` and the error.
+
+        Returns
+        -------
+        dict
+        """
         return {"status": self.status, "error": f"{self.error_type}: {self.message}"}
 
 
@@ -100,8 +123,20 @@ class StoredRun:
 class SummarizedRun:
     """A run reduced, in its worker, to what a study keeps: ``simulate_many(summarize=...)``.
 
-    ``metrics()`` is the run's :meth:`~snakepath.sim.Result.metrics`, ``summary`` what
-    ``summarize(scenario, result)`` returned (a JSON-able dict); no arrays travel back.
+    No arrays travel back from the worker.
+
+    Parameters
+    ----------
+    index : int
+        Position of the run in the input.
+    status, message : str
+        How the run ended (:class:`~snakepath.sim.Result`).
+    run_metrics : dict
+        The run's :meth:`~snakepath.sim.Result.metrics` (returned by :meth:`metrics`).
+    summary : dict
+        What ``summarize(scenario, result)`` returned (JSON values).
+    metadata : dict
+        ``engine``, ``engine_reason`` and ``wall_time_s`` of the run's metadata.
     """
 
     index: int
@@ -124,9 +159,14 @@ def _run_one(index: int, scenario: Scenario, engine: str | None, summarize: Call
     start = time.perf_counter()
     try:
         result = simulate(scenario, engine=engine)
+        result.metadata["wall_time_s"] = time.perf_counter() - start
         if summarize is not None:
             summary = summarize(scenario, result)
-            keep = {k: result.metadata[k] for k in ("engine", "engine_reason") if k in result.metadata}
+            keep = {
+                k: result.metadata[k]
+                for k in ("engine", "engine_reason", "wall_time_s")
+                if k in result.metadata
+            }
             result = SummarizedRun(index, result.status, result.message, result.metrics(), summary, keep)
     except Exception as exc:  # reported in the list, not raised: one bad run must not lose the rest
         result = FailedRun(index, scenario.name, type(exc).__name__, str(exc), traceback.format_exc())
@@ -134,7 +174,12 @@ def _run_one(index: int, scenario: Scenario, engine: str | None, summarize: Call
 
 
 def default_workers() -> int:
-    """Usable cores of this machine (respects CPU affinity)."""
+    """Usable cores of this machine (respects CPU affinity).
+
+    Returns
+    -------
+    int
+    """
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - not Linux
@@ -179,6 +224,11 @@ def simulate_many(
         thousands of runs never holds their arrays, and the dict is kept in the store record
         under ``"summary"`` (a :class:`StoredRun` gives it back as ``.summary``). A
         ``summarize`` that raises makes the run a :class:`FailedRun`.
+
+    Returns
+    -------
+    list of Result or FailedRun
+        In input order.
     """
     from .store import run_key
 

@@ -3,10 +3,13 @@
     snakepath sweep [SCENARIO.toml] --set controller.look_ahead=1,2,3 --set gait.amplitude=0.4,0.6 \\
         --out DIR [--workers N] [--dask tcp://scheduler:8786] [--json]
 
-Each ``--set FIELD=V1,V2,...`` names a scenario field by its dotted TOML path; the runs are the
-Cartesian product. Writes ``sweep.csv`` (one row per run: the swept values, then every metric of
-``snakepath run --json``) and ``sweep.json``; prints the table. A run that fails keeps its row,
-with ``status = error`` and the reason.
+Each ``--set FIELD=V1,V2,...`` names a scenario field by its dotted TOML path and gives TOML
+values (``--set "initial.p=[0,0.5],[0,1]"`` sweeps a vector); the runs are the Cartesian
+product. ``--t-final`` overrides ``simulation.t_final`` of every run. Writes ``sweep.csv``
+(one row per run: ``run_id`` (its position in the grid, 0-based), the swept values,
+``engine`` (fast or reference), ``wall_time_s``, then every metric of ``snakepath run
+--json``; docs/results.md) and ``sweep.json``; prints the table. A run that fails keeps its
+row, with ``status = error`` and the reason.
 
 Each run is recorded in ``DIR/runs.jsonl`` (:class:`snakepath.store.RunStore`) the moment it
 finishes; the same command run again (after a kill, a crash or Ctrl-C) computes only the runs
@@ -20,19 +23,60 @@ import io
 import itertools
 import json
 import sys
+import tomllib
 
 from ..scenario import Scenario, ScenarioError
 
 
 def parse_assignment(text: str) -> tuple[str, list]:
-    """``"gait.amplitude=0.4,0.6"`` -> ``("gait.amplitude", [0.4, 0.6])`` (numbers, booleans or strings)."""
+    """``"gait.amplitude=0.4,0.6"`` -> ``("gait.amplitude", [0.4, 0.6])``.
+
+    The values are TOML values separated by commas, so vectors sweep too:
+    ``"initial.p=[0,0.5],[0,1]"`` -> ``("initial.p", [[0, 0.5], [0, 1]])``. A bare word that is
+    not a TOML value is taken as a string (``controller.type=vhc,classic-los``).
+    """
     if "=" not in text:
         raise ScenarioError(f"--set {text!r}: expected FIELD=VALUE[,VALUE...]")
     field, values = text.split("=", 1)
     field = field.strip()
     if not field or not values.strip():
         raise ScenarioError(f"--set {text!r}: expected FIELD=VALUE[,VALUE...]")
-    return field, [_value(v.strip()) for v in values.split(",")]
+    try:
+        return field, tomllib.loads(f"v = [{values}]")["v"]
+    except tomllib.TOMLDecodeError:
+        pass
+    items = _split_top_level(values)
+    if any(not item.strip() for item in items):
+        raise ScenarioError(f"--set {text!r}: an empty value between commas")
+    return field, [_item(item.strip(), text) for item in items]
+
+
+def _split_top_level(values: str) -> list[str]:
+    """Split on the commas outside brackets and quotes."""
+    items, depth, quote, start = [], 0, None, 0
+    for k, ch in enumerate(values):
+        if quote:
+            quote = None if ch == quote else quote
+        elif ch in "\"'":
+            quote = ch
+        elif ch in "[{":
+            depth += 1
+        elif ch in "]}":
+            depth -= 1
+        elif ch == "," and depth == 0:
+            items.append(values[start:k])
+            start = k + 1
+    items.append(values[start:])
+    return items
+
+
+def _item(text: str, whole: str):
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        if text[:1] in "[{\"'":
+            raise ScenarioError(f"--set {whole!r}: {text!r} is not a valid TOML value") from None
+        return _value(text)
 
 
 def _value(text: str):
@@ -113,7 +157,9 @@ def cmd_sweep(args) -> int:
         load_scenario,
         out_dir,
         ownership_problem,
+        progress_wanted,
         refuse,
+        with_t_final,
         write_manifest,
     )
 
@@ -121,7 +167,7 @@ def cmd_sweep(args) -> int:
         raise UserError("nothing to sweep: give at least one --set FIELD=V1,V2,...")
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers must be >= 1 (got {args.workers})")
-    base = load_scenario(args.scenario)
+    base = with_t_final(load_scenario(args.scenario), args.t_final)
     runs = variants(base, [parse_assignment(a) for a in args.set])
     target = check_out(args.out)
     problem = ownership_problem(target, "sweep", own={STORE_FILE, *SWEEP_FILES, MANIFEST})
@@ -135,17 +181,22 @@ def cmd_sweep(args) -> int:
         print(f"resuming: {stored} of {len(runs)} runs already in {out / STORE_FILE}", file=sys.stderr)
     try:
         results = simulate_many(
-            [sc for _, sc in runs], workers=args.workers, client=client, progress=not args.quiet, store=store
+            [sc for _, sc in runs], workers=args.workers, client=client, progress=progress_wanted(args.quiet),
+            store=store,
         )
     finally:
         if client is not None:
             client.close()
-    rows = [{**setting, **result.metrics()} for (setting, _), result in zip(runs, results, strict=True)]
+    rows = [
+        {"run_id": k, **setting, **_run_columns(result), **result.metrics()}
+        for k, ((setting, _), result) in enumerate(zip(runs, results, strict=True))
+    ]
     columns = list(dict.fromkeys(k for row in rows for k in row))
     buffer = io.StringIO(newline="")
     writer = csv.DictWriter(buffer, fieldnames=columns)
     writer.writeheader()
-    writer.writerows(rows)
+    # a list (per-segment metrics) is one cell holding its JSON, e.g. [0.14, null]
+    writer.writerows({k: json.dumps(v) if isinstance(v, list) else v for k, v in r.items()} for r in rows)
     atomic_write_text(out / "sweep.csv", buffer.getvalue())
     atomic_write_text(out / "sweep.json", json.dumps(rows, indent=2) + "\n")
     write_manifest(out, "sweep", [STORE_FILE, *SWEEP_FILES])
@@ -153,8 +204,9 @@ def cmd_sweep(args) -> int:
         print(json.dumps(rows))
     else:
         shown = [c for c in columns if c in {f for f, _ in map(parse_assignment, args.set)}] + [
-            "converged_at_s", "cross_track_rms_after_convergence_m", "mean_forward_speed_mps",
-            "peak_torque_Nm", "status",
+            "converged_at_s", "cross_track_rms_after_convergence_m", "first_entry_s",
+            "cross_track_rms_after_first_entry_m", "cross_track_max_after_first_entry_m",
+            "cross_track_max_per_segment_m", "mean_forward_speed_mps", "peak_torque_Nm", "status",
         ]  # fmt: skip
         print("| " + " | ".join(shown) + " |")
         print("|" + "---|" * len(shown))
@@ -171,6 +223,12 @@ def _stored(store, scenario) -> bool:
     from ..store import run_key
 
     return run_key(scenario) in store
+
+
+def _run_columns(result) -> dict:
+    """``engine`` and ``wall_time_s`` of one run (None for a run that raised)."""
+    meta = getattr(result, "metadata", {})
+    return {"engine": meta.get("engine"), "wall_time_s": meta.get("wall_time_s")}
 
 
 def add_subcommands(sub) -> None:
@@ -191,6 +249,7 @@ def add_subcommands(sub) -> None:
     p.add_argument(
         "--force", action="store_true", help="use a folder that holds files snakepath did not write"
     )
+    p.add_argument("--t-final", type=float, default=None, help="override simulation.t_final of every run, s")
     p.add_argument("--workers", type=int, default=None, help="local processes (default: usable cores)")
     p.add_argument("--dask", metavar="ADDRESS", default=None, help="run on this Dask scheduler instead")
     p.add_argument(

@@ -28,7 +28,7 @@ from ..scenario import Scenario
 from ..sim import Result
 
 #: ``controller`` column name -> ``controller.type`` of the scenario
-CONTROLLERS = ("vhc", "vhc-headswing", "classic-los", "open-loop")
+CONTROLLERS = ("vhc", "vhc-headswing", "vhc-robust", "classic-los", "open-loop")
 EXTRA_KEYS = (
     "p_x_final_m",
     "distance_along_path_m",
@@ -42,6 +42,10 @@ TABLE_COLUMNS = (
     ("initial_heading_rad", "heading [rad]"),
     ("converged_at_s", "converged at [s]"),
     ("cross_track_rms_after_convergence_m", "e RMS after conv. [m]"),
+    ("first_entry_s", "first entry [s]"),
+    ("cross_track_rms_after_first_entry_m", "e RMS after 1st entry [m]"),
+    ("cross_track_max_after_first_entry_m", "max abs e after 1st entry [m]"),
+    ("cross_track_max_per_segment_m", "max abs e per segment [m]"),
     ("mean_forward_speed_mps", "speed [m/s]"),
     ("p_x_final_m", "p_x final [m]"),
     ("peak_torque_Nm", "peak τ [N m]"),
@@ -53,7 +57,17 @@ TABLE_COLUMNS = (
 
 @dataclass(frozen=True)
 class Case:
-    """One controller from one initial state; ``offset``/``heading`` None keep the scenario's."""
+    """One controller from one initial state; ``offset``/``heading`` None keep the scenario's.
+
+    Parameters
+    ----------
+    controller : str
+        One of :data:`CONTROLLERS`.
+    offset : float, optional
+        Initial cross-track offset, m.
+    heading : float, optional
+        Initial heading relative to the path, rad.
+    """
 
     controller: str
     offset: float | None = None
@@ -65,6 +79,17 @@ def case_scenario(scenario: Scenario, case: Case) -> Scenario:
 
     The offset is measured along the path normal at ``s = 0`` (left positive, like the
     cross-track error) and the heading from the path's tangent there.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The base scenario.
+    case : Case
+        The controller and initial state.
+
+    Returns
+    -------
+    Scenario
     """
     if case.controller not in CONTROLLERS:
         raise ValueError(f"controller must be one of {CONTROLLERS} (got {case.controller!r})")
@@ -96,18 +121,33 @@ def _joint_offset(result, scenario: Scenario) -> np.ndarray:
 
 
 def summarize(result, scenario: Scenario, case: Case) -> dict:
-    """The row of one case: ``Result.metrics()`` keys plus :data:`EXTRA_KEYS`."""
-    metrics = result.metrics()
+    """The row of one case: ``Result.metrics()`` keys plus :data:`EXTRA_KEYS`.
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+    scenario : Scenario
+        The case's scenario.
+    case : Case
+        The controller and initial state.
+
+    Returns
+    -------
+    dict
+        The table row.
+    """
+    path = scenario.path.build()
+    metrics = result.metrics(path=path)
     n = result.n_links
     distance = float(result.path_s[-1] - result.path_s[0]) if len(result.t) > 1 else 0.0
     tau = result.tau
     energy = metrics["energy_J"]
     phi0 = _joint_offset(result, scenario)
     x0 = scenario.initial_state()[0]
-    path = scenario.path.build()
     e0 = path.project(x0[n : n + 2]).cross_track
     extras = {
-        "p_x_final_m": _num(result.x[-1, n]),
+        "p_x_final_m": _num(result.x[-1, n]) if len(result.t) else None,
         "distance_along_path_m": _num(distance),
         "torque_rms_Nm": _num(np.sqrt(np.nanmean(tau**2))) if np.isfinite(tau).any() else None,
         "energy_per_metre_J_per_m": _num(energy / distance) if energy is not None and distance > 0 else None,
@@ -123,8 +163,32 @@ def summarize(result, scenario: Scenario, case: Case) -> dict:
     }
 
 
-def run_case(scenario_data: dict, case: Case, keep_every: int = 1) -> tuple[dict, dict]:
-    """Simulate one case in this process; return its row and the trajectory (t, p, e)."""
+def run_case(
+    scenario_data: dict, case: Case, keep_every: int = 1, keep_result: bool = False
+) -> tuple[dict, dict]:
+    """Simulate one case; return its row and the trajectory (t, p, e) for the figure.
+
+    A plain function of plain data, so it can run in a worker process.
+
+    Parameters
+    ----------
+    scenario_data : dict
+        ``Scenario.to_dict()`` of the base scenario.
+    case : Case
+        The controller and initial state.
+    keep_every : int
+        Keep every ``keep_every``-th sample in the trace.
+    keep_result : bool
+        Also return the whole :class:`~snakepath.sim.Result` as ``trace["result"]``
+        (for animations and the viewer).
+
+    Returns
+    -------
+    row : dict
+        :func:`summarize` plus ``wall_time_s``.
+    trace : dict
+        ``t``, ``p`` (CM, shape (T, 2)) and ``cross_track`` (and ``result``).
+    """
     from ..runner import simulate
 
     scenario = case_scenario(Scenario.from_dict(scenario_data), case)
@@ -132,7 +196,10 @@ def run_case(scenario_data: dict, case: Case, keep_every: int = 1) -> tuple[dict
     result = simulate(scenario)
     row = summarize(result, scenario, case)
     row["wall_time_s"] = time.perf_counter() - start
-    return row, _trace(result, keep_every)
+    trace = _trace(result, keep_every)
+    if keep_result:
+        trace["result"] = result
+    return row, trace
 
 
 def _trace(result, keep_every: int) -> dict:
@@ -165,6 +232,7 @@ def run_comparison(
     *,
     workers: int = 2,
     progress: bool = True,
+    keep_results: bool = False,
 ) -> tuple[list[dict], list[dict | None]]:
     """Run every controller from every (offset, heading); rows and traces in case order.
 
@@ -172,7 +240,32 @@ def run_comparison(
     :func:`snakepath.sweep.simulate_many` on ``workers`` processes (1: in this process): a
     case whose run raises (or whose worker dies twice) becomes a row with ``status = "error"``
     and the reason in ``error`` (its trace is None); the other rows are unaffected. Progress
-    lines go to stderr.
+    lines go to stderr. ``keep_results`` adds each case's whole :class:`~snakepath.sim.Result`
+    to its trace as ``"result"``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The base scenario.
+    controllers : sequence of str
+        Names from :data:`CONTROLLERS`.
+    offsets : sequence of float, optional
+        Initial cross-track offsets, m.
+    headings : sequence of float, optional
+        Initial headings relative to the path, rad.
+    workers : int
+        Processes.
+    progress : bool
+        Print a line per finished case to stderr.
+    keep_results : bool
+        Put each case's Result into its trace as ``"result"``.
+
+    Returns
+    -------
+    rows : list of dict
+        One per case (:func:`summarize` plus ``wall_time_s``).
+    traces : list of dict or None
+        One per case (see :func:`run_case`); None for a failed case.
     """
     from ..sweep import simulate_many
 
@@ -198,6 +291,8 @@ def run_comparison(
             try:
                 rows[k] = summarize(result, scenarios[k], cases[k])
                 traces[k] = _trace(result, keep_every)
+                if keep_results:
+                    traces[k]["result"] = result
             except Exception as exc:  # a result the summary cannot digest: a failed row, not a crash
                 rows[k] = failed_row(scenarios[k], cases[k], f"{type(exc).__name__}: {exc}")
         else:
@@ -225,16 +320,39 @@ def run_comparison(
 
 
 def format_cell(value) -> str:
-    """A markdown table cell: 4 significant digits for floats, an em dash for None."""
+    """A markdown table cell: 4 significant digits for floats, an em dash for None, the
+    entries of a list (per-segment metrics) joined by ``/``.
+
+    Parameters
+    ----------
+    value : object
+        A table value.
+
+    Returns
+    -------
+    str
+    """
     if value is None:
         return "—"
     if isinstance(value, float):
         return f"{value:.4g}"
+    if isinstance(value, (list, tuple)):
+        return " / ".join(format_cell(v) for v in value) if value else "—"
     return str(value)
 
 
 def markdown_table(rows: list[dict]) -> str:
-    """The comparison as a markdown table (columns: :data:`TABLE_COLUMNS`)."""
+    """The comparison as a markdown table (columns: :data:`TABLE_COLUMNS`).
+
+    Parameters
+    ----------
+    rows : list of dict
+        Rows of :func:`run_comparison`.
+
+    Returns
+    -------
+    str
+    """
     head = "| " + " | ".join(title for _, title in TABLE_COLUMNS) + " |"
     rule = "|" + "|".join("---" for _ in TABLE_COLUMNS) + "|"
     body = ["| " + " | ".join(format_cell(row.get(key)) for key, _ in TABLE_COLUMNS) + " |" for row in rows]
@@ -242,13 +360,27 @@ def markdown_table(rows: list[dict]) -> str:
 
 
 def figure(rows: list[dict], traces: list[dict], scenario: Scenario):
-    """Every case's CM path (top) and cross-track error (bottom); colour = controller."""
-    import matplotlib
+    """Every case's CM path (top) and cross-track error (bottom); colour = controller.
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    Parameters
+    ----------
+    rows : list of dict
+        Rows of :func:`run_comparison`.
+    traces : list of dict
+        Its traces.
+    scenario : Scenario
+        The base scenario.
 
-    fig, axes = plt.subplots(2, 1, figsize=(8, 7), constrained_layout=True)
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 7), layout="constrained")  # no pyplot: the global backend stays
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(2, 1)
     colours = {c: f"C{k}" for k, c in enumerate(CONTROLLERS)}
     styles = ["-", "--", ":", "-."]
     starts = sorted({(r["initial_offset_m"], r["initial_heading_rad"]) for r in rows})

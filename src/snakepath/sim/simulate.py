@@ -5,6 +5,16 @@ The integration uses the solver classes behind :func:`scipy.integrate.solve_ivp`
 diverges stops with a named reason and keeps every sample computed before it, and so that
 long runs can show a progress bar. Samples are taken on a uniform grid from each step's
 dense output, exactly as ``solve_ivp(t_eval=...)`` does.
+
+Before a run starts, :func:`~snakepath.sim.budget.check_budget` refuses one whose samples
+would pass ``SolverOptions.max_memory_gb``. While it runs, every new block of samples and every
+step's end state is checked against the physical envelope (:mod:`snakepath.sim.envelope`):
+a run that leaves it stops with ``left_envelope`` or ``diverged`` and a reason. Only accepted
+states are checked: the trial stages of a step that error control rejects may pass through
+large values and mean nothing (a trial stage that is not finite still stops the run). A numerical
+failure inside the model (``LinAlgError``, ``OverflowError``, ``ZeroDivisionError``,
+``FloatingPointError``) stops the run with ``numerical_error``. In every case the samples
+computed before are kept.
 """
 
 from __future__ import annotations
@@ -18,12 +28,16 @@ import scipy.integrate
 
 from ..control.base import Controller, ControllerError
 from ..model import SnakeRobot
+from .budget import DEFAULT_MAX_MEMORY_GB, check_budget
+from .envelope import Envelope, divergence, first_violation
 from .result import Result, Status
 
 #: SciPy's public solver classes, by the names ``solve_ivp`` takes
 METHODS = {
     name: getattr(scipy.integrate, name) for name in ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA")
 }
+#: exceptions of a numerical failure inside the model; they end a run with ``numerical_error``
+NUMERICAL_ERRORS = (np.linalg.LinAlgError, OverflowError, ZeroDivisionError, FloatingPointError)
 
 
 class Divergence(RuntimeError):
@@ -33,7 +47,12 @@ class Divergence(RuntimeError):
 @dataclass(frozen=True)
 class SolverOptions:
     """Integrator settings. Defaults are tight enough that rtol=1e-10 changes nothing visible
-    in the paper scenario (see ``tests/test_simulation.py``)."""
+    in the paper scenario (see ``tests/test_simulation.py``).
+
+    ``max_state`` bounds the joint angles and velocities only (:func:`~snakepath.sim.envelope.divergence`);
+    ``envelope`` holds the physical thresholds (:class:`~snakepath.sim.envelope.Envelope`);
+    ``max_memory_gb`` caps the memory of the samples (:func:`~snakepath.sim.budget.check_budget`), GiB.
+    """
 
     method: str = "DOP853"
     rtol: float = 1e-8
@@ -41,37 +60,88 @@ class SolverOptions:
     sample_dt: float = 0.05
     max_step: float = math.inf
     max_state: float = 1e6
+    envelope: Envelope = Envelope()
+    max_memory_gb: float = DEFAULT_MAX_MEMORY_GB
 
     def __post_init__(self):
         if self.method not in METHODS:
             raise ValueError(f"method must be one of {sorted(METHODS)} (got {self.method!r})")
-        for name in ("rtol", "atol", "sample_dt", "max_step", "max_state"):
+        for name in ("rtol", "atol", "sample_dt", "max_step", "max_state", "max_memory_gb"):
             v = float(getattr(self, name))
             if not v > 0 or math.isnan(v):
                 raise ValueError(f"{name} must be > 0 (got {v})")
+        if not isinstance(self.envelope, Envelope):
+            raise TypeError(f"envelope must be a snakepath.sim.Envelope (got {self.envelope!r})")
 
 
 def closed_loop_rhs(plant: SnakeRobot, controller: Controller, max_state: float = 1e6):
-    """``s_dot = f(t, s)`` for ``s = [x, xdot, z]``: the controller's torques drive the plant."""
+    """``s_dot = f(t, s)`` for ``s = [x, xdot, z]``: the controller's torques drive the plant.
+
+    Raises :class:`Divergence` when ``s`` is not finite or a joint angle or velocity passes
+    ``max_state`` (:func:`~snakepath.sim.envelope.divergence`). ``rhs.last`` holds
+    ``(t, s, tau)`` of the latest call, so the torques at a step's end (which explicit
+    Runge-Kutta methods evaluate last) need no second controller call.
+    """
     n = plant.n_coordinates
+    n_links = plant.n_links
 
     def rhs(t, s):
-        if not np.all(np.isfinite(s)):
-            raise Divergence(f"state is not finite at t = {t:.6g} s")
-        if np.abs(s).max() > max_state:
-            raise Divergence(f"state exceeded {max_state:g} at t = {t:.6g} s")
+        reason = divergence(s, n_links, max_state)
+        if reason is not None:
+            raise Divergence(f"{reason} at t = {t:.6g} s")
         x, xdot, z = s[:n], s[n : 2 * n], s[2 * n :]
         out = controller.evaluate(t, x, xdot, z)
         xddot = plant.forward_dynamics(x, xdot, out.tau)
+        rhs.last = (t, np.array(s), out.tau)
         return np.concatenate([xdot, xddot, out.zdot])
 
+    rhs.last = None
     return rhs
 
 
-def integrate(rhs, s0, t_final, options: SolverOptions, progress=False):
+def envelope_check(plant: SnakeRobot, controller: Controller, options: SolverOptions, rhs=None):
+    """``check(t, S, with_torque=True) -> Violation | None`` for blocks of closed-loop states
+    ``S = [x, xdot, z]`` (rows): :func:`~snakepath.sim.envelope.first_violation` with
+    ``options.envelope`` and ``options.max_state``. With ``with_torque`` the torques are taken
+    from ``rhs.last`` (:func:`closed_loop_rhs`) when it was called at that very state, else
+    recomputed by ``controller``."""
+    n = plant.n_coordinates
+    nj = plant.n_links - 1
+
+    def torques(t, S):
+        tau = np.full((len(t), nj), np.nan)
+        last = getattr(rhs, "last", None)
+        for i in range(len(t)):
+            if last is not None and last[0] == t[i] and np.array_equal(last[1], S[i]):
+                tau[i] = last[2]
+                continue
+            try:
+                tau[i] = controller.evaluate(t[i], S[i, :n], S[i, n : 2 * n], S[i, 2 * n :]).tau
+            except (ControllerError, *NUMERICAL_ERRORS):  # undefined here: the run itself will say why
+                continue
+        return tau
+
+    def check(t, S, with_torque=True):
+        x, xdot = S[:, :n], S[:, n : 2 * n]
+        hit = first_violation(t, x, xdot, None, plant, options.envelope, max_state=options.max_state)
+        if hit is not None or not with_torque:
+            return hit
+        tau = torques(t, S)
+        return first_violation(t, x, xdot, tau, plant, options.envelope, max_state=options.max_state)
+
+    return check
+
+
+def integrate(rhs, s0, t_final, options: SolverOptions, progress=False, *, check=None):
     """Step a SciPy solver from 0 to ``t_final``; sample on a uniform grid.
 
-    Returns ``(t, S, status, message)``; on failure the samples up to the failure are kept.
+    ``check(t, S, with_torque)``, e.g. :func:`envelope_check`, is called on each step's end state
+    (with torques) and on every new block of samples (states only, unless the step's end
+    violated the envelope: then with torques, to find the first sample outside); a
+    :class:`~snakepath.sim.envelope.Violation` stops the run, keeping the samples up to and
+    including the violating one (a violating step end between two grid points becomes a last,
+    off-grid sample). Returns ``(t, S, status, message)``; on failure the samples up to the
+    failure are kept.
     """
     n_samples = int(math.floor(t_final / options.sample_dt + 1e-9)) + 1
     t_grid = np.arange(n_samples) * options.sample_dt
@@ -81,6 +151,9 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False):
     samples[0] = s0
     k = 1
     status, message = Status.COMPLETED, "reached t_final"
+    hit = check(t_grid[:1], samples[:1]) if check is not None else None
+    if hit is not None:  # the initial state is already outside
+        return t_grid[:1], samples[:1], hit.status, hit.reason
     bar = progress_bar(t_final) if progress else None
     solver = None
     try:
@@ -101,16 +174,33 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False):
                     f"solver failed at t = {solver.t:.6g} s: step size too small",
                 )
                 break
+            # the step's end first: its torques are still in rhs.last before the dense output
+            end = check(np.array([solver.t]), solver.y[None, :]) if check is not None else None
             j = np.searchsorted(t_grid, solver.t, side="right")
             if j > k:
                 samples[k:j] = solver.dense_output()(t_grid[k:j]).T
+                hit = check(t_grid[k:j], samples[k:j], with_torque=end is not None) if check else None
+                if hit is not None:
+                    k += hit.index + 1
+                    status, message = hit.status, hit.reason
+                    break
                 k = j
+            if end is not None:
+                status, message = end.status, end.reason
+                if k < len(t_grid):  # keep the violating state as a last, off-grid sample
+                    t_grid = t_grid.copy()
+                    t_grid[k], samples[k] = solver.t, solver.y
+                    k += 1
+                break
             if bar is not None:
                 bar.update(solver.t - bar.n)
     except ControllerError as exc:
         status, message = Status.CONTROLLER_ERROR, f"{exc} near t = {solver.t if solver else 0.0:.6g} s"
     except Divergence as exc:
         status, message = Status.DIVERGED, str(exc)
+    except NUMERICAL_ERRORS as exc:
+        where = f"{solver.t:.6g}" if solver is not None else "0"
+        status, message = Status.NUMERICAL_ERROR, f"{type(exc).__name__} near t = {where} s: {exc}"
     finally:
         if bar is not None:
             bar.close()
@@ -137,12 +227,19 @@ def simulate_system(
     progress: bool = False,
     metadata: dict | None = None,
 ) -> Result:
-    """Simulate ``plant`` driven by ``controller`` from ``(x0, xdot0)`` for ``t_final`` seconds."""
+    """Simulate ``plant`` driven by ``controller`` from ``(x0, xdot0)`` for ``t_final`` seconds.
+
+    Raises :class:`~snakepath.sim.budget.BudgetError` (a ``ValueError``, one line) before
+    starting when the samples would pass ``options.max_memory_gb``. Every way a started run can
+    end is a :class:`~snakepath.sim.Status` of the returned :class:`~snakepath.sim.Result`
+    (module docstring), never an exception.
+    """
     options = options or SolverOptions()
     if not (math.isfinite(t_final) and t_final > 0):
         raise ValueError(f"t_final must be finite and > 0 (got {t_final})")
     x0 = plant.check_state(x0, "x0")
     xdot0 = plant.check_state(xdot0, "xdot0")
+    check_budget(t_final, options.sample_dt, plant.n_links, controller.n_states, options.max_memory_gb)
     if not plant.friction.is_smooth:
         warnings.warn(
             "the plant's friction is discontinuous (exact-sign Coulomb, smoothing = 0): adaptive "
@@ -153,6 +250,9 @@ def simulate_system(
         )
     z0 = controller.initial_state(x0, xdot0)
     s0 = np.concatenate([x0, xdot0, z0])
-    rhs = closed_loop_rhs(plant, controller, options.max_state)
-    t, S, status, message = integrate(rhs, s0, t_final, options, progress=progress)
+    # stages of a step that the error control will reject can be wild: only accepted states
+    # (each step's end and every sample, in `check`) are held to max_state and the envelope
+    rhs = closed_loop_rhs(plant, controller, math.inf)
+    check = envelope_check(plant, controller, options, rhs)
+    t, S, status, message = integrate(rhs, s0, t_final, options, progress=progress, check=check)
     return Result.from_samples(plant, controller, t, S, status, message, metadata or {})
