@@ -350,3 +350,44 @@ def test_the_friction_step_case_runs_and_is_judged(tmp_path, capsys):
     assert len(step) == 1 and step[0]["step_time_s"] == "15.0" and step[0]["step_factor"] == "4.0"
     sc = study.case_scenario(_short(30.0), "vhc", study.PlantCase("step", step=(15.0, 4.0)))
     assert study._step_of(sc) == (15.0, 4.0)
+
+
+def test_a_run_that_raises_is_a_failed_row_and_exit_code_1(tmp_path, capsys, monkeypatch):
+    import snakepath.sweep as sweep
+
+    real = sweep.simulate
+
+    def flaky(scenario, engine=None):
+        if scenario.controller.type == "classic-los" and scenario.robot.friction.viscous.cn == 5.0:
+            raise RuntimeError("the baseline broke")
+        return real(scenario, engine=engine)
+
+    monkeypatch.setattr(sweep, "simulate", flaky)
+    argv = ["robustness", "--controllers", "vhc,classic-los", *SMALL, "--friction-step", "none"]
+    assert main([*argv, "--workers", "1", "--out", tmp_path / "r"]) == 1
+    rows = _rows(tmp_path / "r")
+    broken = [r for r in rows if r["error"] == "RuntimeError: the baseline broke"]
+    assert len(broken) == 2 and all(r["outcome"] == "failed" and r["status"] == "error" for r in broken)
+    assert all(r["controller"] == "classic-los" and r["cn_scale"] == "0.5" for r in broken)
+    assert "the baseline broke" in (tmp_path / "r" / "report.md").read_text()
+    assert all(r["outcome"] != "failed" for r in rows if r not in broken)
+
+
+def test_a_folder_of_another_command_or_foreign_files_is_refused_unless_forced(tmp_path, capsys):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep me")
+    argv = [
+        "robustness", "--controllers", "vhc", "--grid", "1", "--masses", "1", "--samples", "0",
+        "--coulomb", "none", "--friction-step", "none", "--t-final", "5", "--quiet", "--workers", "1",
+    ]  # fmt: skip
+    assert main([*argv, "--out", mine]) == 2
+    err = capsys.readouterr().err
+    assert "notes.txt" in err and "--force" in err and len(err.strip().splitlines()) == 1
+    assert main([*argv, "--out", mine, "--force"]) == 0
+    assert (mine / "notes.txt").read_text() == "keep me" and (mine / "robustness.csv").exists()
+    swept = tmp_path / "swept"
+    assert main(["sweep", "--set", "simulation.t_final=2", "--workers", "1", "--quiet", "--out", swept]) == 0
+    capsys.readouterr()
+    assert main([*argv, "--out", swept]) == 2
+    assert "snakepath sweep" in capsys.readouterr().err
