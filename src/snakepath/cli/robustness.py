@@ -102,6 +102,9 @@ def cmd_robustness(args) -> int:
     step = _optional_pair(args.friction_step, "--friction-step", default_step)
     base = with_t_final(load_scenario(args.scenario), args.t_final)
     t_final = base.simulation.t_final
+    if args.friction_step is None and step is not None and not step[0] < t_final:
+        step = (t_final / 2, step[1])  # a short study keeps its step, half-way
+        notes.append(f"the friction step is at t = {step[0]:g} s, half-way through the {t_final:g} s runs")
     if step is not None and not step[0] < t_final:
         raise UserError(
             f"--friction-step: the step at t = {step[0]:g} s must come before the end of the run "
