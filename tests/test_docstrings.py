@@ -44,6 +44,11 @@ PENDING = (
     "snakepath.sweep",  # simulate_many and its pool: rewritten
     "snakepath.comparison.compare",  # now through simulate_many
     "snakepath.model.kernels",  # the O(N) plant kernels (moved from fast/)
+    "snakepath.sim.budget",  # new
+    "snakepath.sim.envelope",  # new
+    "snakepath.sim.segments",  # new
+    "snakepath.sim.sampled",  # new: the sampled-data loop
+    "snakepath.fast.held",  # new: the plant under held torques
 )
 #: never checked: the command line (``--help`` documents it) and private modules
 SKIPPED = ("snakepath.cli", "snakepath.__main__")

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from snakepath import Result, Scenario
+from snakepath import Result, scenarios
 from snakepath.cli import main
 from snakepath.comparison.compare import TABLE_COLUMNS, format_cell, markdown_table
 from snakepath.paths import Circle, CubicSplinePath, Polyline, StraightLine
@@ -108,7 +108,7 @@ def test_spline_segments_run_between_its_points_and_lines_circles_are_one():
 
 
 def test_the_path_is_rebuilt_from_the_scenario_in_metadata():
-    scenario = Scenario.from_toml("scenarios/waypoints.toml")
+    scenario = scenarios.load("waypoints")
     path = scenario.path.build()
     s = np.linspace(0, 2 * path.length, 200)
     e = 0.03 * np.sin(s)

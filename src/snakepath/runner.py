@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from . import fast
 from .scenario import Scenario, ScenarioError
 from .sim import ENGINES, Result, choose_engine, run_closed_loop
 
@@ -46,6 +47,21 @@ def simulate(
         raise ValueError(str(exc)) from None
     except TypeError as exc:
         raise ScenarioError(f"simulation.engine: {exc}; use 'auto' or 'reference'") from None
+    if scenario.control.rate_hz is not None:  # the loop as it runs on a robot
+        from .sim.sampled import SensorModel, run_sampled
+
+        if not fast.supports(plant):
+            raise ScenarioError("control.rate_hz: the sampled loop needs a plant with built-in friction laws")
+        sensors = scenario.sensors.build() if scenario.sensors is not None else SensorModel(perfect=True)
+        return run_sampled(
+            plant, controller, x0, xdot0, sim.t_final, scenario.control.rate_hz, sensors=sensors,
+            actuators=scenario.actuators.build(), sample_dt=sim.sample_dt, rtol=sim.rtol, atol=sim.atol,
+            envelope=options.envelope, progress=progress,
+            metadata={
+                "scenario": scenario.to_dict(), "engine": "fast",
+                "engine_reason": "sampled-data loop: the plant compiled between ticks, the law at each tick",
+            },
+        )  # fmt: skip
     return run_closed_loop(
         plant, controller, x0, xdot0, sim.t_final, options, engine=engine, progress=progress,
         metadata={"scenario": scenario.to_dict()},

@@ -380,6 +380,66 @@ class SimulationSpec(_Section):
         )
 
 
+class ControlSpec(_Section):
+    """``[control]``: the loop as it runs on a robot. ``rate_hz`` absent: the continuous loop
+    (the default). Set: the controller ticks at ``rate_hz`` on the measurements of
+    ``[sensors]`` with torques held between ticks through ``[actuators]`` (docs/robot-loop.md)."""
+
+    rate_hz: Plausible(0.1, 1e5, "Hz") | None = None
+
+
+class SensorsSpec(_Section):
+    """``[sensors]`` of the sampled loop (docs/robot-loop.md); angles in degrees here."""
+
+    perfect: bool = False
+    encoder_counts: Annotated[int, Field(ge=4, le=2**32)] | None = None
+    encoder_noise_deg: Plausible(0.0, 90.0) = 0.0
+    encoder_bias_deg: Plausible(-90.0, 90.0) = 0.0
+    imu_noise_deg: Plausible(0.0, 90.0) = 0.0
+    imu_bias_deg: Plausible(-90.0, 90.0) = 0.0
+    position_noise_m: Plausible(0.0, 100.0, "m") = 0.0
+    position_rate_hz: Plausible(0.01, 1e5, "Hz") | None = None
+    position_latency_s: Plausible(0.0, 100.0, "s") = 0.0
+    seed: Annotated[int, Field(ge=0)] = 0
+    joints_bandwidth: Plausible(1e-3, 1e5, "rad/s") = 30.0
+    head_bandwidth: Plausible(1e-3, 1e5, "rad/s") = 30.0
+    position_bandwidth: Plausible(1e-3, 1e5, "rad/s") = 5.0
+
+    def build(self):
+        from .control.sampled import AlphaBeta
+        from .sim.sampled import SensorModel
+
+        d = math.pi / 180
+        return SensorModel(
+            perfect=self.perfect, encoder_counts=self.encoder_counts,
+            encoder_noise=self.encoder_noise_deg * d, encoder_bias=self.encoder_bias_deg * d,
+            imu_noise=self.imu_noise_deg * d, imu_bias=self.imu_bias_deg * d,
+            position_noise=self.position_noise_m, position_rate_hz=self.position_rate_hz,
+            position_latency=self.position_latency_s, seed=self.seed,
+            estimator=AlphaBeta(self.joints_bandwidth, self.head_bandwidth, self.position_bandwidth),
+        )  # fmt: skip
+
+
+class ActuatorsSpec(_Section):
+    """``[actuators]`` of the sampled loop: saturation, lag, joint limits (docs/robot-loop.md)."""
+
+    torque_limit: Plausible(0.0, 1e6, "N m", open_low=True) | None = None
+    lag_time: Plausible(0.0, 100.0, "s") = 0.0
+    joint_limit: Plausible(0.0, math.pi, "rad", open_low=True) | None = None
+    limit_stiffness: Plausible(0.0, 1e6) = 50.0
+    limit_damping: Plausible(0.0, 1e6) = 1.0
+
+    def build(self):
+        from .sim.sampled import Actuators
+
+        return Actuators(
+            torque_limit=self.torque_limit if self.torque_limit is not None else math.inf,
+            lag_time=self.lag_time,
+            joint_limit=self.joint_limit if self.joint_limit is not None else math.inf,
+            limit_stiffness=self.limit_stiffness, limit_damping=self.limit_damping,
+        )  # fmt: skip
+
+
 class Scenario(_Section):
     """A complete, validated run description. ``Scenario.paper()`` is Section V."""
 
@@ -393,6 +453,9 @@ class Scenario(_Section):
     speed: SpeedSpec | None = None
     initial: InitialSpec = InitialSpec()
     simulation: SimulationSpec = SimulationSpec()
+    control: ControlSpec = ControlSpec()
+    sensors: SensorsSpec | None = None
+    actuators: ActuatorsSpec = ActuatorsSpec()
 
     @model_validator(mode="after")
     def _cross_checks(self):

@@ -175,17 +175,24 @@ class KernelController(Controller):
             np.asarray(x, dtype=float)[n : n + 2], None if i < 0 else float(z[i])
         )
 
-    def evaluate(self, t, x, xdot, z):
+    def evaluate(self, t, x, xdot, z, *, model=None):
+        """Torques, state derivatives and outputs at one instant.
+
+        ``model`` (default: the controller's own :class:`~snakepath.model.SnakeRobot`) supplies
+        the partial linearization and eq. (24): pass its compiled twin
+        (:class:`~snakepath.model.kernels.FastModel`) for speed; the law is the same.
+        """
         x = np.asarray(x, dtype=float)
         xdot = np.asarray(xdot, dtype=float)
         z = np.asarray(z, dtype=float)
         n = self.model.n_links
-        pl = self.model.partial_linearization(x, xdot)
+        model = self.model if model is None else model
+        pl = model.partial_linearization(x, xdot)
         status, W, D, zdot = self._run(t, x, xdot, z, self.project(x, z), pl)
         if status != K.OK:
             value = D[K.D_BETA_SUM] if status == K.BETA_VANISHED else D[K.D_DENOM]
             raise ControllerError(STATUS_MESSAGES[status].format(value))
-        tau = self.model.linearizing_torque(x, xdot, W[_VAR, : n - 1].copy())
+        tau = model.linearizing_torque(x, xdot, W[_VAR, : n - 1].copy())
         extras = {
             "phi0_ddot": D[K.D_PHI0_DDOT], "phi_0": D[K.D_PHI0], "dphi_0": D[K.D_DPHI0],
             "head_reference": D[K.D_HEAD_REF], "path_rate": D[K.D_PATH_RATE], "omega": D[K.D_OMEGA],

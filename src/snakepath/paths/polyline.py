@@ -127,6 +127,8 @@ class Polyline(CompiledPath, FinitePath):
             s += split - start_cut[0]
         self.length = float(s)
         self.turning = float(turn.sum()) if closed else float(heading[-1] - heading[0])
+        #: the course's pieces in order, ``(kind, s0, length)`` with kind "line" or "arc"
+        self.pieces = tuple((str(pc[0]), float(pc[1]), float(pc[2])) for pc in pieces)
         table = np.array([pc[1:] for pc in pieces], dtype=float)  # s0, length, x0, y0, gamma0, kappa
         head = kernels.header(
             kernels.POLYLINE, self.closed, self.length, self.turning, self.search_window, True

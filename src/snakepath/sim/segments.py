@@ -29,8 +29,8 @@ def segment_starts(path) -> np.ndarray:
     if isinstance(path, Polyline):
         # the polyline's own pieces ("line" or "arc", s0, length, ...); a closed course ends
         # with the second half of its first leg, which joins the first segment
-        starts = [float(piece[1]) for piece in path._pieces]
-        if path.closed and len(starts) > 1 and path._pieces[-1][0] == "line":
+        starts = [s0 for _, s0, _ in path.pieces]
+        if path.closed and len(starts) > 1 and path.pieces[-1][0] == "line":
             starts = starts[:-1]
         return np.asarray(starts)
     if isinstance(path, CubicSplinePath) and not isinstance(path, CustomPath):

@@ -1,0 +1,229 @@
+"""Any controller as it runs on a robot: a tick every ``1 / rate_hz`` seconds, measured
+(not true) state, torques held until the next tick.
+
+    sampled = SampledController(controller, rate_hz=100.0)
+    sampled.reset(0.0, Measurement(0.0, q=q0, theta_N=theta0, p=p0))
+    ...
+    tau = sampled.step(t, Measurement(t, q=encoders(), theta_N=imu(), p=tracker(), p_time=t_frame))
+
+What a tick does (documented method):
+
+1. **Estimate the state** from the measurement. Every measured coordinate (joint angles,
+   head angle, CM position) goes through an alpha-beta filter (a steady-state Kalman filter
+   of a constant-velocity model): predict ``x^ += T v^``, then with the innovation
+   ``r = y - x^``: ``x^ += alpha r``, ``v^ += (beta / T_y) r`` (``T_y`` the time since that
+   sensor's previous sample). A sensor may be slower than the loop (``None`` when it has no
+   new sample) and late (``p_time < t``): a late position is compared with the prediction at
+   the time it was taken and the estimate carried forward by ``v^ (t - p_time)``. The gains
+   follow from one bandwidth ``w`` per sensor group: ``alpha = 1 - exp(-2 w T)`` and the
+   critically damped ``beta = alpha^2 / (2 - alpha)`` (:class:`AlphaBeta`). With
+   ``perfect = True`` the true velocities are used.
+2. **Evaluate at the middle of the tick and advance the internal states** (compensator,
+   reference filter, gait phase, integral LOS, speed loop, arc length, observer) by the
+   midpoint rule: with ``f(t, x, z)`` the law's state derivative, ``z_m = z + T/2 f(t, x^, z)``,
+   the torques are those of the law at ``(t + T/2, x^ + T/2 v^, z_m)`` and ``z += T f(t + T/2,
+   x^ + T/2 v^, z_m)``. Evaluating at the midpoint removes the half-period delay of the
+   zero-order hold. As ``T -> 0`` the loop tends to the continuous one.
+3. **Saturate** the torques to ``+-torque_limit`` (per joint) and return them; the caller
+   holds them for the tick (zero-order hold).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .base import Controller
+
+__all__ = ["AlphaBeta", "Measurement", "SampledController"]
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the sensors report at a tick (``None``: no new sample this tick).
+
+    Parameters
+    ----------
+    t : float
+        Tick time, s.
+    q : (N-1,) joint angles (encoders), rad.
+    theta_N : head angle (IMU), rad.
+    p : (2,) CM position (external tracking), m.
+    p_time : float, optional
+        When ``p`` was taken (``t`` minus the latency), s; default ``t``.
+    xdot : (N+2,), optional
+        True velocities, only for a loop with perfect sensors.
+    """
+
+    t: float
+    q: np.ndarray | None = None
+    theta_N: float | None = None
+    p: np.ndarray | None = None
+    p_time: float | None = None
+    xdot: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class AlphaBeta:
+    """Bandwidths of the alpha-beta velocity estimators, rad/s, per sensor group.
+
+    For a bandwidth ``w`` and sample time ``T``: ``alpha = 1 - exp(-2 w T)`` and the critically
+    damped ``beta = alpha^2 / (2 - alpha)`` (Kalata, "The tracking index", IEEE T-AES 1984).
+    """
+
+    joints: float = 30.0
+    head: float = 30.0
+    position: float = 5.0
+
+    def __post_init__(self):
+        for name in ("joints", "head", "position"):
+            v = float(getattr(self, name))
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} bandwidth must be finite and > 0 (got {v})")
+
+    @staticmethod
+    def gains(bandwidth: float, dt: float) -> tuple[float, float]:
+        """``(alpha, beta)`` for ``bandwidth`` (rad/s) and sample time ``dt`` (s)."""
+        alpha = min(1.0, 1.0 - math.exp(-2.0 * bandwidth * dt))
+        return alpha, alpha * alpha / (2.0 - alpha)
+
+
+class _Track:
+    """One alpha-beta filter over a vector coordinate."""
+
+    def __init__(self, value, t):
+        self.x = np.array(value, dtype=float, ndmin=1)
+        self.v = np.zeros_like(self.x)
+        self.t = float(t)
+
+    def predict(self, t):
+        return self.x + self.v * (t - self.t)
+
+    def update(self, y, t_y, bandwidth):
+        dt = t_y - self.t
+        if dt <= 0:
+            return
+        alpha, beta = AlphaBeta.gains(bandwidth, dt)
+        pred = self.predict(t_y)
+        r = np.asarray(y, dtype=float) - pred
+        self.x = pred + alpha * r
+        self.v = self.v + beta / dt * r
+        self.t = t_y
+
+
+class SampledController:
+    """``controller`` run at ``rate_hz`` on measurements (see the module docstring).
+
+    Parameters
+    ----------
+    controller : Controller
+        Any controller (the built-ins run their compiled law).
+    rate_hz : float
+        Tick rate, Hz.
+    estimator : AlphaBeta, optional
+        Velocity-estimator bandwidths (ignored with ``perfect``).
+    torque_limit : float or (N-1,), optional
+        Saturation of each joint's torque, N m (``inf``: none).
+    perfect : bool
+        Use the measurement's true velocities ``xdot`` (no estimator).
+    """
+
+    def __init__(
+        self,
+        controller: Controller,
+        rate_hz: float,
+        *,
+        estimator: AlphaBeta | None = None,
+        torque_limit=math.inf,
+        perfect: bool = False,
+    ):
+        rate_hz = float(rate_hz)
+        if not (math.isfinite(rate_hz) and rate_hz > 0):
+            raise ValueError(f"rate_hz must be finite and > 0 (got {rate_hz})")
+        self.controller = controller
+        self.rate_hz = rate_hz
+        self.period = 1.0 / rate_hz
+        self.estimator = estimator or AlphaBeta()
+        self.torque_limit = np.broadcast_to(
+            np.asarray(torque_limit, dtype=float), (controller.model.n_links - 1,)
+        )
+        if not (self.torque_limit > 0).all():
+            raise ValueError(f"torque_limit must be > 0 (got {torque_limit})")
+        self.perfect = bool(perfect)
+        from ..model.kernels import FastModel, supports
+        from .law import KernelController
+
+        # a built-in controller evaluates its law with the compiled model (the same numbers, faster)
+        compiled = isinstance(controller, KernelController) and supports(controller.model)
+        self._model = FastModel(controller.model) if compiled else None
+        self.z = None
+        self.last = None  # the ControlOutput of the last tick
+
+    # -- state estimate -------------------------------------------------------------------
+    def reset(self, t0: float, measurement: Measurement, xdot0=None) -> np.ndarray:
+        """Start at ``t0`` from a complete first measurement (joints, head, position); the
+        velocities start at ``xdot0`` (default zero: a robot at rest). Returns ``z0``."""
+        m = measurement
+        if m.q is None or m.theta_N is None or m.p is None:
+            raise ValueError("the first measurement must hold q, theta_N and p")
+        n = self.controller.model.n_links
+        xdot0 = np.zeros(n + 2) if xdot0 is None else np.asarray(xdot0, dtype=float)
+        self._q = _Track(m.q, t0)
+        self._q.v = xdot0[: n - 1].copy()
+        self._h = _Track([m.theta_N], t0)
+        self._h.v = xdot0[n - 1 : n].copy()
+        self._p = _Track(m.p, m.p_time if m.p_time is not None else t0)
+        self._p.v = xdot0[n:].copy()
+        x0, v0 = self.estimate(t0)
+        if self.perfect and m.xdot is not None:
+            v0 = np.asarray(m.xdot, dtype=float)
+        self.z = np.asarray(self.controller.initial_state(x0, v0), dtype=float)
+        return self.z.copy()
+
+    def estimate(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(x^, v^)`` at ``t`` from the filters (positions predicted forward to ``t``)."""
+        x = np.concatenate([self._q.predict(t), self._h.predict(t), self._p.predict(t)])
+        v = np.concatenate([self._q.v, self._h.v, self._p.v])
+        return x, v
+
+    def observe(self, m: Measurement) -> None:
+        """Feed one measurement to the filters (each sensor only when it has a sample)."""
+        e = self.estimator
+        if m.q is not None:
+            self._q.update(m.q, m.t, e.joints)
+        if m.theta_N is not None:
+            self._h.update([m.theta_N], m.t, e.head)
+        if m.p is not None:
+            self._p.update(m.p, m.p_time if m.p_time is not None else m.t, e.position)
+
+    def _evaluate(self, t, x, v, z):
+        if self._model is not None:
+            return self.controller.evaluate(t, x, v, z, model=self._model)
+        return self.controller.evaluate(t, x, v, z)
+
+    # -- the tick ---------------------------------------------------------------------------
+    def step(self, t: float, measurement: Measurement) -> np.ndarray:
+        """One tick: estimate, evaluate, advance the controller states, saturate.
+
+        Returns
+        -------
+        (N-1,) torques to hold until the next tick, N m.
+        """
+        if self.z is None:
+            raise RuntimeError("call reset() with the first measurement before step()")
+        self.observe(measurement)
+        x, v = self.estimate(t)
+        if self.perfect and measurement.xdot is not None:
+            v = np.asarray(measurement.xdot, dtype=float)
+        # The midpoint of the tick: the held torque acts over [t, t + T], so the law is evaluated
+        # at t + T/2 with the state extrapolated there (which removes the hold's half-period
+        # delay), and the controller states advance by the midpoint rule (RK2).
+        T = self.period
+        start = self._evaluate(t, x, v, self.z)
+        z_mid = self.z + 0.5 * T * np.asarray(start.zdot, dtype=float)
+        out = self._evaluate(t + 0.5 * T, x + 0.5 * T * v, v, z_mid)
+        self.z = self.z + T * np.asarray(out.zdot, dtype=float)
+        self.last = out
+        return np.clip(out.tau, -self.torque_limit, self.torque_limit)
