@@ -1,0 +1,121 @@
+"""The controller as it runs on a robot: the sampled-data loop, sensors and actuators."""
+
+import math
+
+import numpy as np
+import pytest
+
+from snakepath import Scenario, scenarios, simulate
+from snakepath.control.sampled import AlphaBeta, Measurement, SampledController
+from snakepath.sim.sampled import Actuators, SensorModel, run_sampled
+
+
+def _paper(t_final=30.0, **controller):
+    data = Scenario.paper().to_dict()
+    data["controller"].update(controller)
+    data["simulation"]["t_final"] = t_final
+    return Scenario.from_dict(data)
+
+
+def test_the_sampled_loop_tends_to_the_continuous_one():
+    """Perfect sensors: the deviation from the continuous loop shrinks with the tick period."""
+    sc = _paper(20.0)
+    plant, ctrl = sc.build_plant(), sc.build_controller()
+    x0, xdot0 = sc.initial_state()
+    continuous = simulate(sc)
+    errors = []
+    for rate in (10.0, 20.0, 40.0, 80.0):
+        run = run_sampled(plant, ctrl, x0, xdot0, 20.0, rate)
+        assert run.status == "completed"
+        errors.append(np.abs(run.x - continuous.x).max())
+    assert all(b < 0.75 * a for a, b in zip(errors, errors[1:], strict=False)), errors
+    assert errors[-1] < 0.02
+
+
+def test_the_scenario_runs_the_sampled_loop_and_records_it():
+    data = _paper(5.0).to_dict()
+    data["control"] = {"rate_hz": 50.0}
+    run = simulate(Scenario.from_dict(data))
+    assert run.status == "completed" and run.metadata["loop"] == "sampled" and run.metadata["rate_hz"] == 50.0
+    # the torques are held: piecewise constant over each 20 ms tick
+    changes = np.flatnonzero(np.any(np.diff(run.tau, axis=0) != 0, axis=1))
+    assert len(changes) <= len(run.t) and np.all(np.diff(run.t[changes + 1]) >= 0.02 - 1e-9)
+
+
+def test_noise_is_seeded_and_reproducible():
+    data = scenarios.load("robot_loop").to_dict()
+    data["simulation"]["t_final"] = 3.0
+    a, b = (simulate(Scenario.from_dict(data)) for _ in range(2))
+    np.testing.assert_array_equal(a.x, b.x)
+    data["sensors"]["seed"] = 2
+    c = simulate(Scenario.from_dict(data))
+    assert np.abs(c.x - a.x).max() > 0
+
+
+def test_torque_limit_is_respected():
+    data = scenarios.load("robot_loop").to_dict()
+    data["simulation"]["t_final"] = 5.0
+    data["actuators"]["torque_limit"] = 0.05
+    run = simulate(Scenario.from_dict(data))
+    assert np.nanmax(np.abs(run.tau)) <= 0.05 + 1e-12
+
+
+def test_joint_limits_are_a_stiff_spring_not_clipping():
+    """Commanded far past the limit, the joint stops just beyond it (a spring), not at it exactly."""
+    sc = _paper(10.0)
+    plant = sc.build_plant()
+    data = sc.to_dict()
+    data["gait"]["amplitude"] = 1.2  # alpha + phi_0 beyond the 1.0 rad limit
+    sc = Scenario.from_dict(data)
+    ctrl = sc.build_controller()
+    x0, xdot0 = sc.initial_state()
+    free = run_sampled(plant, ctrl, x0, xdot0, 10.0, 100.0)
+    stops = Actuators(joint_limit=1.0, limit_stiffness=200.0, limit_damping=2.0)
+    limited = run_sampled(plant, ctrl, x0, xdot0, 10.0, 100.0, actuators=stops)
+    q_free = np.abs(free.x[:, :3]).max()
+    q_lim = np.abs(limited.x[:, :3]).max()
+    assert q_free > 1.15 and 1.0 < q_lim < 1.1
+
+
+def test_step_interface_on_a_tick_loop():
+    """The minimal robot tick of docs/robot-loop.md: measure, step, hold."""
+    sc = _paper()
+    plant, ctrl = sc.build_plant(), sc.build_controller()
+    x, xdot = sc.initial_state()
+    n = plant.n_links
+    loop = SampledController(ctrl, rate_hz=50.0, estimator=AlphaBeta(joints=20.0, head=20.0, position=5.0))
+    loop.reset(0.0, Measurement(0.0, q=x[: n - 1], theta_N=x[n - 1], p=x[n:]))
+    for k in range(10):
+        t = k * loop.period
+        tau = loop.step(t, Measurement(t, q=x[: n - 1], theta_N=x[n - 1], p=x[n:]))
+        assert tau.shape == (n - 1,) and np.isfinite(tau).all()
+        xddot = plant.forward_dynamics(x, xdot, tau)  # one crude explicit step of the plant
+        x, xdot = x + loop.period * xdot, xdot + loop.period * xddot
+    assert loop.z.shape == (len(ctrl.state_names),)
+
+
+def test_alpha_beta_estimates_a_ramp_exactly():
+    gains = AlphaBeta.gains(30.0, 0.01)
+    assert 0 < gains[1] < gains[0] <= 1
+    sc = _paper()
+    ctrl = sc.build_controller()
+    loop = SampledController(ctrl, 100.0)
+    q = lambda t: np.array([0.1, -0.2, 0.3]) * t  # noqa: E731 - constant joint rates
+    start = Measurement(0.0, q=q(0.0), theta_N=0.0, p=np.zeros(2))
+    loop.reset(0.0, start, xdot0=np.array([0.1, -0.2, 0.3, 0, 0, 0]))
+    for k in range(1, 50):
+        loop.observe(Measurement(k * 0.01, q=q(k * 0.01), theta_N=0.0, p=np.zeros(2)))
+    _, v = loop.estimate(0.49)
+    np.testing.assert_allclose(v[:3], [0.1, -0.2, 0.3], atol=1e-9)
+
+
+@pytest.mark.parametrize("field, value", [("rate_hz", 0.0), ("rate_hz", -5.0), ("rate_hz", math.inf)])
+def test_bad_rates_are_refused(field, value):
+    from snakepath.scenario import ScenarioError
+
+    data = Scenario.paper().to_dict()
+    data["control"] = {field: value}
+    with pytest.raises(ScenarioError, match="control.rate_hz"):
+        Scenario.from_dict(data)
+    with pytest.raises(ValueError):
+        SensorModel(encoder_counts=2)
