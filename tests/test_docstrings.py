@@ -10,6 +10,9 @@ Checked for each public name defined in a module of the package (not starting wi
 * a function or method with a ``return <value>`` statement has a ``Returns`` section, a
   generator a ``Yields`` section.
 
+Numba kernels (functions compiled by ``snakepath._jit.kernel``) are checked like functions,
+through the Python function they compile (``py_func``).
+
 Properties are documented as attributes of their class and are not checked separately. The
 ``snakepath.cli`` modules are the command line, documented by ``--help``, and are skipped.
 """
@@ -166,6 +169,8 @@ def _problems(module_name: str) -> list[str]:
             _check_class(f"{module_name}.{name}", obj, problems)
         elif inspect.isfunction(obj):
             _check_function(f"{module_name}.{name}", obj, problems)
+        elif inspect.isfunction(getattr(obj, "py_func", None)):  # a Numba kernel
+            _check_function(f"{module_name}.{name}", obj.py_func, problems)
     return problems
 
 

@@ -38,7 +38,20 @@ _LABELS = ("name", "description")
 
 def run_key(scenario, engine: str | None = None) -> str:
     """SHA-256 hex digest of what a run computes: the scenario minus its labels, the engine
-    asked for (None: the scenario's own ``simulation.engine``) and the package version."""
+    asked for (None: the scenario's own ``simulation.engine``) and the package version.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's scenario; its ``name`` and ``description`` do not enter the key.
+    engine : str, optional
+        The engine asked for (``"auto"``, ``"fast"``, ``"reference"``).
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+    """
     from ._version import __version__
 
     data = {k: v for k, v in scenario.to_dict().items() if k not in _LABELS}
@@ -54,6 +67,11 @@ class RunStore:
     stored, ``store.add(record)`` appends one (``record["key"]`` required), ``len(store)`` counts
     distinct keys and :meth:`lines` counts every record written (a key written twice shows up
     there: the kill/resume tests use it to prove no run was computed twice).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The JSON-lines file; read at once if it exists, created on the first :meth:`add`.
     """
 
     def __init__(self, path):
@@ -66,6 +84,17 @@ class RunStore:
 
     @classmethod
     def in_folder(cls, folder) -> RunStore:
+        """The store of a study's output folder, ``folder / STORE_FILE``.
+
+        Parameters
+        ----------
+        folder : str or os.PathLike
+            The study's output folder.
+
+        Returns
+        -------
+        RunStore
+        """
         return cls(FilePath(folder) / STORE_FILE)
 
     def _read(self) -> Iterator[dict]:
@@ -90,17 +119,46 @@ class RunStore:
         return len(self._records)
 
     def get(self, key: str) -> dict | None:
+        """The latest record stored under ``key``.
+
+        Parameters
+        ----------
+        key : str
+            A :func:`run_key`.
+
+        Returns
+        -------
+        dict or None
+            None when ``key`` is not stored.
+        """
         return self._records.get(key)
 
     def lines(self) -> int:
-        """Records written so far (every line, duplicates included)."""
+        """Records written so far (every line, duplicates included).
+
+        Returns
+        -------
+        int
+        """
         return self._lines
 
     def records(self) -> list[dict]:
+        """The latest record of every stored key, in the order the keys were first written.
+
+        Returns
+        -------
+        list of dict
+        """
         return list(self._records.values())
 
     def add(self, record: dict) -> None:
-        """Append ``record`` (a JSON object with a string ``key``) and make it durable."""
+        """Append ``record`` (a JSON object with a string ``key``) and make it durable.
+
+        Parameters
+        ----------
+        record : dict
+            JSON-serializable; NaN and infinities are written as null.
+        """
         if not isinstance(record.get("key"), str):
             raise ValueError("a store record needs a string 'key'")
         line = json.dumps(_finite(record), allow_nan=False, separators=(",", ":")) + "\n"

@@ -93,7 +93,22 @@ class FailedRun:
 @dataclass(frozen=True)
 class StoredRun:
     """A run finished by an earlier call, read back from a :class:`~snakepath.store.RunStore`:
-    its stored record (status, metrics, error), no arrays."""
+    its stored record (status, metrics, error), no arrays.
+
+    Parameters
+    ----------
+    index : int
+        Position of the run in the input.
+    record : dict
+        Its record in the store (``status``, ``metrics``, ``error`` ...).
+
+    Attributes
+    ----------
+    status : str
+        The stored run's :class:`~snakepath.sim.Status` value.
+    ok : bool
+        True when it completed.
+    """
 
     index: int
     record: dict
@@ -107,6 +122,12 @@ class StoredRun:
         return self.status == "completed"
 
     def metrics(self) -> dict:
+        """The stored metrics with ``status`` (and ``error``, if any), as ``Result.metrics()`` gives them.
+
+        Returns
+        -------
+        dict
+        """
         out = dict(self.record.get("metrics") or {})
         out["status"] = self.status
         if self.record.get("error"):

@@ -210,7 +210,26 @@ def _trace(result, keep_every: int) -> dict:
 
 def failed_row(scenario: Scenario, case: Case, error: str, metric_keys=()) -> dict:
     """The row of a case whose run raised: its case columns, every metric None, ``status =
-    "error"`` and the reason in ``error``."""
+    "error"`` and the reason in ``error``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The case's own scenario (:func:`case_scenario`): its initial offset and heading are
+        reported.
+    case : Case
+        The case that failed.
+    error : str
+        One line, ``"<exception type>: <message>"``.
+    metric_keys : iterable of str
+        Metric columns to fill with None.
+
+    Returns
+    -------
+    dict
+        ``controller``, ``initial_offset_m`` (m), ``initial_heading_rad`` (rad), the metric
+        keys, ``status`` and ``error``.
+    """
     n = scenario.robot.n_links
     x0 = scenario.initial_state()[0]
     path = scenario.path.build()

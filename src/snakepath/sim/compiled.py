@@ -21,6 +21,30 @@ def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progres
     """Run ``plant`` + ``controller`` on the compiled engine; see :func:`snakepath.sim.simulate_system`.
 
     Raises ``TypeError`` when :func:`snakepath.fast.why_not` names a reason.
+
+    Parameters
+    ----------
+    plant : SnakeRobot
+        The simulated robot; its friction law is the ground's.
+    controller : Controller
+        A built-in controller (:func:`snakepath.fast.supports_controller`).
+    x0 : array_like, shape (N+2,)
+        Initial state ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot0 : array_like, shape (N+2,)
+        Initial velocity, rad/s and m/s.
+    t_final : float
+        Simulated time, s (finite, > 0).
+    options : SolverOptions or None
+        Integrator settings (method DOP853); None: ``SolverOptions()``.
+    progress : bool
+        Show a tqdm progress bar over simulated seconds.
+    metadata : dict, optional
+        Copied into ``Result.metadata``.
+
+    Returns
+    -------
+    Result
+        The same samples and outputs :func:`~snakepath.sim.simulate_system` gives.
     """
     from .budget import check_budget
     from .envelope import first_violation

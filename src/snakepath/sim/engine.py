@@ -23,6 +23,24 @@ def choose_engine(plant, controller, options: SolverOptions, engine: str = "auto
 
     Raises ``ValueError`` for an unknown engine and ``TypeError`` when ``"fast"`` is asked for
     a loop it cannot run (the message says why).
+
+    Parameters
+    ----------
+    plant : SnakeRobot
+        The simulated robot.
+    controller : Controller
+        The controller of the loop.
+    options : SolverOptions
+        Integrator settings (the compiled engine runs DOP853 only).
+    engine : {"auto", "fast", "reference"}
+        The engine asked for.
+
+    Returns
+    -------
+    engine : str
+        ``"fast"`` or ``"reference"``.
+    why : str
+        One line: why that engine.
     """
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {ENGINES} (got {engine!r})")
@@ -41,7 +59,34 @@ def run_closed_loop(
     progress: bool = False, metadata: dict | None = None,
 ) -> Result:  # fmt: skip
     """Simulate ``plant`` driven by ``controller`` on the engine :func:`choose_engine` picks; the
-    result's metadata records ``engine`` and ``engine_reason``."""
+    result's metadata records ``engine`` and ``engine_reason``.
+
+    Parameters
+    ----------
+    plant : SnakeRobot
+        The simulated robot; its friction law is the ground's.
+    controller : Controller
+        Gives the joint torques.
+    x0 : array_like, shape (N+2,)
+        Initial state ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot0 : array_like, shape (N+2,)
+        Initial velocity, rad/s and m/s.
+    t_final : float
+        Simulated time, s (finite, > 0).
+    options : SolverOptions, optional
+        Integrator settings; ``SolverOptions()`` by default.
+    engine : {"auto", "fast", "reference"}
+        See :func:`choose_engine`.
+    progress : bool
+        Show a tqdm progress bar over simulated seconds.
+    metadata : dict, optional
+        Copied into ``Result.metadata``, beside ``engine`` and ``engine_reason``.
+
+    Returns
+    -------
+    Result
+        As :func:`~snakepath.sim.simulate_system` returns it, from either engine.
+    """
     options = options or SolverOptions()
     used, why = choose_engine(plant, controller, options, engine)
     meta = {**(metadata or {}), "engine": used, "engine_reason": why}

@@ -52,6 +52,24 @@ class SolverOptions:
     ``max_state`` bounds the joint angles and velocities only (:func:`~snakepath.sim.envelope.divergence`);
     ``envelope`` holds the physical thresholds (:class:`~snakepath.sim.envelope.Envelope`);
     ``max_memory_gb`` caps the memory of the samples (:func:`~snakepath.sim.budget.check_budget`), GiB.
+
+    Parameters
+    ----------
+    method : str
+        A SciPy solver class of :data:`METHODS` (``"DOP853"``, ``"RK45"``, ``"Radau"`` ...).
+    rtol, atol : float
+        Relative and absolute tolerances of the adaptive step, > 0.
+    sample_dt : float
+        Spacing of the uniform sample grid, s, > 0.
+    max_step : float
+        Largest step the solver may take, s (``inf``: no bound).
+    max_state : float
+        Bound on the joint angles (rad) and velocities (rad/s, m/s) beyond which a run stops
+        with ``diverged``.
+    envelope : Envelope
+        The physical thresholds of the run (``left_envelope``).
+    max_memory_gb : float
+        Largest memory the samples may take, GiB; a longer run is refused before it starts.
     """
 
     method: str = "DOP853"
@@ -81,6 +99,20 @@ def closed_loop_rhs(plant: SnakeRobot, controller: Controller, max_state: float 
     ``max_state`` (:func:`~snakepath.sim.envelope.divergence`). ``rhs.last`` holds
     ``(t, s, tau)`` of the latest call, so the torques at a step's end (which explicit
     Runge-Kutta methods evaluate last) need no second controller call.
+
+    Parameters
+    ----------
+    plant : SnakeRobot
+        The simulated robot.
+    controller : Controller
+        Gives the joint torques ``tau`` and its own state derivative ``zdot``.
+    max_state : float
+        Bound on the joint angles and velocities, rad and rad/s.
+
+    Returns
+    -------
+    callable
+        ``rhs(t, s) -> s_dot``, arrays of shape ``(2 (N+2) + n_z,)``.
     """
     n = plant.n_coordinates
     n_links = plant.n_links
@@ -104,7 +136,25 @@ def envelope_check(plant: SnakeRobot, controller: Controller, options: SolverOpt
     ``S = [x, xdot, z]`` (rows): :func:`~snakepath.sim.envelope.first_violation` with
     ``options.envelope`` and ``options.max_state``. With ``with_torque`` the torques are taken
     from ``rhs.last`` (:func:`closed_loop_rhs`) when it was called at that very state, else
-    recomputed by ``controller``."""
+    recomputed by ``controller``.
+
+    Parameters
+    ----------
+    plant : SnakeRobot
+        The simulated robot (its size and physical envelope).
+    controller : Controller
+        Recomputes the torques at states ``rhs`` did not see last.
+    options : SolverOptions
+        Gives ``envelope`` and ``max_state``.
+    rhs : callable, optional
+        The :func:`closed_loop_rhs` of the run, whose ``last`` call is reused.
+
+    Returns
+    -------
+    callable
+        ``check(t, S, with_torque=True)``: ``t`` shape (k,), ``S`` shape (k, 2 (N+2) + n_z);
+        the first :class:`~snakepath.sim.envelope.Violation` or None.
+    """
     n = plant.n_coordinates
     nj = plant.n_links - 1
 
@@ -142,6 +192,32 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False, *, check
     including the violating one (a violating step end between two grid points becomes a last,
     off-grid sample). Returns ``(t, S, status, message)``; on failure the samples up to the
     failure are kept.
+
+    Parameters
+    ----------
+    rhs : callable
+        ``rhs(t, s) -> s_dot``, e.g. :func:`closed_loop_rhs`.
+    s0 : array_like, shape (n_s,)
+        Initial state at t = 0.
+    t_final : float
+        End time, s.
+    options : SolverOptions
+        Solver method, tolerances, ``max_step`` and ``sample_dt``.
+    progress : bool
+        Show a tqdm progress bar over simulated seconds.
+    check : callable, optional
+        ``check(t, S, with_torque)``; None checks nothing.
+
+    Returns
+    -------
+    t : ndarray, shape (k,)
+        Sample times, s: the grid ``0, sample_dt, ...`` up to ``t_final`` or the failure.
+    S : ndarray, shape (k, n_s)
+        The states at ``t``.
+    status : Status
+        How the run ended.
+    message : str
+        Why, in one line.
     """
     n_samples = int(math.floor(t_final / options.sample_dt + 1e-9)) + 1
     t_grid = np.arange(n_samples) * options.sample_dt
@@ -208,7 +284,18 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False, *, check
 
 
 def progress_bar(total):
-    """A tqdm bar over simulated seconds."""
+    """A tqdm bar over simulated seconds.
+
+    Parameters
+    ----------
+    total : float
+        Simulated time the bar runs to, s.
+
+    Returns
+    -------
+    tqdm.tqdm
+        Advance it with ``update(seconds)``; ``close()`` it at the end.
+    """
     from tqdm.auto import tqdm
 
     return tqdm(
@@ -233,6 +320,31 @@ def simulate_system(
     starting when the samples would pass ``options.max_memory_gb``. Every way a started run can
     end is a :class:`~snakepath.sim.Status` of the returned :class:`~snakepath.sim.Result`
     (module docstring), never an exception.
+
+    Parameters
+    ----------
+    plant : SnakeRobot
+        The simulated robot; its friction law is the ground's.
+    controller : Controller
+        Gives the joint torques; carries its own model and internal state ``z``.
+    x0 : array_like, shape (N+2,)
+        Initial state ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot0 : array_like, shape (N+2,)
+        Initial velocity, rad/s and m/s.
+    t_final : float
+        Simulated time, s (finite, > 0).
+    options : SolverOptions, optional
+        Integrator settings; ``SolverOptions()`` by default.
+    progress : bool
+        Show a tqdm progress bar over simulated seconds.
+    metadata : dict, optional
+        Copied into ``Result.metadata``.
+
+    Returns
+    -------
+    Result
+        The samples every ``options.sample_dt`` s up to where the run ended, its ``status``
+        and ``message``.
     """
     options = options or SolverOptions()
     if not (math.isfinite(t_final) and t_final > 0):
