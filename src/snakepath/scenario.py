@@ -51,7 +51,22 @@ NonNegative = Annotated[float, Field(ge=0)]
 
 def Plausible(low: float, high: float, unit: str = "", *, open_low: bool = False):
     """A float field limited to its plausible range ``[low, high]`` (``(low, high]`` with
-    ``open_low``); outside it the scenario is refused, naming the field and the range."""
+    ``open_low``); outside it the scenario is refused, naming the field and the range.
+
+    Parameters
+    ----------
+    low, high : float
+        The range's ends, in the field's unit.
+    unit : str
+        The unit shown in the error message.
+    open_low : bool
+        Exclude ``low`` itself.
+
+    Returns
+    -------
+    typing.Annotated
+        ``Annotated[float, AfterValidator(...)]``, a pydantic field type.
+    """
     shown = f"{'(' if open_low else '['}{low:g}, {high:g}]" + (f" {unit}" if unit else "")
 
     def check(v: float) -> float:
@@ -98,6 +113,12 @@ class FrictionSpec(_Section):
     coulomb: CoulombSpec | None = None
 
     def build(self) -> FrictionModel:
+        """The friction law: the laws present summed, :class:`NoFriction` when none is.
+
+        Returns
+        -------
+        FrictionModel
+        """
         parts: list[FrictionModel] = []
         if self.viscous is not None:
             parts.append(ViscousFriction(self.viscous.ct, self.viscous.cn))
@@ -112,7 +133,18 @@ class FrictionSpec(_Section):
         return total
 
     def viscous_rate(self, mass: float) -> float:
-        """The fastest viscous velocity decay ``max(c_t, c_n) / m``, 1/s (0 without viscous friction)."""
+        """The fastest viscous velocity decay ``max(c_t, c_n) / m``, 1/s (0 without viscous friction).
+
+        Parameters
+        ----------
+        mass : float
+            Mass of one link, kg.
+
+        Returns
+        -------
+        float
+            1/s.
+        """
         return 0.0 if self.viscous is None else max(self.viscous.ct, self.viscous.cn) / mass
 
 
@@ -142,6 +174,12 @@ class RobotSpec(_Section):
     friction: FrictionSpec = FrictionSpec(viscous=ViscousSpec(ct=1.0, cn=10.0))
 
     def build(self) -> SnakeRobot:
+        """The plant of this section.
+
+        Returns
+        -------
+        SnakeRobot
+        """
         return SnakeRobot(self.n_links, self.mass, self.half_length, self.inertia, self.friction.build())
 
 
@@ -160,6 +198,12 @@ class GaitSpec(_Section):
     phase_shift: Plausible(-2 * math.pi, 2 * math.pi, "rad") = math.pi / 2
 
     def build(self) -> Serpenoid:
+        """The gait of eq. (43).
+
+        Returns
+        -------
+        Serpenoid
+        """
         return Serpenoid(self.amplitude, self.frequency, self.phase_shift)
 
 
@@ -223,7 +267,13 @@ class PathSpec(_Section):
     search_window: Plausible(0.0, 1e6, "m", open_low=True) | None = None
 
     def problems(self) -> list[str]:
-        """What is wrong with the type-specific fields, each message naming ``path.<field>``."""
+        """What is wrong with the type-specific fields, each message naming ``path.<field>``.
+
+        Returns
+        -------
+        list of str
+            One line per problem; empty when the fields fit ``type``.
+        """
         out = []
         allowed = PATH_FIELDS[self.type]
         for name in ("center", "radius", "clockwise", "start_angle", "sweep", "points", "corner_radius"):
@@ -242,6 +292,13 @@ class PathSpec(_Section):
         return out
 
     def build(self) -> Path:
+        """The path of this section (fields left out take their documented defaults).
+
+        Returns
+        -------
+        Path
+            :class:`StraightLine`, :class:`Circle`, :class:`Polyline` or :class:`CubicSplinePath`.
+        """
         if self.type == "circle":
             return Circle(
                 tuple(self.center or (0.0, 0.0)),
@@ -289,6 +346,13 @@ class SpeedSpec(_Section):
     omega_time: Plausible(0.0, 1e6, "s", open_low=True) = SpeedRegulator.omega_time
 
     def problems(self) -> list[str]:
+        """What is wrong across the fields (``v_ref`` or ``steps``, the frequency bounds).
+
+        Returns
+        -------
+        list of str
+            The first problem, naming ``speed.<field>``; empty when there is none.
+        """
         if (self.v_ref is None) == (self.steps is None):
             return ["speed.v_ref: give exactly one of speed.v_ref and speed.steps"]
         if self.steps is not None:
@@ -307,6 +371,12 @@ class SpeedSpec(_Section):
         return []
 
     def build(self) -> SpeedRegulator:
+        """The speed loop of this section.
+
+        Returns
+        -------
+        SpeedRegulator
+        """
         v_ref = self.v_ref if self.v_ref is not None else tuple(tuple(p) for p in self.steps)
         return SpeedRegulator(
             v_ref=v_ref,
@@ -359,7 +429,12 @@ class SimulationSpec(_Section):
     max_memory_gb: Plausible(0.0, 1024.0, "GiB", open_low=True) = DEFAULT_MAX_MEMORY_GB
 
     def envelope(self) -> Envelope:
-        """The run's :class:`snakepath.sim.Envelope`."""
+        """The run's :class:`snakepath.sim.Envelope`.
+
+        Returns
+        -------
+        Envelope
+        """
         return Envelope(
             joint_limit=self.joint_limit,
             max_angular_rate=self.max_angular_rate,
@@ -369,7 +444,12 @@ class SimulationSpec(_Section):
         )
 
     def solver_options(self) -> SolverOptions:
-        """The :class:`snakepath.sim.SolverOptions` of this section (envelope and memory limit included)."""
+        """The :class:`snakepath.sim.SolverOptions` of this section (envelope and memory limit included).
+
+        Returns
+        -------
+        SolverOptions
+        """
         return SolverOptions(
             method=self.method,
             rtol=self.rtol,
@@ -452,11 +532,34 @@ class Scenario(_Section):
     # -- construction -------------------------------------------------------------------
     @classmethod
     def paper(cls) -> Scenario:
-        """Section V of the paper with the canonical initial state (issue 3)."""
+        """Section V of the paper with the canonical initial state (1 m off the x-axis).
+
+        Returns
+        -------
+        Scenario
+        """
         return cls(description="Section V of Rezapour et al.; start 1 m off the x-axis, heading along it")
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "scenario") -> Scenario:
+        """Validate a scenario table (as :meth:`to_dict` or a TOML file gives it).
+
+        Parameters
+        ----------
+        data : dict
+            Sections by name; a section left out takes its defaults.
+        source : str
+            Where ``data`` came from, the start of every error message.
+
+        Returns
+        -------
+        Scenario
+
+        Raises
+        ------
+        ScenarioError
+            One line naming ``source`` and the first wrong field.
+        """
         if not isinstance(data, dict):
             raise ScenarioError(f"{source}: a scenario is a table of sections (got {type(data).__name__})")
         try:
@@ -469,22 +572,62 @@ class Scenario(_Section):
     @classmethod
     def from_toml(cls, path) -> Scenario:
         """Load and validate a scenario file; every problem is a one-line :class:`ScenarioError`
-        naming the file (and the field): see :func:`read_scenario_file`."""
+        naming the file (and the field): see :func:`read_scenario_file`.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            A UTF-8 TOML file.
+
+        Returns
+        -------
+        Scenario
+        """
         return cls.from_dict(read_scenario_file(path), source=str(path))
 
     def to_dict(self) -> dict:
+        """Every field as plain JSON types (``from_dict(to_dict())`` is the same scenario).
+
+        Returns
+        -------
+        dict
+        """
         return self.model_dump(mode="json")
 
     def to_toml(self) -> str:
+        """The scenario as a TOML document (fields that are None left out).
+
+        Returns
+        -------
+        str
+        """
         import tomli_w
 
         return tomli_w.dumps(self.model_dump(mode="json", exclude_none=True))
 
     # -- building the objects -----------------------------------------------------------
     def build_plant(self) -> SnakeRobot:
+        """The simulated robot, ``[robot]``.
+
+        Returns
+        -------
+        SnakeRobot
+        """
         return self.robot.build()
 
     def build_controller_model(self, plant: SnakeRobot) -> SnakeRobot:
+        """The controller's own model: ``plant`` with the fields of ``[controller.model]`` replaced.
+
+        Parameters
+        ----------
+        plant : SnakeRobot
+            The simulated robot.
+
+        Returns
+        -------
+        SnakeRobot
+            ``plant`` itself without a ``[controller.model]`` section.
+        """
         override = self.controller.model
         if override is None:
             return plant
@@ -502,7 +645,18 @@ class Scenario(_Section):
         return plant.replace(**changes)
 
     def build_controller(self, plant: SnakeRobot | None = None) -> Controller:
-        """The controller named by ``controller.type`` (the paper's VHC by default)."""
+        """The controller named by ``controller.type`` (the paper's VHC by default).
+
+        Parameters
+        ----------
+        plant : SnakeRobot, optional
+            The simulated robot (default: :meth:`build_plant`); the controller's model is
+            :meth:`build_controller_model` of it.
+
+        Returns
+        -------
+        Controller
+        """
         plant = plant or self.build_plant()
         c = self.controller
         model = self.build_controller_model(plant)
@@ -537,7 +691,13 @@ class Scenario(_Section):
         return VHCController(**common)
 
     def build_guidance(self) -> LOSGuidance:
-        """LOS (44) or integral LOS on the scenario's path, look-ahead ``controller.look_ahead``."""
+        """LOS (44) or integral LOS on the scenario's path, look-ahead ``controller.look_ahead``.
+
+        Returns
+        -------
+        LOSGuidance
+            :class:`LOSGuidance` or :class:`IntegralLOSGuidance`.
+        """
         path = self.path.build()
         if self.guidance.type == "integral_los":
             g = self.guidance
@@ -545,6 +705,15 @@ class Scenario(_Section):
         return LOSGuidance(self.controller.look_ahead, path)
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """The plant's initial state from ``[initial]`` (joint angles and rates zero unless given).
+
+        Returns
+        -------
+        x0 : ndarray, shape (N+2,)
+            ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot0 : ndarray, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+        """
         n = self.robot.n_links
         i = self.initial
         x0 = np.concatenate([i.q if i.q is not None else np.zeros(n - 1), [i.theta_N], i.p])
@@ -559,7 +728,18 @@ def read_scenario_file(path) -> dict:
     """The TOML table of a scenario file, or a one-line :class:`ScenarioError` naming the file:
     unreadable, not UTF-8 (a binary, Latin-1 or UTF-16 file), not TOML, nested too deeply
     for the parser, or empty (no settings at all, e.g. only comments or ``/dev/null``:
-    an error, not a silent run of the defaults; omit the file to run the paper's scenario)."""
+    an error, not a silent run of the defaults; omit the file to run the paper's scenario).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The scenario file.
+
+    Returns
+    -------
+    dict
+        The parsed, non-empty TOML table.
+    """
     path = FilePath(path)
     try:
         raw = path.read_bytes()
@@ -591,7 +771,18 @@ def read_scenario_file(path) -> dict:
 
 def buildable_problem(scenario: Scenario) -> str | None:
     """What building the scenario's path (and head swing) would reject, naming the field;
-    None when it builds. Runs at validation so that a bad file fails when it is loaded."""
+    None when it builds. Runs at validation so that a bad file fails when it is loaded.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A scenario whose fields passed their own checks.
+
+    Returns
+    -------
+    str or None
+        One line naming the field and what to change.
+    """
     p = scenario.path
     if p.problems():  # reported by the field checks first
         return None
