@@ -70,12 +70,32 @@ def supports(robot) -> bool:
 
     Custom :class:`~snakepath.model.FrictionModel` subclasses cannot be compiled; callers
     then fall back to the reference model.
+
+    Parameters
+    ----------
+    robot : SnakeRobot
+        The robot whose friction law is asked about.
+
+    Returns
+    -------
+    bool
     """
     return _friction_terms(getattr(robot, "friction", None), [0.0, 0.0], [])
 
 
 def pack_robot(robot) -> np.ndarray:
     """Model parameters of ``robot`` as the float array the kernels take.
+
+    Parameters
+    ----------
+    robot : SnakeRobot
+        Its friction must satisfy :func:`supports`.
+
+    Returns
+    -------
+    ndarray, shape (6 + 4 n_c,)
+        ``[m, l, J, c_t, c_n, n_c, (mu_t, mu_n, eps, g) * n_c]`` (kg, m, kg m^2, N s/m, N s/m,
+        -, then -, -, m/s, m/s^2), ``n_c`` the number of Coulomb terms.
 
     Raises
     ------
@@ -383,13 +403,34 @@ def _fd(x, xo, xd, xdo, n, p, W, out, oo):
 # Model functions (kernels callable from Python)
 # ---------------------------------------------------------------------------------------
 def make_work(n_links: int) -> np.ndarray:
-    """Scratch array ``W`` for the kernels, shape ``(N_WORK, N + 2)``."""
+    """Scratch array ``W`` for the kernels, shape ``(N_WORK, N + 2)``.
+
+    Parameters
+    ----------
+    n_links : int
+        Number of links N.
+
+    Returns
+    -------
+    ndarray, shape (N_WORK, N+2)
+        Uninitialized float64.
+    """
     return np.empty((N_WORK, n_links + 2))
 
 
 @kernel
 def mass_matrix_kernel(x, p, out):
-    """Dense ``M(q_a) = blockdiag(T^T A T, N m I2)`` (eq. 11) into ``out`` (N+2, N+2); O(N^2)."""
+    """Dense ``M(q_a) = blockdiag(T^T A T, N m I2)`` (eq. 11) into ``out`` (N+2, N+2); O(N^2).
+
+    Parameters
+    ----------
+    x : ndarray, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m (only ``q_a`` is used) (float64, contiguous).
+    p : ndarray, shape (6 + 4 n_c,)
+        Model parameters, :func:`pack_robot`.
+    out : ndarray, shape (N+2, N+2)
+        Receives ``M``: kg m^2 in the angular block, kg in the CM block.
+    """
     n = x.shape[0] - 2
     m, l, J = p[0], p[1], p[2]
     th = np.empty(n)
@@ -421,7 +462,21 @@ def mass_matrix_kernel(x, p, out):
 
 @kernel
 def bias_kernel(x, xdot, p, W, h):
-    """``h = C(x, xdot) xdot + tau_f`` (eq. 11, 18) into ``h`` (N+2,)."""
+    """``h = C(x, xdot) xdot + tau_f`` (eq. 11, 18) into ``h`` (N+2,).
+
+    Parameters
+    ----------
+    x : ndarray, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m (float64, contiguous).
+    xdot : ndarray, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    p : ndarray, shape (6 + 4 n_c,)
+        Model parameters, :func:`pack_robot`.
+    W : ndarray, shape (N_WORK, N+2)
+        Scratch, :func:`make_work`; overwritten.
+    h : ndarray, shape (N+2,)
+        Receives ``h``: N m for the N angular entries, N for ``p_x``, ``p_y``.
+    """
     n = x.shape[0] - 2
     _bias(x, 0, xdot, 0, n, p, W)
     for i in range(n + 2):
@@ -430,7 +485,23 @@ def bias_kernel(x, xdot, p, W, h):
 
 @kernel
 def forward_dynamics_kernel(x, xdot, tau, p, W, xddot):
-    """``x_ddot = M^{-1}(B tau - h)`` (eq. 11) into ``xddot`` (N+2,); O(N), see :func:`_fd`."""
+    """``x_ddot = M^{-1}(B tau - h)`` (eq. 11) into ``xddot`` (N+2,); O(N), see :func:`_fd`.
+
+    Parameters
+    ----------
+    x : ndarray, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m (float64, contiguous).
+    xdot : ndarray, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    tau : ndarray, shape (N-1,)
+        Joint torques, N m.
+    p : ndarray, shape (6 + 4 n_c,)
+        Model parameters, :func:`pack_robot`.
+    W : ndarray, shape (N_WORK, N+2)
+        Scratch, :func:`make_work`; overwritten.
+    xddot : ndarray, shape (N+2,)
+        Receives ``x_ddot``, rad/s^2 and m/s^2.
+    """
     n = x.shape[0] - 2
     for i in range(n - 1):
         W[_TAU, i] = tau[i]
@@ -439,7 +510,28 @@ def forward_dynamics_kernel(x, xdot, tau, p, W, xddot):
 
 @kernel
 def partial_linearization_kernel(x, xdot, p, W, beta):
-    """``(f_theta, f_x, f_y)`` (returned) and ``beta`` (into ``beta``, N-1) of eq. (26)-(30)."""
+    """``(f_theta, f_x, f_y)`` (returned) and ``beta`` (into ``beta``, N-1) of eq. (26)-(30).
+
+    Parameters
+    ----------
+    x : ndarray, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m (float64, contiguous).
+    xdot : ndarray, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    p : ndarray, shape (6 + 4 n_c,)
+        Model parameters, :func:`pack_robot`.
+    W : ndarray, shape (N_WORK, N+2)
+        Scratch, :func:`make_work`; overwritten.
+    beta : ndarray, shape (N-1,)
+        Receives ``beta_i(q_a)`` of eq. (28), dimensionless (negative).
+
+    Returns
+    -------
+    f_theta : float
+        Head-angle drift of eq. (28), rad/s^2.
+    f_x, f_y : float
+        CM accelerations of eq. (29)-(30), m/s^2.
+    """
     n = x.shape[0] - 2
     f_theta, f_x, f_y = _pl(x, 0, xdot, 0, n, p, W)
     for i in range(n - 1):
@@ -449,7 +541,23 @@ def partial_linearization_kernel(x, xdot, p, W, beta):
 
 @kernel
 def linearizing_torque_kernel(x, xdot, vartheta, p, W, tau):
-    """Joint torques of eq. (24) giving ``q_a_ddot = vartheta`` into ``tau`` (N-1,)."""
+    """Joint torques of eq. (24) giving ``q_a_ddot = vartheta`` into ``tau`` (N-1,).
+
+    Parameters
+    ----------
+    x : ndarray, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m (float64, contiguous).
+    xdot : ndarray, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    vartheta : ndarray, shape (N-1,)
+        Commanded joint accelerations (eq. 25), rad/s^2.
+    p : ndarray, shape (6 + 4 n_c,)
+        Model parameters, :func:`pack_robot`.
+    W : ndarray, shape (N_WORK, N+2)
+        Scratch, :func:`make_work`; overwritten.
+    tau : ndarray, shape (N-1,)
+        Receives the joint torques, N m.
+    """
     n = x.shape[0] - 2
     _pl(x, 0, xdot, 0, n, p, W)
     for i in range(n - 1):
@@ -480,20 +588,59 @@ class FastModel:
         return np.ascontiguousarray(self.robot.check_state(x, name), dtype=np.float64)
 
     def mass_matrix(self, x) -> np.ndarray:
-        """``M(q_a)`` (eq. 11), shape (N+2, N+2)."""
+        """``M(q_a)`` (eq. 11), shape (N+2, N+2).
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+
+        Returns
+        -------
+        ndarray, shape (N+2, N+2)
+            kg m^2 in the angular block, kg in the CM block.
+        """
         n = self.n_links
         out = np.empty((n + 2, n + 2))
         mass_matrix_kernel(self._state(x), self.params, out)
         return out
 
     def bias_forces(self, x, xdot) -> np.ndarray:
-        """``h = C xdot + tau_f`` (eq. 11, 18), shape (N+2,)."""
+        """``h = C xdot + tau_f`` (eq. 11, 18), shape (N+2,).
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+
+        Returns
+        -------
+        ndarray, shape (N+2,)
+            N m for the N angular entries, N for ``p_x``, ``p_y``.
+        """
         h = np.empty(self.n_links + 2)
         bias_kernel(self._state(x), self._state(xdot, "xdot"), self.params, self._work, h)
         return h
 
     def forward_dynamics(self, x, xdot, tau) -> np.ndarray:
-        """``xddot`` for joint torques ``tau`` (N-1,) (eq. 11), shape (N+2,)."""
+        """``xddot`` for joint torques ``tau`` (N-1,) (eq. 11), shape (N+2,).
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+        tau : array_like, shape (N-1,)
+            Joint torques, N m.
+
+        Returns
+        -------
+        ndarray, shape (N+2,)
+            ``xddot``, rad/s^2 and m/s^2.
+        """
         n = self.n_links
         tau = np.ascontiguousarray(tau, dtype=np.float64)
         if tau.shape != (n - 1,):
@@ -503,7 +650,19 @@ class FastModel:
         return out
 
     def partial_linearization(self, x, xdot) -> PartialLinearization:
-        """``(f_theta, f_x, f_y, beta)`` of eq. (26)-(30)."""
+        """``(f_theta, f_x, f_y, beta)`` of eq. (26)-(30).
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+
+        Returns
+        -------
+        PartialLinearization
+        """
         n = self.n_links
         beta = np.empty(n - 1)
         x, xdot = self._state(x), self._state(xdot, "xdot")
@@ -511,7 +670,22 @@ class FastModel:
         return PartialLinearization(float(ft), float(fx), float(fy), beta)
 
     def linearizing_torque(self, x, xdot, vartheta) -> np.ndarray:
-        """Joint torques of eq. (24) giving ``q_a_ddot = vartheta``, shape (N-1,)."""
+        """Joint torques of eq. (24) giving ``q_a_ddot = vartheta``, shape (N-1,).
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+        vartheta : array_like, shape (N-1,)
+            Commanded joint accelerations (eq. 25), rad/s^2.
+
+        Returns
+        -------
+        ndarray, shape (N-1,)
+            N m.
+        """
         n = self.n_links
         vartheta = np.ascontiguousarray(vartheta, dtype=np.float64)
         if vartheta.shape != (n - 1,):
