@@ -110,7 +110,17 @@ def why_not(plant, controller, options=None) -> str | None:
 
 
 def supports_controller(controller) -> bool:
-    """True when the compiled engine can run ``controller`` (see :func:`why_not`)."""
+    """True when the compiled engine can run ``controller`` (see :func:`why_not`).
+
+    Parameters
+    ----------
+    controller : Controller
+        Checked on a plant equal to its own model, with DOP853.
+
+    Returns
+    -------
+    bool
+    """
     return why_not(controller.model, controller) is None
 
 
@@ -141,11 +151,38 @@ class CompiledLoop:
         self.n_states = 2 * (plant.n_links + 2) + len(controller.state_names)
 
     def rhs_into(self, t, s, out) -> int:
-        """``out = s'``; returns the status code (0 = fine)."""
+        """``out = s'``; returns the status code (0 = fine).
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        s : ndarray, shape (n_states,)
+            Closed-loop state ``[x, xdot, z]`` (float64, contiguous).
+        out : ndarray, shape (n_states,)
+            Receives ``s'`` (NaN where the status is nonzero).
+
+        Returns
+        -------
+        int
+            A status code of :mod:`.loop` (``STATUS_NAMES`` maps it to a status).
+        """
         return closed_loop_rhs(float(t), s, self.pp, self.pc, self.C, self.P, self.work, self.D, out)
 
     def rhs(self, t, s) -> np.ndarray:
-        """``s'`` as a new array (NaN where the status is nonzero)."""
+        """``s'`` as a new array (NaN where the status is nonzero).
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        s : array_like, shape (n_states,)
+            Closed-loop state ``[x, xdot, z]``.
+
+        Returns
+        -------
+        ndarray, shape (n_states,)
+        """
         out = np.empty(self.n_states)
         self.rhs_into(t, np.ascontiguousarray(s, dtype=np.float64), out)
         return out
@@ -158,9 +195,35 @@ class CompiledLoop:
         physical envelope); returning a ``(k, status, message)`` stops the run keeping the first
         ``k`` samples. Ctrl-C between chunks stops it too (status ``"interrupted"``).
 
+        Parameters
+        ----------
+        s0 : array_like, shape (n_states,)
+            Initial closed-loop state ``[x0, xdot0, z0]``.
+        t_final : float
+            End time, s.
+        t_eval : array_like, shape (T,)
+            Increasing sample times in ``[0, t_final]``, s (e.g. :func:`sample_grid`).
+        rtol, atol : float
+            Tolerances of the step-size control (``rtol`` at least 100 machine epsilons).
+        max_step : float
+            Largest step, s.
+        max_steps : int
+            Accepted steps per compiled chunk.
+        after_chunk : callable, optional
+            ``after_chunk(t_reached, n_samples, samples) -> (k, status, message) or None``.
+
         Returns
         -------
-        t : (T,) ; S : (T, n) ; status : str ; message : str ; info : dict
+        t : ndarray, shape (k,)
+            The sample times reached, s.
+        S : ndarray, shape (k, n_states)
+            The states at ``t``.
+        status : str
+            A :class:`snakepath.sim.Status` value (``STATUS_NAMES``) or ``"interrupted"``.
+        message : str
+            Why the run ended, one line.
+        info : dict
+            ``nfev``, ``n_steps`` (accepted), ``n_rejected``.
         """
         s0 = np.ascontiguousarray(s0, dtype=np.float64)
         if s0.shape != (self.n_states,):
@@ -212,7 +275,32 @@ class CompiledLoop:
         return f"solver failed at t = {stats[0]:.6g} s: step size too small"
 
     def outputs(self, t, S):
-        """``(tau, y, ydot, cross_track, los_angle, path_s, v_ref)`` at every sample."""
+        """``(tau, y, ydot, cross_track, los_angle, path_s, v_ref)`` at every sample.
+
+        Parameters
+        ----------
+        t : array_like, shape (T,)
+            Sample times, s.
+        S : ndarray, shape (T, n_states)
+            Closed-loop states at ``t``.
+
+        Returns
+        -------
+        tau : ndarray, shape (T, N-1)
+            Joint torques, N m.
+        y, ydot : ndarray, shape (T, N)
+            Constraint errors (eq. 47) and their rates (eq. 49), rad and rad/s.
+        cross_track : ndarray, shape (T,)
+            Signed distance of the CM from the path, m.
+        los_angle : ndarray, shape (T,)
+            Guidance angle (eq. 44 or integral LOS), rad.
+        path_s : ndarray, shape (T,)
+            Arc length of the CM's projection on the path, m.
+        v_ref : ndarray, shape (T,)
+            Commanded speed, m/s (0 without a speed loop).
+
+        Rows where the controller is undefined or the state not finite are NaN.
+        """
         T, n = len(t), self.n_links
         tau, y, ydot = np.empty((T, n - 1)), np.empty((T, n)), np.empty((T, n))
         e, los, path_s, v_ref = np.empty(T), np.empty(T), np.empty(T), np.empty(T)

@@ -49,7 +49,23 @@ T_REACHED, H_ABS, STARTED, NFEV, N_ACCEPTED, N_REJECTED, T_FLAGGED, K_OUT = rang
 
 
 def rhs(t, y, p1, p2, p3, p4, work, D, out):  # pragma: no cover - replaced by make_integrator
-    """Placeholder for the right-hand side that :func:`make_integrator` binds."""
+    """Placeholder for the right-hand side that :func:`make_integrator` binds.
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    y : ndarray, shape (n,)
+        State.
+    p1, p2, p3, p4 : ndarray
+        Parameter arrays, passed through (the closed loop's ``pp, pc, C, P``).
+    work : ndarray
+        Scratch array.
+    D : ndarray
+        Diagnostics array.
+    out : ndarray, shape (n,)
+        Receives ``y'``.
+    """
     raise NotImplementedError("bind a right-hand side with make_integrator(rhs)")
 
 
@@ -266,7 +282,23 @@ _INTEGRATORS: dict = {}
 
 def make_integrator(rhs, name: str | None = None):
     """The chunked DOP853 of this module compiled for the compiled right-hand side ``rhs``
-    (see the module docstring for the signatures); one per ``rhs``, cached on disk."""
+    (see the module docstring for the signatures); one per ``rhs``, cached on disk.
+
+    Parameters
+    ----------
+    rhs : numba dispatcher
+        A :func:`~snakepath._jit.kernel` ``rhs(t, y, p1, p2, p3, p4, work, D, out) -> status``.
+    name : str, optional
+        Key and name of the compiled stepper (default: ``rhs``'s function name).
+
+    Returns
+    -------
+    numba dispatcher
+        ``step(p1, p2, p3, p4, work, D, y, f, stats, t_final, t_eval, samples, rtol, atol,
+        max_step, max_steps) -> (status, k_out)``: at most ``max_steps`` accepted steps,
+        ``y``, ``f`` and ``stats`` (shape (N_STATS,)) updated in place, ``samples[k]`` filled
+        at ``t_eval[k]``.
+    """
     key = name or rhs.py_func.__name__
     if key not in _INTEGRATORS:
         glob = dict(globals())
@@ -281,7 +313,20 @@ def make_integrator(rhs, name: str | None = None):
 
 
 def sample_grid(t_final: float, sample_dt: float) -> np.ndarray:
-    """The uniform output grid of :func:`snakepath.sim.integrate`: ``k dt`` plus ``t_final``."""
+    """The uniform output grid of :func:`snakepath.sim.integrate`: ``k dt`` plus ``t_final``.
+
+    Parameters
+    ----------
+    t_final : float
+        End time, s.
+    sample_dt : float
+        Spacing, s.
+
+    Returns
+    -------
+    ndarray, shape (T,)
+        ``0, dt, 2 dt, ...`` up to ``t_final``, with ``t_final`` appended when it is off the grid.
+    """
     n_samples = int(math.floor(t_final / sample_dt + 1e-9)) + 1
     t_grid = np.arange(n_samples) * sample_dt
     if t_grid[-1] < t_final - 1e-12:

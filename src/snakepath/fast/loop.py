@@ -40,7 +40,22 @@ N_D = K.N_DIAG + 4
 
 @kernel
 def guard(s, nq, limit):
-    """0, ``NOT_FINITE`` or ``TOO_LARGE`` (joint angles and velocities only; see module)."""
+    """0, ``NOT_FINITE`` or ``TOO_LARGE`` (joint angles and velocities only; see module).
+
+    Parameters
+    ----------
+    s : ndarray, shape (2 (N+2) + n_z,)
+        Closed-loop state ``[x, xdot, z]``.
+    nq : int
+        ``N + 2``, the length of ``x``.
+    limit : float
+        Bound on the joint angles (rad) and on every velocity (rad/s, m/s).
+
+    Returns
+    -------
+    int
+        ``OK`` (0), ``NOT_FINITE`` or ``TOO_LARGE``.
+    """
     n = nq - 2
     for i in range(s.shape[0]):
         if not abs(s[i]) < math.inf:
@@ -56,7 +71,36 @@ def guard(s, nq, limit):
 
 @kernel
 def closed_loop_rhs(t, s, pp, pc, C, P, W, D, out):
-    """``out = s'`` of plant + controller; returns a status code (0 = fine; NaN on failure)."""
+    """``out = s'`` of plant + controller; returns a status code (0 = fine; NaN on failure).
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    s : ndarray, shape (2 (N+2) + n_z,)
+        Closed-loop state ``[x, xdot, z]``: ``x = [q_1 .. q_{N-1}, theta_N, p_x, p_y]`` (rad,
+        m), ``xdot`` (rad/s, m/s), ``n_z`` controller states
+        (:func:`snakepath.control.kernels.n_states`).
+    pp, pc : ndarray
+        Packed parameters of the plant and of the controller's model
+        (:func:`~snakepath.model.kernels.pack_robot`).
+    C : ndarray
+        Packed controller (``controller.pack()``, layout in :mod:`snakepath.control.kernels`).
+    P : ndarray
+        Packed path (``path.pack()``, :mod:`snakepath.paths.kernels`).
+    W : ndarray, shape (N_WORK, N+2)
+        Scratch (:func:`~snakepath.model.kernels.make_work`); overwritten.
+    D : ndarray, shape (N_D,)
+        The control law's diagnostics (written), then ``D[D_MAX_STATE]`` (read).
+    out : ndarray, shape (2 (N+2) + n_z,)
+        Receives ``s' = [xdot, xddot (eq. 11), zdot]``, all NaN on failure.
+
+    Returns
+    -------
+    int
+        ``OK``, ``NOT_FINITE``, ``TOO_LARGE``, ``BETA_VANISHED`` (eq. 58 undefined) or
+        ``OFFSET_SINGULAR``.
+    """
     nq = (s.shape[0] - K.n_states(C)) // 2
     n = nq - 2
     st = guard(s, nq, D[D_MAX_STATE])
@@ -84,7 +128,36 @@ def closed_loop_rhs(t, s, pp, pc, C, P, W, D, out):
 @kernel
 def outputs_kernel(t, S, pp, pc, C, P, W, tau, y, ydot, e, los, path_s, v_ref):
     """Controller outputs at every sample ``S[k]`` (the arrays of :class:`snakepath.sim.Result`),
-    NaN where the controller is undefined or the state not finite."""
+    NaN where the controller is undefined or the state not finite.
+
+    Parameters
+    ----------
+    t : ndarray, shape (T,)
+        Sample times, s.
+    S : ndarray, shape (T, 2 (N+2) + n_z)
+        Closed-loop states ``[x, xdot, z]`` at ``t``.
+    pp, pc : ndarray
+        Packed parameters of the plant and of the controller's model
+        (:func:`~snakepath.model.kernels.pack_robot`).
+    C : ndarray
+        Packed controller (``controller.pack()``, layout in :mod:`snakepath.control.kernels`).
+    P : ndarray
+        Packed path (``path.pack()``, :mod:`snakepath.paths.kernels`).
+    W : ndarray, shape (N_WORK, N+2)
+        Scratch (:func:`~snakepath.model.kernels.make_work`); overwritten.
+    tau : ndarray, shape (T, N-1)
+        Receives the joint torques, N m.
+    y, ydot : ndarray, shape (T, N)
+        Receive the constraint errors (eq. 47) and their rates (eq. 49), rad and rad/s.
+    e : ndarray, shape (T,)
+        Receives the cross-track error, m.
+    los : ndarray, shape (T,)
+        Receives the guidance angle (eq. 44 or integral LOS), rad.
+    path_s : ndarray, shape (T,)
+        Receives the arc length of the CM's projection, m.
+    v_ref : ndarray, shape (T,)
+        Receives the commanded speed, m/s.
+    """
     T, nc = S.shape
     nq = (nc - K.n_states(C)) // 2
     n = nq - 2
