@@ -118,6 +118,15 @@ def _arguments(func, skip_first: bool) -> list[str]:
     return names
 
 
+def _constructor_arguments(cls) -> list[str]:
+    """The constructor's arguments; through ``__init__`` when a metaclass's ``__call__``
+    hides them behind ``(*args, **kwargs)`` (the frozen built-in paths)."""
+    names = _arguments(cls, skip_first=False)
+    if names == ["*args", "**kwargs"] and type(cls).__call__ is not type.__call__:
+        names = _arguments(cls.__init__, skip_first=True)
+    return names
+
+
 def _check_function(qualname, func, problems, skip_first=False):
     if not inspect.getdoc(func):
         problems.append(f"{qualname}: no docstring")
@@ -145,7 +154,7 @@ def _check_class(qualname, cls, problems):
         if init is not None or fields:
             doc = ClassDoc(cls, config={"show_class_members": False})
             documented = _documented(doc, "Parameters", "Attributes", "Other Parameters")
-            for name in _arguments(cls, skip_first=False):
+            for name in _constructor_arguments(cls):
                 if name.lstrip("*") not in documented and name not in documented:
                     problems.append(f"{qualname}: constructor argument {name!r} not documented")
     for name, member in vars(cls).items():

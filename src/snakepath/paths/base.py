@@ -27,7 +27,21 @@ from . import kernels
 
 class Projection(NamedTuple):
     """The closest path point to ``p``: arc length ``s``, signed cross-track error ``e`` (m),
-    tangent angle ``gamma`` (rad), curvature ``kappa`` (1/m) and its derivative ``dkappa`` (1/m^2)."""
+    tangent angle ``gamma`` (rad), curvature ``kappa`` (1/m) and its derivative ``dkappa`` (1/m^2).
+
+    Parameters
+    ----------
+    s : float
+        Arc length ``s*`` of the closest point, m.
+    cross_track : float
+        Signed cross-track error ``e = n(s*) . (p - c(s*))``, m (positive to the left).
+    tangent_angle : float
+        Tangent angle ``gamma(s*)``, rad (continuous, not wrapped).
+    curvature : float
+        Signed curvature ``kappa(s*)``, 1/m.
+    dcurvature : float
+        ``d kappa / ds`` at ``s*``, 1/m^2.
+    """
 
     s: float
     cross_track: float
@@ -78,26 +92,99 @@ class Path(ABC):
 
     @abstractmethod
     def point(self, s: float) -> np.ndarray:
-        """Point ``c(s)``, m, shape (2,)."""
+        """Point ``c(s)``, m, shape (2,).
+
+        Parameters
+        ----------
+        s : float
+            Arc length, m.
+
+        Returns
+        -------
+        ndarray, shape (2,)
+            ``(x, y)``, m.
+        """
 
     @abstractmethod
     def tangent_angle(self, s: float) -> float:
-        """Continuous tangent angle ``gamma(s)``, rad."""
+        """Continuous tangent angle ``gamma(s)``, rad.
+
+        Parameters
+        ----------
+        s : float
+            Arc length, m.
+
+        Returns
+        -------
+        float
+            rad.
+        """
 
     @abstractmethod
     def curvature(self, s: float) -> float:
-        """Signed curvature ``kappa(s) = d gamma / ds`` (positive turning left), 1/m."""
+        """Signed curvature ``kappa(s) = d gamma / ds`` (positive turning left), 1/m.
+
+        Parameters
+        ----------
+        s : float
+            Arc length, m.
+
+        Returns
+        -------
+        float
+            1/m.
+        """
 
     def dcurvature(self, s: float) -> float:
-        """``d kappa / ds``, 1/m^2 (zero unless overridden)."""
+        """``d kappa / ds``, 1/m^2 (zero unless overridden).
+
+        Parameters
+        ----------
+        s : float
+            Arc length, m.
+
+        Returns
+        -------
+        float
+            1/m^2.
+        """
         return 0.0
 
     @abstractmethod
     def project(self, p: np.ndarray, s_hint: float | None = None) -> Projection:
-        """Closest point to ``p``; ``s_hint`` keeps the search on the branch tracked so far."""
+        """Closest point to ``p``; ``s_hint`` keeps the search on the branch tracked so far.
+
+        Parameters
+        ----------
+        p : array_like, shape (2,)
+            The point, m (the CM of the robot).
+        s_hint : float, optional
+            Arc length of the branch tracked so far, m; None searches the whole path.
+
+        Returns
+        -------
+        Projection
+        """
 
     def frame(self, s: float) -> tuple[np.ndarray, float, float, float]:
-        """``(point, tangent_angle, curvature, dcurvature)`` at ``s`` in one call."""
+        """``(point, tangent_angle, curvature, dcurvature)`` at ``s`` in one call.
+
+        Parameters
+        ----------
+        s : float
+            Arc length, m.
+
+        Returns
+        -------
+        point : ndarray, shape (2,)
+            ``c(s)``, m.
+        tangent_angle : float
+            ``gamma(s)``, rad.
+        curvature : float
+            ``kappa(s)``, 1/m.
+        dcurvature : float
+            ``d kappa / ds``, 1/m^2.
+        """
         return self.point(s), self.tangent_angle(s), self.curvature(s), self.dcurvature(s)
 
     def _points(self, s_values: np.ndarray) -> np.ndarray:
@@ -105,13 +192,32 @@ class Path(ABC):
         return np.array([self.point(s) for s in s_values])
 
     def sample(self, n: int = 400, s_max: float | None = None) -> np.ndarray:
-        """``n`` points along the path for plotting, shape (n, 2)."""
+        """``n`` points along the path for plotting, shape (n, 2).
+
+        Parameters
+        ----------
+        n : int
+            Number of points, evenly spaced in arc length from ``s = 0``.
+        s_max : float, optional
+            Last arc length of an unbounded path, m (default 10); a bounded path is sampled
+            to its ``length``.
+
+        Returns
+        -------
+        ndarray, shape (n, 2)
+            m.
+        """
         top = self.length if math.isfinite(self.length) else (s_max if s_max is not None else 10.0)
         return self._points(np.linspace(0.0, top, n))
 
     def pack(self) -> np.ndarray:
         """The float array :mod:`snakepath.paths.kernels` reads, shape (n,): a copy of the one
         built with the path (changing it does not change the path).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Header (:func:`~snakepath.paths.kernels.header`) then the kind's own parameters.
 
         Raises
         ------
@@ -129,7 +235,17 @@ class Path(ABC):
 
 def packable(path) -> bool:
     """True when ``path`` is a built-in path whose geometry is the compiled one
-    (:meth:`Path.pack` works), False for a path written in Python."""
+    (:meth:`Path.pack` works), False for a path written in Python.
+
+    Parameters
+    ----------
+    path : object
+        Any object; False unless a :class:`Path`.
+
+    Returns
+    -------
+    bool
+    """
     return isinstance(path, Path) and type(path)._packable
 
 
@@ -217,6 +333,13 @@ class StraightLine(CompiledPath):
     """The line through ``origin`` with direction ``angle`` (rad); the paper's x-axis by default.
 
     ``s`` is measured from ``origin`` and may be negative (the line is unbounded both ways).
+
+    Parameters
+    ----------
+    origin : tuple of float
+        A point of the line, ``s = 0``, m.
+    angle : float
+        Direction of travel, rad.
     """
 
     origin: tuple[float, float] = (0.0, 0.0)
@@ -241,5 +364,21 @@ class StraightLine(CompiledPath):
         )
 
     def sample(self, n=400, s_max=None, s_min=0.0):
+        """``n`` points from ``s_min`` to ``s_max`` for plotting, shape (n, 2).
+
+        Parameters
+        ----------
+        n : int
+            Number of points, evenly spaced.
+        s_max : float, optional
+            Last arc length, m (default 10).
+        s_min : float
+            First arc length, m (may be negative).
+
+        Returns
+        -------
+        ndarray, shape (n, 2)
+            m.
+        """
         top = s_max if s_max is not None else 10.0
         return self._points(np.linspace(s_min, top, n))

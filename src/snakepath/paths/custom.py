@@ -29,6 +29,8 @@ class CustomPath(CubicSplinePath):
         ``curve(u_end) == curve(u_start)`` and the path loops.
     samples : int
         Number of samples of ``curve`` for the fit (>= 8).
+    search_window : float
+        Half-width in ``s`` of the local projection search, m (see :mod:`.finite`).
     """
 
     def __init__(self, curve, u_start=0.0, u_end=1.0, closed=False, samples=1000, search_window=1.0):

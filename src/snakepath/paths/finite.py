@@ -102,6 +102,21 @@ class FinitePath(Path):
         return np.array([x, y]), g, k, dk
 
     def sample(self, n=400, s_max=None):
+        """``n`` points along the path for plotting, shape (n, 2).
+
+        Parameters
+        ----------
+        n : int
+            Number of points, evenly spaced in arc length from ``s = 0``.
+        s_max : float, optional
+            Last arc length of a closed path, m, to draw more than one lap; an open path is
+            sampled to its ``length`` whatever ``s_max``.
+
+        Returns
+        -------
+        ndarray, shape (n, 2)
+            m.
+        """
         top = self.length if s_max is None or not self.closed else max(self.length, s_max)
         return self._points(np.linspace(0.0, top, n))
 
@@ -158,7 +173,21 @@ class FinitePath(Path):
 
 
 def check_points(name: str, points, closed: bool) -> np.ndarray:
-    """``points`` as a finite float array of shape (n, 2), n >= 3 closed or 2 open; else ValueError."""
+    """``points`` as a finite float array of shape (n, 2), n >= 3 closed or 2 open; else ValueError.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the error message.
+    points : array_like, shape (n, 2)
+        Points, m.
+    closed : bool
+        Whether the path through them loops (needs 3 points, not 2).
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+    """
     arr = np.asarray(points, dtype=float)
     need = 3 if closed else 2
     if arr.ndim != 2 or arr.shape[1] != 2 or len(arr) < need:

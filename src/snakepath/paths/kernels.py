@@ -93,7 +93,27 @@ GLOBAL_SAMPLES = 400
 
 
 def header(kind, closed, length, turning, search_window, tracked):
-    """The :data:`HEADER` first entries of ``P``, as a float array."""
+    """The :data:`HEADER` first entries of ``P``, as a float array.
+
+    Parameters
+    ----------
+    kind : int
+        Kind code (:data:`LINE`, :data:`CIRCLE`, :data:`POLYLINE`, :data:`SPLINE`).
+    closed : bool
+        The path loops.
+    length : float
+        Length ``L``, m (``inf`` for the line).
+    turning : float
+        ``gamma(L) - gamma(0)``, rad.
+    search_window : float
+        Half-width of the local projection search, m.
+    tracked : bool
+        The projection needs the hint to stay on a branch.
+
+    Returns
+    -------
+    ndarray, shape (HEADER,)
+    """
     return np.array(
         [kind, 1.0 if closed else 0.0, length, turning, search_window, 1.0 if tracked else 0.0], dtype=float
     )
@@ -102,7 +122,18 @@ def header(kind, closed, length, turning, search_window, tracked):
 # -- small exact helpers ---------------------------------------------------------------------
 @kernel
 def wrap_angle(a):
-    """``a`` wrapped to ``(-pi, pi]``."""
+    """``a`` wrapped to ``(-pi, pi]``.
+
+    Parameters
+    ----------
+    a : float
+        Angle, rad.
+
+    Returns
+    -------
+    float
+        rad.
+    """
     return a - 2 * math.pi * math.floor((a + math.pi) / (2 * math.pi))
 
 
@@ -260,20 +291,71 @@ def _eval(P, s):
 # ``s`` would otherwise compile every function below once more) and call the ones above.
 @kernel
 def path_core(P, s):
-    """``(x, y, gamma, kappa, dkappa)`` of one pass, ``0 <= s <= P[LENGTH]``."""
+    """``(x, y, gamma, kappa, dkappa)`` of one pass, ``0 <= s <= P[LENGTH]``.
+
+    Parameters
+    ----------
+    P : ndarray, shape (n,)
+        Packed path (``path.pack()``, C-contiguous float64; layout in the module docstring).
+    s : float
+        Arc length, m.
+
+    Returns
+    -------
+    x, y : float
+        The point ``c(s)``, m.
+    gamma : float
+        Tangent angle, rad (continuous).
+    kappa : float
+        Signed curvature, 1/m.
+    dkappa : float
+        ``d kappa / ds``, 1/m^2.
+    """
     return _core(P, float(s))
 
 
 @kernel
 def path_eval(P, s):
     """``(x, y, gamma, kappa, dkappa)`` at any arc length ``s`` (m): laps on a closed path,
-    the end tangent past the ends of an open one, the whole line."""
+    the end tangent past the ends of an open one, the whole line.
+
+    Parameters
+    ----------
+    P : ndarray, shape (n,)
+        Packed path (``path.pack()``, C-contiguous float64; layout in the module docstring).
+    s : float
+        Arc length, m.
+
+    Returns
+    -------
+    x, y : float
+        The point ``c(s)``, m.
+    gamma : float
+        Tangent angle, rad (continuous).
+    kappa : float
+        Signed curvature, 1/m.
+    dkappa : float
+        ``d kappa / ds``, 1/m^2.
+    """
     return _eval(P, float(s))
 
 
 @kernel
 def path_eval_many(P, s_values):
-    """:func:`path_eval` at each of ``s_values`` (1-D), rows ``(x, y, gamma, kappa, dkappa)``."""
+    """:func:`path_eval` at each of ``s_values`` (1-D), rows ``(x, y, gamma, kappa, dkappa)``.
+
+    Parameters
+    ----------
+    P : ndarray, shape (n,)
+        Packed path (``path.pack()``, C-contiguous float64; layout in the module docstring).
+    s_values : ndarray, shape (k,)
+        Arc lengths, m (float64).
+
+    Returns
+    -------
+    ndarray, shape (k, 5)
+        ``x, y`` (m), ``gamma`` (rad), ``kappa`` (1/m), ``dkappa`` (1/m^2).
+    """
     out = np.empty((s_values.shape[0], 5))
     for i in range(s_values.shape[0]):
         x, y, g, k, dk = _eval(P, float(s_values[i]))
@@ -418,7 +500,32 @@ def _project(P, px, py, s_hint, use_hint):
 def path_project(P, px, py, s_hint, use_hint):
     """Closest point of the path to ``(px, py)``: ``(s, e, gamma, kappa, dkappa)`` with the
     signed cross-track error ``e = n(s) . (p - c(s))``; ``use_hint`` (true or false) keeps the
-    search local around ``s_hint`` (ignored by the line, whose projection is global)."""
+    search local around ``s_hint`` (ignored by the line, whose projection is global).
+
+    Parameters
+    ----------
+    P : ndarray, shape (n,)
+        Packed path (``path.pack()``, C-contiguous float64; layout in the module docstring).
+    px, py : float
+        The point, m (the robot's CM).
+    s_hint : float
+        Arc length of the branch tracked so far, m (read only with ``use_hint``).
+    use_hint : bool
+        Search ``s_hint +- P[SEARCH_WINDOW]`` only, else the whole path.
+
+    Returns
+    -------
+    s : float
+        Arc length ``s*`` of the closest point, m.
+    e : float
+        Signed cross-track error, m (positive to the left).
+    gamma : float
+        Tangent angle, rad (continuous).
+    kappa : float
+        Signed curvature, 1/m.
+    dkappa : float
+        ``d kappa / ds``, 1/m^2.
+    """
     return _project(P, float(px), float(py), float(s_hint), use_hint != 0)
 
 
@@ -427,7 +534,27 @@ def path_call(P, op, a, b, s_hint, use_hint):
     """The entry point of the Python methods: :func:`path_eval` at ``s = a`` (``op =``
     :data:`OP_EVAL`), :func:`path_core` at ``a`` (:data:`OP_CORE`) or :func:`path_project` of
     ``(a, b)`` (:data:`OP_PROJECT`). Call with ``int, float, float, float, bool`` so that one
-    compiled version serves every path."""
+    compiled version serves every path.
+
+    Parameters
+    ----------
+    P : ndarray, shape (n,)
+        Packed path (``path.pack()``, C-contiguous float64; layout in the module docstring).
+    op : int
+        :data:`OP_EVAL`, :data:`OP_CORE` or :data:`OP_PROJECT`.
+    a, b : float
+        Arc length ``s`` (m; ``b`` unused), or the point ``(px, py)`` to project (m).
+    s_hint : float
+        Arc length of the tracked branch, m (:data:`OP_PROJECT` with ``use_hint``).
+    use_hint : bool
+        See :func:`path_project`.
+
+    Returns
+    -------
+    tuple of 5 float
+        ``(x, y, gamma, kappa, dkappa)``, or ``(s, e, gamma, kappa, dkappa)`` for
+        :data:`OP_PROJECT`.
+    """
     if op == OP_EVAL:
         return _eval(P, a)
     if op == OP_CORE:
