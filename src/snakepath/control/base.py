@@ -57,17 +57,61 @@ class Controller(ABC):
 
     @abstractmethod
     def initial_state(self, x0: np.ndarray, xdot0: np.ndarray) -> np.ndarray:
-        """Controller states at ``t = 0`` for the plant state ``(x0, xdot0)``."""
+        """Controller states at ``t = 0`` for the plant state ``(x0, xdot0)``.
+
+        Parameters
+        ----------
+        x0 : ndarray, shape (N+2,)
+            Initial plant state ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot0 : ndarray, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+
+        Returns
+        -------
+        ndarray, shape (n_states,)
+            ``z0``, in the order of :attr:`state_names`.
+        """
 
     @abstractmethod
     def evaluate(self, t: float, x: np.ndarray, xdot: np.ndarray, z: np.ndarray) -> ControlOutput:
-        """Torques, state derivatives and diagnostics at one instant."""
+        """Torques, state derivatives and diagnostics at one instant.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        x : ndarray, shape (N+2,)
+            Plant state ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : ndarray, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+        z : ndarray, shape (n_states,)
+            Controller states.
+
+        Returns
+        -------
+        ControlOutput
+
+        Raises
+        ------
+        ControllerError
+            Where the control law is undefined.
+        """
 
 
 def check_packed(obj, packed: tuple[str, ...], not_packed: tuple[str, ...] = ()) -> None:
     """Raise ``TypeError`` when a dataclass field of ``obj`` is neither packed nor declared as
     not affecting the dynamics, so that a new field can never be silently ignored by the
-    kernels (``pack()`` calls this first)."""
+    kernels (``pack()`` calls this first).
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        The parameter object being packed.
+    packed : tuple of str
+        The fields ``pack()`` writes into the packed array.
+    not_packed : tuple of str
+        The fields declared as not affecting the dynamics.
+    """
     names = {f.name for f in dataclasses.fields(obj)}
     unknown = sorted(names - set(packed) - set(not_packed))
     if unknown:

@@ -42,7 +42,15 @@ from .speed import SpeedRegulator
 
 @dataclass(frozen=True)
 class JointPDGains:
-    """Computed-torque PD gains ``k_p``, ``k_d`` of the joint tracking (as (52))."""
+    """Computed-torque PD gains ``k_p``, ``k_d`` of the joint tracking (as (52)).
+
+    Parameters
+    ----------
+    kp : float
+        ``k_p`` > 0, 1/s^2.
+    kd : float
+        ``k_d`` > 0, 1/s.
+    """
 
     kp: float = 5.0
     kd: float = 4.0
@@ -127,6 +135,8 @@ class ClassicLOSController(OpenLoopGait):
 
     Parameters
     ----------
+    model, gait, gains, guidance, speed, path_tracking_gain
+        As for :class:`OpenLoopGait`.
     heading_gain : float
         ``k_theta`` (dimensionless, rad of offset per rad of heading error); positive steers
         towards the path (see the module docstring). Default 0.2.

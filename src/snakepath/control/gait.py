@@ -24,7 +24,7 @@ class Serpenoid:
     amplitude : float
         ``alpha``, rad.
     frequency : float
-        ``omega = eta_dot``, rad/s (the paper's ``eta = 80 pi t / 180``: 80 deg/s, READING-NOTES 7).
+        ``omega = eta_dot``, rad/s (the paper's ``eta = 80 pi t / 180``, Section V: 80 deg/s).
     phase_shift : float
         ``delta``, rad.
     """
@@ -44,12 +44,51 @@ class Serpenoid:
         return 2 * math.pi / abs(self.frequency) if self.frequency else math.inf
 
     def phases(self, n_joints: int, eta: float) -> np.ndarray:
+        """The joints' phases ``eta + (i-1) delta``, rad, shape (N-1,).
+
+        Parameters
+        ----------
+        n_joints : int
+            Number of joints N-1.
+        eta : float
+            Gait phase, rad.
+
+        Returns
+        -------
+        ndarray, shape (n_joints,)
+        """
         return eta + self.phase_shift * np.arange(n_joints)
 
     def value(self, n_joints: int, eta: float) -> np.ndarray:
-        """``S_i``, rad, shape (N-1,)."""
+        """``S_i``, rad, shape (N-1,).
+
+        Parameters
+        ----------
+        n_joints : int
+            Number of joints N-1.
+        eta : float
+            Gait phase, rad.
+
+        Returns
+        -------
+        ndarray, shape (n_joints,)
+            ``S_i(eta)`` of eq. (43) (without ``phi_0``), rad.
+        """
         return self.amplitude * np.sin(self.phases(n_joints, eta))
 
     def d_eta(self, n_joints: int, eta: float) -> np.ndarray:
-        """``dS_i / d eta``."""
+        """``dS_i / d eta``.
+
+        Parameters
+        ----------
+        n_joints : int
+            Number of joints N-1.
+        eta : float
+            Gait phase, rad.
+
+        Returns
+        -------
+        ndarray, shape (n_joints,)
+            ``alpha cos(eta + (i-1) delta)``, rad per rad of phase.
+        """
         return self.amplitude * np.cos(self.phases(n_joints, eta))

@@ -20,6 +20,19 @@ class LOSReference(NamedTuple):
 
     ``path_rate`` is ``s_dot = t.p_dot / (1 - kappa e)`` (the speed of the projection along the
     path, m/s); ``state_rate`` the derivatives of the guidance's own states (empty for plain LOS).
+
+    Parameters
+    ----------
+    angle : float
+        ``Phi_N`` (eq. 44 or integral LOS), rad, on no particular branch.
+    rate, acceleration : float
+        Its first and second time derivatives, rad/s and rad/s^2.
+    projection : Projection
+        The CM's closest path point.
+    path_rate : float
+        ``s_dot``, m/s.
+    state_rate : tuple of float
+        Derivatives of the guidance's own states.
     """
 
     angle: float
@@ -65,13 +78,43 @@ class LOSGuidance:
         return C
 
     def angle(self, p, s_hint=None, state=None) -> tuple[float, Projection]:
-        """LOS angle at the CM position ``p`` and the projection it came from."""
+        """LOS angle at the CM position ``p`` and the projection it came from.
+
+        Parameters
+        ----------
+        p : array_like, shape (2,)
+            CM position, m.
+        s_hint : float, optional
+            Arc length of the tracked branch, m (:meth:`Path.project`).
+        state : array_like, optional
+            The guidance's own states (``[los_integral]`` for integral LOS).
+
+        Returns
+        -------
+        angle : float
+            ``Phi_N``, rad.
+        projection : Projection
+        """
         ref = self.reference(p, np.zeros(2), np.zeros(2), s_hint=s_hint, state=state)
         return ref.angle, ref.projection
 
     def reference(self, p, pdot, pddot, s_hint=None, state=None) -> LOSReference:
         """LOS angle with exact first and second time derivatives
-        (:func:`~snakepath.control.kernels.guidance_terms`)."""
+        (:func:`~snakepath.control.kernels.guidance_terms`).
+
+        Parameters
+        ----------
+        p, pdot, pddot : array_like, shape (2,)
+            CM position, velocity and acceleration, m, m/s, m/s^2.
+        s_hint : float, optional
+            Arc length of the tracked branch, m (:meth:`Path.project`).
+        state : array_like, optional
+            The guidance's own states (``[los_integral]`` for integral LOS).
+
+        Returns
+        -------
+        LOSReference
+        """
         from .kernels import guidance_terms
 
         proj = self.path.project(np.asarray(p, dtype=float), s_hint)
@@ -91,6 +134,13 @@ class ReferenceFilter:
 
     ``Omega_dot = [[0, 1], [-wn^2, -2 zeta wn]] Omega + [0, wn^2] Phi_N``; the controller uses
     ``Omega_1`` as the reference and ``Omega_2, Omega_2_dot`` as its derivatives.
+
+    Parameters
+    ----------
+    natural_frequency : float
+        ``omega_n`` > 0, rad/s (the paper's 0.8).
+    damping : float
+        ``psi_f`` > 0 (the paper's 0.8).
     """
 
     natural_frequency: float = 0.8

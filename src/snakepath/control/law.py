@@ -38,6 +38,42 @@ def pack_parts(kind, gait, kp, kd, guidance, speed, path_tracking_gain, *, kp_he
     Raises :class:`~snakepath.control.base.UnsupportedByKernels` for a part the kernels cannot
     represent (a subclass with behaviour of its own), and ``TypeError`` for a field that is
     neither packed nor declared as not affecting the dynamics.
+
+    Parameters
+    ----------
+    kind : int
+        ``VHC``, ``CLASSIC_LOS`` or ``OPEN_LOOP`` of :mod:`.kernels`.
+    gait : Serpenoid
+        Joint constraints (43).
+    kp, kd : float
+        Joint gains of (52), 1/s^2 and 1/s.
+    guidance : LOSGuidance
+        LOS (44) or integral LOS, with its path.
+    speed : SpeedRegulator or None
+        Speed loop on the gait frequency (None: constant ``omega``).
+    path_tracking_gain : float
+        ``k_s`` of the tracked arc length, 1/s.
+    kp_head, kd_head : float
+        Head gains ``k_{p,theta_N}``, ``k_{d,theta_N}`` of (58), 1/s^2 and 1/s (VHC only).
+    reference_filter : ReferenceFilter, optional
+        Filter (62) (VHC only).
+    head_mode : float
+        0 filtered head reference (the paper), 1 exact.
+    beta_tolerance : float
+        ``|sum beta|`` below which (58) is undefined.
+    heading_gain : float
+        ``k_theta`` of the classic LOS baseline.
+    swing : HeadSwing, optional
+        Fourier series ``H(eta)`` added to the head reference (head-swing VHC).
+    dob_gain : float
+        Bandwidth ``L`` of the disturbance observer, 1/s (0: none; robust VHC).
+    n_links : int
+        N, the observer's number of states (with ``dob_gain > 0``).
+
+    Returns
+    -------
+    ndarray, shape (HEADER + 2 n_harmonics + 2 n_steps,)
+        float64, finite.
     """
     for part, cls in ((gait, Serpenoid), (speed, SpeedRegulator), (reference_filter, ReferenceFilter)):
         if part is not None and type(part) is not cls:
@@ -95,6 +131,19 @@ class KernelController(Controller):
     """
 
     def pack(self) -> np.ndarray:  # pragma: no cover - abstract
+        """The parameters as the float array ``C`` of :mod:`snakepath.control.kernels`.
+
+        Returns
+        -------
+        ndarray
+            A new float64 array (:func:`pack_parts`); :attr:`packed` is the cached, read-only
+            one.
+
+        Raises
+        ------
+        UnsupportedByKernels
+            For a part the kernels cannot represent.
+        """
         raise NotImplementedError
 
     @functools.cached_property
@@ -106,7 +155,18 @@ class KernelController(Controller):
 
     def replace(self, **changes):
         """A copy with ``changes``; every design step (e.g. a head swing, a designed filter) is
-        re-derived from the new parameters."""
+        re-derived from the new parameters.
+
+        Parameters
+        ----------
+        **changes
+            New values of dataclass fields, by name.
+
+        Returns
+        -------
+        KernelController
+            Of the same class.
+        """
         return dataclasses.replace(self, **changes)
 
     # -- state layout ---------------------------------------------------------------------
@@ -144,7 +204,20 @@ class KernelController(Controller):
     def initial_state(self, x0, xdot0):
         """Controller states at ``t = 0``: offset and gait phase zero, the reference filter at
         rest on the initial LOS angle (taken on the branch nearest the head angle), the arc
-        length from a global projection, the speed loop at rest at its first command."""
+        length from a global projection, the speed loop at rest at its first command.
+
+        Parameters
+        ----------
+        x0 : array_like, shape (N+2,)
+            Initial plant state ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot0 : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+
+        Returns
+        -------
+        ndarray, shape (n_states,)
+            ``z0``, in the order of :attr:`state_names`.
+        """
         x0 = np.asarray(x0, dtype=float)
         xdot0 = np.asarray(xdot0, dtype=float)
         n = self.model.n_links
@@ -168,7 +241,19 @@ class KernelController(Controller):
         return z
 
     def project(self, x, z):
-        """Projection of the CM of ``x`` on the path, from the tracked arc length in ``z``."""
+        """Projection of the CM of ``x`` on the path, from the tracked arc length in ``z``.
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            Plant state; ``x[N:N+2]`` is the CM, m.
+        z : array_like, shape (n_states,)
+            Controller states (the hint ``path_s`` when the path is tracked).
+
+        Returns
+        -------
+        Projection
+        """
         n = self.model.n_links
         i = K.hint_index(self.packed)
         return self.guidance.path.project(
@@ -202,6 +287,21 @@ class KernelController(Controller):
 
 
 def finite_positive(name, value, *, allow_zero=False):
+    """``value`` as a float, or ``ValueError`` naming ``name`` when it is not finite and > 0.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name, for the message.
+    value : float
+        The value to check.
+    allow_zero : bool
+        Accept 0 too.
+
+    Returns
+    -------
+    float
+    """
     value = float(value)
     if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
         raise ValueError(f"{name} must be finite and {'>= 0' if allow_zero else '> 0'} (got {value})")

@@ -44,7 +44,19 @@ HEAD_REFERENCES = ("filtered", "exact")
 
 @dataclass(frozen=True)
 class VHCGains:
-    """``k_p, k_d`` of the joint law (52) and ``k_{p,theta_N}, k_{d,theta_N}`` of (58)-(59)."""
+    """``k_p, k_d`` of the joint law (52) and ``k_{p,theta_N}, k_{d,theta_N}`` of (58)-(59).
+
+    Parameters
+    ----------
+    kp : float
+        ``k_p`` > 0, 1/s^2.
+    kd : float
+        ``k_d`` > 0, 1/s.
+    kp_head : float
+        ``k_{p,theta_N}`` > 0, 1/s^2.
+    kd_head : float
+        ``k_{d,theta_N}`` > 0, 1/s.
+    """
 
     kp: float = 5.0
     kd: float = 4.0
