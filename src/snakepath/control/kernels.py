@@ -90,13 +90,34 @@ TWO_PI = 2.0 * math.pi
 
 @kernel
 def n_base_states(C):
-    """Controller states before the optional ones: 5 (VHC) or 1 (baselines)."""
+    """Controller states before the optional ones: 5 (VHC) or 1 (baselines).
+
+    Parameters
+    ----------
+    C : ndarray
+        Packed controller (layout in the module docstring).
+
+    Returns
+    -------
+    int
+    """
     return 5 if C[KIND] == VHC else 1
 
 
 @kernel
 def n_states(C):
-    """Number of controller states ``len(z)`` for the packed controller ``C``."""
+    """Number of controller states ``len(z)`` for the packed controller ``C``.
+
+    Parameters
+    ----------
+    C : ndarray
+        Packed controller (layout in the module docstring).
+
+    Returns
+    -------
+    int
+        ``n_z``.
+    """
     n = n_base_states(C)
     if C[TRACKED] != 0.0:
         n += 1
@@ -110,7 +131,17 @@ def n_states(C):
 
 @kernel
 def hint_index(C):
-    """Index in ``z`` of the tracked arc length ``s_hat`` (the projection's hint), or -1."""
+    """Index in ``z`` of the tracked arc length ``s_hat`` (the projection's hint), or -1.
+
+    Parameters
+    ----------
+    C : ndarray
+        Packed controller (layout in the module docstring).
+
+    Returns
+    -------
+    int
+    """
     return n_base_states(C) if C[TRACKED] != 0.0 else -1
 
 
@@ -122,7 +153,20 @@ def _branch(angle, anchor):
 
 @kernel
 def speed_reference(t, C):
-    """``v_ref(t)`` of the speed loop's steps (each value holds from its time on), m/s."""
+    """``v_ref(t)`` of the speed loop's steps (each value holds from its time on), m/s.
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    C : ndarray
+        Packed controller (layout in the module docstring).
+
+    Returns
+    -------
+    float
+        m/s.
+    """
     first = HEADER + 2 * int(C[N_HARM])
     k = int(C[N_STEPS])
     v = C[first + 1]
@@ -136,7 +180,30 @@ def speed_reference(t, C):
 
 @kernel
 def speed_command(t, C, lp2, integral):
-    """``(v_ref, error, raw, omega_cmd)`` of the speed loop's PI law with feed-forward."""
+    """``(v_ref, error, raw, omega_cmd)`` of the speed loop's PI law with feed-forward.
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    C : ndarray
+        Packed controller (layout in the module docstring).
+    lp2 : float
+        The filtered speed along the path, m/s.
+    integral : float
+        The integral of the speed error, m.
+
+    Returns
+    -------
+    v_ref : float
+        The command, m/s.
+    error : float
+        ``v_ref - lp2``, m/s.
+    raw : float
+        The unclipped frequency command, rad/s.
+    omega_cmd : float
+        ``raw`` clipped to ``[OMEGA_MIN, OMEGA_MAX]``, rad/s.
+    """
     v_ref = speed_reference(t, C)
     error = v_ref - lp2
     raw = v_ref / C[SPEED_PER_OMEGA] + C[V_KP] * error + C[V_KI] * integral
@@ -157,6 +224,30 @@ def guidance_terms(C, proj, vx, vy, f_x, f_y, y_int):
     acceleration neglected.
 
     Returns ``(Phi_N, Phi_N', Phi_N'', s', y_int')`` (the angle not yet on any branch).
+
+    Parameters
+    ----------
+    C : ndarray
+        Packed controller (layout in the module docstring).
+    proj : tuple of 5 float
+        ``(s*, e, gamma, kappa, kappa')`` of the CM on the path (m, m, rad, 1/m, 1/m^2).
+    vx, vy : float
+        CM velocity, m/s.
+    f_x, f_y : float
+        CM acceleration (eq. 29-30), m/s^2.
+    y_int : float
+        The integral LOS state, m (unused by plain LOS).
+
+    Returns
+    -------
+    phi_n : float
+        ``Phi_N``, rad.
+    rate, acc : float
+        ``Phi_N'`` and ``Phi_N''``, rad/s and rad/s^2.
+    sdot : float
+        ``s'``, m/s.
+    ydot_int : float
+        ``y_int'``, m/s (0 for plain LOS).
     """
     s_star, e, gam, kap, dkap = proj
     ct, st_ = math.cos(gam), math.sin(gam)
@@ -201,6 +292,32 @@ def speed_terms(t, C, lp1, lp2, integral, omega, speed):
     is clipped and the error pushes further out; ``omega' = (omega_cmd - omega) / OMEGA_TIME``.
 
     Returns ``(omega', v_ref, lp1', lp2', integral')``.
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    C : ndarray
+        Packed controller (layout in the module docstring).
+    lp1, lp2 : float
+        The two filtered speeds, m/s.
+    integral : float
+        The integral of the speed error, m.
+    omega : float
+        The gait frequency, rad/s.
+    speed : float
+        The measured speed along the path ``s'``, m/s.
+
+    Returns
+    -------
+    domega : float
+        ``omega'``, rad/s^2.
+    v_ref : float
+        m/s.
+    dlp1, dlp2 : float
+        The filters' rates, m/s^2.
+    dintegral : float
+        The integral's rate, m/s (0 while winding out).
     """
     v_ref, error, raw, cmd = speed_command(t, C, lp2, integral)
     winding_out = (raw > C[OMEGA_MAX] and error > 0) or (raw < C[OMEGA_MIN] and error < 0)
@@ -211,7 +328,20 @@ def speed_terms(t, C, lp1, lp2, integral, omega, speed):
 
 @kernel
 def head_swing(C, eta):
-    """``H(eta), dH/deta, d2H/deta2`` of the packed Fourier series (zero without one)."""
+    """``H(eta), dH/deta, d2H/deta2`` of the packed Fourier series (zero without one).
+
+    Parameters
+    ----------
+    C : ndarray
+        Packed controller (layout in the module docstring).
+    eta : float
+        Gait phase, rad.
+
+    Returns
+    -------
+    h, dh, ddh : float
+        ``H`` (rad) and its first and second derivatives in ``eta``.
+    """
     nh = int(C[N_HARM])
     h, dh, ddh = C[C0], 0.0, 0.0
     for k in range(1, nh + 1):
@@ -230,18 +360,33 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
     Parameters
     ----------
     t : float
-    s : (2 (N+2) + n_z,) closed-loop state ``[x, xdot, z]``.
-    nq : int, ``N + 2``.
-    C : packed controller.
-    proj : ``(s*, e, gamma, kappa, kappa')`` of the CM on the path.
-    f_theta, f_x, f_y : eq. (26)-(30) of the controller's model; ``beta`` in ``W[_BETA, :N-1]``.
-    W : work array, (32, N+2); D : (N_DIAG,) diagnostics; out : controller-state derivatives
-        are written to ``out[zo : zo + n_z]``.
+        Time, s.
+    s : ndarray, shape (2 (N+2) + n_z,)
+        Closed-loop state ``[x, xdot, z]`` (rad, m, rad/s, m/s, controller states).
+    nq : int
+        ``N + 2``.
+    C : ndarray
+        Packed controller (layout in the module docstring).
+    proj : tuple of 5 float
+        ``(s*, e, gamma, kappa, kappa')`` of the CM on the path (m, m, rad, 1/m, 1/m^2).
+    f_theta, f_x, f_y : float
+        Eq. (26)-(30) of the controller's model, rad/s^2 and m/s^2; ``beta`` (eq. 28) is read
+        from ``W[_BETA, :N-1]``.
+    W : ndarray, shape (32, N+2)
+        Work array: ``vartheta`` (rad/s^2) is written to ``W[_VAR, :N-1]``, ``y`` and ``ydot``
+        (eq. 47, 49) to rows :data:`ROW_Y` and :data:`ROW_YD`.
+    D : ndarray, shape (N_DIAG,)
+        Receives the diagnostics (indices ``D_*``).
+    out : ndarray
+        Receives the controller-state derivatives in ``out[zo : zo + n_z]``.
+    zo : int
+        Offset of ``z'`` in ``out`` (``2 (N+2)`` in the closed loop's ``s'``).
 
     Returns
     -------
-    int : ``OK``, ``BETA_VANISHED`` (eq. 58 undefined) or ``OFFSET_SINGULAR`` (the classic
-    baseline's ``1 - k_theta sum c`` vanished).
+    int
+        ``OK``, ``BETA_VANISHED`` (eq. 58 undefined) or ``OFFSET_SINGULAR`` (the classic
+        baseline's ``1 - k_theta sum c`` vanished).
     """
     n = nq - 2
     z0 = 2 * nq

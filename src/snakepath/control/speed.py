@@ -105,24 +105,80 @@ class SpeedRegulator:
         return np.concatenate([C, [v for step in self.v_ref for v in step]])
 
     def reference(self, t: float) -> float:
-        """``v_ref(t)``, m/s."""
+        """``v_ref(t)``, m/s.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+
+        Returns
+        -------
+        float
+            m/s.
+        """
         from .kernels import speed_reference
 
         return float(speed_reference(float(t), self._packed()))
 
     def initial_state(self, t0: float = 0.0) -> np.ndarray:
-        """Filters at rest (the robot starts at rest), no integral, ``omega`` at its command."""
+        """Filters at rest (the robot starts at rest), no integral, ``omega`` at its command.
+
+        Parameters
+        ----------
+        t0 : float
+            Start time, s (picks the first command).
+
+        Returns
+        -------
+        ndarray, shape (4,)
+            ``[speed_lp1, speed_lp2, speed_integral, omega]``.
+        """
         from .kernels import speed_command
 
         return np.array([0.0, 0.0, 0.0, speed_command(float(t0), self._packed(), 0.0, 0.0)[3]])
 
     def frequency(self, t: float, state) -> tuple[float, float]:
-        """``(omega, omega_dot)`` from the speed states alone (no measurement needed)."""
+        """``(omega, omega_dot)`` from the speed states alone (no measurement needed).
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        state : array_like, shape (4,)
+            ``[speed_lp1, speed_lp2, speed_integral, omega]`` (m/s, m/s, m, rad/s).
+
+        Returns
+        -------
+        omega : float
+            Gait frequency, rad/s.
+        omega_dot : float
+            Its rate, rad/s^2.
+        """
         omega_dot, *_ = self._terms(t, state, 0.0)
         return float(state[3]), omega_dot
 
     def derivative(self, t: float, state, speed: float) -> tuple[np.ndarray, float, float]:
-        """``(state_dot, omega_dot, v_ref)`` given the measured speed along the path ``speed``."""
+        """``(state_dot, omega_dot, v_ref)`` given the measured speed along the path ``speed``.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        state : array_like, shape (4,)
+            ``[speed_lp1, speed_lp2, speed_integral, omega]`` (m/s, m/s, m, rad/s).
+        speed : float
+            Speed along the path ``s_dot``, m/s.
+
+        Returns
+        -------
+        state_dot : ndarray, shape (4,)
+            Derivative of ``state``.
+        omega_dot : float
+            rad/s^2.
+        v_ref : float
+            The command at ``t``, m/s.
+        """
         omega_dot, v_ref, d1, d2, di = self._terms(t, state, speed)
         return np.array([d1, d2, di, omega_dot]), omega_dot, v_ref
 
