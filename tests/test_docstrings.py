@@ -35,19 +35,7 @@ import snakepath
 #: (or package prefix) being rewritten elsewhere at the time this test was written; remove an
 #: entry once its module passes (the test fails for an entry that already passes, so the list
 #: only shrinks).
-PENDING = (
-    "snakepath.control",  # the controllers: being rewritten concurrently
-    "snakepath.fast",  # the compiled engine: being rewritten concurrently
-    "snakepath.paths",  # path geometry: being rewritten concurrently
-    "snakepath.sim.simulate",  # the reference closed loop: being rewritten concurrently
-    "snakepath.scenario",  # the TOML schema: being rewritten concurrently
-    "snakepath.sim.compiled",  # the compiled engine's wrapper: new
-    "snakepath.sim.engine",  # engine choice: new
-    "snakepath.store",  # the run store: new
-    "snakepath.sweep",  # simulate_many and its pool: rewritten
-    "snakepath.comparison.compare",  # now through simulate_many
-    "snakepath.model.kernels",  # the O(N) plant kernels (moved from fast/)
-)
+PENDING: tuple[str, ...] = ()
 #: never checked: the command line (``--help`` documents it) and private modules
 SKIPPED = ("snakepath.cli", "snakepath.__main__")
 

@@ -83,6 +83,8 @@ class OpenLoopGait(KernelController):
     path_tracking_gain : float
         ``k_s`` of the arc-length state on paths that need tracking, 1/s.
 
+    Notes
+    -----
     Controller state ``z = [eta]`` (plus ``path_s``, ``los_integral``, speed states when used).
     """
 

@@ -77,6 +77,9 @@ class HeadSwing:
         fitted periods, or (``scale != 1``) the head-swing VHC's own gait on its manifold.
     residual_rms : RMS of the head angle the harmonics do not explain, rad.
     scale : factor applied to the free gait's harmonics (1: the free gait's swing).
+    design : tuple or None
+        The design this swing was derived from (:func:`design_head_swing`); None when given
+        by the user.
     """
 
     cosines: tuple[float, ...]
@@ -113,7 +116,12 @@ class HeadSwing:
         return math.atan2(self.cosines[0], self.sines[0]) if self.cosines else 0.0
 
     def packed(self) -> np.ndarray:
-        """A controller array holding only this swing (:func:`~snakepath.control.kernels.head_swing`)."""
+        """A controller array holding only this swing (:func:`~snakepath.control.kernels.head_swing`).
+
+        Returns
+        -------
+        ndarray, shape (HEADER + 2 K,)
+        """
         C = np.zeros(K.HEADER)
         C[K.N_HARM], C[K.C0] = len(self.cosines), self.offset
         return np.concatenate([C, self.cosines, self.sines]).astype(np.float64)
@@ -125,7 +133,19 @@ class HeadSwing:
 
 @dataclass(frozen=True)
 class FreeGait:
-    """Samples of the unsteered gait's periodic steady state (head angle and CM), uniform in eta."""
+    """Samples of the unsteered gait's periodic steady state (head angle and CM), uniform in eta.
+
+    Parameters
+    ----------
+    t : ndarray, shape (T,)
+        Times, s.
+    eta : ndarray, shape (T,)
+        Gait phase ``omega t``, rad.
+    theta_N : ndarray, shape (T,)
+        Head angle, rad.
+    p : ndarray, shape (T, 2)
+        CM position, m.
+    """
 
     t: np.ndarray
     eta: np.ndarray
@@ -139,6 +159,19 @@ def simulate_free_gait(model: SnakeRobot, gait: Serpenoid, periods: int = 4) -> 
     With ``q = S(omega t)`` prescribed, only the unactuated coordinates remain: eq. (28)-(30),
     ``theta_N'' = f_theta + beta . q''``, ``p'' = (f_x, f_y)``, with ``q'' = -omega^2 S``.
     Integrated with the model's own partial linearization (no plant involved).
+
+    Parameters
+    ----------
+    model : SnakeRobot
+        The controller's own model of the robot.
+    gait : Serpenoid
+        The joint gait (43); its frequency must be non-zero.
+    periods : int
+        Gait periods to simulate from rest (``SAMPLES_PER_PERIOD`` samples each).
+
+    Returns
+    -------
+    FreeGait
     """
     n = model.n_links
     omega = gait.frequency
@@ -172,6 +205,21 @@ def fit_head_swing(free: FreeGait, harmonics: int = 1, fit_periods: int = 2) -> 
 
     Least squares ``theta_N(t) = c_0 + r t + sum_k (a_k cos k eta + b_k sin k eta)``: ``c_0 + r t``
     is the mean heading and its drift (a free gait may turn slowly), the harmonics are ``H``.
+
+    Parameters
+    ----------
+    free : FreeGait
+        At least ``fit_periods`` periods of :func:`simulate_free_gait`.
+    harmonics : int
+        Harmonics ``K`` >= 1 of ``eta`` in ``H``.
+    fit_periods : int
+        Whole periods, at the end of ``free``, to fit over.
+
+    Returns
+    -------
+    HeadSwing
+        With ``offset = 0``; ``travel_offset``, ``drift_rate``, ``speed`` and ``residual_rms``
+        measured over the fitted periods.
     """
     if harmonics < 1:
         raise ValueError(f"harmonics must be >= 1 (got {harmonics})")
@@ -210,6 +258,18 @@ def triple_pole_filter(speed: float, look_ahead: float) -> ReferenceFilter:
     ``e' = U Omega_1`` with (62) driven by ``-e / Delta`` has the characteristic polynomial
     ``s^3 + 2 psi omega_n s^2 + omega_n^2 s + omega_n^2 U / Delta``; ``(s + a)^3`` needs
     ``omega_n^2 = 3 a^2``, ``2 psi omega_n = 3 a`` and ``a^3 = 3 a^2 U / Delta``.
+
+    Parameters
+    ----------
+    speed : float
+        The gait's speed ``U`` > 0, m/s.
+    look_ahead : float
+        ``Delta`` > 0 of (44), m.
+
+    Returns
+    -------
+    ReferenceFilter
+        ``omega_n = 3 sqrt(3) U / Delta``, ``psi_f = sqrt(3) / 2``.
     """
     if not (speed > 0 and look_ahead > 0):
         raise ValueError(f"speed and look_ahead must be > 0 (got {speed}, {look_ahead})")
@@ -228,6 +288,26 @@ def manifold_gait_speed(
     Speed is ``|Delta p| / Delta t`` over the last ``average_periods`` whole periods (the LOS loop
     aligns the travel direction with the path); the offset is the head's mean angle minus the
     travel direction (``-atan2(Delta p)``). Returns ``(0, 0)`` if the integration fails.
+
+    Parameters
+    ----------
+    model : SnakeRobot
+        The controller's own model of the robot.
+    gait : Serpenoid
+        The joint gait (43); its frequency must be non-zero.
+    swing : HeadSwing
+        The head swing ``H`` the head is held on.
+    periods : int
+        Gait periods integrated from rest.
+    average_periods : int
+        Last whole periods the speed is measured over.
+
+    Returns
+    -------
+    speed : float
+        m/s.
+    travel_offset : float
+        rad.
     """
     n = model.n_links
     lin = FastModel(model) if supports(model) else model
@@ -289,6 +369,21 @@ def max_speed_head_swing(
     ``0 <= s A <= pi``), computed from the robot model and gait only and cached per (robot, gait,
     harmonics). ``speed`` of the result is that gait's speed, ``scale`` the factor.
     ``align_with_travel`` uses the scaled gait's own head-versus-travel angle as the constant.
+
+    Parameters
+    ----------
+    model : SnakeRobot
+        The controller's own model of the robot.
+    gait : Serpenoid
+        The joint gait (43); its frequency must be non-zero.
+    harmonics : int
+        Harmonics of ``eta`` in ``H``.
+    align_with_travel : bool
+        Use the travel offset as ``H``'s constant term.
+
+    Returns
+    -------
+    HeadSwing
     """
     base = free_gait_head_swing(model, gait, harmonics)
     scale, speed, offset = _max_speed_scale(model, gait, base)
@@ -313,6 +408,25 @@ def free_gait_head_swing(
     ``align_with_travel`` adds the free gait's mean head angle relative to its direction of
     travel as the constant term, so the LOS angle steers the direction of travel, not the
     head's mean angle.
+
+    Parameters
+    ----------
+    model : SnakeRobot
+        The controller's own model of the robot.
+    gait : Serpenoid
+        The joint gait (43); its frequency must be non-zero.
+    harmonics : int
+        Harmonics of ``eta`` in ``H``.
+    periods : int
+        Gait periods simulated (:func:`simulate_free_gait`).
+    fit_periods : int
+        Last whole periods fitted (:func:`fit_head_swing`).
+    align_with_travel : bool
+        Use the travel offset as ``H``'s constant term.
+
+    Returns
+    -------
+    HeadSwing
     """
     key = (repr(model), repr(gait), harmonics, periods, fit_periods, align_with_travel)
     if key not in _CACHE:
@@ -327,8 +441,11 @@ def free_gait_head_swing(
 class HeadSwingVHC(VHCController):
     """The paper's VHC with head constraint ``Phi_N = Phi_LOS + H(eta)`` (see module docstring).
 
-    Parameters (in addition to :class:`VHCController`'s)
-    ----------------------------------------------------
+    Parameters
+    ----------
+    model, gait, gains, guidance, reference_filter, head_reference, beta_tolerance, speed, path_tracking_gain
+        As for :class:`VHCController` (``reference_filter`` is replaced with
+        ``reference_design = "triple-pole"``).
     swing_harmonics : int
         Harmonics of ``eta`` in ``H``. Default 1.
     align_with_travel : bool
@@ -389,6 +506,20 @@ class HeadSwingVHC(VHCController):
         return self.swing
 
     def initial_state(self, x0, xdot0):
+        """As :meth:`KernelController.initial_state`; with ``reference_design = "triple-pole"`` the
+        filter starts at the body's heading: ``Omega_1`` the mean link angle, ``Omega_2`` its rate.
+
+        Parameters
+        ----------
+        x0 : array_like, shape (N+2,)
+            Initial plant state ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot0 : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+
+        Returns
+        -------
+        ndarray, shape (n_states,)
+        """
         z = super().initial_state(x0, xdot0)
         if self.reference_design == "triple-pole":  # the filter state is the commanded heading
             z[3] = float(self.model.link_angles(np.asarray(x0, dtype=float)).mean())
@@ -411,7 +542,22 @@ def design_head_swing(model: SnakeRobot, gait: Serpenoid, design: tuple) -> Head
     """The factory of :class:`HeadSwingVHC`'s ``H``: ``design = (repr(model), repr(gait),
     harmonics, align_with_travel, swing_design, swing_scale)``; cached, and tagged with
     ``design`` so that a controller built by ``replace()`` with another model or gait
-    re-derives it."""
+    re-derives it.
+
+    Parameters
+    ----------
+    model : SnakeRobot
+        The controller's own model of the robot.
+    gait : Serpenoid
+        The joint gait (43); its frequency must be non-zero.
+    design : tuple
+        ``(repr(model), repr(gait), harmonics, align_with_travel, swing_design, swing_scale)``.
+
+    Returns
+    -------
+    HeadSwing
+        With ``speed`` the speed of the gait it belongs to (the triple-pole filter's ``U``).
+    """
     _, _, harmonics, align, swing_design, scale = design
     return replace(_design(model, gait, harmonics, align, swing_design, scale), design=design)
 
@@ -431,12 +577,16 @@ class RobustVHC(HeadSwingVHC):
     ``d_hat`` stays 0: the outputs decay exactly as (53), (59), as for :class:`HeadSwingVHC`.
     docs/robust.md derives it and states the bound.
 
-    Parameters (in addition to :class:`HeadSwingVHC`'s)
-    ----------------------------------------------------
+    Controller states: those of :class:`HeadSwingVHC`, then ``dob_1 .. dob_{N-1}, dob_head``.
+
+    Parameters
+    ----------
+    model, gait, gains, guidance, reference_filter, head_reference, beta_tolerance, speed, path_tracking_gain
+        As for :class:`VHCController`.
+    swing_harmonics, align_with_travel, swing, reference_design, swing_design, swing_scale
+        As for :class:`HeadSwingVHC`.
     disturbance_bandwidth : float
         ``L`` > 0, 1/s: how fast the estimates follow the disturbance (default 10).
-
-    Controller states: those of :class:`HeadSwingVHC`, then ``dob_1 .. dob_{N-1}, dob_head``.
     """
 
     disturbance_bandwidth: float = 10.0
