@@ -32,7 +32,20 @@ class BudgetError(ValueError):
 
 
 class RunBudget(NamedTuple):
-    """Samples and bytes a run will hold."""
+    """Samples and bytes a run will hold.
+
+    Parameters
+    ----------
+    n_samples : int
+        Samples of the uniform grid.
+    bytes : int
+        Memory of the samples (module docstring).
+
+    Attributes
+    ----------
+    gib : float
+        ``bytes`` in GiB.
+    """
 
     n_samples: int
     bytes: int
@@ -44,14 +57,42 @@ class RunBudget(NamedTuple):
 
 def sample_count(t_final: float, sample_dt: float) -> int:
     """Samples on the grid ``0, sample_dt, 2 sample_dt, ...`` up to and including ``t_final``
-    (``t_final`` is added when it is not on the grid), as :func:`snakepath.sim.integrate`."""
+    (``t_final`` is added when it is not on the grid), as :func:`snakepath.sim.integrate`.
+
+    Parameters
+    ----------
+    t_final : float
+        End time, s.
+    sample_dt : float
+        Sample spacing, s.
+
+    Returns
+    -------
+    int
+    """
     k = math.floor(t_final / sample_dt + 1e-9)
     on_grid = k * sample_dt >= t_final - 1e-12
     return int(k) + 1 + (0 if on_grid else 1)
 
 
 def run_budget(t_final: float, sample_dt: float, n_links: int, n_controller_states: int) -> RunBudget:
-    """Samples and bytes of a run (module docstring for what is counted)."""
+    """Samples and bytes of a run (module docstring for what is counted).
+
+    Parameters
+    ----------
+    t_final : float
+        End time, s.
+    sample_dt : float
+        Sample spacing, s.
+    n_links : int
+        Number of links N.
+    n_controller_states : int
+        Number of controller states ``n_z``.
+
+    Returns
+    -------
+    RunBudget
+    """
     n = sample_count(t_final, sample_dt)
     per_sample = 8 * (9 * n_links + 2 * n_controller_states + 15)
     return RunBudget(n, n * per_sample)
@@ -69,6 +110,31 @@ def check_budget(
     """:func:`run_budget`, or :class:`BudgetError` when it passes ``max_memory_gb`` GiB.
 
     ``prefix`` goes before the option names in the message (``"simulation."`` for a scenario).
+
+    Parameters
+    ----------
+    t_final : float
+        End time, s.
+    sample_dt : float
+        Sample spacing, s.
+    n_links : int
+        Number of links N.
+    n_controller_states : int
+        Number of controller states ``n_z`` (default: the most a built-in controller has).
+    max_memory_gb : float
+        Largest memory allowed, GiB.
+    prefix : str
+        Put before the option names in the message.
+
+    Returns
+    -------
+    RunBudget
+
+    Raises
+    ------
+    BudgetError
+        For a ``t_final`` or ``sample_dt`` that is not finite and > 0, or a run past
+        ``max_memory_gb``.
     """
     if not (math.isfinite(t_final) and t_final > 0):
         raise BudgetError(f"t_final must be finite and > 0 (got {t_final})")

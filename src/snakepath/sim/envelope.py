@@ -88,7 +88,18 @@ class Envelope:
             )
 
     def limits(self, robot) -> Limits:
-        """The thresholds in force for ``robot`` (a :class:`~snakepath.model.SnakeRobot`)."""
+        """The thresholds in force for ``robot`` (a :class:`~snakepath.model.SnakeRobot`).
+
+        Parameters
+        ----------
+        robot : SnakeRobot
+            Scales the defaults (body length, total mass) and may carry its own
+            ``joint_limit``, rad.
+
+        Returns
+        -------
+        Limits
+        """
         body = robot.body_length
         speed = self.max_speed if self.max_speed is not None else SPEED_BODY_LENGTHS_PER_S * body
         torque = (
@@ -109,7 +120,21 @@ class Envelope:
 
 
 class Limits(NamedTuple):
-    """The thresholds of an :class:`Envelope` resolved for one robot (SI units)."""
+    """The thresholds of an :class:`Envelope` resolved for one robot (SI units).
+
+    Parameters
+    ----------
+    joint : float
+        Bound on every ``|q_i|``, rad.
+    angular_rate : float
+        Bound on ``|dq_i/dt|`` and ``|dtheta_N/dt|``, rad/s.
+    speed : float
+        Bound on the centre-of-mass speed, m/s.
+    torque : float
+        Bound on every ``|tau_i|``, N m.
+    kinetic_energy : float
+        Bound on the kinetic energy (9), J.
+    """
 
     joint: float
     angular_rate: float
@@ -120,7 +145,17 @@ class Limits(NamedTuple):
 
 class Violation(NamedTuple):
     """Where a block of samples first leaves the envelope: sample ``index``, the
-    :class:`~snakepath.sim.Status` to stop with and a one-line ``reason``."""
+    :class:`~snakepath.sim.Status` to stop with and a one-line ``reason``.
+
+    Parameters
+    ----------
+    index : int
+        Index of the first violating sample in the block.
+    status : Status
+        ``LEFT_ENVELOPE`` or ``DIVERGED``.
+    reason : str
+        What left the envelope, and when.
+    """
 
     index: int
     status: Status
@@ -133,6 +168,20 @@ def divergence(s, n_links: int, max_state: float) -> str | None:
     Every entry must be finite; only the joint angles ``q_1 .. q_{N-1}`` and the velocities
     ``xdot`` are bounded by ``max_state`` (module docstring: never ``theta_N``, the position,
     ``eta`` or an arc length).
+
+    Parameters
+    ----------
+    s : array_like, shape (2 (N+2) + n_z,)
+        Closed-loop state ``[x, xdot, z]``.
+    n_links : int
+        Number of links N.
+    max_state : float
+        Bound on the joint angles (rad) and velocities (rad/s, m/s).
+
+    Returns
+    -------
+    str or None
+        ``"state is not finite"`` or which bound was exceeded; None inside.
     """
     s = np.asarray(s, dtype=float)
     if not np.all(np.isfinite(s)):

@@ -25,7 +25,18 @@ from ..paths.custom import CustomPath
 
 def segment_starts(path) -> np.ndarray:
     """Arc length at which each segment begins, m, shape (n_segments,); ``[0.0]`` for a path
-    that is one segment."""
+    that is one segment.
+
+    Parameters
+    ----------
+    path : Path
+        The path the run followed.
+
+    Returns
+    -------
+    ndarray, shape (n_segments,)
+        Increasing, m.
+    """
     if isinstance(path, Polyline):
         # the polyline's own pieces ("line" or "arc", s0, length, ...); a closed course ends
         # with the second half of its first leg, which joins the first segment
@@ -40,7 +51,20 @@ def segment_starts(path) -> np.ndarray:
 
 
 def segment_of(path_s, path) -> np.ndarray:
-    """Segment index of each arc length ``path_s`` (NaN gives -1), shape like ``path_s``."""
+    """Segment index of each arc length ``path_s`` (NaN gives -1), shape like ``path_s``.
+
+    Parameters
+    ----------
+    path_s : array_like
+        Arc lengths of the CM's projection, m.
+    path : Path
+        The path the run followed.
+
+    Returns
+    -------
+    ndarray of int
+        Shape like ``path_s``.
+    """
     s = np.asarray(path_s, dtype=float)
     starts = segment_starts(path)
     out = np.full(s.shape, -1, dtype=int)
@@ -55,7 +79,24 @@ def segment_of(path_s, path) -> np.ndarray:
 
 
 def max_per_segment(cross_track, path_s, path, selected) -> list[float | None]:
-    """``max |e|`` of the ``selected`` samples in each segment (None: no such sample there)."""
+    """``max |e|`` of the ``selected`` samples in each segment (None: no such sample there).
+
+    Parameters
+    ----------
+    cross_track : array_like, shape (T,)
+        Cross-track error of each sample, m.
+    path_s : array_like, shape (T,)
+        Arc length of each sample's projection, m.
+    path : Path
+        The path the run followed.
+    selected : ndarray of bool, shape (T,)
+        The samples that count (e.g. after the first entry).
+
+    Returns
+    -------
+    list of float or None
+        One entry per segment, in the order of :func:`segment_starts`, m.
+    """
     e = np.abs(np.asarray(cross_track, dtype=float))
     index = segment_of(path_s, path)
     out: list[float | None] = []
