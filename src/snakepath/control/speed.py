@@ -127,7 +127,7 @@ class SpeedRegulator:
         Parameters
         ----------
         t0 : float
-            Start time, s (picks the first command).
+            Start time, s (``omega`` starts at the command for ``t0``).
 
         Returns
         -------

@@ -27,6 +27,8 @@ class Circle(CompiledPath, FinitePath):
     sweep : float, optional
         Angle swept by an arc, rad, ``0 < sweep``; a full closed circle if omitted.
 
+    Notes
+    -----
     ``s`` runs along the direction of travel: polar angle ``phi(s) = start_angle + d s / R``
     with ``d = +1`` (counter-clockwise) or ``-1``; tangent angle ``gamma = phi + d pi/2``;
     cross-track error ``e = d (R - |p - center|)`` (positive to the left of travel, so inside a

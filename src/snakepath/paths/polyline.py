@@ -39,6 +39,8 @@ class Polyline(CompiledPath, FinitePath):
     search_window : float
         Half-width in ``s`` of the local projection search, m (see :mod:`.finite`).
 
+    Notes
+    -----
     The course is a table of pieces, each a straight leg or a fillet arc (start ``s0``, start
     point, start tangent angle, curvature); :func:`snakepath.paths.kernels.path_eval` reads it.
     """
