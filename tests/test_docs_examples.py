@@ -18,3 +18,13 @@ def test_extending_examples_run(capsys):
         exec(compile(block, f"{DOC.name}[block {i}]", "exec"), namespace)  # noqa: S102
     out = capsys.readouterr().out
     assert "completed" in out
+
+
+def test_robot_loop_example_runs(capsys):
+    """docs/robot-loop.md: a real robot's tick calling SampledController.step."""
+    doc = DOC.parent / "robot-loop.md"
+    blocks = re.findall(r"```python\n(.*?)```", doc.read_text(), flags=re.S)
+    assert len(blocks) == 1
+    exec(compile(blocks[0], f"{doc.name}[block 0]", "exec"), {})  # noqa: S102
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == 4 and all(line.startswith("0.0") for line in lines)

@@ -486,6 +486,14 @@ class SensorsSpec(_Section):
     position_bandwidth: Plausible(1e-3, 1e5, "rad/s") = 5.0
 
     def build(self):
+        """The sensor model of this section, angles converted from degrees to radians.
+
+        Returns
+        -------
+        SensorModel
+            :class:`~snakepath.sim.sampled.SensorModel` with the bandwidths in its
+            :class:`~snakepath.control.sampled.AlphaBeta` estimator.
+        """
         from .control.sampled import AlphaBeta
         from .sim.sampled import SensorModel
 
@@ -510,6 +518,14 @@ class ActuatorsSpec(_Section):
     limit_damping: Plausible(0.0, 1e6) = 1.0
 
     def build(self):
+        """The actuators of this section (a limit left out: none).
+
+        Returns
+        -------
+        Actuators
+            :class:`~snakepath.sim.sampled.Actuators`; ``torque_limit`` and ``joint_limit``
+            are ``inf`` when left out.
+        """
         from .sim.sampled import Actuators
 
         return Actuators(

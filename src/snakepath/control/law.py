@@ -266,6 +266,35 @@ class KernelController(Controller):
         ``model`` (default: the controller's own :class:`~snakepath.model.SnakeRobot`) supplies
         the partial linearization and eq. (24): pass its compiled twin
         (:class:`~snakepath.model.kernels.FastModel`) for speed; the law is the same.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        x : array_like, shape (N+2,)
+            Plant state ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+        z : array_like, shape (n_states,)
+            Controller states, in the order of :attr:`state_names`.
+        model : SnakeRobot or FastModel, optional
+            The model whose partial linearization (25-26) and linearizing torque (24) the law
+            uses (default: :attr:`model`).
+
+        Returns
+        -------
+        ControlOutput
+            ``tau`` (shape (N-1,), N m): eq. (24) for the law's joint inputs ``vartheta`` (52);
+            ``zdot`` (shape (n_states,)); the outputs ``y``, ``ydot`` (shape (N,)) of (47) and
+            (49); ``cross_track`` (m), ``los_angle`` (rad, eq. 44) and ``path_s`` (m); and
+            ``extras`` (``phi0_ddot`` of (58), ``beta_sum`` for the VHC laws, ``v_ref`` with a
+            speed loop, ...).
+
+        Raises
+        ------
+        ControllerError
+            Where the law is undefined: ``sum(beta) = 0`` in eq. (58), or a singular offset
+            equation.
         """
         x = np.asarray(x, dtype=float)
         xdot = np.asarray(xdot, dtype=float)

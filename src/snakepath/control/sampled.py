@@ -71,6 +71,15 @@ class AlphaBeta:
 
     For a bandwidth ``w`` and sample time ``T``: ``alpha = 1 - exp(-2 w T)`` and the critically
     damped ``beta = alpha^2 / (2 - alpha)`` (Kalata, "The tracking index", IEEE T-AES 1984).
+
+    Parameters
+    ----------
+    joints : float
+        Bandwidth of the joint-angle (encoder) filters, rad/s.
+    head : float
+        Bandwidth of the head-angle (IMU) filter, rad/s.
+    position : float
+        Bandwidth of the CM-position (external tracking) filters, rad/s.
     """
 
     joints: float = 30.0
@@ -85,7 +94,23 @@ class AlphaBeta:
 
     @staticmethod
     def gains(bandwidth: float, dt: float) -> tuple[float, float]:
-        """``(alpha, beta)`` for ``bandwidth`` (rad/s) and sample time ``dt`` (s)."""
+        """``(alpha, beta)`` for ``bandwidth`` (rad/s) and sample time ``dt`` (s).
+
+        Parameters
+        ----------
+        bandwidth : float
+            Filter bandwidth ``w``, rad/s.
+        dt : float
+            Time since the previous sample ``T``, s.
+
+        Returns
+        -------
+        alpha : float
+            Position gain ``min(1, 1 - exp(-2 w T))``, in (0, 1].
+        beta : float
+            Velocity gain ``alpha^2 / (2 - alpha)`` (critically damped), dimensionless (the
+            velocity update divides it by ``T``).
+        """
         alpha = min(1.0, 1.0 - math.exp(-2.0 * bandwidth * dt))
         return alpha, alpha * alpha / (2.0 - alpha)
 
@@ -164,7 +189,29 @@ class SampledController:
     # -- state estimate -------------------------------------------------------------------
     def reset(self, t0: float, measurement: Measurement, xdot0=None) -> np.ndarray:
         """Start at ``t0`` from a complete first measurement (joints, head, position); the
-        velocities start at ``xdot0`` (default zero: a robot at rest). Returns ``z0``."""
+        velocities start at ``xdot0`` (default zero: a robot at rest).
+
+        Parameters
+        ----------
+        t0 : float
+            Start time, s.
+        measurement : Measurement
+            The first measurement; ``q``, ``theta_N`` and ``p`` must all be present.
+        xdot0 : array_like, shape (N+2,), optional
+            Initial velocity estimate ``[q_dot, theta_N_dot, p_dot]``, rad/s and m/s (default
+            zero). With ``perfect``, ``measurement.xdot`` (when given) is used instead for the
+            controller's initial states.
+
+        Returns
+        -------
+        ndarray, shape (n_states,)
+            ``z0``, the controller's initial states (a copy of :attr:`z`).
+
+        Raises
+        ------
+        ValueError
+            When the first measurement lacks ``q``, ``theta_N`` or ``p``.
+        """
         m = measurement
         if m.q is None or m.theta_N is None or m.p is None:
             raise ValueError("the first measurement must hold q, theta_N and p")
@@ -183,13 +230,34 @@ class SampledController:
         return self.z.copy()
 
     def estimate(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """``(x^, v^)`` at ``t`` from the filters (positions predicted forward to ``t``)."""
+        """``(x^, v^)`` at ``t`` from the filters (positions predicted forward to ``t``).
+
+        Parameters
+        ----------
+        t : float
+            Time to predict the estimate at, s.
+
+        Returns
+        -------
+        x : ndarray, shape (N+2,)
+            Estimated state ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m, each filter's
+            value carried forward to ``t`` by its velocity estimate.
+        v : ndarray, shape (N+2,)
+            Estimated velocities, rad/s and m/s.
+        """
         x = np.concatenate([self._q.predict(t), self._h.predict(t), self._p.predict(t)])
         v = np.concatenate([self._q.v, self._h.v, self._p.v])
         return x, v
 
     def observe(self, m: Measurement) -> None:
-        """Feed one measurement to the filters (each sensor only when it has a sample)."""
+        """Feed one measurement to the filters (each sensor only when it has a sample).
+
+        Parameters
+        ----------
+        m : Measurement
+            The samples of this tick; ``None`` fields are skipped, and ``p`` is filtered at
+            ``p_time`` (default ``t``).
+        """
         e = self.estimator
         if m.q is not None:
             self._q.update(m.q, m.t, e.joints)
@@ -207,9 +275,24 @@ class SampledController:
     def step(self, t: float, measurement: Measurement) -> np.ndarray:
         """One tick: estimate, evaluate, advance the controller states, saturate.
 
+        Parameters
+        ----------
+        t : float
+            Tick time, s; the held torques act over ``[t, t + 1 / rate_hz]``.
+        measurement : Measurement
+            What the sensors report at this tick.
+
         Returns
         -------
-        (N-1,) torques to hold until the next tick, N m.
+        ndarray, shape (N-1,)
+            Joint torques to hold until the next tick, N m, saturated to ``+-torque_limit``;
+            :attr:`last` holds the (unsaturated) :class:`~snakepath.control.ControlOutput` of the
+            midpoint evaluation.
+
+        Raises
+        ------
+        RuntimeError
+            Before :meth:`reset`.
         """
         if self.z is None:
             raise RuntimeError("call reset() with the first measurement before step()")

@@ -28,7 +28,27 @@ LAG, LIMIT, STIFFNESS, DAMPING, TAU0 = 0, 1, 2, 3, 4
 
 @kernel
 def joint_limit_torque(q, dq, limit, stiffness, damping):
-    """The one-sided spring-damper of a joint past ``|q| = limit`` (0 inside), N m."""
+    """The one-sided spring-damper of a joint past ``|q| = limit`` (0 inside), N m.
+
+    Parameters
+    ----------
+    q : float
+        Joint angle, rad.
+    dq : float
+        Joint angular velocity, rad/s.
+    limit : float
+        Joint limit ``q_max > 0``, rad.
+    stiffness : float
+        Spring constant ``k``, N m / rad.
+    damping : float
+        Damping ``c``, N m s / rad; acts only while the joint moves further out.
+
+    Returns
+    -------
+    float
+        ``-k (q - q_max) - c max(dq, 0)`` past ``+q_max``, ``-k (q + q_max) - c min(dq, 0)``
+        past ``-q_max``, 0 inside, N m.
+    """
     if q > limit:
         return -stiffness * (q - limit) - (damping * dq if dq > 0.0 else 0.0)
     if q < -limit:
@@ -38,7 +58,34 @@ def joint_limit_torque(q, dq, limit, stiffness, damping):
 
 @kernel
 def held_torque_rhs(t, y, pp, p2, p3, p4, W, D, out):
-    """``out = y'`` of the plant under the held actuator command in ``p2`` (see the module)."""
+    """``out = y'`` of the plant under the held actuator command in ``p2`` (see the module).
+
+    Parameters
+    ----------
+    t : float
+        Time, s (unused: the command is constant between ticks).
+    y : ndarray, shape (2 (N+2),) or (2 (N+2) + N-1,)
+        ``[x, xdot]`` with ``x = [q_1 .. q_{N-1}, theta_N, p_x, p_y]`` (rad, m) and ``xdot``
+        (rad/s, m/s), then the applied torques ``tau_act`` (N m) when ``p2[LAG] > 0``.
+    pp : ndarray
+        Packed plant parameters (:func:`~snakepath.model.kernels.pack_robot`).
+    p2 : ndarray, shape (4 + N-1,)
+        Actuator block ``[lag_time (s), joint_limit (rad), limit_stiffness (N m / rad),
+        limit_damping (N m s / rad), tau_cmd_1 .. tau_cmd_{N-1} (N m)]``; its length sets N.
+    p3, p4 : ndarray
+        Unused (the integrator's other parameter slots).
+    W : ndarray, shape (N_WORK, N+2)
+        Scratch (:func:`~snakepath.model.kernels.make_work`); overwritten.
+    D : ndarray
+        Diagnostics slot of the integrator; not written.
+    out : ndarray, same shape as ``y``
+        Receives ``y' = [xdot, xddot (eq. 11), tau_act']``, all NaN when ``y`` is not finite.
+
+    Returns
+    -------
+    int
+        ``OK`` (0), or ``NOT_FINITE`` when an entry of ``y`` is not finite.
+    """
     lag = p2[LAG]
     n_j = p2.shape[0] - TAU0
     n = n_j + 1
