@@ -46,7 +46,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     t_final = 100.0 if args.quick else 300.0
     print("## 100 Hz, perfect sensors, against the continuous loop (paper scenario)\n")
-    print("| controller | continuous e(300 s) [m] | 100 Hz e(300 s) [m] | difference [mm] | wall 100 Hz [s] |")
+    print("| controller | continuous e(300 s) [m] | 100 Hz e(300 s) [m] | difference [mm] | wall [s] |")
     print("|---|---:|---:|---:|---:|")
     for c in CONTROLLERS:
         cont = simulate(_scenario(c, None, t_final))
