@@ -10,6 +10,9 @@ Checked for each public name defined in a module of the package (not starting wi
 * a function or method with a ``return <value>`` statement has a ``Returns`` section, a
   generator a ``Yields`` section.
 
+Numba kernels (functions compiled by ``snakepath._jit.kernel``) are checked like functions,
+through the Python function they compile (``py_func``).
+
 Properties are documented as attributes of their class and are not checked separately. The
 ``snakepath.cli`` modules are the command line, documented by ``--help``, and are skipped.
 """
@@ -32,19 +35,7 @@ import snakepath
 #: (or package prefix) being rewritten elsewhere at the time this test was written; remove an
 #: entry once its module passes (the test fails for an entry that already passes, so the list
 #: only shrinks).
-PENDING = (
-    "snakepath.control",  # the controllers: being rewritten concurrently
-    "snakepath.fast",  # the compiled engine: being rewritten concurrently
-    "snakepath.paths",  # path geometry: being rewritten concurrently
-    "snakepath.sim.simulate",  # the reference closed loop: being rewritten concurrently
-    "snakepath.scenario",  # the TOML schema: being rewritten concurrently
-    "snakepath.sim.compiled",  # the compiled engine's wrapper: new
-    "snakepath.sim.engine",  # engine choice: new
-    "snakepath.store",  # the run store: new
-    "snakepath.sweep",  # simulate_many and its pool: rewritten
-    "snakepath.comparison.compare",  # now through simulate_many
-    "snakepath.model.kernels",  # the O(N) plant kernels (moved from fast/)
-)
+PENDING: tuple[str, ...] = ()
 #: never checked: the command line (``--help`` documents it) and private modules
 SKIPPED = ("snakepath.cli", "snakepath.__main__")
 
@@ -115,6 +106,15 @@ def _arguments(func, skip_first: bool) -> list[str]:
     return names
 
 
+def _constructor_arguments(cls) -> list[str]:
+    """The constructor's arguments; through ``__init__`` when a metaclass's ``__call__``
+    hides them behind ``(*args, **kwargs)`` (the frozen built-in paths)."""
+    names = _arguments(cls, skip_first=False)
+    if names == ["*args", "**kwargs"] and type(cls).__call__ is not type.__call__:
+        names = _arguments(cls.__init__, skip_first=True)
+    return names
+
+
 def _check_function(qualname, func, problems, skip_first=False):
     if not inspect.getdoc(func):
         problems.append(f"{qualname}: no docstring")
@@ -142,7 +142,7 @@ def _check_class(qualname, cls, problems):
         if init is not None or fields:
             doc = ClassDoc(cls, config={"show_class_members": False})
             documented = _documented(doc, "Parameters", "Attributes", "Other Parameters")
-            for name in _arguments(cls, skip_first=False):
+            for name in _constructor_arguments(cls):
                 if name.lstrip("*") not in documented and name not in documented:
                     problems.append(f"{qualname}: constructor argument {name!r} not documented")
     for name, member in vars(cls).items():
@@ -166,6 +166,8 @@ def _problems(module_name: str) -> list[str]:
             _check_class(f"{module_name}.{name}", obj, problems)
         elif inspect.isfunction(obj):
             _check_function(f"{module_name}.{name}", obj, problems)
+        elif inspect.isfunction(getattr(obj, "py_func", None)):  # a Numba kernel
+            _check_function(f"{module_name}.{name}", obj.py_func, problems)
     return problems
 
 
