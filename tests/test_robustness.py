@@ -252,6 +252,8 @@ def test_unknown_controller_and_bad_options_are_one_line_errors(tmp_path, capsys
         (["--workers", "0"], "--workers"),
         (["--workers", "2", "--dask", "tcp://127.0.0.1:1"], "--dask"),
         (["--t-final", "nan"], "--t-final"),
+        (["--sensor-seeds", "2"], "[control] rate_hz"),  # the paper's scenario has no sampled loop
+        (["--sensor-seeds", "0"], "--sensor-seeds"),
     ]
     if study.terrain_supported():
         cases.append((["--t-final", "100", "--friction-step", "150,4"], "--friction-step"))
@@ -391,3 +393,39 @@ def test_a_folder_of_another_command_or_foreign_files_is_refused_unless_forced(t
     capsys.readouterr()
     assert main([*argv, "--out", swept]) == 2
     assert "snakepath sweep" in capsys.readouterr().err
+
+
+def test_sensor_seeds_repeat_each_plant_on_the_sampled_loop(tmp_path, capsys):
+    argv = [
+        "robustness", "robot_loop", "--controllers", "vhc-robust", "--grid", "1", "--masses", "1",
+        "--samples", "0", "--coulomb", "none", "--friction-step", "none", "--sensor-seeds", "2",
+        "--t-final", "4", "--quiet", "--workers", "1", "--out", str(tmp_path / "r"),
+    ]  # fmt: skip
+    assert main(argv) == 0
+    rows = _rows(tmp_path / "r")
+    base = Scenario.from_toml(ROOT / "src" / "snakepath" / "scenarios" / "robot_loop.toml")
+    assert [int(r["sensor_seed"]) for r in rows] == [base.sensors.seed, base.sensors.seed + 1]
+    assert rows[0]["cross_track_final_m"] != rows[1]["cross_track_final_m"]  # another noise realization
+    document = json.loads((tmp_path / "r" / "robustness.json").read_text())
+    assert document["study"]["sensor_seeds"] == [base.sensors.seed, base.sensors.seed + 1]
+    sc = study.case_scenario(base, "vhc", study.PlantCase("grid", sensor_seed=7))
+    assert sc.sensors.seed == 7 and sc.control.rate_hz == base.control.rate_hz
+    with pytest.raises(ValueError, match="sensors.seed"):
+        study.case_scenario(Scenario.paper(), "vhc", study.PlantCase("grid", sensor_seed=7))
+
+
+def test_a_plant_with_several_seeds_shows_its_worst_run():
+    def r(seed, outcome, at=None):
+        out = dict.fromkeys(study.COLUMNS)
+        out.update(controller="vhc", case="grid", ct_scale=1.0, cn_scale=1.0, mass_scale=1.0)
+        out.update(sensor_seed=seed, outcome=outcome, converged_at_s=at)
+        return {**out, "bounded": outcome != "diverged", "converged": at is not None}
+
+    assert "| 120 s |" in study.outcome_grid_table(
+        [r(0, "converged", 100.0), r(1, "converged", 120.0)], "vhc", 1.0
+    )
+    assert "| diverged |" in study.outcome_grid_table(
+        [r(0, "converged", 100.0), r(1, "diverged")], "vhc", 1.0
+    )
+    summary = study.summarize_study([r(0, "converged", 100.0), r(1, "bounded")])["vhc"]
+    assert summary["grid_converged_pct"] == 50.0 and summary["nominal_converged_at_s"] is None

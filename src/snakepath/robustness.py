@@ -12,7 +12,9 @@ it was tuned for) while the *plant* changes:
 * the nominal viscous ground plus smoothed Coulomb friction (:data:`COULOMB_MU`, eq. (15) with
   ``tanh(v / eps)``, ``eps`` = :data:`COULOMB_SMOOTHING`), which no shipped model cancels;
 * the nominal ground whose friction forces are all multiplied by a factor at a time mid-run
-  (:data:`FRICTION_STEP`; the ``[terrain]`` section of the scenario, ``friction_steps``).
+  (:data:`FRICTION_STEP`; the ``[terrain]`` section of the scenario, ``friction_steps``);
+* on a scenario with the sampled-data loop (``[control] rate_hz`` and ``[sensors]``), each
+  plant with several sensor-noise seeds (``[sensors] seed``).
 
 Each run is judged in its worker by :func:`judge` (no arrays travel back or are stored):
 
@@ -37,7 +39,7 @@ from __future__ import annotations
 
 import math
 import typing
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -101,6 +103,7 @@ COLUMNS = (
     "controller",
     "case",
     "sample",
+    "sensor_seed",
     "ct_scale",
     "cn_scale",
     "mass_scale",
@@ -179,6 +182,8 @@ class PlantCase:
         ``(mu_t, mu_n)`` of the added Coulomb friction, eq. (15).
     step : (float, float), optional
         ``(time in s, factor)``: the plant's friction forces times ``factor`` from ``time`` on.
+    sensor_seed : int, optional
+        ``[sensors] seed`` of the run (None: the scenario's own).
     """
 
     kind: str
@@ -188,6 +193,7 @@ class PlantCase:
     sample: int | None = None
     coulomb: tuple[float, float] | None = None
     step: tuple[float, float] | None = None
+    sensor_seed: int | None = None
 
     @property
     def label(self) -> str:
@@ -199,6 +205,8 @@ class PlantCase:
             text += f", Coulomb mu_t={self.coulomb[0]:g} mu_n={self.coulomb[1]:g}"
         if self.step is not None:
             text += f", friction x{self.step[1]:g} at {self.step[0]:g} s"
+        if self.sensor_seed is not None:
+            text += f", sensor seed {self.sensor_seed}"
         return text
 
 
@@ -210,6 +218,7 @@ def study_cases(
     masses=MASS_SCALES,
     coulomb: tuple[float, float] | None = COULOMB_MU,
     step: tuple[float, float] | None = FRICTION_STEP,
+    sensor_seeds=None,
 ) -> list[PlantCase]:
     """The study's plants, in this order: the grid, the random draws, Coulomb, the step.
 
@@ -228,6 +237,9 @@ def study_cases(
         ``(mu_t, mu_n)`` added to the nominal viscous ground; None leaves the case out.
     step : (float, float) or None
         ``(time in s, factor)`` of the friction step; None leaves the case out.
+    sensor_seeds : sequence of int, optional
+        Every plant once per sensor-noise seed, the seeds innermost (None: once, with the
+        scenario's own seed).
 
     Returns
     -------
@@ -246,6 +258,8 @@ def study_cases(
         cases.append(PlantCase("coulomb", coulomb=(float(coulomb[0]), float(coulomb[1]))))
     if step is not None:
         cases.append(PlantCase("step", step=(float(step[0]), float(step[1]))))
+    if sensor_seeds is not None:
+        cases = [replace(c, sensor_seed=int(k)) for c in cases for k in sensor_seeds]
     return cases
 
 
@@ -291,7 +305,8 @@ def case_scenario(base: Scenario, controller: str, case: PlantCase) -> Scenario:
     ------
     ValueError
         The scenario's robot has no viscous friction to scale, or the case needs the
-        ``[terrain]`` section this version does not have.
+        ``[terrain]`` section this version does not have, or a sensor seed and the
+        scenario has no ``[sensors]``.
     """
     data = base.to_dict()
     model = nominal_model(base)
@@ -316,6 +331,10 @@ def case_scenario(base: Scenario, controller: str, case: PlantCase) -> Scenario:
         if not terrain_supported():
             raise ValueError("terrain.friction_steps: this version of snakepath has no [terrain] section")
         data["terrain"] = {**(data.get("terrain") or {}), "friction_steps": [list(case.step)]}
+    if case.sensor_seed is not None:
+        if data.get("sensors") is None:
+            raise ValueError("sensors.seed: the scenario has no [sensors] section to seed")
+        data["sensors"] = {**data["sensors"], "seed": case.sensor_seed}
     data["name"] = f"{base.name}[{controller}; {case.label}]"
     return Scenario.from_dict(data, source="robustness")
 
@@ -408,6 +427,7 @@ def row(controller: str, case: PlantCase, result, seconds: float | None = None) 
         controller=controller,
         case=case.kind,
         sample=case.sample,
+        sensor_seed=case.sensor_seed,
         ct_scale=case.ct_scale,
         cn_scale=case.cn_scale,
         mass_scale=case.mass_scale,
@@ -438,6 +458,25 @@ def row(controller: str, case: PlantCase, result, seconds: float | None = None) 
 
 
 # -- the summary ------------------------------------------------------------------------------
+
+_SEVERITY = {"converged": 0, "bounded": 1, "failed": 2, "diverged": 3}
+
+
+def _worst(rows: list[dict]) -> dict | None:
+    """The worst of the runs of one plant (several sensor seeds): the most severe outcome, and
+    among converged runs the latest."""
+    if not rows:
+        return None
+    return max(rows, key=lambda r: (_SEVERITY[r["outcome"]], r["converged_at_s"] or 0.0))
+
+
+def _per_plant(rows: list[dict]) -> list[dict]:
+    """One row per plant: the worst over its sensor seeds (:func:`_worst`), in first-seen order."""
+    groups: dict = {}
+    for r in rows:
+        key = (r["case"], r["sample"], r["ct_scale"], r["cn_scale"], r["mass_scale"])
+        groups.setdefault(key, []).append(r)
+    return [_worst(g) for g in groups.values()]
 
 
 def _pct(rows, key) -> float | None:
@@ -472,11 +511,9 @@ def summarize_study(rows: list[dict]) -> dict[str, dict]:
         both = grid + draws
         converged = [r for r in both if r["converged"]]
         bounded = [r for r in both if r["bounded"]]
-        nominal = next(
-            (r for r in grid if (r["ct_scale"], r["cn_scale"], r["mass_scale"]) == (1.0, 1.0, 1.0)), None
-        )
-        coulomb = next((r for r in mine if r["case"] == "coulomb"), None)
-        step = next((r for r in mine if r["case"] == "step"), None)
+        nominal = _worst([r for r in grid if (r["ct_scale"], r["cn_scale"], r["mass_scale"]) == (1, 1, 1)])
+        coulomb = _worst([r for r in mine if r["case"] == "coulomb"])
+        step = _worst([r for r in mine if r["case"] == "step"])
         rms = [r["cross_track_rms_after_convergence_m"] for r in converged]
         out[controller] = {
             "grid_runs": len(grid),
@@ -544,10 +581,10 @@ def outcome_grid_table(rows: list[dict], controller: str, mass_scale: float) -> 
     -------
     str
         c_n scale down, c_t scale across; each cell the convergence time, or the outcome
-        (with the final |e| when bounded).
+        (with the final |e| when bounded); the worst over sensor seeds.
     """
     grid = [r for r in rows if r["controller"] == controller and r["case"] == "grid"]
-    grid = [r for r in grid if r["mass_scale"] == mass_scale]
+    grid = _per_plant([r for r in grid if r["mass_scale"] == mass_scale])
     cts = sorted({r["ct_scale"] for r in grid})
     cns = sorted({r["cn_scale"] for r in grid})
     cell = {(r["ct_scale"], r["cn_scale"]): r for r in grid}
@@ -592,6 +629,12 @@ def report_markdown(rows: list[dict], study: dict) -> str:
             f"friction x{study['friction_step'][1]:g} at t = {study['friction_step'][0]:g} s."
             if study["friction_step"]
             else "no friction step."
+        )
+        + (
+            f" Every plant with sensor-noise seeds {', '.join(map(str, study['sensor_seeds']))} "
+            "(the grids show each plant's worst run)."
+            if study.get("sensor_seeds")
+            else ""
         ),
         "",
         f"Bounded: |q_i| < {BOUND_RAD:g} rad at every sample. Converged: inside the "
@@ -609,7 +652,9 @@ def report_markdown(rows: list[dict], study: dict) -> str:
         lines += ["", f"## {controller}", ""]
         for m in study["mass_scales"]:
             lines += [f"Mass x{m:g}:", "", outcome_grid_table(rows, controller, m), ""]
-        special = [r for r in rows if r["controller"] == controller and r["case"] in ("coulomb", "step")]
+        special = _per_plant(
+            [r for r in rows if r["controller"] == controller and r["case"] in ("coulomb", "step")]
+        )
         for r in special:
             what = "Coulomb plant" if r["case"] == "coulomb" else "friction step"
             extra = ""
@@ -660,7 +705,8 @@ def heatmap(rows: list[dict], controller: str, t_final: float, title: str = ""):
     matplotlib.figure.Figure
         A panel per mass scale (c_t scale across, c_n scale up, both logarithmic), a cell per
         grid plant coloured by its outcome (converged: by the time), a panel of the random
-        draws; the Coulomb and friction-step outcomes in the title.
+        draws; the Coulomb and friction-step outcomes in the title. With several sensor
+        seeds, each plant shows its worst run.
     """
     import matplotlib
 
@@ -669,7 +715,7 @@ def heatmap(rows: list[dict], controller: str, t_final: float, title: str = ""):
     from matplotlib.colors import Normalize
     from matplotlib.patches import Patch, Rectangle
 
-    mine = [r for r in rows if r["controller"] == controller]
+    mine = _per_plant([r for r in rows if r["controller"] == controller])
     grid = [r for r in mine if r["case"] == "grid"]
     draws = [r for r in mine if r["case"] == "sample"]
     masses = sorted({r["mass_scale"] for r in grid})

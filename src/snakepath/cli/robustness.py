@@ -110,7 +110,19 @@ def cmd_robustness(args) -> int:
             f"--friction-step: the step at t = {step[0]:g} s must come before the end of the run "
             f"(t_final = {t_final:g} s); give an earlier time or none"
         )
-    cases = study.study_cases(args.samples, args.seed, grid=grid, masses=masses, coulomb=coulomb, step=step)
+    seeds = None
+    if args.sensor_seeds is not None:
+        if args.sensor_seeds < 1:
+            raise UserError(f"--sensor-seeds must be >= 1 (got {args.sensor_seeds})")
+        if base.control.rate_hz is None or base.sensors is None:
+            raise UserError(
+                "--sensor-seeds: the scenario has no sampled-data loop with sensors "
+                "([control] rate_hz and [sensors]); give such a scenario, e.g. robot_loop"
+            )
+        seeds = [base.sensors.seed + k for k in range(args.sensor_seeds)]
+    cases = study.study_cases(
+        args.samples, args.seed, grid=grid, masses=masses, coulomb=coulomb, step=step, sensor_seeds=seeds
+    )
     runs = []
     for case in cases:
         for controller in controllers:
@@ -162,6 +174,7 @@ def cmd_robustness(args) -> int:
         "coulomb_mu": list(coulomb) if coulomb else None,
         "coulomb_smoothing_mps": study.COULOMB_SMOOTHING if coulomb else None,
         "friction_step": list(step) if step else None,
+        "sensor_seeds": seeds,
         "bound_rad": study.BOUND_RAD,
         "recovery_within_s": study.RECOVERY_WITHIN_S,
         "runs": len(runs),
@@ -252,6 +265,10 @@ def add_subcommands(sub) -> None:
     p.add_argument(
         "--friction-step", default=None, metavar="T,FACTOR",
         help="from time T the plant's friction is FACTOR times larger, or none (default: 150,4)",
+    )  # fmt: skip
+    p.add_argument(
+        "--sensor-seeds", type=int, default=None, metavar="N",
+        help="each plant with N sensor-noise seeds (a scenario with [control] rate_hz and [sensors])",
     )  # fmt: skip
     p.add_argument("--t-final", type=float, default=None, help="override simulation.t_final, s")
     p.add_argument("--workers", type=int, default=None, help="local processes (default: usable cores)")
