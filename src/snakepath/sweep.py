@@ -172,6 +172,12 @@ class SummarizedRun:
         return self.status == "completed"
 
     def metrics(self) -> dict:
+        """The run's :meth:`~snakepath.sim.Result.metrics`, computed in its worker.
+
+        Returns
+        -------
+        dict
+        """
         return dict(self.run_metrics)
 
 
