@@ -719,8 +719,13 @@ def heatmap(rows: list[dict], controller: str, t_final: float, title: str = ""):
     grid = [r for r in mine if r["case"] == "grid"]
     draws = [r for r in mine if r["case"] == "sample"]
     masses = sorted({r["mass_scale"] for r in grid})
-    panels = len(masses) + (1 if draws else 0)
-    fig, axes = plt.subplots(1, max(panels, 1), figsize=(3.4 * max(panels, 1) + 1.2, 4.0), squeeze=False)
+    panels = max(len(masses) + (1 if draws else 0), 1)
+    n_scales = max(len({r["ct_scale"] for r in grid}), len({r["cn_scale"] for r in grid}), 1)
+    side = 3.4 if n_scales <= 6 else 0.45 * n_scales  # a cell wide enough for its label
+    width = max(side * panels + 1.2, 7.5)
+    height = max(4.0, side + 1.6)
+    fig, axes = plt.subplots(1, panels, figsize=(width, height), squeeze=False)
+    cell_font = 7 if n_scales <= 6 else 5.5
     axes = axes[0]
     cmap = plt.get_cmap("viridis")
     norm = Normalize(0.0, t_final)
@@ -744,15 +749,15 @@ def heatmap(rows: list[dict], controller: str, t_final: float, title: str = ""):
             if text is None:
                 text = f"{r['converged_at_s']:.0f}"
             ax.text(
-                r["ct_scale"], r["cn_scale"], text, ha="center", va="center", fontsize=7,
+                r["ct_scale"], r["cn_scale"], text, ha="center", va="center", fontsize=cell_font,
                 color="white" if r["outcome"] != "bounded" else "black",
             )  # fmt: skip
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlim(ct_edges[0], ct_edges[-1])
         ax.set_ylim(cn_edges[0], cn_edges[-1])
-        ax.set_xticks(cts, [f"{c:g}" for c in cts])
-        ax.set_yticks(cns, [f"{c:g}" for c in cns])
+        ax.set_xticks(cts, [f"{c:g}" for c in cts], fontsize=8, rotation=90 if len(cts) > 6 else 0)
+        ax.set_yticks(cns, [f"{c:g}" for c in cns], fontsize=8)
         ax.minorticks_off()
         ax.set_xlabel("plant c_t / model c_t")
         ax.set_title(f"mass x{m:g}", fontsize=10)
@@ -773,11 +778,14 @@ def heatmap(rows: list[dict], controller: str, t_final: float, title: str = ""):
         ax.set_yticks(ticks, [f"{c:g}" for c in ticks])
         ax.minorticks_off()
         ax.set_xlabel("plant c_t / model c_t")
-        ax.set_title(f"{len(draws)} random draws (mass x{SAMPLE_MASS_RANGE[0]:g}–{SAMPLE_MASS_RANGE[1]:g})",
-                     fontsize=10)  # fmt: skip
+        plural = "s" if len(draws) > 1 else ""
+        masses_text = f"mass x{SAMPLE_MASS_RANGE[0]:g}–{SAMPLE_MASS_RANGE[1]:g}"
+        ax.set_title(f"{len(draws)} random draw{plural} ({masses_text})", fontsize=10)
     axes[0].set_ylabel("plant c_n / model c_n")
-    fig.subplots_adjust(bottom=0.24, top=0.84, left=0.07, right=0.9, wspace=0.35)
-    bar_axes = fig.add_axes((0.92, 0.24, 0.012, 0.6))
+    left, right = 0.9 / width, 1 - 1.3 / width  # inches: room for the labels and the colour bar
+    bottom, top = 1.0 / height, 1 - 0.65 / height
+    fig.subplots_adjust(bottom=bottom, top=top, left=left, right=right, wspace=0.35)
+    bar_axes = fig.add_axes((right + 0.25 / width, bottom, 0.12 / width, top - bottom))
     fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), cax=bar_axes, label="converged at [s]")
     handles = [Patch(color=_COLOURS[o], label=OUTCOME_LABELS[o]) for o in ("bounded", "diverged", "failed")]
     fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=8, frameon=False)
