@@ -13,6 +13,9 @@ Every number is a median over repeats (the machine is shared: expect noise). Col
   integrator vs :func:`snakepath.sim.integrate` (SciPy) on the reference model. The reference
   is run for 300 s at N = 4 and for 20 s otherwise, scaled by 15 (marked ``*``);
 * a fitted growth exponent ``cost ~ N^k`` (least squares in log-log over N = 4 ... 100);
+* every shipped scenario: which engine runs it by default, its simulation wall time (warm),
+  and the readable engine's (timed on 60 s and scaled);
+* ``snakepath compare`` (paper scenario, in a warm process);
 * first and second process start: a fresh interpreter with an empty Numba cache, then another.
 """
 
@@ -39,13 +42,11 @@ import numpy as np  # noqa: E402
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from snakepath.fast.closed_loop import closed_loop_rhs as fast_rhs  # noqa: E402
-from snakepath.fast.plant import forward_dynamics_kernel, make_work  # noqa: E402
-
 from mujoco_chain import make_chain  # noqa: E402
-from snakepath import SnakeRobot  # noqa: E402
+from snakepath import Scenario, SnakeRobot, scenarios, simulate  # noqa: E402
 from snakepath.control import VHCController  # noqa: E402
-from snakepath.fast import FastClosedLoop, integrate_closed_loop, pack_robot  # noqa: E402
+from snakepath.fast import CompiledLoop, pack_robot, sample_grid  # noqa: E402
+from snakepath.model.kernels import forward_dynamics_kernel, make_work  # noqa: E402
 from snakepath.sim import SolverOptions, closed_loop_rhs, integrate  # noqa: E402
 
 SIZES = (4, 10, 20, 50, 100)
@@ -85,14 +86,13 @@ def paper_setup(n):
 
 def bench_size(n, quick):
     plant, controller, s0 = paper_setup(n)
-    loop = FastClosedLoop(plant, controller)
-    p = (loop.pp, loop.pc, loop.cp)
+    loop = CompiledLoop(plant, controller)
     # A state from the middle of a run, for the per-call timings.
-    _, S, _, _ = integrate_closed_loop(*p, s0, 10.0, 10.0, RTOL, ATOL)
+    _, S, _, _, _ = loop.integrate(s0, 10.0, np.array([10.0]), RTOL, ATOL)
     s = S[-1].copy()
     x, xdot = s[: n + 2].copy(), s[n + 2 : 2 * n + 4].copy()
     tau = np.linspace(-0.1, 0.1, n - 1)
-    out = np.empty(2 * n + 9)
+    out = np.empty(loop.n_states)
     xdd = np.empty(n + 2)
     pp, work = pack_robot(plant), make_work(n)
     row = {"N": n}
@@ -103,15 +103,18 @@ def bench_size(n, quick):
     model, data = make_chain(n, plant.mass, plant.half_length, plant.inertia)
     row["mj_forward"] = per_call(lambda: mujoco.mj_forward(model, data))
     row["mj_step"] = per_call(lambda: mujoco.mj_step(model, data))
-    args = (loop.pp, loop.pc, loop.cp, loop.work, out)
-    row["rhs_fast"] = per_call(lambda: fast_rhs(0.0, s, *args))
+    row["rhs_fast"] = per_call(lambda: loop.rhs_into(0.0, s, out))
     ref = closed_loop_rhs(plant, controller)
     row["rhs_ref"] = per_call(lambda: ref(0.0, s))
 
-    info = {}
     t_final = 30.0 if quick else T_FINAL
-    row["scen_fast"] = wall(lambda: integrate_closed_loop(*p, s0, t_final, DT, RTOL, ATOL, info=info), 5)
-    row["scen_fast"] *= T_FINAL / t_final
+    grid = sample_grid(t_final, DT)
+    info = {}
+
+    def fast_run():
+        info.update(loop.integrate(s0, t_final, grid, RTOL, ATOL)[4])
+
+    row["scen_fast"] = wall(fast_run, 5) * T_FINAL / t_final
     row["nfev_fast"] = info["nfev"]
     t_ref = T_FINAL if (n == 4 and not quick) else (5.0 if quick else 20.0)
     opts = SolverOptions(method="DOP853", rtol=RTOL, atol=ATOL, sample_dt=DT)
@@ -120,6 +123,46 @@ def bench_size(n, quick):
     row["scen_ref"] = (time.perf_counter() - t0) * T_FINAL / t_ref
     row["scen_ref_scaled"] = t_ref != T_FINAL
     return row
+
+
+def bench_scenarios(quick):
+    """Each shipped scenario: default engine, warm compiled wall, readable wall (60 s, scaled)."""
+    rows = []
+    for name in scenarios.names():
+        sc = scenarios.load(name)
+        if quick:
+            data = sc.to_dict()
+            data["simulation"]["t_final"] = 30.0
+            sc = Scenario.from_dict(data)
+        simulate(sc)  # warm: compile or load the kernels once
+        run = simulate(sc)
+        fast = wall(lambda sc=sc: simulate(sc), 3)
+        data = sc.to_dict()
+        t_ref = min(60.0, data["simulation"]["t_final"])
+        data["simulation"]["t_final"] = t_ref
+        short = Scenario.from_dict(data)
+        t0 = time.perf_counter()
+        simulate(short, engine="reference")
+        ref = (time.perf_counter() - t0) * sc.simulation.t_final / t_ref
+        rows.append({"name": name, "engine": run.metadata.get("engine"), "t_final": sc.simulation.t_final,
+                     "loop": run.metadata.get("loop", "continuous"), "fast": fast, "ref": ref})  # fmt: skip
+    return rows
+
+
+def bench_compare():
+    """``snakepath compare`` in this (warm) process, 4 controllers and the default list."""
+    from snakepath.cli import main as cli
+
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        four = ["--controllers", "vhc", "vhc-headswing", "classic-los", "open-loop"]
+        cases = (("vhc, vhc-headswing, classic-los, open-loop", four), ("default (all five)", []))
+        for label, extra in cases:
+            folder = str(Path(tmp) / f"c{len(out)}")
+            argv = ["compare", "--out", folder, "--quiet", "--force", *extra]
+            cli(argv)
+            out[label] = wall(lambda argv=argv: cli(argv), 3)
+    return out
 
 
 def cold_start():
@@ -145,7 +188,7 @@ def us(v):
     return f"{v * 1e6:.1f}" if v < 1e-3 else f"{v * 1e6:,.0f}"
 
 
-def table(rows, starts, quick) -> str:
+def table(rows, starts, quick, scen=(), compare=None) -> str:
     lines = [
         "# Fast path benchmarks",
         "",
@@ -191,7 +234,7 @@ def table(rows, starts, quick) -> str:
         "forward dynamics solves a block-tridiagonal system in the joint forces, and the controller needs "
         "only the last row of M_a; the exponent below 1 over all N is the fixed per-call cost.",
         "",
-        "## Process start (`snakepath.fast.simulate_system`, paper scenario, 300 s, N = 4)",
+        "## Process start (`snakepath.simulate(Scenario.paper())`, 300 s, N = 4)",
         "",
         "The run includes the compiled per-sample controller outputs of the `Result` (6001 samples).",
         "",
@@ -204,6 +247,21 @@ def table(rows, starts, quick) -> str:
             f"| {name} | {d['import']:.2f} | {d['first_run']:.2f} | {d['second_run']:.3f} "
             f"| {d['process']:.2f} |"
         )
+    if scen:
+        lines += ["", "## Shipped scenarios (`snakepath run NAME`: the simulation only, warm process)", "",
+                  "| scenario | simulated (s) | loop | default engine | compiled wall (s) "
+                  "| readable wall (s) | readable / compiled |",
+                  "|---|---:|---|---|---:|---:|---:|"]  # fmt: skip
+        for r in scen:
+            lines.append(f"| {r['name']} | {r['t_final']:g} | {r['loop']} | {r['engine']} | {r['fast']:.3f} "
+                         f"| {r['ref']:.1f}* | {r['ref'] / r['fast']:.0f}x |")  # fmt: skip
+        lines.append("")
+        lines.append("`*` the readable engine timed on the first 60 s and scaled to the scenario's length.")
+    if compare:
+        lines += ["", "## `snakepath compare` (paper scenario, 300 s, warm process, 2 workers)", "",
+                  "| controllers | wall (s) |", "|---|---:|"]  # fmt: skip
+        for label, value in compare.items():
+            lines.append(f"| {label} | {value:.2f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -219,7 +277,10 @@ def main(argv=None):
     for n in map(int, args.sizes.split(",")):
         rows.append(bench_size(n, args.quick))
         print(f"N={n} done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
-    text = table(rows, starts, args.quick)
+    scen = bench_scenarios(args.quick)
+    print(f"scenarios done ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)
+    compare = bench_compare()
+    text = table(rows, starts, args.quick, scen, compare)
     print(text)
     Path(args.out).write_text(text)
     print(f"wrote {args.out} in {time.perf_counter() - t0:.0f} s", file=sys.stderr)
