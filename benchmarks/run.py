@@ -190,7 +190,7 @@ def us(v):
 
 def table(rows, starts, quick, scen=(), compare=None) -> str:
     lines = [
-        "# Fast path benchmarks",
+        "# Benchmarks: the compiled engine",
         "",
         f"`{sys.executable} benchmarks/run.py{' --quick' if quick else ''}` on "
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores (shared), "
