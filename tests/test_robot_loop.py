@@ -119,3 +119,25 @@ def test_bad_rates_are_refused(field, value):
         Scenario.from_dict(data)
     with pytest.raises(ValueError):
         SensorModel(encoder_counts=2)
+
+
+def test_a_change_of_ground_mid_run():
+    """[terrain] friction_steps: from t on the plant's friction is scaled; the run restarts its
+    integrator exactly there, and before it nothing differs from the unchanged ground."""
+    data = Scenario.paper().to_dict()
+    data["controller"]["type"] = "vhc-robust"
+    data["simulation"]["t_final"] = 40.0
+    steady = simulate(Scenario.from_dict(data))
+    data["terrain"] = {"friction_steps": [[20.0, 4.0]]}
+    stepped = simulate(Scenario.from_dict(data))
+    assert stepped.status == "completed"
+    before = stepped.t < 20.0
+    np.testing.assert_array_equal(stepped.x[before], steady.x[before])
+    assert np.abs(stepped.x[~before] - steady.x[~before]).max() > 1e-3
+    with pytest.raises(Exception, match="terrain.friction_steps"):
+        simulate(Scenario.from_dict(data), engine="reference")
+    data["terrain"] = {"friction_steps": [[20.0, 4.0], [10.0, 2.0]]}
+    from snakepath.scenario import ScenarioError
+
+    with pytest.raises(ScenarioError, match="times must increase"):
+        Scenario.from_dict(data)

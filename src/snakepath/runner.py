@@ -62,7 +62,12 @@ def simulate(
                 "engine_reason": "sampled-data loop: the plant compiled between ticks, the law at each tick",
             },
         )  # fmt: skip
+    terrain = scenario.build_terrain()
+    if terrain and engine == "reference":
+        raise ScenarioError(
+            "terrain.friction_steps: a change of ground runs on the compiled engine; use engine 'auto'"
+        )
     return run_closed_loop(
         plant, controller, x0, xdot0, sim.t_final, options, engine=engine, progress=progress,
-        metadata={"scenario": scenario.to_dict()},
+        metadata={"scenario": scenario.to_dict()}, terrain=terrain,
     )  # fmt: skip

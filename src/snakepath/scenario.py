@@ -536,6 +536,26 @@ class ActuatorsSpec(_Section):
         )  # fmt: skip
 
 
+class TerrainSpec(_Section):
+    """``[terrain]``: the ground changes during the run. ``friction_steps = [[t, scale], ...]``:
+    from time ``t`` (s) on, every friction coefficient of the PLANT (``[robot.friction]``) is
+    ``scale`` times its value; the controller's own model is unchanged (docs/robust.md)."""
+
+    friction_steps: list[Annotated[list[float], Field(min_length=2, max_length=2)]] = []
+
+    @model_validator(mode="after")
+    def _increasing(self):
+        for t, scale in self.friction_steps:
+            if not (math.isfinite(t) and t > 0 and math.isfinite(scale) and 0 < scale <= 1e6):
+                raise ValueError(
+                    f"terrain.friction_steps: each step is [t > 0, 0 < scale <= 1e6] (got {[t, scale]})"
+                )
+        times = [t for t, _ in self.friction_steps]
+        if any(b <= a for a, b in zip(times, times[1:], strict=False)):
+            raise ValueError(f"terrain.friction_steps: times must increase (got {times})")
+        return self
+
+
 class Scenario(_Section):
     """A complete, validated run description. ``Scenario.paper()`` is Section V."""
 
@@ -552,6 +572,7 @@ class Scenario(_Section):
     control: ControlSpec = ControlSpec()
     sensors: SensorsSpec | None = None
     actuators: ActuatorsSpec = ActuatorsSpec()
+    terrain: TerrainSpec = TerrainSpec()
 
     @model_validator(mode="after")
     def _cross_checks(self):
@@ -693,6 +714,26 @@ class Scenario(_Section):
         SnakeRobot
         """
         return self.robot.build()
+
+    def build_terrain(self) -> list[tuple[float, SnakeRobot]]:
+        """``[(t, plant), ...]``: the plant from each ``[terrain]`` friction step on.
+
+        Returns
+        -------
+        list of (float, SnakeRobot)
+        """
+        steps = []
+        for t, scale in self.terrain.friction_steps:
+            f = self.robot.friction
+            viscous = coulomb = None
+            if f.viscous is not None:
+                viscous = ViscousSpec(ct=f.viscous.ct * scale, cn=f.viscous.cn * scale)
+            if f.coulomb is not None:
+                mu = {"mu_t": f.coulomb.mu_t * scale, "mu_n": f.coulomb.mu_n * scale}
+                coulomb = f.coulomb.model_copy(update=mu)
+            scaled = FrictionSpec(viscous=viscous, coulomb=coulomb)
+            steps.append((float(t), self.robot.model_copy(update={"friction": scaled}).build()))
+        return steps
 
     def build_controller_model(self, plant: SnakeRobot) -> SnakeRobot:
         """The controller's own model: ``plant`` with the fields of ``[controller.model]`` replaced.

@@ -188,9 +188,12 @@ class CompiledLoop:
         return out
 
     def integrate(self, s0, t_final, t_eval, rtol=1e-8, atol=1e-9, max_step=math.inf, *, max_steps=4000,
+                  switches=(),
                   after_chunk=None):  # fmt: skip
         """Integrate from ``t = 0`` in chunks of ``max_steps`` accepted steps.
 
+        ``switches``: ``(t, pp)`` pairs; from time ``t`` on the plant's packed parameters are
+        ``pp`` (a change of ground: the integration stops exactly at ``t`` and restarts).
         ``after_chunk(t_reached, n_samples, samples)`` runs between chunks (progress, the
         physical envelope); returning a ``(k, status, message)`` stops the run keeping the first
         ``k`` samples. Ctrl-C between chunks stops it too (status ``"interrupted"``).
@@ -237,10 +240,16 @@ class CompiledLoop:
         rtol = max(float(rtol), 100 * np.finfo(float).eps)
         code, k = 0, 0
         status = message = None
+        pending = sorted(
+            ((float(t), np.ascontiguousarray(pp, dtype=np.float64)) for t, pp in switches if t < t_final),
+            key=lambda item: item[0],
+        )
+        pp = self.pp
         try:
             while True:
+                end = pending[0][0] if pending else float(t_final)
                 code, k = step(
-                    self.pp, self.pc, self.C, self.P, self.work, self.D, y, f, stats, float(t_final), t_eval,
+                    pp, self.pc, self.C, self.P, self.work, self.D, y, f, stats, end, t_eval,
                     samples, rtol, float(atol), float(max_step), int(max_steps),
                 )  # fmt: skip
                 if after_chunk is not None:
@@ -248,6 +257,10 @@ class CompiledLoop:
                     if stop is not None:
                         k, status, message = stop
                         break
+                if code == 0 and pending and stats[0] >= end:  # the ground changes here: new plant, restart
+                    pp = pending.pop(0)[1]
+                    stats[2] = 0.0
+                    continue
                 if code != 0 or stats[0] >= t_final:
                     break
         except KeyboardInterrupt:

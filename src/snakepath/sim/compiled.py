@@ -17,10 +17,13 @@ from .result import Result, Status
 CHUNK_STEPS = 500
 
 
-def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progress=False, metadata=None):
+def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progress=False, metadata=None,
+                      terrain=()):  # fmt: skip
     """Run ``plant`` + ``controller`` on the compiled engine; see :func:`snakepath.sim.simulate_system`.
 
-    Raises ``TypeError`` when :func:`snakepath.fast.why_not` names a reason.
+    ``terrain``: ``(t, plant)`` pairs, a change of ground at time ``t`` (the plant from then on;
+    same links, other friction). Raises ``TypeError`` when :func:`snakepath.fast.why_not` names
+    a reason.
 
     Parameters
     ----------
@@ -94,7 +97,7 @@ def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progres
     try:
         t, S, status, message, info = loop.integrate(
             s0, t_final, t_eval, options.rtol, options.atol, options.max_step, max_steps=CHUNK_STEPS,
-            after_chunk=after_chunk,
+            after_chunk=after_chunk, switches=[(t, fast.pack_robot(p)) for t, p in terrain],
         )  # fmt: skip
     finally:
         if bar is not None:

@@ -56,7 +56,7 @@ def choose_engine(plant, controller, options: SolverOptions, engine: str = "auto
 
 def run_closed_loop(
     plant, controller, x0, xdot0, t_final, options: SolverOptions | None = None, *, engine: str = "auto",
-    progress: bool = False, metadata: dict | None = None,
+    progress: bool = False, metadata: dict | None = None, terrain=(),
 ) -> Result:  # fmt: skip
     """Simulate ``plant`` driven by ``controller`` on the engine :func:`choose_engine` picks; the
     result's metadata records ``engine`` and ``engine_reason``.
@@ -90,5 +90,10 @@ def run_closed_loop(
     options = options or SolverOptions()
     used, why = choose_engine(plant, controller, options, engine)
     meta = {**(metadata or {}), "engine": used, "engine_reason": why}
+    if terrain:  # a change of ground mid-run: the compiled engine restarts its integrator there
+        if used != "fast":
+            raise TypeError("a change of ground ([terrain] friction_steps) runs on the compiled engine only")
+        return simulate_compiled(plant, controller, x0, xdot0, t_final, options, progress=progress,
+                                 metadata=meta, terrain=terrain)  # fmt: skip
     run = simulate_compiled if used == "fast" else simulate_system
     return run(plant, controller, x0, xdot0, t_final, options, progress=progress, metadata=meta)
