@@ -23,6 +23,7 @@ from snakepath.control import (
     LOSGuidance,
     OpenLoopGait,
     ReferenceFilter,
+    RobustVHC,
     Serpenoid,
     SpeedRegulator,
     VHCController,
@@ -60,7 +61,7 @@ PATHS = {
     "spline": lambda: CubicSplinePath([(0, 0), (3, 1), (6, -0.5), (9, 1.5)]),
     "spline-closed": lambda: CubicSplinePath([(0, 0), (4, -1), (7, 2), (3, 5), (-1, 3)], closed=True),
 }
-CONTROLLERS = ("vhc", "vhc-exact", "vhc-headswing", "classic-los", "open-loop")
+CONTROLLERS = ("vhc", "vhc-exact", "vhc-headswing", "vhc-robust", "classic-los", "open-loop")
 GUIDANCES = ("los", "integral_los")
 
 
@@ -237,13 +238,17 @@ def _controller(kind, model, guidance, rng, speed=None):
                   reference_filter=ReferenceFilter(rng.uniform(0.2, 2), rng.uniform(0.3, 1.2)),
                   head_reference="exact" if kind == "vhc-exact" else "filtered", speed=speed,
                   path_tracking_gain=rng.uniform(0.2, 3))  # fmt: skip
-    if kind == "vhc-headswing":
+    if kind in ("vhc-headswing", "vhc-robust"):
         k = int(rng.integers(1, 6))
         a, b = tuple(rng.normal(scale=0.3, size=k)), tuple(rng.normal(scale=0.3, size=k))
         swing = HeadSwing(a, b, offset=float(rng.normal(scale=0.1)), speed=float(rng.uniform(0.02, 0.2)))
-        return HeadSwingVHC(
-            model, swing=swing, reference_design=str(rng.choice(["triple-pole", "paper"])), **common
-        )
+        design = str(rng.choice(["triple-pole", "paper"]))
+        if kind == "vhc-robust":
+            bandwidth = rng.uniform(1, 30)
+            return RobustVHC(
+                model, swing=swing, reference_design=design, disturbance_bandwidth=bandwidth, **common
+            )
+        return HeadSwingVHC(model, swing=swing, reference_design=design, **common)
     return VHCController(model, **common)
 
 
