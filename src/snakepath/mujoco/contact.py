@@ -1,0 +1,272 @@
+"""MuJoCo's own contact friction as the plant: capsule links sliding on a plane.
+
+:class:`MujocoContactPlant` steps the MJCF of :func:`~snakepath.mujoco.export_mjcf` with
+``contact_friction=True``: the chain rests on a ground plane under gravity, and the Coulomb
+part of the ground friction (eq. 15) is not snakepath's formula but MuJoCo's contact solver,
+one ``<pair condim="3">`` per link with ``mu_t`` along the capsule and ``mu_n`` across it,
+elliptic cones. A viscous (or any other non-Coulomb) part of the robot's friction (eq. 16)
+stays an applied force, through the same passive callback as
+:class:`~snakepath.mujoco.plant.MujocoPlant` (:mod:`snakepath.mujoco.friction`).
+
+What differs from eq. (15), by construction and on purpose (an engine nobody here wrote):
+
+* MuJoCo's friction is soft: below a slip speed ``v* ~ mu g timeconst / 2`` it resists like
+  a stiff damper (about ``2 m v / timeconst``), above it it is Coulomb's ``mu m g``.
+  ``benchmarks/mujoco_contact.py`` measures the ratio to ``mu m g`` at 0.005-0.1 m/s.
+* The friction set is an ellipse, ``(f_t / mu_t)^2 + (f_n / mu_n)^2 <= f_N^2``; eq. (15)
+  saturates each component on its own (a box). Oblique slip therefore meets less friction.
+* Each capsule touches the plane at two points (its segment ends), so a link spinning in
+  place meets a friction torque that eq. (15), applied at the link centre, does not have.
+* The normal load of each link is the contact solver's, ``m g`` on average.
+
+The state is read in the paper's coordinates: MuJoCo's ``qpos = [p_{x,N}, p_{y,N}, z,
+theta_N, q_{N-1} .. q_1]`` minus the vertical slide ``z`` is the chart of
+:mod:`snakepath.mujoco.mapping`, which turns the head's centre into the CM ``(p_x, p_y)`` of
+eq. (6) and the angles into ``[q_1 .. q_{N-1}, theta_N]``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+
+import numpy as np
+
+from ..model.friction import CoulombFriction, FrictionModel, FrictionSum, NoFriction
+from . import mapping
+from .export import DEFAULT_MU_N, DEFAULT_MU_T, export_mjcf, planar_indices
+from .friction import passive_friction
+
+__all__ = ["MujocoContactPlant", "split_coulomb"]
+
+
+def split_coulomb(friction: FrictionModel) -> tuple[CoulombFriction | None, FrictionModel]:
+    """The Coulomb part of a friction law and the rest (e.g. its viscous part).
+
+    Parameters
+    ----------
+    friction : FrictionModel
+        A law, possibly a :class:`FrictionSum`.
+
+    Returns
+    -------
+    coulomb : CoulombFriction or None
+        The Coulomb terms summed (``mu_t``, ``mu_n`` add; they must share ``g``), or None.
+    rest : FrictionModel
+        Every other term, :class:`NoFriction` when there is none.
+    """
+    parts = friction.models if isinstance(friction, FrictionSum) else (friction,)
+    coulombs = [p for p in parts if isinstance(p, CoulombFriction)]
+    others = [p for p in parts if not isinstance(p, (CoulombFriction, NoFriction))]
+    coulomb = None
+    if coulombs:
+        if len({c.g for c in coulombs}) > 1:
+            raise ValueError("the Coulomb terms of the friction must share one g")
+        coulomb = CoulombFriction(
+            sum(c.mu_t for c in coulombs), sum(c.mu_n for c in coulombs), 0.0, coulombs[0].g
+        )
+    if not others:
+        rest: FrictionModel = NoFriction()
+    elif len(others) == 1:
+        rest = others[0]
+    else:
+        rest = FrictionSum(tuple(others))
+    return coulomb, rest
+
+
+class MujocoContactPlant:
+    """``robot`` on MuJoCo's contact friction, stepped in the paper's coordinates.
+
+    Parameters
+    ----------
+    robot : SnakeRobot
+        Parameters and friction. Its :class:`~snakepath.model.CoulombFriction` (if any) gives
+        ``mu_t``, ``mu_n`` and ``g`` (its ``smoothing`` is not used: MuJoCo regularizes on its
+        own); every other friction term is applied as a force.
+    mu_t, mu_n : float, optional
+        Override the robot's Coulomb coefficients. Without either, ``DEFAULT_MU_T = 0.1`` and
+        ``DEFAULT_MU_N = 1.0`` (the paper's anisotropy ``c_n / c_t = 10``).
+    timestep : float
+        MuJoCo timestep, s.
+    solref : (float, float), optional
+        ``(timeconst, dampratio)`` of the ground pairs; default ``(2 timestep, 1)``, the
+        stiffest MuJoCo accepts (the most Coulomb-like).
+    integrator : str
+        MuJoCo integrator; ``"implicitfast"`` by default (the usual choice with contacts).
+
+    Notes
+    -----
+    The protocol is :class:`~snakepath.mujoco.plant.MujocoPlant`'s: :meth:`set_state`,
+    :meth:`state`, :meth:`step` (torques held for ``n_steps`` timesteps), :attr:`time`,
+    :attr:`timestep`, and a context manager that keeps the viscous callback installed.
+    """
+
+    def __init__(
+        self,
+        robot,
+        *,
+        mu_t: float | None = None,
+        mu_n: float | None = None,
+        timestep: float = 1e-3,
+        solref: tuple[float, float] | None = None,
+        integrator: str = "implicitfast",
+    ):
+        import mujoco
+
+        self._mj = mujoco
+        self.robot = robot
+        self.timestep = float(timestep)
+        if not (math.isfinite(self.timestep) and self.timestep > 0):
+            raise ValueError(f"timestep must be finite and > 0 (got {timestep})")
+        coulomb, rest = split_coulomb(robot.friction)
+        self.mu_t = float(mu_t if mu_t is not None else coulomb.mu_t if coulomb else DEFAULT_MU_T)
+        self.mu_n = float(mu_n if mu_n is not None else coulomb.mu_n if coulomb else DEFAULT_MU_N)
+        self.g = coulomb.g if coulomb else 9.81
+        self.solref = tuple(float(v) for v in solref) if solref is not None else (2 * self.timestep, 1.0)
+        #: the friction applied as a force (the robot's friction without its Coulomb part)
+        self.applied_friction = rest
+        xml = export_mjcf(
+            robot,
+            timestep=self.timestep,
+            integrator=integrator,
+            contact_friction=True,
+            mu_t=self.mu_t,
+            mu_n=self.mu_n,
+            solref=self.solref,
+            g=self.g,
+        )
+        self.xml = xml
+        self.model = mujoco.MjModel.from_xml_string(xml)
+        self.data = mujoco.MjData(self.model)
+        self.body_ids = mapping.link_body_ids(self.model)
+        self._planar = np.asarray(planar_indices(robot.n_links, True))
+        self._geom_link = {
+            mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, f"skid{i}"): i - 1
+            for i in range(1, robot.n_links + 1)
+        }
+        self._applied_robot = None if isinstance(rest, NoFriction) else robot.replace(friction=rest)
+        self._stack = contextlib.ExitStack()
+        self._depth = 0
+        self._z_rest = self._resting_height()
+
+    # -- viscous-part context -------------------------------------------------------------
+    def __enter__(self) -> MujocoContactPlant:
+        if self._depth == 0 and self._applied_robot is not None:
+            self._stack.enter_context(passive_friction(self.model, self._applied_robot))
+        self._depth += 1
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._depth -= 1
+        if self._depth == 0:
+            self._stack.close()
+
+    def _resting_height(self) -> float:
+        """``base_z`` of the straight chain at rest on the plane (sunk by its weight into the soft contact)."""
+        d = self.data
+        d.qpos[:] = 0.0  # the base body starts one capsule radius above the plane
+        d.qvel[:] = 0.0
+        for _ in range(max(1, int(round(0.2 / self.timestep)))):
+            self._mj.mj_step(self.model, d)
+        z = float(d.qpos[2])
+        self._mj.mj_resetData(self.model, d)
+        return z
+
+    # -- state ------------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        """MuJoCo's clock, s."""
+        return float(self.data.time)
+
+    def set_state(self, x, xdot, t: float = 0.0) -> None:
+        """Place the chain at ``(x, xdot)`` resting on the plane and run ``mj_forward``.
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+        t : float
+            Time, s.
+        """
+        x = self.robot.check_state(x)
+        xdot = self.robot.check_state(xdot, "xdot")
+        l = self.robot.half_length
+        d = self.data
+        d.qpos[self._planar] = mapping.x_to_qpos(x, l)
+        d.qvel[self._planar] = mapping.xdot_to_qvel(x, xdot, l)
+        d.qpos[2], d.qvel[2] = self._z_rest, 0.0
+        d.qacc_warmstart[:] = 0.0
+        d.time = float(t)
+        d.ctrl[:] = 0.0
+        with self:
+            self._mj.mj_forward(self.model, d)
+
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(x, xdot)`` in the paper's coordinates (the vertical slide left out).
+
+        Returns
+        -------
+        x, xdot : ndarray, shape (N+2,)
+        """
+        d = self.data
+        return mapping.mujoco_to_paper(d.qpos[self._planar], d.qvel[self._planar], self.robot.half_length)
+
+    def step(self, tau, n_steps: int = 1) -> None:
+        """Advance ``n_steps`` timesteps holding ``ctrl = tau`` (eq. 10), N m.
+
+        Parameters
+        ----------
+        tau : array_like, shape (N-1,)
+            Joint torques, N m.
+        n_steps : int
+            Number of MuJoCo timesteps.
+        """
+        self.data.ctrl[:] = mapping.tau_to_ctrl(tau)
+        with self:
+            self._mj.mj_step(self.model, self.data, int(n_steps))
+
+    # -- observations -----------------------------------------------------------------------
+    def link_contact_forces(self) -> np.ndarray:
+        """Ground force on each link from MuJoCo's contacts, in the link frame, N, shape (N, 3).
+
+        Columns: along the link (the ``-f_t`` of eq. 17), across it (``-f_n``), and the normal
+        load. Belongs to the last constraint solve (after :meth:`set_state` or :meth:`step`).
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            N.
+        """
+        mj, m, d = self._mj, self.model, self.data
+        out = np.zeros((self.robot.n_links, 3))
+        local = np.zeros(6)
+        axes = d.xmat[self.body_ids].reshape(-1, 3, 3)
+        for k in range(d.ncon):
+            con = d.contact[k]
+            link = self._geom_link.get(int(con.geom1), self._geom_link.get(int(con.geom2)))
+            if link is None:
+                continue
+            mj.mj_contactForce(m, d, k, local)
+            frame = np.asarray(con.frame).reshape(3, 3)  # rows: normal, tangent 1, tangent 2
+            world = frame.T @ local[:3]  # the force on geom2 (the normal points from geom1 to geom2)
+            if int(con.geom1) in self._geom_link:
+                world = -world
+            out[link] += [axes[link][:, 0] @ world, axes[link][:, 1] @ world, world[2]]
+        return out
+
+    def refresh(self) -> None:
+        """Recompute MuJoCo's derived quantities (positions, contacts) at the current state."""
+        with self:
+            self._mj.mj_forward(self.model, self.data)
+
+    def link_positions(self) -> np.ndarray:
+        """Link centres from MuJoCo's ``xpos`` (call :meth:`refresh` after stepping), m, (N, 2).
+
+        Returns
+        -------
+        ndarray, shape (N, 2)
+            m.
+        """
+        return self.data.xpos[self.body_ids, :2].copy()
