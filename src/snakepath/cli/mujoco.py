@@ -75,14 +75,43 @@ def _robot_from(path):
     return robot if isinstance(robot, SnakeRobot) else scenario.build_plant()
 
 
+def _contact_friction_options(args) -> dict:
+    """``export_mjcf`` keywords of ``--contact-friction`` (``mu_t``, ``mu_n`` defaults; the
+    robot's Coulomb coefficients replace them later)."""
+    from ..mujoco.export import DEFAULT_CONTACT_SOLREF, DEFAULT_MU_N, DEFAULT_MU_T
+
+    for option, value in (("--mu-t", args.mu_t), ("--mu-n", args.mu_n)):
+        if value is not None and not (value == value and 0 < value <= 10):  # NaN fails value == value
+            _user_error("export-mjcf", f"{option} must be in (0, 10] (got {value})")
+    solref = (max(DEFAULT_CONTACT_SOLREF[0], 2 * args.timestep), DEFAULT_CONTACT_SOLREF[1])
+    return dict(contact_friction=True, mu_t=DEFAULT_MU_T, mu_n=DEFAULT_MU_N, solref=solref)
+
+
 def cmd_export_mjcf(args) -> int:
     """Write the MJCF of a scenario's robot (or the paper's) to ``--out`` or stdout."""
     from ..mujoco.export import export_mjcf
 
     if not args.timestep > 0:
         _user_error("export-mjcf", f"--timestep must be > 0 (got {args.timestep})")
+    friction = {}
+    if getattr(args, "contact_friction", False):
+        friction = _contact_friction_options(args)
+    elif getattr(args, "mu_t", None) is not None or getattr(args, "mu_n", None) is not None:
+        _user_error("export-mjcf", "--mu-t/--mu-n: only with --contact-friction")
     robot = _robot_from(args.scenario)
-    xml = export_mjcf(robot, gravity=args.gravity, contact=args.contact, timestep=args.timestep)
+    if friction:
+        from ..mujoco.contact import split_coulomb
+
+        coulomb, _ = split_coulomb(robot.friction)
+        mu_t = args.mu_t if args.mu_t is not None else coulomb.mu_t if coulomb else friction["mu_t"]
+        mu_n = args.mu_n if args.mu_n is not None else coulomb.mu_n if coulomb else friction["mu_n"]
+        friction.update(mu_t=mu_t, mu_n=mu_n, g=coulomb.g if coulomb else 9.81)
+        for option, value in (("--mu-t", mu_t), ("--mu-n", mu_n)):
+            if not 0 < value <= 10:  # only a robot's own Coulomb coefficient can be 0 here
+                _user_error(
+                    "export-mjcf", f"{option}: the robot's coefficient is {value}; give one in (0, 10]"
+                )
+    xml = export_mjcf(robot, gravity=args.gravity, contact=args.contact, timestep=args.timestep, **friction)
     try:  # check that it loads when MuJoCo is there; the export itself does not need it
         import mujoco
     except ImportError:
@@ -145,4 +174,22 @@ def add_subcommands(subparsers) -> None:
     p.add_argument("--timestep", type=float, default=1e-3, help="option/timestep, s (default 1e-3)")
     p.add_argument("--gravity", action="store_true", help="standard gravity along -z")
     p.add_argument("--contact", action="store_true", help="enable contacts and add a ground plane")
+    p.add_argument(
+        "--contact-friction",
+        action="store_true",
+        help="MuJoCo's own anisotropic Coulomb ground friction: gravity, a plane, one condim-3 pair per "
+        "link (mu_t along it, mu_n across), elliptic cones (docs/robot-loop.md)",
+    )
+    p.add_argument(
+        "--mu-t",
+        type=float,
+        default=None,
+        help="Coulomb coefficient along the links (default: the robot's, else 0.05)",
+    )
+    p.add_argument(
+        "--mu-n",
+        type=float,
+        default=None,
+        help="Coulomb coefficient across the links (default: the robot's, else 0.5)",
+    )
     p.set_defaults(func=cmd_export_mjcf)

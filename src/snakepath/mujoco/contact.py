@@ -84,8 +84,9 @@ class MujocoContactPlant:
         ``mu_t``, ``mu_n`` and ``g`` (its ``smoothing`` is not used: MuJoCo regularizes on its
         own); every other friction term is applied as a force.
     mu_t, mu_n : float, optional
-        Override the robot's Coulomb coefficients. Without either, ``DEFAULT_MU_T = 0.1`` and
-        ``DEFAULT_MU_N = 1.0`` (the paper's anisotropy ``c_n / c_t = 10``).
+        Override the robot's Coulomb coefficients. Without them and without Coulomb friction
+        on the robot, ``DEFAULT_MU_T = 0.05`` and ``DEFAULT_MU_N = 0.5`` (the paper's anisotropy
+        ``c_n / c_t = 10``; docs/robot-loop.md).
     timestep : float
         MuJoCo timestep, s.
     solref : (float, float), optional
@@ -93,6 +94,9 @@ class MujocoContactPlant:
         stiffest MuJoCo accepts (the most Coulomb-like).
     integrator : str
         MuJoCo integrator; ``"implicitfast"`` by default (the usual choice with contacts).
+    contact_half_length : float, optional
+        Half-length of each link's contact capsule, m (see :func:`export_mjcf`); by default a
+        short skid at the link centre, where eq. (17) applies the friction.
 
     Notes
     -----
@@ -110,6 +114,7 @@ class MujocoContactPlant:
         timestep: float = 1e-3,
         solref: tuple[float, float] | None = None,
         integrator: str = "implicitfast",
+        contact_half_length: float | None = None,
     ):
         import mujoco
 
@@ -134,6 +139,7 @@ class MujocoContactPlant:
             mu_n=self.mu_n,
             solref=self.solref,
             g=self.g,
+            contact_half_length=contact_half_length,
         )
         self.xml = xml
         self.model = mujoco.MjModel.from_xml_string(xml)
@@ -162,7 +168,7 @@ class MujocoContactPlant:
             self._stack.close()
 
     def _resting_height(self) -> float:
-        """``base_z`` of the straight chain at rest on the plane (sunk by its weight into the soft contact)."""
+        """``base_z`` of the straight chain resting (sunk into the soft contact by its weight)."""
         d = self.data
         d.qpos[:] = 0.0  # the base body starts one capsule radius above the plane
         d.qvel[:] = 0.0

@@ -56,16 +56,17 @@ __all__ = [
 ]
 
 #: Coulomb coefficients of the contact plant when the robot has no Coulomb friction: the paper's
-#: anisotropy ``c_n / c_t = 10`` (Section V) carried over to ``mu_n / mu_t`` (docs/robot-loop.md).
-DEFAULT_MU_T = 0.1
-DEFAULT_MU_N = 1.0
+#: anisotropy ``c_n / c_t = 10`` (Section V) carried over to ``mu_n / mu_t``, ``mu_n`` a dry
+#: contact on a hard floor, ``mu_t`` a module rolling on passive wheels (docs/robot-loop.md).
+DEFAULT_MU_T = 0.05
+DEFAULT_MU_N = 0.5
 #: Half-length of a link's contact capsule over ``l``: the ground touches each link near its
 #: centre, where eq. (13)-(17) apply the friction (a module on a wheel pair or skid).
 DEFAULT_SKID_FRACTION = 0.02
 #: ``solref = (timeconst, dampratio)`` of the ground pairs, s and 1. MuJoCo's soft friction
 #: resists slip like a damper ``~ 2 m v / timeconst`` until it reaches ``mu m g``, i.e. below
-#: ``v* ~ mu g timeconst / 2`` (1 cm/s for ``mu = 1``); 0.002 s is the stiffest MuJoCo accepts
-#: at a 1 ms step (``timeconst >= 2 timestep``), against 0.02 s by default (10 cm/s).
+#: ``v* ~ mu g timeconst / 2`` (5 mm/s for ``mu = 0.5``); 0.002 s is the stiffest MuJoCo accepts
+#: at a 1 ms step (``timeconst >= 2 timestep``), against MuJoCo's default 0.02 s (5 cm/s).
 DEFAULT_CONTACT_SOLREF = (0.002, 1.0)
 
 
@@ -234,8 +235,8 @@ def export_mjcf(
 
     lines = [
         f"<mujoco model={quoteattr(name)}>",
-        f"  <!-- snakepath export: head-rooted planar chain; qpos = [p_xN, p_yN, {'z, ' if contact_friction else ''}"
-        "theta_N, q_{N-1}..q_1],",
+        "  <!-- snakepath export: head-rooted planar chain; qpos = [p_xN, p_yN, "
+        f"{'z, ' if contact_friction else ''}theta_N, q_{{N-1}}..q_1],",
         f"       N={n}, m={_num(m)} kg, l={_num(l)} m, J={_num(J)} kg m^2 -->",
         '  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>',
         f'  <option timestep="{_num(timestep)}" integrator="{integrator}" gravity="{gravity_vector}"{cone}>',
