@@ -212,3 +212,32 @@ def test_cli_export_contact_friction(tmp_path, capsys):
         assert exc.value.code == 2
         err = capsys.readouterr().err
         assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_scenario_plant_mujoco_contact_runs_through_simulate():
+    from snakepath import simulate
+    from snakepath.scenario import Scenario, ScenarioError
+
+    data = Scenario.paper().to_dict()
+    data["plant"] = {"type": "mujoco-contact", "mu_t": 0.06}
+    data["control"] = {"rate_hz": 100.0}
+    data["controller"].update(type="vhc-robust", **bench.GAINS)
+    data["simulation"].update(t_final=3.0, sample_dt=0.1)
+    result = simulate(Scenario.from_dict(data))
+    assert result.status == "completed", result.message
+    assert result.metadata["engine"] == "mujoco-contact"
+    assert "mu_t = 0.06, mu_n = 0.5" in result.metadata["engine_reason"]
+    assert len(result.t) == 31 and np.all(np.isfinite(result.x))
+    assert np.ptp(result.x[:, 0]) > 0.1  # the joints move
+
+    for changes, field in (
+        ({"plant": {"mu_n": 0.4}}, "plant.mu_n: used by plant.type = 'mujoco-contact' only"),
+        ({"plant": {"type": "mujoco-contact"}, "actuators": {"joint_limit": 1.0}}, "actuators.joint_limit"),
+        (
+            {"plant": {"type": "mujoco-contact", "timestep": 3e-3}, "control": {"rate_hz": 100.0}},
+            "whole number",
+        ),
+        ({"plant": {"type": "bullet"}}, "plant.type"),
+    ):
+        with pytest.raises(ScenarioError, match=field.replace("(", r"\(").replace(")", r"\)")):
+            Scenario.from_dict({**Scenario.paper().to_dict(), **changes})

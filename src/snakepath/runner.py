@@ -47,6 +47,8 @@ def simulate(
         raise ValueError(str(exc)) from None
     except TypeError as exc:
         raise ScenarioError(f"simulation.engine: {exc}; use 'auto' or 'reference'") from None
+    if scenario.plant.type == "mujoco-contact":
+        return _run_on_mujoco_contact(scenario, plant, controller, progress)
     if scenario.control.rate_hz is not None:  # the loop as it runs on a robot
         from .sim.sampled import SensorModel, run_sampled
 
@@ -66,3 +68,32 @@ def simulate(
         plant, controller, x0, xdot0, sim.t_final, options, engine=engine, progress=progress,
         metadata={"scenario": scenario.to_dict()},
     )  # fmt: skip
+
+
+def _run_on_mujoco_contact(scenario: Scenario, robot, controller, progress: bool) -> Result:
+    """The sampled loop on :class:`~snakepath.mujoco.contact.MujocoContactPlant` of ``robot``,
+    at ``control.rate_hz`` or, without it, every MuJoCo step (the nearest to the continuous loop)."""
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        raise ScenarioError(
+            "plant.type = 'mujoco-contact' needs MuJoCo; install it with: pip install -e '.[mujoco]'"
+        ) from None
+    from .mujoco.contact import MujocoContactPlant
+    from .sim.sampled import SensorModel, run_sampled
+
+    spec, sim = scenario.plant, scenario.simulation
+    body = MujocoContactPlant(robot, mu_t=spec.mu_t, mu_n=spec.mu_n, timestep=spec.timestep)
+    rate = scenario.control.rate_hz or 1.0 / spec.timestep
+    sensors = scenario.sensors.build() if scenario.sensors is not None else SensorModel(perfect=True)
+    with body:
+        return run_sampled(
+            body, controller, *scenario.initial_state(), sim.t_final, rate, sensors=sensors,
+            actuators=scenario.actuators.build(), sample_dt=sim.sample_dt,
+            envelope=sim.solver_options().envelope, progress=progress,
+            metadata={
+                "scenario": scenario.to_dict(), "engine": "mujoco-contact",
+                "engine_reason": f"MuJoCo contact friction (mu_t = {body.mu_t:g}, mu_n = {body.mu_n:g}), "
+                f"the law at {rate:g} Hz",
+            },
+        )  # fmt: skip

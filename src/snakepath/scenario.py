@@ -536,6 +536,19 @@ class ActuatorsSpec(_Section):
         )  # fmt: skip
 
 
+class PlantSpec(_Section):
+    """``[plant]``: what the controller drives. ``type = "snakepath"`` (default): the model of
+    eq. (11). ``"mujoco-contact"``: the robot's links as capsules on a plane in MuJoCo, the
+    Coulomb part of its friction from MuJoCo's contact solver (``mu_t``, ``mu_n``: the robot's
+    Coulomb coefficients, else 0.05 and 0.5, unless given here), its other friction applied
+    as a force; ``timestep`` is MuJoCo's step, s (docs/robot-loop.md)."""
+
+    type: Literal["snakepath", "mujoco-contact"] = "snakepath"
+    mu_t: Plausible(0.0, 10.0, open_low=True) | None = None
+    mu_n: Plausible(0.0, 10.0, open_low=True) | None = None
+    timestep: Plausible(1e-5, 0.01, "s") = 1e-3
+
+
 class Scenario(_Section):
     """A complete, validated run description. ``Scenario.paper()`` is Section V."""
 
@@ -552,10 +565,14 @@ class Scenario(_Section):
     control: ControlSpec = ControlSpec()
     sensors: SensorsSpec | None = None
     actuators: ActuatorsSpec = ActuatorsSpec()
+    plant: PlantSpec = PlantSpec()
 
     @model_validator(mode="after")
     def _cross_checks(self):
         n = self.robot.n_links
+        problem = self._plant_problem()
+        if problem:
+            raise ValueError(problem)
         for name in ("q", "dq"):
             v = getattr(self.initial, name)
             if v is not None and len(v) != n - 1:
@@ -607,6 +624,26 @@ class Scenario(_Section):
         if problem:
             raise ValueError(problem)
         return self
+
+    def _plant_problem(self) -> str | None:
+        p = self.plant
+        if p.type == "snakepath":
+            for name in ("mu_t", "mu_n"):
+                if getattr(p, name) is not None:
+                    return f"plant.{name}: used by plant.type = 'mujoco-contact' only"
+            return None
+        a = self.actuators
+        if a.lag_time > 0 or a.joint_limit is not None:
+            which = "lag_time" if a.lag_time > 0 else "joint_limit"
+            return f"actuators.{which}: not modelled on plant.type = 'mujoco-contact' (torque_limit is)"
+        if self.control.rate_hz is not None:
+            steps = 1.0 / (self.control.rate_hz * p.timestep)
+            if abs(steps - round(steps)) > 1e-6 * steps or round(steps) < 1:
+                return (
+                    f"control.rate_hz: a tick of 1/{self.control.rate_hz:g} s must be a whole number of "
+                    f"plant.timestep = {p.timestep:g} s"
+                )
+        return None
 
     # -- construction -------------------------------------------------------------------
     @classmethod
