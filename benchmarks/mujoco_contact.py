@@ -270,7 +270,11 @@ def contact_scenario(
 
 
 def closed_loop(scenario, t_final: float, rate_hz: float = 100.0, plant=None) -> dict:
-    """Run ``scenario``'s controller on the contact plant at ``rate_hz``; band metrics (10 cm)."""
+    """Run ``scenario``'s controller on the contact plant at ``rate_hz``; band metrics (10 cm).
+
+    ``settle_time`` is the last exit from the band; the run counts as converged when it then
+    stays inside for at least the last quarter of ``t_final``.
+    """
     robot = scenario.build_plant()
     plant = plant or MujocoContactPlant(robot)
     controller = scenario.build_controller(robot)
@@ -279,12 +283,16 @@ def closed_loop(scenario, t_final: float, rate_hz: float = 100.0, plant=None) ->
     t, x, e = run_at_rate(plant, controller, x0, xdot0, t_final, rate_hz, record=10)
     wall = time.perf_counter() - start
     outside = np.flatnonzero(np.abs(e) > BAND)
-    entered = outside.size == 0 or outside[-1] + 1 < e.size
-    settle = float(t[outside[-1] + 1]) if outside.size and entered else (0.0 if entered else math.nan)
-    after = np.abs(e[t >= settle]) if entered else np.array([math.nan])
+    settle = float(t[outside[-1] + 1]) if outside.size and outside[-1] + 1 < e.size else 0.0
+    if outside.size and outside[-1] + 1 == e.size:
+        settle = math.nan
+    # converged: inside the band for at least the last quarter of the run
+    converged = math.isfinite(settle) and settle <= 0.75 * t_final
+    after = np.abs(e[t >= settle]) if converged else np.array([math.nan])
     n = robot.n_links
     return dict(
-        settle_time=settle,
+        settle_time=settle if converged else math.nan,
+        converged=converged,
         rms_after=float(np.sqrt(np.mean(after**2))),
         final_error=float(e[-1]),
         max_joint=float(np.abs(x[:, : n - 1]).max()),
@@ -355,12 +363,14 @@ def main(argv=None) -> None:
 
     print(f"\n4. closed loop at 100 Hz on the contact plant, band {BAND * 100:g} cm, gains {GAINS}")
     print(
-        "| path | controller | settle (last exit), s | RMS after, cm | error at end, cm | max abs q_i, rad |"
+        "| path | controller | in band from, s | RMS after, cm | error at end, cm | max abs q_i, rad |"
     )
     print("|---|---|---|---|---|---|")
     for r in closed_loop_table(q):
+        settle = f"{r['settle_time']:.1f}" if r["converged"] else "not in band"
+        rms = f"{100 * r['rms_after']:.1f}" if r["converged"] else "-"
         print(
-            f"| {r['path']} | {r['controller']} | {r['settle_time']:.1f} | {100 * r['rms_after']:.1f} | "
+            f"| {r['path']} | {r['controller']} | {settle} | {rms} | "
             f"{100 * r['final_error']:.1f} | {r['max_joint']:.2f} |"
         )
 
