@@ -150,7 +150,7 @@ def oblique_table(speed: float = 0.1, timeconst: float = 0.002) -> list[dict]:
 
 #: Joint and head gains of every loop on the contact plant (acceleration units, as the
 #: scenario's ``controller.kp`` ...). The paper's ``kp = 5, kd = 4`` act through the model's
-#: inertia as about 0.01 N m/rad: far below Coulomb's breakaway torque, so the joints stick.
+#: inertia as about 0.01 N m/rad; on the contact ground the joints then barely move.
 GAINS = dict(kp=400.0, kd=40.0, kp_head=25.0, kd_head=10.0)
 GAIT_PERIOD = 2 * math.pi / (80 * math.pi / 180)  # s, Section V's omega = 80 deg/s
 
@@ -362,9 +362,7 @@ def main(argv=None) -> None:
         print(f"| {n} | {real_time_factor(n, sim, False):.0f}x | {real_time_factor(n, sim, True):.0f}x |")
 
     print(f"\n4. closed loop at 100 Hz on the contact plant, band {BAND * 100:g} cm, gains {GAINS}")
-    print(
-        "| path | controller | in band from, s | RMS after, cm | error at end, cm | max abs q_i, rad |"
-    )
+    print("| path | controller | in band from, s | RMS after, cm | error at end, cm | max abs q_i, rad |")
     print("|---|---|---|---|---|---|")
     for r in closed_loop_table(q):
         settle = f"{r['settle_time']:.1f}" if r["converged"] else "not in band"
