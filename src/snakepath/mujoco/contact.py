@@ -15,9 +15,13 @@ What differs from eq. (15), by construction and on purpose (an engine nobody her
   ``benchmarks/mujoco_contact.py`` measures the ratio to ``mu m g`` at 0.005-0.1 m/s.
 * The friction set is an ellipse, ``(f_t / mu_t)^2 + (f_n / mu_n)^2 <= f_N^2``; eq. (15)
   saturates each component on its own (a box). Oblique slip therefore meets less friction.
-* Each capsule touches the plane at two points (its segment ends), so a link spinning in
-  place meets a friction torque that eq. (15), applied at the link centre, does not have.
-* The normal load of each link is the contact solver's, ``m g`` on average.
+* A capsule touches the plane at its two segment ends. The ground pairs therefore use a
+  short capsule ``skid{i}`` at each link's centre, where eq. (17) applies the friction; with
+  contact along the whole link the two ends of a turning link slip in opposite directions,
+  their Coulomb forces cancel, and the gait runs at half the speed (docs/robot-loop.md).
+* The normal load of each link is the contact solver's (0.94-1.06 ``m g`` at rest); while
+  sliding fast the soft elliptic cone makes the chain chatter by micrometres, carrying the
+  weight on average.
 
 The state is read in the paper's coordinates: MuJoCo's ``qpos = [p_{x,N}, p_{y,N}, z,
 theta_N, q_{N-1} .. q_1]`` minus the vertical slide ``z`` is the chart of
