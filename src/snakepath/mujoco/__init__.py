@@ -1,7 +1,8 @@
 """An independent check against MuJoCo, and MJCF export of any snake robot.
 
 :func:`export_mjcf` and the state maps need only NumPy; everything that steps MuJoCo
-(:class:`MujocoPlant`, :func:`passive_friction`, :func:`run_validation`) imports ``mujoco``
+(:class:`MujocoPlant`, :class:`MujocoContactPlant`, :func:`passive_friction`,
+:func:`run_validation`) imports ``mujoco``
 on first use (``pip install -e '.[mujoco]'``).
 """
 
@@ -24,6 +25,7 @@ from .mapping import (
 _LAZY = {
     "LinkFriction": "friction",
     "passive_friction": "friction",
+    "MujocoContactPlant": "contact",
     "MujocoPlant": "plant",
     "ReferencePlant": "plant",
     "ValidationRow": "validate",
