@@ -238,6 +238,7 @@ def test_scenario_plant_mujoco_contact_runs_through_simulate():
             "whole number",
         ),
         ({"plant": {"type": "bullet"}}, "plant.type"),
+        ({"plant": {"type": "mujoco-contact"}, "terrain": {"friction_steps": [[1.0, 2.0]]}}, "terrain"),
     ):
         with pytest.raises(ScenarioError, match=field.replace("(", r"\(").replace(")", r"\)")):
             Scenario.from_dict({**Scenario.paper().to_dict(), **changes})
