@@ -212,6 +212,8 @@ class CompiledLoop:
             Largest step, s.
         max_steps : int
             Accepted steps per compiled chunk.
+        switches : sequence of (float, ndarray)
+            ``(t, pp)``: from time ``t`` on the plant's packed parameters are ``pp``.
         after_chunk : callable, optional
             ``after_chunk(t_reached, n_samples, samples) -> (k, status, message) or None``.
 

@@ -43,6 +43,8 @@ def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progres
         Show a tqdm progress bar over simulated seconds.
     metadata : dict, optional
         Copied into ``Result.metadata``.
+    terrain : sequence of (float, SnakeRobot)
+        Changes of ground: the plant from time ``t`` on.
 
     Returns
     -------

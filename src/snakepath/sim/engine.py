@@ -81,6 +81,9 @@ def run_closed_loop(
         Show a tqdm progress bar over simulated seconds.
     metadata : dict, optional
         Copied into ``Result.metadata``, beside ``engine`` and ``engine_reason``.
+    terrain : sequence of (float, SnakeRobot)
+        Changes of ground (``[terrain] friction_steps``): the plant from time ``t`` on; compiled
+        engine only.
 
     Returns
     -------
