@@ -144,6 +144,7 @@ def simulate_free_gait(model: SnakeRobot, gait: Serpenoid, periods: int = 4) -> 
     omega = gait.frequency
     if omega == 0:
         raise ValueError("the gait frequency must be non-zero to have a head swing")
+    lin = FastModel(model) if supports(model) else model  # the O(N) kernels: a tuning study fits H per gait
 
     def joints(t):
         eta = omega * t
@@ -153,7 +154,7 @@ def simulate_free_gait(model: SnakeRobot, gait: Serpenoid, periods: int = 4) -> 
         q, dq = joints(t)
         x = np.concatenate([q, s[:3]])
         xdot = np.concatenate([dq, s[3:]])
-        f_theta, f_x, f_y, beta = model.partial_linearization(x, xdot)
+        f_theta, f_x, f_y, beta = lin.partial_linearization(x, xdot)
         ddq = -(omega**2) * gait.value(n - 1, omega * t)
         return np.array([s[3], s[4], s[5], f_theta + beta @ ddq, f_x, f_y])
 
