@@ -35,7 +35,7 @@ from .runner import simulate
 from .scenario import Scenario
 from .sim import Result
 
-__all__ = ["MAX_ATTEMPTS", "FailedRun", "StoredRun", "default_workers", "simulate_many"]
+__all__ = ["MAX_ATTEMPTS", "FailedRun", "StoredRun", "assign_field", "default_workers", "simulate_many"]
 
 #: attempts a run gets when its worker process dies under it (one retry)
 MAX_ATTEMPTS = 2
@@ -123,6 +123,41 @@ def _run_one(index: int, scenario: Scenario, engine: str | None):
     except Exception as exc:  # reported in the list, not raised: one bad run must not lose the rest
         result = FailedRun(index, scenario.name, type(exc).__name__, str(exc), traceback.format_exc())
     return result, time.perf_counter() - start
+
+
+def assign_field(data: dict, field: str, value, option: str = "--set") -> None:
+    """Set the dotted scenario field ``field`` (``"gait.amplitude"``, ``"controller.model.mass"``)
+    to ``value`` in the scenario table ``data`` (as from ``Scenario.to_dict()``), creating the
+    sections on the way; validation is left to ``Scenario.from_dict``.
+
+    Parameters
+    ----------
+    data : dict
+        A scenario table, changed in place.
+    field : str
+        Section names and the field name joined by dots.
+    value : object
+        Any TOML value.
+    option : str
+        The option or file named in the error message.
+
+    Raises
+    ------
+    ScenarioError
+        A name on the way is a value, not a section.
+    """
+    from .scenario import ScenarioError
+
+    keys = field.split(".")
+    node = data
+    for key in keys[:-1]:
+        child = node.get(key)
+        if child is None:
+            child = node[key] = {}
+        if not isinstance(child, dict):
+            raise ScenarioError(f"{option} {field}: {key!r} is a value, not a section")
+        node = child
+    node[keys[-1]] = value
 
 
 def default_workers() -> int:

@@ -106,16 +106,9 @@ def variants(base: Scenario, assignments: list[tuple[str, list]]) -> list[tuple[
 
 
 def _assign(data: dict, field: str, value) -> None:
-    keys = field.split(".")
-    node = data
-    for key in keys[:-1]:
-        child = node.get(key)
-        if child is None:
-            child = node[key] = {}
-        if not isinstance(child, dict):
-            raise ScenarioError(f"--set {field}: {key!r} is a value, not a section")
-        node = child
-    node[keys[-1]] = value
+    from ..sweep import assign_field
+
+    assign_field(data, field, value, option="--set")
 
 
 #: the files ``snakepath sweep`` keeps in its folder
@@ -181,7 +174,10 @@ def cmd_sweep(args) -> int:
         print(f"resuming: {stored} of {len(runs)} runs already in {out / STORE_FILE}", file=sys.stderr)
     try:
         results = simulate_many(
-            [sc for _, sc in runs], workers=args.workers, client=client, progress=progress_wanted(args.quiet),
+            [sc for _, sc in runs],
+            workers=args.workers,
+            client=client,
+            progress=progress_wanted(args.quiet),
             store=store,
         )
     finally:

@@ -116,6 +116,43 @@ def _joint_offset(result, scenario: Scenario) -> np.ndarray:
     return np.nanmean(result.x[:, : n - 1] - result.y[:, : n - 1] - S, axis=1)
 
 
+def distance_along_path(result) -> float:
+    """Arc length the CM's projection travelled along the path, m (``s*(t_end) - s*(0)``).
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+
+    Returns
+    -------
+    float
+        Negative when the robot went backwards; 0 for a run of one sample.
+    """
+    return float(result.path_s[-1] - result.path_s[0]) if len(result.t) > 1 else 0.0
+
+
+def energy_per_metre(result, metrics: dict | None = None) -> float | None:
+    """Actuator work ``int sum |tau_i q_i'| dt`` (``energy_J`` of :meth:`Result.metrics`) per
+    metre travelled along the path, J/m.
+
+    Parameters
+    ----------
+    result : Result
+        A run.
+    metrics : dict, optional
+        ``result.metrics()`` if already computed.
+
+    Returns
+    -------
+    float or None
+        None when the robot did not advance along the path or the energy is undefined.
+    """
+    energy = (metrics if metrics is not None else result.metrics())["energy_J"]
+    distance = distance_along_path(result)
+    return _num(energy / distance) if energy is not None and distance > 0 else None
+
+
 def summarize(result, scenario: Scenario, case: Case) -> dict:
     """The row of one case: ``Result.metrics()`` keys plus :data:`EXTRA_KEYS`.
 
@@ -135,9 +172,8 @@ def summarize(result, scenario: Scenario, case: Case) -> dict:
     """
     metrics = result.metrics()
     n = result.n_links
-    distance = float(result.path_s[-1] - result.path_s[0]) if len(result.t) > 1 else 0.0
+    distance = distance_along_path(result)
     tau = result.tau
-    energy = metrics["energy_J"]
     phi0 = _joint_offset(result, scenario)
     x0 = scenario.initial_state()[0]
     path = scenario.path.build()
@@ -146,7 +182,7 @@ def summarize(result, scenario: Scenario, case: Case) -> dict:
         "p_x_final_m": _num(result.x[-1, n]),
         "distance_along_path_m": _num(distance),
         "torque_rms_Nm": _num(np.sqrt(np.nanmean(tau**2))) if np.isfinite(tau).any() else None,
-        "energy_per_metre_J_per_m": _num(energy / distance) if energy is not None and distance > 0 else None,
+        "energy_per_metre_J_per_m": energy_per_metre(result, metrics),
         "joint_offset_max_abs_rad": _num(np.nanmax(np.abs(phi0))) if np.isfinite(phi0).any() else None,
     }
     heading0 = float(x0[n - 1] - path.tangent_angle(0.0))

@@ -1,0 +1,534 @@
+"""The tuning loop: Optuna proposes parameters, :func:`snakepath.sweep.simulate_many` runs them.
+
+How a study is kept (so that a killed study resumes with the same command, losing no finished
+trial and repeating none):
+
+* **The Optuna study in its RDB storage is the record of trials** (SQLite ``study.db`` by
+  default, any SQLAlchemy URL with ``storage=``). A trial is written there the moment it is
+  asked, as ``RUNNING`` with its parameters, and finished there (values, constraints, metrics,
+  state) the moment its last run finishes.
+* The sampler works on an in-memory copy of that study, rebuilt from the storage at every
+  start: asking and telling in memory costs microseconds, where Optuna's RDB storage re-reads
+  every running trial on each ``ask``. The storage gets three writes per trial.
+* Every run is recorded in a :class:`~snakepath.store.RunStore` (``runs.jsonl``) as it
+  finishes. At a restart the trials still ``RUNNING`` in the storage (asked by the killed
+  process) are evaluated first, with their stored parameters; their runs that had finished
+  come from the run store, so none is computed twice.
+* The trial budget is the study's total: ``n_trials = 300`` after a kill at trial 120 asks
+  the 180 missing ones. The sampler's seed is ``seed`` plus the number of trials already in
+  the study, so a resumed study does not replay the random draws of its first part.
+
+Trials are asked in batches (default: twice the workers) and each batch runs through
+:func:`~snakepath.sweep.simulate_many` on local processes or a Dask cluster; a trial is told
+as soon as its runs are done.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ..scenario import Scenario, ScenarioError
+from .objectives import METRICS, Constraint, TrialOutcome, evaluate, run_summary
+from .space import SearchSpace
+
+__all__ = [
+    "DEFAULT_FRICTION_SCALES",
+    "SAMPLERS",
+    "TuneError",
+    "TuneSpec",
+    "open_storage",
+    "optimize",
+    "study_name_for",
+]
+
+#: plant friction scales of ``worst_case_friction`` (the controller keeps the nominal model)
+DEFAULT_FRICTION_SCALES = (0.7, 1.0, 1.4)
+SAMPLERS = ("nsga2", "tpe")
+#: the study's configuration, stored with it; a resume must match it
+CONFIG_ATTR = "snakepath_tune"
+
+
+class TuneError(ValueError):
+    """A study that cannot start or resume as asked; one line naming the option to change."""
+
+
+def study_name_for(controller: str, prefix: str = "tune") -> str:
+    """The storage name of a controller's study, ``tune-<controller>``.
+
+    Parameters
+    ----------
+    controller : str
+    prefix : str
+
+    Returns
+    -------
+    str
+    """
+    return f"{prefix}-{controller}"
+
+
+@dataclass(frozen=True)
+class TuneSpec:
+    """What one study searches and measures.
+
+    Parameters
+    ----------
+    base : Scenario
+        The scenario every trial starts from.
+    controller : str
+        ``controller.type`` of every trial.
+    objectives : tuple of str
+        Names of :data:`~snakepath.tuning.objectives.METRICS`.
+    space : SearchSpace
+    constraints : tuple of Constraint
+    friction_scales : tuple of float
+        For the ``worst_case_friction`` objective.
+    sampler : str
+        ``"nsga2"`` (default) or ``"tpe"``.
+    population : int
+        NSGA-II population size.
+    seed : int
+    """
+
+    base: Scenario
+    controller: str
+    objectives: tuple[str, ...]
+    space: SearchSpace
+    constraints: tuple[Constraint, ...] = ()
+    friction_scales: tuple[float, ...] = DEFAULT_FRICTION_SCALES
+    sampler: str = "nsga2"
+    population: int = 50
+    seed: int = 0
+    _cache: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def __post_init__(self):
+        if not self.objectives:
+            raise TuneError("--objectives: name at least one objective")
+        unknown = [o for o in self.objectives if o not in METRICS]
+        if unknown:
+            raise TuneError(f"--objectives: unknown {', '.join(unknown)} (choose from {', '.join(METRICS)})")
+        if len(set(self.objectives)) != len(self.objectives):
+            raise TuneError(f"--objectives: each objective once (got {', '.join(self.objectives)})")
+        if self.sampler not in SAMPLERS:
+            raise TuneError(f"--sampler must be one of {', '.join(SAMPLERS)} (got {self.sampler!r})")
+        if self.population < 2:
+            raise TuneError(f"--population must be >= 2 (got {self.population})")
+        if self.uses_friction:
+            if not self.friction_scales or any(
+                not (s > 0 and math.isfinite(s)) for s in self.friction_scales
+            ):
+                raise TuneError(f"--friction-scales must be positive numbers (got {self.friction_scales})")
+            fr = self.base.robot.friction
+            if fr.viscous is None and fr.coulomb is None:
+                raise TuneError("worst_case_friction: the robot has no friction to scale (robot.friction)")
+
+    @property
+    def uses_friction(self) -> bool:
+        """Whether trials make one run per friction scale."""
+        return "worst_case_friction" in self.objectives or any(
+            c.metric == "worst_case_friction" for c in self.constraints
+        )
+
+    @property
+    def directions(self) -> list[str]:
+        """Optuna directions of the objectives."""
+        return [METRICS[o].direction for o in self.objectives]
+
+    def config(self) -> dict:
+        """The settings a resumed study must share with the one in the storage.
+
+        Returns
+        -------
+        dict
+            JSON-ready.
+        """
+        base = {k: v for k, v in self.base.to_dict().items() if k not in ("name", "description")}
+        return {
+            "controller": self.controller,
+            "objectives": list(self.objectives),
+            "constraints": [c.text for c in self.constraints],
+            "space": self.space.to_dict()["params"],
+            "scenario": base,
+            "friction_scales": list(self.friction_scales) if self.uses_friction else None,
+            "sampler": self.sampler,
+            "population": self.population if self.sampler == "nsga2" else None,
+            "seed": self.seed,
+        }
+
+    def trial_scenario(self, params: dict, number: int | None = None) -> Scenario:
+        """The scenario of a trial: the base with ``controller.type`` and the parameters set.
+
+        Parameters
+        ----------
+        params : dict
+            ``{dotted field: value}``.
+        number : int, optional
+            The trial number, for the scenario's name.
+
+        Returns
+        -------
+        Scenario
+
+        Raises
+        ------
+        ScenarioError
+            The parameters do not make a valid scenario.
+        """
+        label = "" if number is None else f" trial {number}"
+        values = {"controller.type": self.controller, **params}
+        return self.space.apply(self.base, values, name=f"{self.base.name} {self.controller}{label}")
+
+    def run_scenarios(self, scenario: Scenario) -> list[Scenario]:
+        """The runs of a trial: the scenario itself, then (``worst_case_friction``) one per
+        friction scale other than 1, with the plant's friction coefficients scaled and the
+        controller's model keeping the nominal friction.
+
+        Parameters
+        ----------
+        scenario : Scenario
+
+        Returns
+        -------
+        list of Scenario
+        """
+        runs = [scenario]
+        if not self.uses_friction:
+            return runs
+        data = scenario.to_dict()
+        nominal = data["robot"]["friction"]
+        for scale in self.friction_scales:
+            if scale == 1:
+                continue
+            d = scenario.to_dict()
+            fr = d["robot"]["friction"]
+            if fr.get("viscous"):
+                fr["viscous"] = {"ct": fr["viscous"]["ct"] * scale, "cn": fr["viscous"]["cn"] * scale}
+            if fr.get("coulomb"):
+                fr["coulomb"] = {**fr["coulomb"], "mu_t": fr["coulomb"]["mu_t"] * scale,
+                                 "mu_n": fr["coulomb"]["mu_n"] * scale}  # fmt: skip
+            model = dict(d["controller"].get("model") or {})
+            if model.get("friction") is None:
+                model["friction"] = nominal
+            d["controller"]["model"] = model
+            d["name"] = f"{scenario.name} friction x{scale:g}"
+            runs.append(Scenario.from_dict(d, source=f"friction scale {scale:g}"))
+        return runs
+
+    def outcome(self, summaries: list[dict]) -> TrialOutcome:
+        """:func:`~snakepath.tuning.objectives.evaluate` with this study's settings.
+
+        Parameters
+        ----------
+        summaries : list of dict
+
+        Returns
+        -------
+        TrialOutcome
+        """
+        scales = self.friction_scales if self.uses_friction else ()
+        return evaluate(self.objectives, self.constraints, summaries, scales)
+
+
+def open_storage(url: str):
+    """An Optuna RDB storage for ``url`` (SQLite files get a write-ahead log and a long busy
+    timeout: a kill loses nothing committed, and commits are cheap).
+
+    Parameters
+    ----------
+    url : str
+        SQLAlchemy URL, e.g. ``sqlite:///out/study.db``.
+
+    Returns
+    -------
+    optuna.storages.RDBStorage
+
+    Raises
+    ------
+    TuneError
+        The storage cannot be opened.
+    """
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    sqlite = url.startswith("sqlite")
+    kwargs = {"engine_kwargs": {"connect_args": {"timeout": 60}}} if sqlite else {}
+    try:
+        storage = optuna.storages.RDBStorage(url, **kwargs)
+    except Exception as exc:  # a bad URL, a missing driver, a locked or foreign file: the user's to fix
+        reason = " ".join(str(exc).split())[:200] or type(exc).__name__
+        raise TuneError(f"--storage {url}: cannot open the study storage ({reason})") from None
+    if sqlite:
+        from sqlalchemy import event
+
+        event.listen(storage.engine, "connect", _sqlite_pragmas)
+        storage.engine.dispose()  # connections opened before the listener: closed
+    return storage
+
+
+def _sqlite_pragmas(connection, record) -> None:
+    cursor = connection.cursor()
+    cursor.execute("PRAGMA journal_mode=WAL")
+    cursor.execute("PRAGMA synchronous=NORMAL")  # durable against a killed process (not a power cut)
+    cursor.close()
+
+
+@dataclass
+class _Pending:
+    number: int  # in the storage
+    storage_id: int
+    memory_number: int
+    params: dict
+    keys: list = field(default_factory=list)
+    scenarios: list = field(default_factory=list)
+    summaries: list = field(default_factory=list)
+    seconds: float = 0.0
+    done: bool = False
+
+
+def _sampler(spec: TuneSpec, seed: int):
+    import optuna
+
+    if spec.sampler == "tpe":
+        return optuna.samplers.TPESampler(seed=seed, multivariate=True)
+    return optuna.samplers.NSGAIISampler(population_size=spec.population, seed=seed)
+
+
+def _check_config(study, spec: TuneSpec, storage_url: str) -> None:
+    stored = study.user_attrs.get(CONFIG_ATTR)
+    mine = spec.config()
+    if stored is None:
+        if study.trials:
+            raise TuneError(
+                f"--storage {storage_url}: study {study.study_name!r} was not written by snakepath tune; "
+                "choose another --out or --storage"
+            )
+        study.set_user_attr(CONFIG_ATTR, mine)
+        return
+    for key in mine:
+        if stored.get(key) != mine[key]:
+            option = {"scenario": "SCENARIO (or --t-final)", "space": "--space", "controller": "--controller"}
+            raise TuneError(
+                f"{option.get(key, '--' + key.replace('_', '-'))}: differs from study {study.study_name!r} "
+                f"in {storage_url} (stored {_short(stored.get(key))}); run the same command to resume, "
+                "or choose a new --out (or --storage)"
+            )
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def optimize(
+    spec: TuneSpec,
+    n_trials: int,
+    *,
+    storage,
+    study_name: str,
+    workers: int | None = None,
+    client=None,
+    store=None,
+    batch: int | None = None,
+    on_trial=None,
+    warm_up: bool = True,
+):
+    """Run (or resume) a study until it holds ``n_trials`` finished trials.
+
+    Parameters
+    ----------
+    spec : TuneSpec
+    n_trials : int
+        The study's total budget (trials already in the storage count).
+    storage : str or optuna.storages.RDBStorage
+        URL or storage (:func:`open_storage`).
+    study_name : str
+    workers : int, optional
+        Local processes (default: the usable cores).
+    client : dask.distributed.Client, optional
+        Run on this Dask cluster instead.
+    store : snakepath.store.RunStore, optional
+        Every run's summary, so that a resumed trial computes no finished run again.
+    batch : int, optional
+        Trials asked at a time (default: twice the workers).
+    on_trial : callable, optional
+        ``on_trial(frozen_trial_number, outcome, resumed)`` after each trial is finished in
+        the storage (``resumed``: the trial was asked by an earlier process).
+    warm_up : bool
+        Run a 1 s simulation in this process first, so that forked workers inherit the
+        compiled engine instead of loading it each.
+
+    Returns
+    -------
+    optuna.Study
+        The study in its storage.
+    """
+    import optuna
+    from optuna.trial import TrialState, create_trial
+
+    from ..store import run_key
+    from ..sweep import default_workers, simulate_many
+
+    if n_trials < 1:
+        raise TuneError(f"--trials must be >= 1 (got {n_trials})")
+    url = storage if isinstance(storage, str) else getattr(storage, "url", "storage")
+    if isinstance(storage, str):
+        storage = open_storage(storage)
+    try:
+        study = optuna.create_study(
+            storage=storage, study_name=study_name, directions=spec.directions, load_if_exists=True
+        )
+    except Exception as exc:
+        reason = " ".join(str(exc).split())[:200] or type(exc).__name__
+        raise TuneError(f"--storage {url}: cannot open study {study_name!r} ({reason})") from None
+    _check_config(study, spec, url)
+    study_id = storage.get_study_id_from_name(study_name)
+    stored = sorted(storage.get_all_trials(study_id, deepcopy=False), key=lambda t: t.number)
+
+    memory_storage = optuna.storages.InMemoryStorage()
+    memory = optuna.create_study(
+        storage=memory_storage, study_name="memory", directions=spec.directions,
+        sampler=_sampler(spec, spec.seed + len(stored)),
+    )  # fmt: skip
+    memory_id = memory_storage.get_study_id_from_name("memory")
+    pending: list[_Pending] = []
+    for t in stored:
+        if t.state == TrialState.WAITING:
+            continue
+        memory.add_trial(t)
+        memory_number = len(memory_storage.get_all_trials(memory_id, deepcopy=False)) - 1
+        if t.state == TrialState.RUNNING:  # asked by a process that was killed: evaluate it now
+            pid = storage.get_trial_id_from_study_id_trial_number(study_id, t.number)
+            pending.append(_Pending(t.number, pid, memory_number, dict(t.params)))
+    resumed = {p.number for p in pending}
+    count = len([t for t in stored if t.state != TrialState.WAITING])
+    distributions = spec.space.distributions()
+    baseline = spec.space.values_of(spec.base) if not stored else None
+    if baseline is not None:
+        memory.enqueue_trial(baseline)
+    if batch is None:
+        batch = 2 * (default_workers() if workers is None else int(workers))
+    if batch < 1:
+        raise TuneError(f"--batch must be >= 1 (got {batch})")
+    if warm_up and client is None and (count < n_trials or pending):
+        _warm_up(spec)
+
+    def ask() -> _Pending:
+        nonlocal baseline
+        trial = memory.ask(distributions)
+        memory_tid = memory_storage.get_trial_id_from_study_id_trial_number(memory_id, trial.number)
+        origin = "scenario" if baseline is not None else "sampler"
+        baseline = None
+        template = create_trial(
+            state=TrialState.RUNNING, params=trial.params, distributions=distributions,
+            system_attrs=memory_storage.get_trial_system_attrs(memory_tid), user_attrs={"origin": origin},
+        )  # fmt: skip
+        pid = storage.create_new_trial(study_id, template_trial=template)
+        number = storage.get_trial_number_from_id(pid)
+        return _Pending(number, pid, trial.number, dict(trial.params))
+
+    def finish(p: _Pending, outcome: TrialOutcome) -> None:
+        p.done = True
+        memory_tid = memory_storage.get_trial_id_from_study_id_trial_number(memory_id, p.memory_number)
+        attrs = {"metrics": outcome.metrics, "error": outcome.error, "run_keys": p.keys,
+                 "wall_time_s": p.seconds}  # fmt: skip
+        storage.set_trial_user_attr(p.storage_id, "result", _finite(attrs))
+        for name, value in outcome.constraints.items():
+            memory_storage.set_trial_system_attr(memory_tid, f"constraints:{name}", value)
+            storage.set_trial_system_attr(p.storage_id, f"constraints:{name}", value)
+        if outcome.values is None:
+            memory.tell(p.memory_number, state=TrialState.FAIL)
+            storage.set_trial_state_values(p.storage_id, TrialState.FAIL)
+        else:
+            memory.tell(p.memory_number, list(outcome.values))
+            storage.set_trial_state_values(p.storage_id, TrialState.COMPLETE, list(outcome.values))
+        if on_trial is not None:
+            on_trial(p.number, outcome, p.number in resumed)
+
+    while True:
+        trials = pending[:batch]
+        del pending[: len(trials)]
+        while len(trials) < batch and count < n_trials:
+            trials.append(ask())
+            count += 1
+        if not trials:
+            break
+        jobs: dict[str, list] = {}
+        for k, p in enumerate(trials):
+            try:
+                scenario = spec.trial_scenario(p.params, p.number)
+                p.scenarios = spec.run_scenarios(scenario)
+            except ScenarioError as exc:
+                finish(p, TrialOutcome(None, {}, {}, f"invalid scenario: {exc}"))
+                continue
+            p.keys = [run_key(sc) for sc in p.scenarios]
+            p.summaries = [None] * len(p.scenarios)
+            for j, key in enumerate(p.keys):
+                record = store.get(key) if store is not None else None
+                if record is not None and isinstance(record.get("metrics"), dict):
+                    p.summaries[j] = record["metrics"]
+                    p.seconds += record.get("wall_time_s") or 0.0
+                else:
+                    jobs.setdefault(key, [p.scenarios[j], []])[1].append((k, j))
+            if all(s is not None for s in p.summaries):
+                finish(p, spec.outcome(p.summaries))
+        order = list(jobs)
+
+        def finished(i, result, seconds, order=order, jobs=jobs, trials=trials):
+            key = order[i]
+            scenario, users = jobs[key]
+            summary = run_summary(result, scenario)
+            if store is not None and not getattr(result, "retryable", False):
+                store.add(_record(key, scenario, result, summary, seconds))
+            for k, j in users:
+                p = trials[k]
+                p.summaries[j] = summary
+                p.seconds += seconds
+                if not p.done and all(s is not None for s in p.summaries):
+                    finish(p, spec.outcome(p.summaries))
+
+        if order:
+            simulate_many([jobs[k][0] for k in order], workers=workers, client=client, on_result=finished)
+    return study
+
+
+def _record(key: str, scenario: Scenario, result, summary: dict, seconds: float) -> dict:
+    from .._version import __version__
+
+    return {
+        "key": key,
+        "name": scenario.name,
+        "scenario": scenario.to_dict(),
+        "engine": scenario.simulation.engine,
+        "engine_used": getattr(result, "metadata", {}).get("engine"),
+        "version": __version__,
+        "status": summary.get("status"),
+        "metrics": summary,
+        "error": summary.get("error"),
+        "wall_time_s": seconds,
+    }
+
+
+def _warm_up(spec: TuneSpec) -> None:
+    """One short run in this process: forked workers then share its compiled engine."""
+    from ..runner import simulate
+
+    values = spec.space.values_of(spec.base) or {}
+    try:
+        scenario = spec.trial_scenario(values)
+        data = scenario.to_dict()
+        dt = scenario.simulation.sample_dt
+        data["simulation"]["t_final"] = max(dt, min(1.0, scenario.simulation.t_final))
+        simulate(Scenario.from_dict(data))
+    except Exception:  # noqa: S110 - only a warm-up: the trials report their own errors
+        pass
+
+
+def _finite(value):
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {str(k): _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    return value
