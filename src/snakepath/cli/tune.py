@@ -246,16 +246,18 @@ def _tune(args) -> int:
     storage_url = args.storage or f"sqlite:///{out / 'study.db'}"
     store = RunStore.in_folder(out)
     client = connect_dask(args.dask, args.dask_timeout) if args.dask else None
-    studies = {}
+    studies, timings = {}, []
     try:
         for spec in specs:
             name = study_name_for(spec.controller)
-            studies[spec.controller] = _run_one(spec, name, args, storage_url, store, client, optimize,
-                                                progress_wanted(args.quiet))  # fmt: skip
+            progress = progress_wanted(args.quiet)
+            study, timing = _run_one(spec, name, args, storage_url, store, client, optimize, progress)
+            studies[spec.controller] = study
+            timings.append(timing)
     finally:
         if client is not None:
             client.close()
-    return _write_outputs(specs, studies, args, out, base, reference)
+    return _write_outputs(specs, studies, args, out, base, reference, timings)
 
 
 def _run_one(spec, name, args, storage_url, store, client, optimize, progress) -> object:
@@ -279,18 +281,41 @@ def _run_one(spec, name, args, storage_url, store, client, optimize, progress) -
             bar.update()
             bar.set_postfix(feasible=feasible, refresh=False)
 
-    start = time.perf_counter()
+    start, cpu, load = time.perf_counter(), _cpu_seconds(), _load()
     try:
         study = optimize(spec, args.trials, storage=storage, study_name=name, workers=args.workers,
                          client=client, store=store, batch=args.batch, on_trial=on_trial)  # fmt: skip
     finally:
         if bar is not None:
             bar.close()
+    done = _finished(storage, name)
+    timing = {
+        "controller": spec.controller, "trials_computed": done - before,
+        "wall_s": time.perf_counter() - start, "cpu_s": _cpu_seconds() - cpu,
+        "load_start": load, "load_end": _load(),
+    }  # fmt: skip
     if not args.quiet:
-        done = _finished(storage, name)
         print(f"{name}: {done} trials finished ({done - before} now, {feasible} of them feasible) "
-              f"in {time.perf_counter() - start:.1f} s", file=sys.stderr)  # fmt: skip
-    return study
+              f"in {timing['wall_s']:.1f} s wall, {timing['cpu_s']:.1f} s CPU (this process and its workers; "
+              f"load average {load:.1f} -> {timing['load_end']:.1f})", file=sys.stderr)  # fmt: skip
+    return study, timing
+
+
+def _cpu_seconds() -> float:
+    """CPU time of this process and of its finished worker processes, s."""
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - not POSIX
+        return math.nan
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
+def _load() -> float:
+    try:
+        return os.getloadavg()[0]
+    except (OSError, AttributeError):  # pragma: no cover - not POSIX
+        return math.nan
 
 
 def _finished(storage, name: str) -> int:
@@ -301,7 +326,7 @@ def _finished(storage, name: str) -> int:
     return sum(1 for t in storage.get_all_trials(study_id, deepcopy=False) if t.state.is_finished())
 
 
-def _write_outputs(specs, studies, args, out, base, reference) -> int:
+def _write_outputs(specs, studies, args, out, base, reference, timings) -> int:
     from ..comparison.compare import format_cell
     from ..store import STORE_FILE
     from ..tuning import front_figure, hypervolume_table, pareto_rows, trial_rows
@@ -340,7 +365,7 @@ def _write_outputs(specs, studies, args, out, base, reference) -> int:
     tmp_png = out / f".front.{os.getpid()}.png"
     fig.savefig(tmp_png, dpi=120)
     os.replace(tmp_png, out / "front.png")
-    summary = _summary_markdown(specs, rows, fronts, hv_md, args)
+    summary = _summary_markdown(specs, rows, fronts, hv_md, args, timings)
     atomic_write_text(out / "tune.md", summary)
     write_manifest(out, "tune", [STORE_FILE, *TUNE_FILES, *(f for f in _study_files(out))])
     if args.json:
@@ -401,7 +426,7 @@ def _hypervolume_markdown(table: list[dict], controllers: list[str]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _summary_markdown(specs, rows, fronts, hv_md, args) -> str:
+def _summary_markdown(specs, rows, fronts, hv_md, args, timings) -> str:
     from ..comparison.compare import format_cell
 
     spec = specs[0]
@@ -430,4 +455,13 @@ def _summary_markdown(specs, rows, fronts, hv_md, args) -> str:
             out.append(f"| {r['trial']} | " + " | ".join(format_cell(r.get(c)) for c in cols) + " |")
     if len(spec.objectives) > 1:
         out.append(hv_md)
+    workers = "Dask" if args.dask else f"{args.workers or 'all usable'} local worker processes"
+    out.append(f"\nThis invocation ({workers}, {os.cpu_count()} cores):\n")
+    out.append(
+        "| controller | trials computed | wall [s] | CPU [s] (process + workers) | load average (1 min) |"
+    )
+    out.append("|---|---|---|---|---|")
+    for t in timings:
+        out.append(f"| {t['controller']} | {t['trials_computed']} | {t['wall_s']:.1f} | {t['cpu_s']:.1f} | "
+                   f"{t['load_start']:.1f} → {t['load_end']:.1f} |")  # fmt: skip
     return "\n".join(out) + "\n"

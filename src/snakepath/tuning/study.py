@@ -100,7 +100,6 @@ class TuneSpec:
     sampler: str = "nsga2"
     population: int = 50
     seed: int = 0
-    _cache: dict = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self):
         if not self.objectives:
