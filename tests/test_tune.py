@@ -326,6 +326,21 @@ def test_a_study_does_not_resume_with_other_settings(tmp_path):
         optimize(other, 4, storage=url, study_name="s", workers=1)
 
 
+def test_a_study_runs_its_trials_on_a_dask_cluster(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    spec = small_spec(t_final=10.0)
+    url = f"sqlite:///{tmp_path / 'study.db'}"
+    with distributed.Client(
+        processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None
+    ) as client:
+        study = optimize(
+            spec, 6, storage=url, study_name="s", client=client, store=RunStore.in_folder(tmp_path)
+        )
+    trials = study.get_trials()
+    assert [t.number for t in trials] == list(range(6)) and all(t.state.name == "COMPLETE" for t in trials)
+    assert all(t.user_attrs["result"]["metrics"]["t_final_s"] == 10.0 for t in trials)
+
+
 class Killed(Exception):
     pass
 
