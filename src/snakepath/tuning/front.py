@@ -292,7 +292,8 @@ def front_figure(rows_by_controller: dict, objectives):
                 if r.get("origin") == "scenario" and r[x_name] is not None and r[y_name] is not None:
                     face = colour if r["feasible"] else "none"
                     ax.plot(r[x_name], r[y_name], "*", ms=13, mfc=face, mec=colour,
-                            label=f"{controller}, scenario's own settings")  # fmt: skip
+                            label=f"{controller}, scenario's own settings"
+                            + ("" if r["feasible"] else " (infeasible)"))  # fmt: skip
         ax.set_xlabel(_label(x_name) if y_name is not None else "trial")
         ax.set_ylabel(_label(y_name if y_name is not None else x_name))
         ax.grid(alpha=0.3)
