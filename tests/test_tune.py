@@ -341,6 +341,26 @@ def test_a_study_runs_its_trials_on_a_dask_cluster(tmp_path):
     assert all(t.user_attrs["result"]["metrics"]["t_final_s"] == 10.0 for t in trials)
 
 
+def test_worst_case_friction_runs_every_scale_through_the_study(tmp_path):
+    base = short(t_final=10.0)
+    space = SearchSpace.from_dict(SMALL_SPACE, base)
+    spec = TuneSpec(base, "classic-los", ("worst_case_friction", "energy_per_m"), space, population=4,
+                    friction_scales=(0.5, 1.0, 2.0))  # fmt: skip
+    store = RunStore.in_folder(tmp_path)
+    study = optimize(
+        spec, 3, storage=f"sqlite:///{tmp_path / 's.db'}", study_name="s", workers=1, store=store
+    )
+    assert len(store) == 3 * 3  # the nominal run and two scaled plants per trial
+    scaled = sorted({r["scenario"]["robot"]["friction"]["viscous"]["ct"] for r in store.records()})
+    assert scaled == [0.5, 1.0, 2.0]
+    for t in study.get_trials():
+        metrics = t.user_attrs["result"]["metrics"]
+        times = [metrics[f"converged_at_s_friction_{s}"] for s in ("0.5", "1", "2")]
+        worst = None if None in times else max(times)
+        assert metrics["worst_case_friction_s"] == worst
+        assert t.values[0] == (worst if worst is not None else 10.0)
+
+
 class Killed(Exception):
     pass
 
