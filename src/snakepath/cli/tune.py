@@ -295,7 +295,7 @@ def _run_one(spec, name, args, storage_url, store, client, optimize, progress) -
         "load_start": load, "load_end": _load(),
     }  # fmt: skip
     if not args.quiet:
-        print(f"{name}: {done} trials finished ({done - before} now, {feasible} of them feasible) "
+        print(f"{name}: {done} trials finished ({done - before} now, {feasible} of those feasible) "
               f"in {timing['wall_s']:.1f} s wall, {timing['cpu_s']:.1f} s CPU (this process and its workers; "
               f"load average {load:.1f} -> {timing['load_end']:.1f})", file=sys.stderr)  # fmt: skip
     return study, timing
