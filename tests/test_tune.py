@@ -191,6 +191,11 @@ def test_worst_case_friction_is_the_slowest_of_the_friction_runs():
     assert out.metrics["converged_at_s_friction_0.7"] == 70.0
     assert out.metrics["converged_at_s_friction_1"] == 40.0
     assert out.metrics["converged_at_s_friction_1.4"] == 55.0
+    limit = (Constraint.parse("peak_torque<=0.2"),)
+    runs[1] = summary(converged=70.0, torque=0.3)  # the nominal run keeps to the limit, 0.7x does not
+    out = evaluate(("worst_case_friction",), limit, runs, friction_scales=(0.7, 1.0, 1.4))
+    assert out.constraints["peak_torque<=0.2"] == pytest.approx(0.5) and not out.feasible
+    assert evaluate(("converge_time",), limit, runs[:1]).feasible
     runs[2] = summary(converged=None, final=0.2)
     out = evaluate(("worst_case_friction",), (), runs, friction_scales=(0.7, 1.0, 1.4))
     assert out.values == (300.0,) and out.constraints[CONVERGED] > 0

@@ -20,7 +20,8 @@ name                          direction   unit    what (one trial)
 ============================  ==========  ======  ============================================
 
 A trial's metrics are those of its nominal run (the scenario with the trial's parameters);
-``worst_case_friction`` adds one run per friction scale other than 1.
+``worst_case_friction`` adds one run per friction scale other than 1, and then every
+constraint must hold in each of the trial's runs (a torque limit holds for every plant).
 
 Constraints (``peak_torque<=0.2``, ``joint_amplitude<=1.2``, ``energy_per_m<=3``,
 ``speed>=0.05``) are handed to the sampler as Optuna constraint values (a trial is feasible
@@ -279,7 +280,13 @@ def evaluate(objectives, constraints, summaries, friction_scales=()) -> TrialOut
         if value is None or not math.isfinite(value):
             return TrialOutcome(None, {}, nominal, f"{name} is undefined for this run")
         values.append(float(value))
-    violations = {c.text: c.violation(nominal.get(METRICS[c.metric].column)) for c in constraints}
+    violations = {}
+    for c in constraints:  # with friction runs: the worst of every run (the limit holds for each plant)
+        column = METRICS[c.metric].column
+        if c.metric == "worst_case_friction" or len(summaries) == 1:
+            violations[c.text] = c.violation(nominal.get(column))
+        else:
+            violations[c.text] = max(c.violation(s.get(column)) for s in summaries)
     needing = [METRICS[n] for n in objectives if METRICS[n].needs_convergence]
     if needing:
         runs = [summaries[0]] + (
