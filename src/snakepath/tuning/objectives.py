@@ -30,7 +30,8 @@ for ``<=``. When an objective needs convergence (``converge_time``, ``cross_trac
 ``worst_case_friction``) a trial also carries the constraint ``converged``:
 ``(|e(t_final)| - 0.05 m) / 0.05 m`` over the runs that objective uses, positive exactly when
 a run ends outside the band (its ``converged_at_s`` is then None and the objective is given
-``t_final`` so the trial still ranks by how far it is from converging). A trial whose run
+``t_final``: the trial stays complete and ranks among the infeasible ones by how far from the
+band it ends). A trial whose run
 fails (diverges, a controller or solver error) or whose objective is undefined (the robot did
 not advance along the path, so ``energy_per_m`` has no value) is a failed trial: it counts
 towards the budget and is not on any front.
