@@ -36,8 +36,14 @@ from .scenario import Scenario
 from .sim import Result
 
 __all__ = [
-    "MAX_ATTEMPTS", "FailedRun", "StoredRun", "SummarizedRun", "assign_field", "default_workers", "simulate_many",
-]  # fmt: skip
+    "MAX_ATTEMPTS",
+    "FailedRun",
+    "StoredRun",
+    "SummarizedRun",
+    "assign_field",
+    "default_workers",
+    "simulate_many",
+]
 
 #: attempts a run gets when its worker process dies under it (one retry)
 MAX_ATTEMPTS = 2
