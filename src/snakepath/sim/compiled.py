@@ -87,9 +87,8 @@ def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progres
         k0 = checked[0]
         if k <= k0:
             return None
-        S = samples[k0:k]
-        tau = loop.outputs(t_eval[k0:k], S)[0]
-        hit = first_violation(t_eval[k0:k], S[:, :nq], S[:, nq : 2 * nq], tau, plant, options.envelope,
+        S = samples[k0:k]  # states only here; the torque bound is checked once on the outputs
+        hit = first_violation(t_eval[k0:k], S[:, :nq], S[:, nq : 2 * nq], None, plant, options.envelope,
                               max_state=options.max_state)  # fmt: skip
         checked[0] = k
         if hit is not None:
@@ -107,6 +106,13 @@ def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progres
     if len(t) == 0:  # failed on the first evaluation: keep the initial state as the one sample
         t, S = t_eval[:1], s0[None, :]
     tau, y, ydot, e, los, path_s, v_ref = loop.outputs(t, S)
+    if status == "completed" or status == "left_envelope":  # the torque bound, on every sample
+        hit = first_violation(t, S[:, :nq], S[:, nq : 2 * nq], tau, plant, options.envelope,
+                              max_state=options.max_state)  # fmt: skip
+        if hit is not None and (status == "completed" or hit.index + 1 < len(t)):
+            keep = hit.index + 1
+            t, S, status, message = t[:keep], S[:keep], hit.status, hit.reason
+            tau, y, ydot, e, los, path_s, v_ref = (a[:keep] for a in (tau, y, ydot, e, los, path_s, v_ref))
     path = controller.guidance.path
     length = getattr(path, "length", math.inf)
     if getattr(path, "closed", False) and math.isfinite(length) and np.isfinite(path_s).all():
