@@ -54,3 +54,14 @@ def test_compiled_engine_warns_about_exact_sign_coulomb():
         warnings.simplefilter("always")
         simulate_compiled(plant, controller, x0, 0 * x0, 1e-6, SolverOptions(sample_dt=1e-7))
     assert any("discontinuous" in str(w.message) for w in caught)
+
+
+def test_compiled_engine_stops_at_the_torque_bound():
+    from snakepath import Scenario, simulate
+
+    data = Scenario.paper().to_dict()
+    data["simulation"].update(max_torque=0.1, t_final=30.0)
+    run = simulate(Scenario.from_dict(data))
+    assert run.metadata["engine"] == "fast"
+    assert run.status == "left_envelope" and "max_torque" in run.message
+    assert run.t[-1] < 1.0 and abs(run.tau[:-1]).max() <= 0.1 < abs(run.tau[-1]).max()
