@@ -2,7 +2,7 @@
 
 Usage::
 
-    /work/venv/bin/python benchmarks/path_kernels.py [--quick]
+    python benchmarks/path_kernels.py [--quick]
 
 Prints three tables (medians over repeats; the machine is shared, expect noise):
 

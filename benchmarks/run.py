@@ -192,7 +192,7 @@ def table(rows, starts, quick, scen=(), compare=None) -> str:
     lines = [
         "# Benchmarks: the compiled engine",
         "",
-        f"`{sys.executable} benchmarks/run.py{' --quick' if quick else ''}` on "
+        f"`python benchmarks/run.py{' --quick' if quick else ''}` on "
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores (shared), "
         f"Python {platform.python_version()}, one BLAS thread. Medians; times per call in µs.",
         "",
