@@ -274,6 +274,7 @@ def test_files_that_are_not_scenarios(tmp_path, capsys, command):
 
 def test_command_line_misuse(tmp_path, capsys):
     a_file = tmp_path / "a_file"
+    dask_out = tmp_path / "d"
     a_file.write_text("x")
     blocked = tmp_path / "blocked"
     (blocked / "result.npz").mkdir(parents=True)
@@ -296,7 +297,8 @@ def test_command_line_misuse(tmp_path, capsys):
         (["sweep", "--set", "robot.mass=1", "--workers", "0", "--out", tmp_path / "s"], "--workers"),
         (["sweep", "--set", "robot.mass=1", "--out", a_file], "not a folder"),
         (["sweep", "--set", "robot.mass=1", "--out", ""], "--out"),
-        (["sweep", "--set", "robot.mass=1", "--dask", "tcp://x", "--dask-timeout", "0"], "--dask-timeout"),
+        (["sweep", "--set", "robot.mass=1", "--dask", "tcp://x", "--dask-timeout", "0", "--out", dask_out],
+         "--dask-timeout"),  # fmt: skip
         (["compare", "--workers", "0", "--out", tmp_path / "c"], "--workers"),
         (["compare", "--offsets", "nan", "--out", tmp_path / "c"], "--offsets"),
         (["compare", "--out", blocked], "--force"),

@@ -166,8 +166,8 @@ def cmd_sweep(args) -> int:
     problem = ownership_problem(target, "sweep", own={STORE_FILE, *SWEEP_FILES, MANIFEST})
     if problem and not args.force:
         refuse(target, problem, "--out")
+    client = connect_dask(args.dask, args.dask_timeout) if args.dask else None  # before making any folder
     out = out_dir(args.out)
-    client = connect_dask(args.dask, args.dask_timeout) if args.dask else None
     store = RunStore.in_folder(out)
     stored = sum(1 for _, sc in runs if _stored(store, sc))
     if stored:
