@@ -68,13 +68,26 @@ class LOSGuidance:
         if not isinstance(self.path, Path):
             raise TypeError(f"path must be a snakepath Path (got {self.path!r})")
 
+    def pack_into(self, C) -> None:
+        """Write the guidance's entries into the controller array ``C`` (layout in
+        :mod:`snakepath.control.kernels`): look-ahead, integral gain and curvature lead.
+
+        Parameters
+        ----------
+        C : ndarray, shape (HEADER,)
+            The header being packed.
+        """
+        from . import kernels as K
+
+        C[K.LOOK_AHEAD] = self.look_ahead
+        if hasattr(self, "integral_gain"):
+            C[K.GUIDE], C[K.SIGMA], C[K.LEAD] = 1.0, self.integral_gain, self.curvature_lead
+
     def _packed(self) -> np.ndarray:
         from . import kernels as K
 
         C = np.zeros(K.HEADER)
-        C[K.LOOK_AHEAD] = self.look_ahead
-        if hasattr(self, "integral_gain"):
-            C[K.GUIDE], C[K.SIGMA], C[K.LEAD] = 1.0, self.integral_gain, self.curvature_lead
+        self.pack_into(C)
         return C
 
     def angle(self, p, s_hint=None, state=None) -> tuple[float, Projection]:

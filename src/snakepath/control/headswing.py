@@ -123,8 +123,23 @@ class HeadSwing:
         ndarray, shape (HEADER + 2 K,)
         """
         C = np.zeros(K.HEADER)
+        return np.concatenate([C, self.pack_into(C)]).astype(np.float64)
+
+    def pack_into(self, C) -> list[float]:
+        """Write ``K`` and ``c_0`` into the controller array's header ``C`` and return the
+        tail ``a_1 .. a_K, b_1 .. b_K`` (layout in :mod:`snakepath.control.kernels`).
+
+        Parameters
+        ----------
+        C : ndarray, shape (HEADER,)
+            The header being packed.
+
+        Returns
+        -------
+        list of float
+        """
         C[K.N_HARM], C[K.C0] = len(self.cosines), self.offset
-        return np.concatenate([C, self.cosines, self.sines]).astype(np.float64)
+        return [*self.cosines, *self.sines]
 
     def __call__(self, eta: float) -> tuple[float, float, float]:
         """``H(eta)``, ``dH/deta``, ``d2H/deta2``."""
@@ -601,7 +616,5 @@ class RobustVHC(HeadSwingVHC):
         if not (math.isfinite(v) and v > 0):
             raise ValueError(f"disturbance_bandwidth must be finite and > 0 (got {v})")
 
-    def pack(self) -> np.ndarray:
-        C = super().pack()
-        C[K.DOB_GAIN], C[K.N_DOB] = self.disturbance_bandwidth, self.model.n_links
-        return C
+    def _observer(self):
+        return self.disturbance_bandwidth

@@ -86,35 +86,25 @@ def pack_parts(kind, gait, kp, kd, guidance, speed, path_tracking_gain, *, kp_he
     C[K.KIND] = kind
     C[K.ALPHA], C[K.OMEGA], C[K.DELTA] = gait.amplitude, gait.frequency, gait.phase_shift
     C[K.KP], C[K.KD], C[K.KP_HEAD], C[K.KD_HEAD] = kp, kd, kp_head, kd_head
-    C[K.LOOK_AHEAD] = guidance.look_ahead
+    guidance.pack_into(C)
     if reference_filter is not None:
         check_packed(reference_filter, ("natural_frequency", "damping"))
         C[K.FILTER_WN], C[K.FILTER_PSI] = reference_filter.natural_frequency, reference_filter.damping
     C[K.HEAD_MODE] = head_mode
     C[K.BETA_TOL] = beta_tolerance
     C[K.HEADING_GAIN] = heading_gain
-    if type(guidance) is IntegralLOSGuidance:
-        C[K.GUIDE], C[K.SIGMA], C[K.LEAD] = 1.0, guidance.integral_gain, guidance.curvature_lead
     C[K.TRACKED] = 1.0 if getattr(guidance.path, "tracked", False) else 0.0
     C[K.K_S] = path_tracking_gain
     steps = []
     if speed is not None:
         check_packed(speed, ("v_ref", "kp", "ki", "omega_min", "omega_max", "speed_per_omega",
                              "filter_time", "omega_time"))  # fmt: skip
-        C[K.SPEED] = 1.0
-        C[K.V_KP], C[K.V_KI] = speed.kp, speed.ki
-        C[K.OMEGA_MIN], C[K.OMEGA_MAX] = speed.omega_min, speed.omega_max
-        C[K.SPEED_PER_OMEGA], C[K.FILTER_TIME], C[K.OMEGA_TIME] = (
-            speed.speed_per_omega, speed.filter_time, speed.omega_time,
-        )  # fmt: skip
-        C[K.N_STEPS] = len(speed.v_ref)
-        steps = [v for step in speed.v_ref for v in step]
+        steps = speed.pack_into(C)
     if dob_gain > 0:
         C[K.DOB_GAIN], C[K.N_DOB] = dob_gain, n_links
     harmonics = []
     if swing is not None:
-        C[K.N_HARM], C[K.C0] = len(swing.cosines), swing.offset
-        harmonics = [*swing.cosines, *swing.sines]
+        harmonics = swing.pack_into(C)
     out = np.concatenate([C, harmonics, steps]).astype(np.float64)
     if not np.isfinite(out).all():
         raise ValueError("controller parameters must be finite")

@@ -86,23 +86,36 @@ class SpeedRegulator:
         if not self.omega_min < self.omega_max:
             raise ValueError(f"omega_min must be < omega_max (got {self.omega_min}, {self.omega_max})")
 
+    def pack_into(self, C) -> list[float]:
+        """Write this loop's header entries into the controller array ``C`` (layout in
+        :mod:`snakepath.control.kernels`) and return its tail, the ``(t_i, v_ref_i)`` steps.
+
+        Parameters
+        ----------
+        C : ndarray, shape (HEADER,)
+            The header being packed.
+
+        Returns
+        -------
+        list of float
+        """
+        from . import kernels as K
+
+        C[K.SPEED] = 1.0
+        C[K.V_KP], C[K.V_KI] = self.kp, self.ki
+        C[K.OMEGA_MIN], C[K.OMEGA_MAX] = self.omega_min, self.omega_max
+        C[K.SPEED_PER_OMEGA], C[K.FILTER_TIME], C[K.OMEGA_TIME] = (
+            self.speed_per_omega, self.filter_time, self.omega_time,
+        )  # fmt: skip
+        C[K.N_STEPS] = len(self.v_ref)
+        return [v for step in self.v_ref for v in step]
+
     def _packed(self) -> np.ndarray:
         """A controller array holding only this loop (for the thin methods below)."""
         from . import kernels as K
 
         C = np.zeros(K.HEADER)
-        C[K.SPEED] = 1.0
-        C[K.V_KP], C[K.V_KI], C[K.OMEGA_MIN], C[K.OMEGA_MAX] = (
-            self.kp,
-            self.ki,
-            self.omega_min,
-            self.omega_max,
-        )
-        C[K.SPEED_PER_OMEGA], C[K.FILTER_TIME], C[K.OMEGA_TIME] = (
-            self.speed_per_omega, self.filter_time, self.omega_time,
-        )  # fmt: skip
-        C[K.N_STEPS] = len(self.v_ref)
-        return np.concatenate([C, [v for step in self.v_ref for v in step]])
+        return np.concatenate([C, self.pack_into(C)])
 
     def reference(self, t: float) -> float:
         """``v_ref(t)``, m/s.

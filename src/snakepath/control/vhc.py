@@ -138,6 +138,10 @@ class VHCController(KernelController):
         """The head swing ``H`` packed with the law (none for the paper's controller)."""
         return None
 
+    def _observer(self) -> float:
+        """Bandwidth of the disturbance observer packed with the law (0: none, the paper's)."""
+        return 0.0
+
     def pack(self) -> np.ndarray:
         check_packed(self, self.packed_fields, self.not_packed)
         check_packed(self.gains, ("kp", "kd", "kp_head", "kd_head"))
@@ -146,5 +150,5 @@ class VHCController(KernelController):
             K.VHC, self.gait, k.kp, k.kd, self.guidance, self.speed, self.path_tracking_gain,
             kp_head=k.kp_head, kd_head=k.kd_head, reference_filter=self.reference_filter,
             head_mode=K.HEAD_MODES[self.head_reference], beta_tolerance=self.beta_tolerance,
-            swing=self._swing(),
+            swing=self._swing(), dob_gain=self._observer(), n_links=self.model.n_links,
         )  # fmt: skip
