@@ -6,7 +6,6 @@ samples)."""
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 
@@ -53,7 +52,7 @@ def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progres
     """
     from .budget import check_budget
     from .envelope import first_violation
-    from .simulate import SolverOptions, progress_bar
+    from .simulate import SolverOptions, progress_bar, warn_if_discontinuous
 
     options = options or SolverOptions()
     reason = fast.why_not(plant, controller, options)
@@ -63,14 +62,7 @@ def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progres
         raise ValueError(f"t_final must be finite and > 0 (got {t_final})")
     x0 = plant.check_state(x0, "x0")
     xdot0 = plant.check_state(xdot0, "xdot0")
-    if not plant.friction.is_smooth:
-        warnings.warn(
-            "the plant's friction is discontinuous (exact-sign Coulomb, smoothing = 0): adaptive "
-            "solvers take tiny steps through every velocity reversal and the run may crawl; "
-            "CoulombFriction(smoothing=1e-3) or more is usually indistinguishable and far faster",
-            RuntimeWarning,
-            stacklevel=3,
-        )
+    warn_if_discontinuous(plant, stacklevel=3)
     n_z = len(controller.state_names)
     check_budget(t_final, options.sample_dt, plant.n_links, n_z, options.max_memory_gb)
     loop = fast.CompiledLoop(plant, controller, options.max_state)

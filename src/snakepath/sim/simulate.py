@@ -283,6 +283,26 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False, *, check
     return t_grid[:k], samples[:k], status, message
 
 
+def warn_if_discontinuous(plant, stacklevel: int = 2) -> None:
+    """Warn before integrating a plant with exact-sign Coulomb friction (both engines).
+
+    Parameters
+    ----------
+    plant : SnakeRobot
+        The plant about to be integrated.
+    stacklevel : int
+        As for :func:`warnings.warn`.
+    """
+    if not plant.friction.is_smooth:
+        warnings.warn(
+            "the plant's friction is discontinuous (exact-sign Coulomb, smoothing = 0): adaptive "
+            "solvers take tiny steps through every velocity reversal and the run may crawl; "
+            "CoulombFriction(smoothing=1e-3) or more is usually indistinguishable and far faster",
+            RuntimeWarning,
+            stacklevel=stacklevel + 1,
+        )
+
+
 def progress_bar(total):
     """A tqdm bar over simulated seconds.
 
@@ -352,14 +372,7 @@ def simulate_system(
     x0 = plant.check_state(x0, "x0")
     xdot0 = plant.check_state(xdot0, "xdot0")
     check_budget(t_final, options.sample_dt, plant.n_links, controller.n_states, options.max_memory_gb)
-    if not plant.friction.is_smooth:
-        warnings.warn(
-            "the plant's friction is discontinuous (exact-sign Coulomb, smoothing = 0): adaptive "
-            "solvers take tiny steps through every velocity reversal and the run may crawl; "
-            "CoulombFriction(smoothing=1e-3) or more is usually indistinguishable and far faster",
-            RuntimeWarning,
-            stacklevel=2,
-        )
+    warn_if_discontinuous(plant, stacklevel=2)
     z0 = controller.initial_state(x0, xdot0)
     s0 = np.concatenate([x0, xdot0, z0])
     # stages of a step that the error control will reject can be wild: only accepted states
