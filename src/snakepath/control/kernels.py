@@ -392,7 +392,7 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
     z0 = 2 * nq
     kind = C[KIND]
     vhc = kind == VHC
-    nb = 5 if vhc else 1
+    nb = n_base_states(C)
     eta = s[z0 + 2] if vhc else s[z0]
     i = z0 + nb
     tracked = C[TRACKED] != 0.0
