@@ -229,15 +229,17 @@ def test_model_rejects_bad_shapes():
 # -- fused closed-loop RHS -------------------------------------------------------------------
 def _controller(kind, model, guidance, rng, speed=None):
     gait = Serpenoid(rng.uniform(0.2, 0.8), rng.uniform(0.3, 2.5), rng.uniform(0.3, 2.0))
+    # half the time a joint limit close enough that the random offsets saturate
+    shape = None if rng.random() < 0.5 else float(gait.amplitude + rng.uniform(0.05, 0.8))
     if kind in ("classic-los", "open-loop"):
         cls = ClassicLOSController if kind == "classic-los" else OpenLoopGait
         extra = {"heading_gain": rng.uniform(0.05, 0.5)} if kind == "classic-los" else {}
         return cls(model, gait, JointPDGains(*rng.uniform(0.5, 8, 2)), guidance, speed=speed,
-                   path_tracking_gain=rng.uniform(0.2, 3), **extra)  # fmt: skip
+                   path_tracking_gain=rng.uniform(0.2, 3), shape_limit=shape, **extra)  # fmt: skip
     common = dict(gait=gait, gains=VHCGains(*rng.uniform(0.5, 8, 4)), guidance=guidance,
                   reference_filter=ReferenceFilter(rng.uniform(0.2, 2), rng.uniform(0.3, 1.2)),
                   head_reference="exact" if kind == "vhc-exact" else "filtered", speed=speed,
-                  path_tracking_gain=rng.uniform(0.2, 3))  # fmt: skip
+                  path_tracking_gain=rng.uniform(0.2, 3), shape_limit=shape)  # fmt: skip
     if kind in ("vhc-headswing", "vhc-robust"):
         k = int(rng.integers(1, 6))
         a, b = tuple(rng.normal(scale=0.3, size=k)), tuple(rng.normal(scale=0.3, size=k))

@@ -238,7 +238,13 @@ class ControllerSpec(_Section):
     swing_scale: Plausible(0.0, 10.0, open_low=True) = 1.0
     # vhc-robust (the head-swing VHC plus a disturbance observer, docs/robust.md): its bandwidth, 1/s
     disturbance_bandwidth: Plausible(1e-3, 1e4, "1/s") = 10.0
+    # bound on the commanded joint angles S_i + phi_0 (docs/robot-loop.md); default: 0.9 x the
+    # smaller of simulation.joint_limit and actuators.joint_limit
+    shape_limit: Plausible(0.0, math.pi, "rad", open_low=True) | None = None
 
+
+#: the commanded joint angles are kept inside this fraction of the joint limit by default
+SHAPE_MARGIN = 0.9
 
 PATH_FIELDS = {  # fields each path type accepts (besides ``type``); docs/paths-and-speed.md
     "line": ("origin", "angle"),
@@ -636,6 +642,17 @@ class Scenario(_Section):
         problems = self.path.problems() + (self.speed.problems() if self.speed is not None else [])
         if problems:
             raise ValueError(problems[0])
+        alpha = abs(self.gait.amplitude)
+        if not self.shape_limit() > alpha:
+            where = (
+                "controller.shape_limit"
+                if c.shape_limit is not None
+                else f"the joint limit (x {SHAPE_MARGIN} = controller.shape_limit by default)"
+            )
+            raise ValueError(
+                f"{where}: {self.shape_limit():.6g} rad leaves no room for the gait amplitude |alpha| = "
+                f"{alpha:.6g} rad; raise the limit or lower gait.amplitude"
+            )
         return self
 
     @model_validator(mode="after")
@@ -821,9 +838,11 @@ class Scenario(_Section):
         model = self.build_controller_model(plant)
         guidance = self.build_guidance()
         speed = self.speed.build() if self.speed is not None else None
+        shape = dict(shape_limit=self.shape_limit())
         if c.type in ("classic-los", "open-loop"):  # the same guidance and speed loop as the VHC
             joints = JointPDGains(c.kp, c.kd)
-            common = dict(model=model, gait=self.gait.build(), gains=joints, guidance=guidance, speed=speed)
+            common = dict(model=model, gait=self.gait.build(), gains=joints, guidance=guidance, speed=speed,
+                          **shape)  # fmt: skip
             if c.type == "open-loop":
                 return OpenLoopGait(**common)
             return ClassicLOSController(**common, heading_gain=c.heading_gain)
@@ -835,6 +854,7 @@ class Scenario(_Section):
             reference_filter=ReferenceFilter(c.filter_natural_frequency, c.filter_damping),
             head_reference=c.head_reference,
             speed=speed,
+            **shape,
         )
         if c.type in ("vhc-headswing", "vhc-robust"):
             robust = {"disturbance_bandwidth": c.disturbance_bandwidth} if c.type == "vhc-robust" else {}
@@ -848,6 +868,22 @@ class Scenario(_Section):
                 swing_scale=c.swing_scale,
             )
         return VHCController(**common)
+
+    def shape_limit(self) -> float:
+        """Bound on the controller's commanded joint angles: ``controller.shape_limit``, or 0.9 x
+        the smaller of ``simulation.joint_limit`` and ``actuators.joint_limit``.
+
+        Returns
+        -------
+        float
+            rad.
+        """
+        if self.controller.shape_limit is not None:
+            return self.controller.shape_limit
+        limit = self.simulation.joint_limit
+        if self.actuators.joint_limit is not None:
+            limit = min(limit, self.actuators.joint_limit)
+        return SHAPE_MARGIN * limit
 
     def build_guidance(self) -> LOSGuidance:
         """LOS (44) or integral LOS on the scenario's path, look-ahead ``controller.look_ahead``.

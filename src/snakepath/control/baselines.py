@@ -36,7 +36,7 @@ from . import kernels as K
 from .base import check_packed
 from .gait import Serpenoid
 from .guidance import LOSGuidance
-from .law import KernelController, pack_parts
+from .law import KernelController, check_shape_limit, pack_parts
 from .speed import SpeedRegulator
 
 
@@ -82,6 +82,10 @@ class OpenLoopGait(KernelController):
         Speed loop on the gait frequency, as for the VHC.
     path_tracking_gain : float
         ``k_s`` of the arc-length state on paths that need tracking, 1/s.
+    shape_limit : float, optional
+        Bound ``q_max`` (rad) on the commanded joint angles ``S_i + phi_0``; the classic
+        baseline's offset is saturated smoothly inside it
+        (:func:`snakepath.control.kernels.offset_saturation`). None: no bound.
 
     Notes
     -----
@@ -94,11 +98,12 @@ class OpenLoopGait(KernelController):
     guidance: LOSGuidance = field(default_factory=LOSGuidance)
     speed: SpeedRegulator | None = None
     path_tracking_gain: float = 1.0
+    shape_limit: float | None = None
 
     base_state_names = ("eta",)
     name = "open-loop"
     kind = K.OPEN_LOOP
-    packed_fields = ("model", "gait", "gains", "guidance", "speed", "path_tracking_gain")
+    packed_fields = ("model", "gait", "gains", "guidance", "speed", "path_tracking_gain", "shape_limit")
     not_packed = ()
 
     def __post_init__(self):
@@ -111,6 +116,7 @@ class OpenLoopGait(KernelController):
         v = float(self.path_tracking_gain)
         if not (math.isfinite(v) and v >= 0):
             raise ValueError(f"path_tracking_gain must be finite and >= 0 (got {v})")
+        object.__setattr__(self, "shape_limit", check_shape_limit(self.shape_limit, self.gait))
 
     def pack(self) -> np.ndarray:
         check_packed(self, self.packed_fields, self.not_packed)
@@ -118,6 +124,7 @@ class OpenLoopGait(KernelController):
         return pack_parts(
             self.kind, self.gait, self.gains.kp, self.gains.kd, self.guidance, self.speed,
             self.path_tracking_gain, heading_gain=getattr(self, "heading_gain", 0.0),
+            shape_limit=self.shape_limit,
         )  # fmt: skip
 
 
@@ -137,7 +144,7 @@ class ClassicLOSController(OpenLoopGait):
 
     Parameters
     ----------
-    model, gait, gains, guidance, speed, path_tracking_gain
+    model, gait, gains, guidance, speed, path_tracking_gain, shape_limit
         As for :class:`OpenLoopGait`.
     heading_gain : float
         ``k_theta`` (dimensionless, rad of offset per rad of heading error); positive steers

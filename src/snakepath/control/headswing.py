@@ -462,6 +462,8 @@ class HeadSwingVHC(VHCController):
     model, gait, gains, guidance, reference_filter, head_reference, beta_tolerance, speed, path_tracking_gain
         As for :class:`VHCController` (``reference_filter`` is replaced with
         ``reference_design = "triple-pole"``).
+    shape_limit : float, optional
+        As for :class:`VHCController`.
     swing_harmonics : int
         Harmonics of ``eta`` in ``H``. Default 1.
     align_with_travel : bool
@@ -598,6 +600,8 @@ class RobustVHC(HeadSwingVHC):
     Parameters
     ----------
     model, gait, gains, guidance, reference_filter, head_reference, beta_tolerance, speed, path_tracking_gain
+        As for :class:`VHCController`.
+    shape_limit : float, optional
         As for :class:`VHCController`.
     swing_harmonics, align_with_travel, swing, reference_design, swing_design, swing_scale
         As for :class:`HeadSwingVHC`.

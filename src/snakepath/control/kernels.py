@@ -37,6 +37,7 @@ Layout of ``C`` (indices are the module constants)::
     N_HARM C0                    head swing H(eta) = c_0 + sum a_k cos k eta + b_k sin k eta
     DOB_GAIN N_DOB               disturbance observer of the robust VHC: bandwidth L (1/s) and
                                  its number of states (N, or 0 without one)
+    SHAPE_LIMIT                  bound q_max on the commanded joint angles |Phi_i| (0: none)
     then a_1..a_K, b_1..b_K, then N_STEPS pairs (t_i, v_ref_i)
 
 Controller states ``z``: ``[phi_0, phi_0', eta, Omega_1, Omega_2]`` for the VHC, ``[eta]``
@@ -67,7 +68,11 @@ SPEED, V_KP, V_KI, OMEGA_MIN, OMEGA_MAX, SPEED_PER_OMEGA, FILTER_TIME, OMEGA_TIM
 )  # fmt: skip
 N_HARM, C0 = 28, 29
 DOB_GAIN, N_DOB = 30, 31
-HEADER = 32  # a_k start here
+SHAPE_LIMIT = 32
+HEADER = 33  # a_k start here
+
+#: ``lambda`` (1/s) of the joint-limit barrier on ``phi_0`` (see :func:`offset_barrier`)
+SHAPE_RATE = 2.0
 
 VHC, CLASSIC_LOS, OPEN_LOOP = 0, 1, 2
 KINDS = {"vhc": VHC, "classic-los": CLASSIC_LOS, "open-loop": OPEN_LOOP}
@@ -80,7 +85,8 @@ ROW_S, ROW_Y, ROW_YD, ROW_DQ = _R0, _R0 + 1, _R0 + 2, _R0 + 3
 # -- diagnostics in D -------------------------------------------------------------------------
 D_CROSS_TRACK, D_LOS_ANGLE, D_PATH_S, D_PHI0_DDOT, D_BETA_SUM, D_HEAD_REF = 0, 1, 2, 3, 4, 5
 D_PATH_RATE, D_V_REF, D_OMEGA, D_PHI0, D_DPHI0, D_DENOM = 6, 7, 8, 9, 10, 11
-N_DIAG = 12
+D_SHAPE_SATURATED = 12  # 1 while the joint-limit saturation acts on phi_0, else 0
+N_DIAG = 13
 
 # -- status codes (0 = fine); the engines add their own above these -------------------------
 OK, BETA_VANISHED, OFFSET_SINGULAR = 0, 3, 5
@@ -354,6 +360,87 @@ def head_swing(C, eta):
 
 
 @kernel
+def offset_barrier(C, phi0, dphi0, phi0dd):
+    """The VHC's ``phi_0''`` kept inside the joint limits: a second-order barrier.
+
+    The commanded joint angles ``Phi_i = S_i + phi_0`` (43) stay in ``[-q_max, q_max]`` when
+    ``|phi_0| <= b = q_max - |alpha|``. With ``h = b -+ phi_0`` the barrier condition
+    ``h'' + 2 lambda h' + lambda^2 h >= 0`` keeps ``h >= 0`` for all time once it holds at the
+    start (``h(0) >= 0``, ``h'(0) + lambda h(0) >= 0``; ``phi_0 = phi_0' = 0`` at rest); it
+    bounds ``phi_0''`` to ``[-lambda^2 (b + phi_0) - 2 lambda phi_0', lambda^2 (b - phi_0) -
+    2 lambda phi_0']``, a non-empty interval. ``phi_0''`` of (58) is clipped to it, so the joints
+    still obey (53) about the saturated shape; only the head constraint (59) is given up while
+    the clip acts, and the robot turns at the largest curvature its joints allow.
+    ``lambda`` = :data:`SHAPE_RATE`. Without a limit (``C[SHAPE_LIMIT] = 0``) ``phi_0''``
+    passes unchanged.
+
+    Parameters
+    ----------
+    C : ndarray
+        Packed controller (layout in the module docstring).
+    phi0, dphi0 : float
+        ``phi_0`` (rad) and ``phi_0'`` (rad/s).
+    phi0dd : float
+        ``phi_0''`` of (58), rad/s^2.
+
+    Returns
+    -------
+    phi0dd : float
+        The clipped ``phi_0''``, rad/s^2.
+    saturated : bool
+        Whether the clip acted.
+    """
+    q_max = C[SHAPE_LIMIT]
+    if q_max == 0.0:
+        return phi0dd, False
+    b = q_max - abs(C[ALPHA])
+    lam = SHAPE_RATE
+    hi = lam * lam * (b - phi0) - 2.0 * lam * dphi0
+    lo = -lam * lam * (b + phi0) - 2.0 * lam * dphi0
+    if phi0dd > hi:
+        return hi, True
+    if phi0dd < lo:
+        return lo, True
+    return phi0dd, False
+
+
+@kernel
+def offset_saturation(C, u):
+    """``sigma(u), sigma'(u), sigma''(u)``: the classic baseline's offset kept inside the limits.
+
+    ``phi_0 = sigma(k_theta (theta_bar - theta_ref))`` with ``sigma`` the identity for ``|u| <=
+    u_0 = 0.8 b`` and ``sign(u) (u_0 + (b - u_0) tanh((|u| - u_0) / (b - u_0)))`` beyond (twice
+    continuously differentiable, ``|sigma| < b = q_max - |alpha|``), so ``|Phi_i| < q_max``.
+    Without a limit ``sigma`` is the identity.
+
+    Parameters
+    ----------
+    C : ndarray
+        Packed controller (layout in the module docstring).
+    u : float
+        The unsaturated offset, rad.
+
+    Returns
+    -------
+    sigma, dsigma, ddsigma : float
+        rad, 1, 1/rad.
+    """
+    q_max = C[SHAPE_LIMIT]
+    if q_max == 0.0:
+        return u, 1.0, 0.0
+    b = q_max - abs(C[ALPHA])
+    u0 = 0.8 * b
+    au = abs(u)
+    if au <= u0:
+        return u, 1.0, 0.0
+    w = b - u0
+    th = math.tanh((au - u0) / w)
+    sech2 = 1.0 - th * th
+    sg = 1.0 if u > 0 else -1.0
+    return sg * (u0 + w * th), sech2, -sg * 2.0 * th * sech2 / w
+
+
+@kernel
 def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
     """One evaluation of the packed controller ``C`` (see the module docstring).
 
@@ -407,6 +494,7 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
     i_speed = i
     i_dob = i + (4 if speed else 0)
     dob = C[N_DOB] != 0.0
+    D[D_SHAPE_SATURATED] = 0.0
 
     # Gait frequency: constant (the paper) or the speed loop's state.
     v_ref = 0.0
@@ -485,6 +573,8 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
                 total += W[_BETA, j] * d_j
             total -= s[i_dob + n - 1] + gain * s[nq + n - 1]
         phi0dd = (total + ddref - f_theta - C[KP_HEAD] * y_n - C[KD_HEAD] * yd_n) / sb
+        phi0dd, clipped = offset_barrier(C, phi0, dphi0, phi0dd)
+        D[D_SHAPE_SATURATED] = 1.0 if clipped else 0.0
         for j in range(n - 1):
             W[_VAR, j] = -W[ROW_S, j] + phi0dd - kp * W[ROW_Y, j] - kd * W[ROW_YD, j]
         if dob:
@@ -521,13 +611,17 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
         D[D_LOS_ANGLE] = phi_n
         phi0, dphi0, denom = 0.0, 0.0, 1.0
         kt = C[HEADING_GAIN]
+        sig1, sig2 = 1.0, 0.0
         if kind == CLASSIC_LOS:  # phi_0 = k_theta (theta_bar - theta_ref), Liljebaeck et al. 2012
-            phi0 = kt * (theta_bar - phi_n)
-            dphi0 = kt * (theta_bar_dot - rate)
+            u = kt * (theta_bar - phi_n)
+            du = kt * (theta_bar_dot - rate)
+            phi0, sig1, sig2 = offset_saturation(C, u)  # sigma(u): inside the joint limits
+            dphi0 = sig1 * du
             c_sum = 0.0
             for j in range(n - 1):
                 c_sum += (j + 1.0) / n + W[_BETA, j]
-            denom = 1.0 - kt * c_sum
+            denom = 1.0 - sig1 * kt * c_sum
+            D[D_SHAPE_SATURATED] = 1.0 if sig1 != 1.0 else 0.0
         D[D_DENOM] = denom
         w2 = omega * omega
         cb = 0.0
@@ -548,8 +642,9 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
         if kind == CLASSIC_LOS:
             if not abs(denom) > 1e-9:
                 return OFFSET_SINGULAR
-            # theta_bar'' = c . vartheta + f_theta with vartheta = base + phi0'' (eq. 27-28, 1)
-            phi0dd = kt * (cb + f_theta - acc) / denom
+            # theta_bar'' = c . vartheta + f_theta with vartheta = base + phi0'' (eq. 27-28, 1);
+            # phi0'' = sigma'' u'^2 + sigma' k_theta (theta_bar'' - theta_ref'')
+            phi0dd = (sig2 * du * du + sig1 * kt * (cb + f_theta - acc)) / denom
         for j in range(n - 1):
             W[_VAR, j] += phi0dd
         out[zo] = omega

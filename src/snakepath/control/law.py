@@ -32,7 +32,7 @@ STATUS_MESSAGES = {
 
 def pack_parts(kind, gait, kp, kd, guidance, speed, path_tracking_gain, *, kp_head=0.0, kd_head=0.0,
                reference_filter=None, head_mode=0.0, beta_tolerance=0.0, heading_gain=0.0,
-               swing=None, dob_gain=0.0, n_links=0) -> np.ndarray:  # fmt: skip
+               swing=None, dob_gain=0.0, n_links=0, shape_limit=None) -> np.ndarray:  # fmt: skip
     """The array ``C`` (layout in :mod:`snakepath.control.kernels`) from validated parts.
 
     Raises :class:`~snakepath.control.base.UnsupportedByKernels` for a part the kernels cannot
@@ -69,6 +69,9 @@ def pack_parts(kind, gait, kp, kd, guidance, speed, path_tracking_gain, *, kp_he
         Bandwidth ``L`` of the disturbance observer, 1/s (0: none; robust VHC).
     n_links : int
         N, the observer's number of states (with ``dob_gain > 0``).
+    shape_limit : float, optional
+        Bound ``q_max`` on the commanded joint angles ``|Phi_i|``, rad (None: no bound); must
+        exceed the gait amplitude.
 
     Returns
     -------
@@ -102,6 +105,8 @@ def pack_parts(kind, gait, kp, kd, guidance, speed, path_tracking_gain, *, kp_he
         steps = speed.pack_into(C)
     if dob_gain > 0:
         C[K.DOB_GAIN], C[K.N_DOB] = dob_gain, n_links
+    if shape_limit is not None:
+        C[K.SHAPE_LIMIT] = shape_limit
     harmonics = []
     if swing is not None:
         harmonics = swing.pack_into(C)
@@ -300,6 +305,7 @@ class KernelController(Controller):
         extras = {
             "phi0_ddot": D[K.D_PHI0_DDOT], "phi_0": D[K.D_PHI0], "dphi_0": D[K.D_DPHI0],
             "head_reference": D[K.D_HEAD_REF], "path_rate": D[K.D_PATH_RATE], "omega": D[K.D_OMEGA],
+            "shape_saturated": D[K.D_SHAPE_SATURATED],
         }  # fmt: skip
         if self.packed[K.KIND] == K.VHC:
             extras["beta_sum"] = D[K.D_BETA_SUM]
@@ -310,6 +316,31 @@ class KernelController(Controller):
             cross_track=float(D[K.D_CROSS_TRACK]), los_angle=float(D[K.D_LOS_ANGLE]),
             path_s=float(D[K.D_PATH_S]), extras=extras,
         )  # fmt: skip
+
+
+def check_shape_limit(shape_limit, gait):
+    """``shape_limit`` as a float (or None), or ``ValueError`` when it cannot hold the gait.
+
+    Parameters
+    ----------
+    shape_limit : float or None
+        Bound on the commanded joint angles, rad, in ``(alpha, pi]``.
+    gait : Serpenoid
+        The gait whose amplitude ``alpha`` the bound must exceed.
+
+    Returns
+    -------
+    float or None
+    """
+    if shape_limit is None:
+        return None
+    v = float(shape_limit)
+    if not (math.isfinite(v) and abs(gait.amplitude) < v <= math.pi):
+        raise ValueError(
+            f"shape_limit must be in (|gait amplitude|, pi] = ({abs(gait.amplitude):.6g}, {math.pi:.6g}] rad "
+            f"(got {v}): the commanded joint angles S_i + phi_0 must fit inside it"
+        )
+    return v
 
 
 def finite_positive(name, value, *, allow_zero=False):

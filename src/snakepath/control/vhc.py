@@ -36,7 +36,7 @@ from . import kernels as K
 from .base import check_packed
 from .gait import Serpenoid
 from .guidance import LOSGuidance, ReferenceFilter
-from .law import KernelController, pack_parts
+from .law import KernelController, check_shape_limit, pack_parts
 from .speed import SpeedRegulator
 
 HEAD_REFERENCES = ("filtered", "exact")
@@ -98,6 +98,10 @@ class VHCController(KernelController):
         it ``omega`` is the gait's constant frequency (the paper).
     path_tracking_gain : float
         ``k_s`` of the arc-length state, 1/s (only used on paths that need tracking).
+    shape_limit : float, optional
+        Bound ``q_max`` (rad) on the commanded joint angles ``Phi_i = S_i + phi_0``: a
+        second-order barrier on ``phi_0`` keeps ``|phi_0| <= q_max - alpha``
+        (:func:`snakepath.control.kernels.offset_barrier`). None (the paper): no bound.
     """
 
     model: SnakeRobot
@@ -109,13 +113,14 @@ class VHCController(KernelController):
     beta_tolerance: float = 1e-9
     speed: SpeedRegulator | None = None
     path_tracking_gain: float = 1.0
+    shape_limit: float | None = None
 
     base_state_names = ("phi_0", "dphi_0", "eta", "Omega_1", "Omega_2")
     name = "vhc"
 
     #: fields packed for the kernels; every other field must be declared in ``not_packed``
     packed_fields = ("model", "gait", "gains", "guidance", "reference_filter", "head_reference",
-                     "beta_tolerance", "speed", "path_tracking_gain")  # fmt: skip
+                     "beta_tolerance", "speed", "path_tracking_gain", "shape_limit")  # fmt: skip
     not_packed = ()
 
     def __post_init__(self):
@@ -133,6 +138,7 @@ class VHCController(KernelController):
             v = float(getattr(self, name))
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be finite and >= 0 (got {v})")
+        object.__setattr__(self, "shape_limit", check_shape_limit(self.shape_limit, self.gait))
 
     def _swing(self):
         """The head swing ``H`` packed with the law (none for the paper's controller)."""
@@ -151,4 +157,5 @@ class VHCController(KernelController):
             kp_head=k.kp_head, kd_head=k.kd_head, reference_filter=self.reference_filter,
             head_mode=K.HEAD_MODES[self.head_reference], beta_tolerance=self.beta_tolerance,
             swing=self._swing(), dob_gain=self._observer(), n_links=self.model.n_links,
+            shape_limit=self.shape_limit,
         )  # fmt: skip
