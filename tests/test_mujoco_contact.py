@@ -232,7 +232,11 @@ def test_scenario_plant_mujoco_contact_runs_through_simulate():
 
     for changes, field in (
         ({"plant": {"mu_n": 0.4}}, "plant.mu_n: used by plant.type = 'mujoco-contact' only"),
-        ({"plant": {"type": "mujoco-contact"}, "actuators": {"joint_limit": 1.0}}, "actuators.joint_limit"),
+        ({"plant": {"type": "mujoco-contact"}, "actuators": {"lag_time": 0.01}}, "actuators.lag_time"),
+        (
+            {"plant": {"type": "mujoco-contact"}, "actuators": {"joint_limit": 1.0, "limit_stiffness": 9.0}},
+            "actuators.limit_stiffness: snakepath's plant only",
+        ),
         (
             {"plant": {"type": "mujoco-contact", "timestep": 3e-3}, "control": {"rate_hz": 100.0}},
             "whole number",
@@ -242,3 +246,32 @@ def test_scenario_plant_mujoco_contact_runs_through_simulate():
     ):
         with pytest.raises(ScenarioError, match=field.replace("(", r"\(").replace(")", r"\)")):
             Scenario.from_dict({**Scenario.paper().to_dict(), **changes})
+
+
+def test_exported_joint_limits_stop_the_joints_in_mujoco():
+    """``export_mjcf(joint_limit=...)``: every hinge limited; a torque that would fold the joints
+    (unlimited: past 1 rad in 1 s) leaves them at the limit (MuJoCo's soft constraint)."""
+    import mujoco
+
+    from snakepath.mujoco.contact import MujocoContactPlant
+    from snakepath.mujoco.export import export_mjcf
+
+    robot = SnakeRobot.paper()
+    xml = export_mjcf(robot, contact_friction=True, joint_limit=0.8)
+    model = mujoco.MjModel.from_xml_string(xml)
+    hinges = [
+        j for j in range(model.njnt) if mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j).startswith("q")
+    ]
+    assert len(hinges) == robot.n_links - 1
+    assert all(model.jnt_limited[j] for j in hinges)
+    assert np.allclose(model.jnt_range[hinges], [-0.8, 0.8])
+    with pytest.raises(ValueError, match="joint_limit"):
+        export_mjcf(robot, joint_limit=4.0)
+    reached = {}
+    for limit in (None, 0.8):
+        with MujocoContactPlant(robot, joint_limit=limit) as plant:
+            plant.set_state(np.zeros(robot.n_links + 2), np.zeros(robot.n_links + 2))
+            plant.step(np.full(robot.n_links - 1, 0.1), n_steps=1000)
+            reached[limit] = np.abs(plant.state()[0][: robot.n_links - 1]).max()
+    assert reached[None] > 1.0
+    assert 0.79 < reached[0.8] < 0.82

@@ -88,7 +88,10 @@ def _run_on_mujoco_contact(scenario: Scenario, robot, controller, progress: bool
     from .sim.sampled import SensorModel, run_sampled
 
     spec, sim = scenario.plant, scenario.simulation
-    body = MujocoContactPlant(robot, mu_t=spec.mu_t, mu_n=spec.mu_n, timestep=spec.timestep)
+    limit = scenario.actuators.joint_limit
+    body = MujocoContactPlant(
+        robot, mu_t=spec.mu_t, mu_n=spec.mu_n, timestep=spec.timestep, joint_limit=limit
+    )  # fmt: skip
     rate = scenario.control.rate_hz or 1.0 / spec.timestep
     sensors = scenario.sensors.build() if scenario.sensors is not None else SensorModel(perfect=True)
     with body:

@@ -673,9 +673,14 @@ class Scenario(_Section):
         if self.terrain.friction_steps:
             return "terrain.friction_steps: not modelled on plant.type = 'mujoco-contact'"
         a = self.actuators
-        if a.lag_time > 0 or a.joint_limit is not None:
-            which = "lag_time" if a.lag_time > 0 else "joint_limit"
-            return f"actuators.{which}: not modelled on plant.type = 'mujoco-contact' (torque_limit is)"
+        if a.lag_time > 0:
+            return "actuators.lag_time: not modelled on plant.type = 'mujoco-contact' (torque_limit is)"
+        for name in ("limit_stiffness", "limit_damping"):
+            if getattr(a, name) != ActuatorsSpec.model_fields[name].default:
+                return (
+                    f"actuators.{name}: snakepath's plant only; plant.type = 'mujoco-contact' stops a joint "
+                    "at actuators.joint_limit with MuJoCo's own limit constraint"
+                )
         if self.control.rate_hz is not None:
             steps = 1.0 / (self.control.rate_hz * p.timestep)
             if abs(steps - round(steps)) > 1e-6 * steps or round(steps) < 1:

@@ -7,6 +7,7 @@ one-line user error (exit code 2).
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path as FilePath
 
@@ -55,12 +56,8 @@ def cmd_validate(args) -> int:
     return 0 if all(r.passed for r in rows) else 1
 
 
-def _robot_from(path):
-    """The plant of a scenario file, or the paper's robot without one."""
-    from ..model import SnakeRobot
-
-    if path is None:
-        return SnakeRobot.paper()
+def _scenario_from(path):
+    """The scenario of a file (or shipped name); a bad one is a one-line error."""
     try:
         from ..scenario import ScenarioError
     except ImportError:  # scenarios not available in this build
@@ -68,9 +65,18 @@ def _robot_from(path):
     try:
         from ..scenarios import resolve
 
-        scenario = resolve(path)
+        return resolve(path)
     except ScenarioError as exc:
         _user_error("export-mjcf", str(exc))
+
+
+def _robot_from(path):
+    """The plant of a scenario file, or the paper's robot without one."""
+    from ..model import SnakeRobot
+
+    if path is None:
+        return SnakeRobot.paper()
+    scenario = _scenario_from(path)
     robot = scenario.robot
     return robot if isinstance(robot, SnakeRobot) else scenario.build_plant()
 
@@ -111,7 +117,15 @@ def cmd_export_mjcf(args) -> int:
                 _user_error(
                     "export-mjcf", f"{option}: the robot's coefficient is {value}; give one in (0, 10]"
                 )
-    xml = export_mjcf(robot, gravity=args.gravity, contact=args.contact, timestep=args.timestep, **friction)
+    limit = getattr(args, "joint_limit", None)
+    if limit is not None and not 0 < limit <= math.pi:
+        _user_error("export-mjcf", f"--joint-limit must be in (0, pi] rad (got {limit})")
+    if limit is None and args.scenario is not None:
+        limit = _scenario_from(args.scenario).actuators.joint_limit
+    xml = export_mjcf(
+        robot, gravity=args.gravity, contact=args.contact, timestep=args.timestep, joint_limit=limit,
+        **friction,
+    )
     try:  # check that it loads when MuJoCo is there; the export itself does not need it
         import mujoco
     except ImportError:
@@ -191,5 +205,12 @@ def add_subcommands(subparsers) -> None:
         type=float,
         default=None,
         help="Coulomb coefficient across the links (default: the robot's, else 0.5)",
+    )
+    p.add_argument(
+        "--joint-limit",
+        type=float,
+        default=None,
+        metavar="RAD",
+        help="limit every hinge to |q_i| <= RAD (default: the scenario's actuators.joint_limit, else none)",
     )
     p.set_defaults(func=cmd_export_mjcf)

@@ -101,6 +101,9 @@ class MujocoContactPlant:
     contact_half_length : float, optional
         Half-length of each link's contact capsule, m (see :func:`export_mjcf`); by default a
         short skid at the link centre, where eq. (17) applies the friction.
+    joint_limit : float, optional
+        ``|q_i| <= joint_limit`` (rad) as MuJoCo's own joint-limit constraint on each hinge;
+        None: unlimited.
 
     Notes
     -----
@@ -119,6 +122,7 @@ class MujocoContactPlant:
         solref: tuple[float, float] | None = None,
         integrator: str = "implicitfast",
         contact_half_length: float | None = None,
+        joint_limit: float | None = None,
     ):
         import mujoco
 
@@ -144,6 +148,7 @@ class MujocoContactPlant:
             solref=self.solref,
             g=self.g,
             contact_half_length=contact_half_length,
+            joint_limit=joint_limit,
         )
         self.xml = xml
         self.model = mujoco.MjModel.from_xml_string(xml)

@@ -174,6 +174,7 @@ def export_mjcf(
     solref: tuple[float, float] = DEFAULT_CONTACT_SOLREF,
     g: float = 9.81,
     contact_half_length: float | None = None,
+    joint_limit: float | None = None,
 ) -> str:
     """An MJCF document (XML string) of a planar chain identical to ``robot``.
 
@@ -204,6 +205,10 @@ def export_mjcf(
     contact_half_length : float, optional
         Half-length of each link's contact capsule ``skid{i}``, m, centred on the link;
         ``DEFAULT_SKID_FRACTION * l`` by default, ``l`` for contact along the whole link.
+    joint_limit : float, optional
+        Joint limits ``|q_i| <= joint_limit`` (rad, in (0, pi]) on every hinge ``q{i}``
+        (``limited="true"``, MuJoCo's own soft limit constraint with its default
+        ``solreflimit``); None: unlimited joints.
 
     Returns
     -------
@@ -225,6 +230,11 @@ def export_mjcf(
         ):
             raise ValueError(f"contact_half_length must be in (0, l = {l:g}] m (got {contact_half_length})")
         gravity = True
+    if joint_limit is not None and not (math.isfinite(joint_limit) and 0 < joint_limit <= math.pi):
+        raise ValueError(f"joint_limit must be in (0, pi] rad (got {joint_limit})")
+    limits = ""
+    if joint_limit is not None:
+        limits = f' limited="true" range="{_num(-joint_limit)} {_num(joint_limit)}"'
     radius = 0.2 * l
     z0 = radius if contact or contact_friction else 0.0
     name = model_name if model_name is not None else f"snake{n}"
@@ -278,7 +288,7 @@ def export_mjcf(
         pad = indent + "  " * depth
         lines += [
             f'{pad}<body name="{link_body_name(i)}" pos="{_num(-2 * l)} 0 0">',
-            f'{pad}  <joint name="{joint_name(i)}" type="hinge" axis="0 0 1" pos="{_num(l)} 0 0"/>',
+            f'{pad}  <joint name="{joint_name(i)}" type="hinge" axis="0 0 1" pos="{_num(l)} 0 0"{limits}/>',
             f"{pad}  {inertial}",
             f'{pad}  <geom name="geom{i}" {geom}' + skid.format(pad=pad, i=i),
         ]
