@@ -114,8 +114,12 @@ def bench_size(n, quick):
     def fast_run():
         info.update(loop.integrate(s0, t_final, grid, RTOL, ATOL)[4])
 
-    row["scen_fast"] = wall(fast_run, 5) * T_FINAL / t_final
+    run_wall = wall(fast_run, 5)
+    row["scen_fast"] = run_wall * T_FINAL / t_final
     row["nfev_fast"] = info["nfev"]
+    # the cost of one evaluation as the simulation pays it: the compiled run over its evaluations
+    # (the stepping and the dense output included, no dispatch from Python)
+    row["rhs_in_run"] = run_wall / info["nfev"]
     t_ref = T_FINAL if (n == 4 and not quick) else (5.0 if quick else 20.0)
     opts = SolverOptions(method="DOP853", rtol=RTOL, atol=ATOL, sample_dt=DT)
     t0 = time.perf_counter()
@@ -198,20 +202,22 @@ def table(rows, starts, quick, scen=(), compare=None) -> str:
         "",
         "## Per call and per scenario",
         "",
-        "| N | FD fast | FD reference | mj_forward | mj_step RK4 | RHS fast | RHS reference | RHS ref/fast "
-        "| RHS fast / mj_step | scenario fast (s) | scenario reference (s) | scenario ref/fast |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| N | FD fast | FD reference | mj_forward | mj_step RK4 | RHS fast | RHS in the run "
+        "| RHS reference | RHS ref/fast | RHS fast / mj_step | scenario fast (s) | scenario reference (s) "
+        "| scenario ref/fast |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         star = "*" if r["scen_ref_scaled"] else ""
         lines.append(
             f"| {r['N']} | {us(r['fd_fast'])} | {us(r['fd_ref'])} | {us(r['mj_forward'])} "
             f"| {us(r['mj_step'])} "
-            f"| {us(r['rhs_fast'])} | {us(r['rhs_ref'])} | {r['rhs_ref'] / r['rhs_fast']:.0f}x "
+            f"| {us(r['rhs_fast'])} | {us(r['rhs_in_run'])} | {us(r['rhs_ref'])} "
+            f"| {r['rhs_ref'] / r['rhs_fast']:.0f}x "
             f"| {r['rhs_fast'] / r['mj_step']:.2f} | {r['scen_fast']:.3f} | {r['scen_ref']:.1f}{star} "
             f"| {r['scen_ref'] / r['scen_fast']:.0f}x |"
         )
-    keys = ["fd_fast", "fd_ref", "mj_forward", "mj_step", "rhs_fast", "rhs_ref"]
+    keys = ["fd_fast", "fd_ref", "mj_forward", "mj_step", "rhs_fast", "rhs_in_run", "rhs_ref"]
     for label, lo in (("all N", 0), ("N >= 20", 20)):
         sel = [r for r in rows if r["N"] >= lo]
         if len(sel) < 2:
@@ -227,7 +233,9 @@ def table(rows, starts, quick, scen=(), compare=None) -> str:
         f"Scenario: the paper's (Section V), {T_FINAL:.0f} s, DOP853 rtol {RTOL:g} atol {ATOL:g}, "
         f"samples every {DT} s; `*` = reference timed on a shorter run and scaled to {T_FINAL:.0f} s. "
         "RHS evaluations of the fast run: " + ", ".join(f"N={r['N']}: {r['nfev_fast']}" for r in rows) + ".",
-        "FD fast and RHS fast are the compiled kernels called from Python (dispatch included, ~0.5-1 µs).",
+        "FD fast and RHS fast are the compiled kernels called from Python (dispatch of their array "
+        "arguments included, ~1-1.5 µs); RHS in the run is the compiled run's wall time over its RHS "
+        "evaluations (stepping and dense output included): the cost a simulation pays per evaluation.",
         "MuJoCo: a plain MJCF chain with the same links (`benchmarks/mujoco_chain.py`), joint damping "
         "instead of ground friction, called from Python.",
         "The fast path costs O(N) per call: no N x N matrix is formed (prefix sums for K, V = K^T K), "

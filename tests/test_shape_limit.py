@@ -106,3 +106,22 @@ def test_a_limit_that_leaves_no_room_for_the_gait_is_refused():
     d["actuators"] = {"joint_limit": 0.5}
     with pytest.raises(ValueError, match="leaves no room for the gait amplitude"):
         Scenario.from_dict(d)
+
+
+@pytest.mark.parametrize("name", ["paper", "circle", "waypoints", "speed_step", "robot_loop"])
+def test_no_joint_passes_the_bound_in_any_shipped_scenario(name):
+    """Every shipped scenario, every steering controller, started turned a quarter and a half
+    turn from its own start: no joint angle reaches the bound on the commanded shape."""
+    from snakepath import scenarios
+
+    base = scenarios.load(name)
+    for kind in ("vhc", "vhc-headswing", "vhc-robust", "classic-los"):
+        for turn in (math.pi / 2, math.pi):
+            d = base.to_dict()
+            d["controller"]["type"] = kind
+            d["initial"]["theta_N"] = base.initial.theta_N + turn
+            d["simulation"]["t_final"] = 20.0
+            sc = Scenario.from_dict(d)
+            r = simulate(sc)
+            assert r.status == "completed", (kind, turn, r.message)
+            assert np.abs(r.x[:, : r.n_links - 1]).max() < sc.shape_limit() + 0.05, (kind, turn)
