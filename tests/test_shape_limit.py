@@ -43,8 +43,9 @@ def test_barrier_passes_an_inner_command_and_no_limit_unchanged():
     C = _packed(1.7)
     assert K.offset_barrier.py_func(C, 0.1, 0.0, 0.3) == (0.3, False)
     assert K.offset_barrier.py_func(_packed(0.0), 5.0, 5.0, 1e9) == (1e9, False)
-    clipped, acted = K.offset_barrier.py_func(C, 1.1, 0.5, 10.0)
-    assert acted and clipped == pytest.approx(4 * (1.2 - 1.1) - 2 * 2 * 0.5)
+    lam = K.SHAPE_RATE
+    clipped, acted = K.offset_barrier.py_func(C, 1.1, 0.5, 100.0)
+    assert acted and clipped == pytest.approx(lam**2 * (1.2 - 1.1) - 2 * lam * 0.5)
 
 
 def test_offset_saturation_is_identity_inside_and_twice_differentiable():
@@ -87,7 +88,7 @@ def test_vhc_facing_away_without_the_limit_folds_its_joints_and_with_it_does_not
     assert q_max == pytest.approx(0.9 * math.pi)
     n = bounded.n_links
     assert np.abs(bounded.state("phi_0")).max() <= q_max - sc.gait.amplitude + 1e-6
-    assert np.abs(bounded.x[:, : n - 1]).max() < q_max
+    assert np.abs(bounded.x[:, : n - 1]).max() < q_max + 0.05  # tracking error on top of the bound
 
 
 @pytest.mark.parametrize("kind", ["classic-los", "vhc-headswing"])

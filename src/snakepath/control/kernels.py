@@ -72,7 +72,7 @@ SHAPE_LIMIT = 32
 HEADER = 33  # a_k start here
 
 #: ``lambda`` (1/s) of the joint-limit barrier on ``phi_0`` (see :func:`offset_barrier`)
-SHAPE_RATE = 2.0
+SHAPE_RATE = 10.0
 
 VHC, CLASSIC_LOS, OPEN_LOOP = 0, 1, 2
 KINDS = {"vhc": VHC, "classic-los": CLASSIC_LOS, "open-loop": OPEN_LOOP}
