@@ -58,11 +58,8 @@ def simulate(
         return run_sampled(
             plant, controller, x0, xdot0, sim.t_final, scenario.control.rate_hz, sensors=sensors,
             actuators=scenario.actuators.build(), sample_dt=sim.sample_dt, rtol=sim.rtol, atol=sim.atol,
-            envelope=options.envelope, progress=progress,
-            metadata={
-                "scenario": scenario.to_dict(), "engine": "fast",
-                "engine_reason": "sampled-data loop: the plant compiled between ticks, the law at each tick",
-            },
+            envelope=options.envelope, progress=progress, metadata={"scenario": scenario.to_dict()},
+            engine=engine,
         )  # fmt: skip
     terrain = scenario.build_terrain()
     if terrain and engine == "reference":

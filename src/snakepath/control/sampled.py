@@ -17,15 +17,28 @@ What a tick does (documented method):
    the time it was taken and the estimate carried forward by ``v^ (t - p_time)``. The gains
    follow from one bandwidth ``w`` per sensor group: ``alpha = 1 - exp(-2 w T)`` and the
    critically damped ``beta = alpha^2 / (2 - alpha)`` (:class:`AlphaBeta`). With
-   ``perfect = True`` the true velocities are used.
+   ``perfect = True`` the measured coordinates and true velocities are used as they are.
 2. **Evaluate at the middle of the tick and advance the internal states** (compensator,
    reference filter, gait phase, integral LOS, speed loop, arc length, observer) by the
-   midpoint rule: with ``f(t, x, z)`` the law's state derivative, ``z_m = z + T/2 f(t, x^, z)``,
-   the torques are those of the law at ``(t + T/2, x^ + T/2 v^, z_m)`` and ``z += T f(t + T/2,
-   x^ + T/2 v^, z_m)``. Evaluating at the midpoint removes the half-period delay of the
-   zero-order hold. As ``T -> 0`` the loop tends to the continuous one.
+   midpoint rule. With ``f(t, x, v, z)`` the law's state derivative and ``tau(t, x, v, z)`` its
+   torques, the controller first predicts where the robot will be at the middle of the tick
+   with its OWN model: ``a = xddot(x^, v^, sat(tau(t, x^, v^, z)))`` (eq. 11 of the
+   controller's model), ``x_m = x^ + T/2 v^ + T^2/8 a``, ``v_m = v^ + T/2 a``, and
+   ``z_m = z + T/2 f(t, x^, v^, z)``; the held torques are those of the law at
+   ``(t + T/2, x_m, v_m, z_m)`` and ``z += T f(t + T/2, x_m, v_m, z_m)``. Evaluating at the
+   midpoint removes the half-period delay of the zero-order hold, and predicting the velocity
+   too (not only the position) makes the loop's deviation from the continuous one shrink like
+   ``T^2``: with the velocity held at ``v^`` the law sees velocities ``T/2 a`` stale, an
+   ``O(T)`` error in the torques that shows as an ``O(T)`` drift of the trajectory.
 3. **Saturate** the torques to ``+-torque_limit`` (per joint) and return them; the caller
    holds them for the tick (zero-order hold).
+
+With ``perfect = True`` the estimate IS the measurement: ``x^`` the measured coordinates and
+``v^`` the true velocities ``Measurement.xdot``.
+
+The filter arithmetic (:func:`alpha_beta_gains`, :func:`alpha_beta_update`,
+:func:`predict_estimate`) is written once, as compiled functions over arrays that both this
+class and the compiled sampled loop (:mod:`snakepath.fast.sampled`) call.
 """
 
 from __future__ import annotations
@@ -35,9 +48,103 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._jit import kernel
 from .base import Controller
 
-__all__ = ["AlphaBeta", "Measurement", "SampledController"]
+__all__ = [
+    "AlphaBeta",
+    "Measurement",
+    "SampledController",
+    "alpha_beta_gains",
+    "alpha_beta_update",
+    "predict_estimate",
+]
+
+#: groups of the estimate ``[q_1 .. q_{N-1} | theta_N | p_x, p_y]``: index of each group's time
+JOINTS, HEAD, POSITION = 0, 1, 2
+
+
+@kernel
+def alpha_beta_gains(bandwidth, dt):
+    """``(alpha, beta)`` of the critically damped alpha-beta filter (see :class:`AlphaBeta`).
+
+    Parameters
+    ----------
+    bandwidth : float
+        Filter bandwidth ``w``, rad/s.
+    dt : float
+        Time since the previous sample ``T``, s.
+
+    Returns
+    -------
+    alpha : float
+        ``min(1, 1 - exp(-2 w T))``.
+    beta : float
+        ``alpha^2 / (2 - alpha)``.
+    """
+    alpha = min(1.0, 1.0 - math.exp(-2.0 * bandwidth * dt))
+    return alpha, alpha * alpha / (2.0 - alpha)
+
+
+@kernel
+def alpha_beta_update(xe, ve, lo, hi, y, t_prev, t_y, bandwidth):
+    """One alpha-beta update of the entries ``lo .. hi-1`` of the estimate with ``y``.
+
+    Predict ``x^ += dt v^``, then with ``r = y - x^``: ``x^ += alpha r``, ``v^ += beta / dt r``
+    (``dt = t_y - t_prev``; nothing happens when ``dt <= 0``).
+
+    Parameters
+    ----------
+    xe, ve : ndarray, shape (N+2,)
+        Estimated coordinates (at ``t_prev``) and velocities; updated in place.
+    lo, hi : int
+        The group's entries.
+    y : ndarray, shape (hi - lo,)
+        The sample.
+    t_prev : float
+        Time of the group's previous sample, s.
+    t_y : float
+        Time the sample was taken, s.
+    bandwidth : float
+        The group's bandwidth, rad/s.
+
+    Returns
+    -------
+    float
+        The group's new time (``t_y``, or ``t_prev`` when nothing happened).
+    """
+    dt = t_y - t_prev
+    if not dt > 0.0:
+        return t_prev
+    alpha, beta = alpha_beta_gains(bandwidth, dt)
+    for i in range(hi - lo):
+        pred = xe[lo + i] + ve[lo + i] * dt
+        r = y[i] - pred
+        xe[lo + i] = pred + alpha * r
+        ve[lo + i] = ve[lo + i] + beta / dt * r
+    return t_y
+
+
+@kernel
+def predict_estimate(xe, ve, te, t, x_out):
+    """The estimate carried forward to ``t``: ``x^_i + v^_i (t - t_group(i))``.
+
+    Parameters
+    ----------
+    xe, ve : ndarray, shape (N+2,)
+        Estimated coordinates and velocities.
+    te : ndarray, shape (3,)
+        Times of the joint, head and position groups' estimates, s.
+    t : float
+        Time to predict at, s.
+    x_out : ndarray, shape (N+2,)
+        Receives the prediction.
+    """
+    nq = xe.shape[0]
+    n = nq - 2
+    for i in range(nq):
+        g = JOINTS if i < n - 1 else (HEAD if i == n - 1 else POSITION)
+        x_out[i] = xe[i] + ve[i] * (t - te[g])
 
 
 @dataclass(frozen=True)
@@ -111,31 +218,8 @@ class AlphaBeta:
             Velocity gain ``alpha^2 / (2 - alpha)`` (critically damped), dimensionless (the
             velocity update divides it by ``T``).
         """
-        alpha = min(1.0, 1.0 - math.exp(-2.0 * bandwidth * dt))
-        return alpha, alpha * alpha / (2.0 - alpha)
-
-
-class _Track:
-    """One alpha-beta filter over a vector coordinate."""
-
-    def __init__(self, value, t):
-        self.x = np.array(value, dtype=float, ndmin=1)
-        self.v = np.zeros_like(self.x)
-        self.t = float(t)
-
-    def predict(self, t):
-        return self.x + self.v * (t - self.t)
-
-    def update(self, y, t_y, bandwidth):
-        dt = t_y - self.t
-        if dt <= 0:
-            return
-        alpha, beta = AlphaBeta.gains(bandwidth, dt)
-        pred = self.predict(t_y)
-        r = np.asarray(y, dtype=float) - pred
-        self.x = pred + alpha * r
-        self.v = self.v + beta / dt * r
-        self.t = t_y
+        alpha, beta = alpha_beta_gains(float(bandwidth), float(dt))
+        return float(alpha), float(beta)
 
 
 class SampledController:
@@ -217,12 +301,12 @@ class SampledController:
             raise ValueError("the first measurement must hold q, theta_N and p")
         n = self.controller.model.n_links
         xdot0 = np.zeros(n + 2) if xdot0 is None else np.asarray(xdot0, dtype=float)
-        self._q = _Track(m.q, t0)
-        self._q.v = xdot0[: n - 1].copy()
-        self._h = _Track([m.theta_N], t0)
-        self._h.v = xdot0[n - 1 : n].copy()
-        self._p = _Track(m.p, m.p_time if m.p_time is not None else t0)
-        self._p.v = xdot0[n:].copy()
+        #: the estimate: coordinates ``xe`` at the group times ``te``, velocities ``ve``
+        self.xe = np.concatenate(
+            [np.asarray(m.q, dtype=float), [float(m.theta_N)], np.asarray(m.p, dtype=float)]
+        )
+        self.ve = xdot0.copy()
+        self.te = np.array([t0, t0, m.p_time if m.p_time is not None else t0], dtype=float)
         x0, v0 = self.estimate(t0)
         if self.perfect and m.xdot is not None:
             v0 = np.asarray(m.xdot, dtype=float)
@@ -245,9 +329,9 @@ class SampledController:
         v : ndarray, shape (N+2,)
             Estimated velocities, rad/s and m/s.
         """
-        x = np.concatenate([self._q.predict(t), self._h.predict(t), self._p.predict(t)])
-        v = np.concatenate([self._q.v, self._h.v, self._p.v])
-        return x, v
+        x = np.empty_like(self.xe)
+        predict_estimate(self.xe, self.ve, self.te, float(t), x)
+        return x, self.ve.copy()
 
     def observe(self, m: Measurement) -> None:
         """Feed one measurement to the filters (each sensor only when it has a sample).
@@ -258,13 +342,18 @@ class SampledController:
             The samples of this tick; ``None`` fields are skipped, and ``p`` is filtered at
             ``p_time`` (default ``t``).
         """
-        e = self.estimator
+        e, n, te = self.estimator, self.controller.model.n_links, self.te
+        t = float(m.t)
         if m.q is not None:
-            self._q.update(m.q, m.t, e.joints)
+            y = np.ascontiguousarray(m.q, dtype=float)
+            te[JOINTS] = alpha_beta_update(self.xe, self.ve, 0, n - 1, y, te[JOINTS], t, e.joints)
         if m.theta_N is not None:
-            self._h.update([m.theta_N], m.t, e.head)
+            y = np.array([float(m.theta_N)])
+            te[HEAD] = alpha_beta_update(self.xe, self.ve, n - 1, n, y, te[HEAD], t, e.head)
         if m.p is not None:
-            self._p.update(m.p, m.p_time if m.p_time is not None else m.t, e.position)
+            y = np.ascontiguousarray(m.p, dtype=float)
+            t_p = float(m.p_time) if m.p_time is not None else t
+            te[POSITION] = alpha_beta_update(self.xe, self.ve, n, n + 2, y, te[POSITION], t_p, e.position)
 
     def _evaluate(self, t, x, v, z):
         if self._model is not None:
@@ -298,15 +387,34 @@ class SampledController:
             raise RuntimeError("call reset() with the first measurement before step()")
         self.observe(measurement)
         x, v = self.estimate(t)
-        if self.perfect and measurement.xdot is not None:
-            v = np.asarray(measurement.xdot, dtype=float)
+        if self.perfect:
+            x, v = self._exact(measurement, x, v)
         # The midpoint of the tick: the held torque acts over [t, t + T], so the law is evaluated
-        # at t + T/2 with the state extrapolated there (which removes the hold's half-period
-        # delay), and the controller states advance by the midpoint rule (RK2).
+        # at t + T/2 on the state the controller's own model predicts there (which removes the
+        # hold's half-period delay), and the controller states advance by the midpoint rule (RK2).
         T = self.period
+        lim = self.torque_limit
         start = self._evaluate(t, x, v, self.z)
+        model = self._model if self._model is not None else self.controller.model
+        a = np.asarray(model.forward_dynamics(x, v, np.clip(start.tau, -lim, lim)), dtype=float)
         z_mid = self.z + 0.5 * T * np.asarray(start.zdot, dtype=float)
-        out = self._evaluate(t + 0.5 * T, x + 0.5 * T * v, v, z_mid)
+        x_mid = x + 0.5 * T * v + 0.125 * T * T * a
+        v_mid = v + 0.5 * T * a
+        out = self._evaluate(t + 0.5 * T, x_mid, v_mid, z_mid)
         self.z = self.z + T * np.asarray(out.zdot, dtype=float)
         self.last = out
-        return np.clip(out.tau, -self.torque_limit, self.torque_limit)
+        return np.clip(out.tau, -lim, lim)
+
+    def _exact(self, m: Measurement, x, v):
+        """Perfect sensors: the measured coordinates and true velocities replace the estimate."""
+        n = self.controller.model.n_links
+        x = x.copy()
+        if m.q is not None:
+            x[: n - 1] = m.q
+        if m.theta_N is not None:
+            x[n - 1] = m.theta_N
+        if m.p is not None and (m.p_time is None or m.p_time == m.t):
+            x[n:] = m.p
+        if m.xdot is not None:
+            v = np.asarray(m.xdot, dtype=float)
+        return x, v

@@ -118,40 +118,77 @@ class Actuators:
             raise ValueError(f"actuators.joint_limit must be > 0 (got {self.joint_limit})")
 
 
+def sensor_config(model: SensorModel, period: float) -> np.ndarray:
+    """The sensors as the array ``cfg`` of :mod:`snakepath.fast.sampled` for a tick ``period``.
+
+    Parameters
+    ----------
+    model : SensorModel
+        What the robot measures.
+    period : float
+        Tick period, s.
+
+    Returns
+    -------
+    ndarray, shape (N_CFG,)
+    """
+    from ..fast import sampled as fs
+
+    cfg = np.zeros(fs.N_CFG)
+    cfg[fs.CFG_PERFECT] = 1.0 if model.perfect else 0.0
+    cfg[fs.CFG_ENC_BIAS], cfg[fs.CFG_ENC_NOISE] = model.encoder_bias, model.encoder_noise
+    cfg[fs.CFG_ENC_STEP] = 2 * math.pi / int(model.encoder_counts) if model.encoder_counts else 0.0
+    cfg[fs.CFG_IMU_BIAS], cfg[fs.CFG_IMU_NOISE] = model.imu_bias, model.imu_noise
+    cfg[fs.CFG_POS_NOISE] = model.position_noise
+    rate = model.position_rate_hz
+    cfg[fs.CFG_POS_EVERY] = 1 if rate is None else max(1, round(1.0 / (rate * period)))
+    cfg[fs.CFG_POS_DELAY] = int(round(model.position_latency / period))
+    return cfg
+
+
 class _Sensors:
-    """Turns the true state into :class:`Measurement` objects tick by tick."""
+    """Turns the true state into :class:`Measurement` objects tick by tick (through
+    :func:`snakepath.fast.sampled.sense`, the function the compiled loop runs), with the noise
+    drawn block by block in the order :func:`snakepath.fast.sampled.noise_block` fixes."""
 
     def __init__(self, model: SensorModel, n_links: int, period: float):
+        from ..fast import sampled as fs
+
         self.m = model
         self.n = n_links
         self.rng = np.random.default_rng(model.seed)
         self.period = period
-        every = (
-            1 if model.position_rate_hz is None else max(1, round(1.0 / (model.position_rate_hz * period)))
-        )
-        self.position_every = every
-        self.delay_ticks = int(round(model.position_latency / period))
-        self.history: list[np.ndarray] = []
+        self.cfg = sensor_config(model, period)
+        self.block = fs.noise_block_ticks(period)
+        self.ring = np.zeros((int(self.cfg[fs.CFG_POS_DELAY]) + 1, 2))
+        self.noise = None
+        self.noise_start = -self.block
+
+    def noise_for(self, k: int):
+        """The block of draws holding tick ``k`` (blocks are drawn in order, each once)."""
+        from ..fast.sampled import noise_block
+
+        while k >= self.noise_start + self.block:
+            self.noise_start += self.block
+            self.noise = noise_block(self.rng, self.block, self.n)
+        return self.noise
 
     def measure(self, k: int, t: float, x, xdot) -> Measurement:
-        m, n = self.m, self.n
-        self.history.append(np.array(x[n : n + 2]))
-        if m.perfect:
+        from ..fast.sampled import sense
+
+        n = self.n
+        if self.m.perfect:
             return Measurement(
                 t, q=x[: n - 1].copy(), theta_N=float(x[n - 1]), p=x[n : n + 2].copy(), xdot=xdot
             )
-        q = x[: n - 1] + m.encoder_bias + m.encoder_noise * self.rng.standard_normal(n - 1)
-        if m.encoder_counts:
-            step = 2 * math.pi / int(m.encoder_counts)
-            q = np.round(q / step) * step
-        theta = float(x[n - 1] + m.imu_bias + m.imu_noise * self.rng.standard_normal())
-        p = p_time = None
-        if k == 0:  # the start is known (the first frame is taken before the robot moves)
-            p, p_time = self.history[0] + m.position_noise * self.rng.standard_normal(2), t
-        elif k % self.position_every == 0 and k >= self.delay_ticks:
-            p = self.history[k - self.delay_ticks] + m.position_noise * self.rng.standard_normal(2)
-            p_time = t - self.delay_ticks * self.period
-        return Measurement(t, q=q, theta_N=theta, p=p, p_time=p_time)
+        noise = self.noise_for(k)
+        q, p = np.empty(n - 1), np.empty(2)
+        x = np.ascontiguousarray(x, dtype=float)
+        theta, has_p, p_time = sense(k, float(t), self.period, x, self.cfg, self.ring, *noise,
+                                     k - self.noise_start, q, p)  # fmt: skip
+        if not has_p:
+            return Measurement(t, q=q, theta_N=float(theta))
+        return Measurement(t, q=q, theta_N=float(theta), p=p, p_time=float(p_time))
 
 
 class _SnakePlant:
@@ -232,6 +269,7 @@ def run_sampled(
     envelope=None,
     progress: bool = False,
     metadata: dict | None = None,
+    engine: str = "auto",
 ) -> Result:
     """Run ``controller`` at ``rate_hz`` on ``plant`` (see the module docstring).
 
@@ -258,154 +296,289 @@ def run_sampled(
         A progress bar over simulated time.
     metadata : dict, optional
         Stored in the result.
+    engine : {"auto", "fast", "reference"}
+        ``"fast"``: the whole tick loop compiled (:mod:`snakepath.fast.sampled`; built-in
+        controller, path and plant only). ``"reference"``: the tick in Python through
+        :meth:`SampledController.step`, the plant compiled between ticks. ``"auto"``: the fast
+        one whenever :func:`snakepath.fast.sampled.why_not` allows; ``metadata["engine"]`` and
+        ``metadata["engine_reason"]`` say which and why (unless the caller set them).
 
     Returns
     -------
     Result
     """
-    from .. import fast
-    from .envelope import Envelope, first_violation
+    from ..fast import sampled as fs
 
+    if engine not in ("auto", "fast", "reference"):
+        raise ValueError(f"engine must be one of ('auto', 'fast', 'reference') (got {engine!r})")
+    reason = "asked for (engine = 'reference')" if engine == "reference" else fs.why_not(plant, controller)
+    if engine == "fast" and reason is not None:
+        raise TypeError(f"engine 'fast' cannot run this sampled loop: {reason}")
+    compiled = reason is None
     sensors = sensors or SensorModel()
     actuators = actuators or Actuators()
-    envelope = envelope or Envelope()
-    sampled = SampledController(
-        controller,
-        rate_hz,
-        estimator=sensors.estimator,
-        torque_limit=actuators.torque_limit,
-        perfect=sensors.perfect,
-    )
-    period = sampled.period
-    n = controller.model.n_links
-    nq = n + 2
-    x0, xdot0 = np.asarray(x0, dtype=float), np.asarray(xdot0, dtype=float)
-    t_eval = fast.sample_grid(t_final, sample_dt)
-    n_ticks = int(math.ceil(t_final / period - 1e-9))
-    is_robot = hasattr(plant, "n_links") and hasattr(plant, "friction")
-    if is_robot:
-        body = _SnakePlant(plant, actuators, rtol, atol)
-        body.set_state(x0, xdot0)
-        samples = np.empty((len(t_eval), body.y.shape[0]))
-    else:
-        steps_per_tick = int(round(period / plant.timestep))
-        if not math.isclose(steps_per_tick * plant.timestep, period, rel_tol=1e-9):
-            raise ValueError(
-                f"the tick {period:g} s is not a whole number of plant steps ({plant.timestep:g} s)"
-            )
-        plant.set_state(x0, xdot0)
-        samples = np.empty((len(t_eval), 2 * nq))
-    sens = _Sensors(sensors, n, period)
-    ticks = {"t": [], "z": [], "tau": [], "y": [], "ydot": [], "los": [], "s": []}
-    status, message = Status.COMPLETED, "reached t_final"
-    k_out = 0
-    bar = None
-    if progress:
-        from .simulate import progress_bar
-
-        bar = progress_bar(t_final)
-    x, xdot = x0, xdot0
-    checked = 0
-    try:
-        for k in range(n_ticks):
-            t0, t1 = k * period, min((k + 1) * period, t_final)
-            m = sens.measure(k, t0, x, xdot)
-            if k == 0:
-                sampled.reset(t0, m, xdot0 if sensors.perfect else None)
-            z = sampled.z.copy()
-            try:
-                tau = sampled.step(t0, m)
-            except ControllerError as exc:
-                status, message = Status.CONTROLLER_ERROR, f"{exc} at the tick t = {t0:.6g} s"
-                break
-            out = sampled.last
-            for key, value in (
-                ("t", t0),
-                ("z", z),
-                ("tau", tau),
-                ("y", out.y),
-                ("ydot", out.ydot),
-                ("los", out.los_angle),
-                ("s", out.path_s),
-            ):
-                ticks[key].append(value)
-            if is_robot:
-                code, k_out = body.advance(tau, t0, t1, t_eval, samples)
-                x, xdot = body.state()
-                if code != 0:
-                    status, message = Status.DIVERGED, f"state is not finite near t = {t1:.6g} s"
-                    break
-            else:
-                plant.step(tau, steps_per_tick)
-                x, xdot = plant.state()
-                while k_out < len(t_eval) and t_eval[k_out] <= t1 + 1e-12:
-                    samples[k_out, :nq], samples[k_out, nq : 2 * nq] = x, xdot  # at the tick's end
-                    k_out += 1
-            if bar is not None:
-                bar.update(t1 - bar.n)
-            if k_out - checked >= 20 or k == n_ticks - 1:
-                S = samples[checked:k_out]
-                hit = first_violation(
-                    t_eval[checked:k_out],
-                    S[:, :nq],
-                    S[:, nq : 2 * nq],
-                    None,
-                    plant if is_robot else controller.model,
-                    envelope,
-                )
-                if hit is not None:
-                    k_out = checked + hit.index + 1
-                    status, message = Status(hit.status), hit.reason
-                    break
-                checked = k_out
-    except KeyboardInterrupt:
-        status, message = Status.INTERRUPTED, "interrupted (Ctrl-C)"
-    finally:
-        if bar is not None:
-            bar.close()
-    if k_out == 0:
-        t_eval, samples, k_out = (
-            t_eval[:1],
-            np.concatenate([x0, xdot0, np.zeros(samples.shape[1] - 2 * nq)])[None],
-            1,
-        )
-    t = t_eval[:k_out]
-    S = samples[:k_out]
-    tick_t = np.asarray(ticks["t"]) if ticks["t"] else np.zeros(1)
-    idx = np.clip(np.searchsorted(tick_t, t + 1e-12, side="right") - 1, 0, max(len(ticks["t"]) - 1, 0))
-
-    def held(key, width):
-        if not ticks[key]:
-            return np.full((len(t), width), np.nan)
-        return np.asarray(ticks[key], dtype=float).reshape(len(ticks[key]), width)[idx]
-
-    n_z = len(controller.state_names)
-    z = held("z", n_z)
-    path = controller.guidance.path
-    cross, path_s = np.empty(len(t)), np.empty(len(t))
-    hints = held("s", 1)[:, 0]
-    for i in range(len(t)):  # the TRUE position's projection, on the branch the controller tracks
-        proj = path.project(S[i, n : n + 2], hints[i] if getattr(path, "tracked", False) else None)
-        cross[i], path_s[i] = proj.cross_track, proj.s
-    length = getattr(path, "length", math.inf)
+    loop = _Loop(plant, controller, x0, xdot0, t_final, rate_hz, sensors, actuators, sample_dt, rtol, atol,
+                 envelope, progress)  # fmt: skip
+    run = loop.run_compiled() if compiled else loop.run_python()
     meta = dict(metadata or {})
     meta.update(rate_hz=float(rate_hz), loop="sampled")
-    return Result(
-        t=np.asarray(t),
-        x=S[:, :nq].copy(),
-        xdot=S[:, nq : 2 * nq].copy(),
-        z=z,
-        tau=held("tau", n - 1),
-        y=held("y", n),
-        ydot=held("ydot", n),
-        cross_track=cross,
-        los_angle=held("los", 1)[:, 0],
-        path_s=path_s,
-        status=Status(status).value,
-        message=message,
-        state_names=tuple(controller.state_names),
-        controller=controller.name,
-        metadata=meta,
-        v_ref=None,
-        path_length=float(length) if math.isfinite(length) else None,
-    )
+    if "engine" not in meta:
+        meta["engine"] = "fast" if compiled else "reference"
+        meta["engine_reason"] = (
+            "sampled-data loop compiled whole: sensors, estimator, law and plant"
+            if compiled
+            else f"the tick in Python (SampledController.step), the plant compiled between ticks: {reason}"
+        )
+    return loop.result(*run, meta)
+
+
+class _Loop:
+    """One sampled run: the set-up both loops share, the two loops, and the Result."""
+
+    def __init__(self, plant, controller, x0, xdot0, t_final, rate_hz, sensors, actuators, sample_dt, rtol,
+                 atol, envelope, progress):  # fmt: skip
+        from .. import fast
+        from .envelope import Envelope
+
+        self.plant, self.controller = plant, controller
+        self.sensors, self.actuators = sensors, actuators
+        self.envelope = envelope or Envelope()
+        self.progress = progress
+        self.sampled = SampledController(
+            controller, rate_hz, estimator=sensors.estimator, torque_limit=actuators.torque_limit,
+            perfect=sensors.perfect,
+        )  # fmt: skip
+        self.period = self.sampled.period
+        self.t_final = float(t_final)
+        self.n = controller.model.n_links
+        self.nq = self.n + 2
+        self.x0, self.xdot0 = np.asarray(x0, dtype=float), np.asarray(xdot0, dtype=float)
+        self.t_eval = fast.sample_grid(t_final, sample_dt)
+        self.n_ticks = int(math.ceil(t_final / self.period - 1e-9))
+        self.is_robot = hasattr(plant, "n_links") and hasattr(plant, "friction")
+        if self.is_robot:
+            self.body = _SnakePlant(plant, actuators, rtol, atol)
+            self.body.set_state(self.x0, self.xdot0)
+            self.samples = np.empty((len(self.t_eval), self.body.y.shape[0]))
+        else:
+            self.steps_per_tick = int(round(self.period / plant.timestep))
+            if not math.isclose(self.steps_per_tick * plant.timestep, self.period, rel_tol=1e-9):
+                raise ValueError(
+                    f"the tick {self.period:g} s is not a whole number of plant steps ({plant.timestep:g} s)"
+                )
+            plant.set_state(self.x0, self.xdot0)
+            self.samples = np.empty((len(self.t_eval), 2 * self.nq))
+        self.sens = _Sensors(sensors, self.n, self.period)
+        self.bar = None
+        self.checked = 0
+
+    # -- shared between the loops -------------------------------------------------------------
+    def _start(self):
+        m = self.sens.measure(0, 0.0, self.x0, self.xdot0)
+        self.sampled.reset(0.0, m, self.xdot0 if self.sensors.perfect else None)
+        if self.progress:
+            from .simulate import progress_bar
+
+            self.bar = progress_bar(self.t_final)
+        return m
+
+    def _check(self, k_out, t_reached, last):
+        """Progress and the physical envelope over the new samples; ``(k_out, status, message)``
+        when a sample left it, else None."""
+        from .envelope import first_violation
+
+        if self.bar is not None:
+            self.bar.update(t_reached - self.bar.n)
+        if k_out - self.checked >= 20 or last:
+            nq, S = self.nq, self.samples[self.checked : k_out]
+            hit = first_violation(
+                self.t_eval[self.checked : k_out], S[:, :nq], S[:, nq : 2 * nq], None,
+                self.plant if self.is_robot else self.controller.model, self.envelope,
+            )  # fmt: skip
+            if hit is not None:
+                return self.checked + hit.index + 1, Status(hit.status), hit.reason
+            self.checked = k_out
+        return None
+
+    def _close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+    # -- the tick in Python: SampledController.step -------------------------------------------
+    def run_python(self):
+        n_z = len(self.controller.state_names)
+        n, nq, period = self.n, self.nq, self.period
+        rec = _Records(self.n_ticks, n, n_z)
+        status, message = Status.COMPLETED, "reached t_final"
+        k_out = 0
+        x, xdot = self.x0, self.xdot0
+        sampled, body = self.sampled, getattr(self, "body", None)
+        try:
+            for k in range(self.n_ticks):
+                t0, t1 = k * period, min((k + 1) * period, self.t_final)
+                m = self._start() if k == 0 else self.sens.measure(k, t0, x, xdot)
+                z = sampled.z.copy()
+                try:
+                    tau = sampled.step(t0, m)
+                except ControllerError as exc:
+                    status, message = Status.CONTROLLER_ERROR, f"{exc} at the tick t = {t0:.6g} s"
+                    break
+                out = sampled.last
+                rec.put(k, z, tau, out.y, out.ydot, out.los_angle, out.path_s)
+                if self.is_robot:
+                    code, k_out = body.advance(tau, t0, t1, self.t_eval, self.samples)
+                    x, xdot = body.state()
+                    if code != 0:
+                        status, message = Status.DIVERGED, f"state is not finite near t = {t1:.6g} s"
+                        break
+                else:
+                    self.plant.step(tau, self.steps_per_tick)
+                    x, xdot = self.plant.state()
+                    while k_out < len(self.t_eval) and self.t_eval[k_out] <= t1 + 1e-12:
+                        self.samples[k_out, :nq], self.samples[k_out, nq : 2 * nq] = x, xdot  # tick's end
+                        k_out += 1
+                stop = self._check(k_out, t1, k == self.n_ticks - 1)
+                if stop is not None:
+                    k_out, status, message = stop
+                    break
+        except KeyboardInterrupt:
+            status, message = Status.INTERRUPTED, "interrupted (Ctrl-C)"
+        finally:
+            self._close()
+        return rec, k_out, status, message
+
+    # -- the whole loop compiled ----------------------------------------------------------------
+    def run_compiled(self):
+        from .. import fast
+        from ..control import kernels as K
+        from ..control.law import STATUS_MESSAGES
+        from ..fast import sampled as fs
+        from ..fast.integrator import K_OUT
+        from ..fast.loop import D_MAX_STATE, N_D
+
+        n_z = len(self.controller.state_names)
+        n, period, body, sampled = self.n, self.period, self.body, self.sampled
+        rec = _Records(self.n_ticks, n, n_z)
+        self._start()
+        pc = fast.pack_robot(self.controller.model)
+        C = np.array(self.controller.packed)
+        P = np.ascontiguousarray(self.controller.guidance.path.pack(), dtype=np.float64)
+        W = fast.make_work(n)
+        D = np.zeros(N_D)
+        D[D_MAX_STATE] = np.inf
+        lim = np.ascontiguousarray(sampled.torque_limit, dtype=float)
+        e = self.sensors.estimator
+        bandwidths = np.array([e.joints, e.head, e.position], dtype=float)
+        xe, ve, te, z = sampled.xe, sampled.ve, sampled.te, sampled.z
+        perfect = self.sensors.perfect
+        quiet = (np.zeros((1, n - 1)), np.zeros(1), np.zeros((1, 2)))
+        status, message = Status.COMPLETED, "reached t_final"
+        k_out = 0
+        try:
+            for k0 in range(0, self.n_ticks, self.sens.block):
+                k1 = min(k0 + self.sens.block, self.n_ticks)
+                noise = quiet if perfect else self.sens.noise_for(k0)
+                code, k, where = fs.run_ticks(
+                    k0, k1, period, self.t_final, body.pp, pc, C, P, W, D, lim, body.p2, body.work, body.D,
+                    body.y, body.f, body.stats, self.t_eval, self.samples, body.rtol, body.atol,
+                    self.sens.cfg, bandwidths, self.sens.ring, *noise, xe, ve, te, z,
+                    *rec.arrays(),
+                )  # fmt: skip
+                k_out = int(body.stats[K_OUT])
+                rec.count = k + (1 if where == fs.IN_PLANT else 0) if code else k1
+                if code and where == fs.IN_LAW:
+                    value = D[K.D_BETA_SUM] if code == K.BETA_VANISHED else D[K.D_DENOM]
+                    status = Status.CONTROLLER_ERROR
+                    message = f"{STATUS_MESSAGES[code].format(value)} at the tick t = {k * period:.6g} s"
+                elif code:
+                    t1 = min((k + 1) * period, self.t_final)
+                    status, message = Status.DIVERGED, f"state is not finite near t = {t1:.6g} s"
+                stop = self._check(k_out, float(body.stats[0]), bool(code) or k1 == self.n_ticks)
+                if stop is not None:
+                    k_out, status, message = stop
+                    break
+                if code:
+                    break
+        except KeyboardInterrupt:
+            status, message = Status.INTERRUPTED, "interrupted (Ctrl-C)"
+        finally:
+            self._close()
+        return rec, k_out, status, message
+
+    # -- the Result -----------------------------------------------------------------------------
+    def result(self, rec, k_out, status, message, meta) -> Result:
+        from ..paths import packable
+
+        n, nq, controller = self.n, self.nq, self.controller
+        t_eval, samples = self.t_eval, self.samples
+        if k_out == 0:
+            t_eval, samples, k_out = (
+                t_eval[:1],
+                np.concatenate([self.x0, self.xdot0, np.zeros(samples.shape[1] - 2 * nq)])[None],
+                1,
+            )
+        t = t_eval[:k_out]
+        S = samples[:k_out]
+        count = rec.count
+        tick_t = np.arange(max(count, 1)) * self.period
+        idx = np.clip(np.searchsorted(tick_t, t + 1e-12, side="right") - 1, 0, max(count - 1, 0))
+
+        def held(arr):
+            if count == 0:
+                return np.full((len(t),) + arr.shape[1:], np.nan)
+            return arr[:count][idx]
+
+        path = controller.guidance.path
+        tracked = bool(getattr(path, "tracked", False))
+        hints = held(rec.s)
+        cross, path_s = np.empty(len(t)), np.empty(len(t))
+        if packable(path):  # the TRUE position's projection, on the branch the controller tracks
+            from ..fast.sampled import true_projection
+
+            P = np.ascontiguousarray(path.pack(), dtype=np.float64)
+            h = np.ascontiguousarray(np.nan_to_num(hints), dtype=float)
+            true_projection(P, np.ascontiguousarray(S), n, h, tracked, cross, path_s)
+        else:
+            for i in range(len(t)):
+                proj = path.project(S[i, n : n + 2], hints[i] if tracked else None)
+                cross[i], path_s[i] = proj.cross_track, proj.s
+        length = getattr(path, "length", math.inf)
+        return Result(
+            t=np.asarray(t),
+            x=S[:, :nq].copy(),
+            xdot=S[:, nq : 2 * nq].copy(),
+            z=held(rec.z),
+            tau=held(rec.tau),
+            y=held(rec.y),
+            ydot=held(rec.ydot),
+            cross_track=cross,
+            los_angle=held(rec.los),
+            path_s=path_s,
+            status=Status(status).value,
+            message=message,
+            state_names=tuple(controller.state_names),
+            controller=controller.name,
+            metadata=meta,
+            v_ref=None,
+            path_length=float(length) if math.isfinite(length) else None,
+        )
+
+
+class _Records:
+    """What each tick held: controller states before it, torques, outputs (first axis: tick)."""
+
+    def __init__(self, n_ticks, n_links, n_z):
+        self.z = np.full((n_ticks, n_z), np.nan)
+        self.tau = np.full((n_ticks, n_links - 1), np.nan)
+        self.y = np.full((n_ticks, n_links), np.nan)
+        self.ydot = np.full((n_ticks, n_links), np.nan)
+        self.los = np.full(n_ticks, np.nan)
+        self.s = np.full(n_ticks, np.nan)
+        self.count = 0
+
+    def arrays(self):
+        return self.z, self.tau, self.y, self.ydot, self.los, self.s
+
+    def put(self, k, z, tau, y, ydot, los, s):
+        self.z[k], self.tau[k], self.y[k], self.ydot[k], self.los[k], self.s[k] = z, tau, y, ydot, los, s
+        self.count = k + 1
