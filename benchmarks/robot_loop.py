@@ -1,5 +1,6 @@
-"""The sampled-data loop measured: deviation from the continuous loop, the lowest rate at which
-each controller stays bounded and converges, and the noisy robot of the shipped ``robot_loop``
+"""The sampled-data loop measured: the compiled tick loop against the Python one (wall time),
+the deviation from the continuous loop as the rate grows, the lowest rate at which each
+controller stays bounded and converges, and the noisy robot of the shipped ``robot_loop``
 scenario.
 
     python benchmarks/robot_loop.py [--quick]
@@ -10,6 +11,7 @@ Prints markdown tables (docs/robot-loop.md quotes them). Not part of the test su
 from __future__ import annotations
 
 import argparse
+import statistics
 import time
 
 import numpy as np
@@ -18,6 +20,20 @@ from snakepath import Scenario, scenarios, simulate
 
 CONTROLLERS = ("vhc", "vhc-headswing", "vhc-robust", "classic-los")
 RATES = (2.0, 5.0, 10.0, 20.0, 50.0, 100.0)
+
+
+ENGINE_RATES = (10.0, 100.0, 1000.0)
+ORDER_RATES = (25.0, 50.0, 100.0, 200.0, 400.0, 1000.0)
+
+
+def _wall(sc, engine, repeats):
+    simulate(sc, engine=engine)  # compiled code loaded, caches warm
+    walls = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        simulate(sc, engine=engine)
+        walls.append(time.perf_counter() - start)
+    return statistics.median(walls)
 
 
 def _scenario(controller, rate=None, t_final=300.0, base="paper"):
@@ -45,7 +61,33 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args(argv)
     t_final = 100.0 if args.quick else 300.0
-    print("## 100 Hz, perfect sensors, against the continuous loop (paper scenario)\n")
+    repeats = 1 if args.quick else 5
+    print(f"## Wall time per {t_final:g} s run (paper scenario, vhc, perfect sensors; median of {repeats})\n")
+    print("| rate | engine | wall [s] |")
+    print("|---|---|---:|")
+    print(f"| continuous | fast | {_wall(_scenario('vhc', None, t_final), 'fast', repeats):.3f} |")
+    for rate in ENGINE_RATES:
+        for engine in ("fast", "reference"):
+            n = repeats if engine == "fast" else max(1, repeats // 2)
+            print(
+                f"| {rate:g} Hz | {engine} | {_wall(_scenario('vhc', rate, t_final), engine, n):.3f} |",
+                flush=True,
+            )
+    print(
+        f"\n## Deviation from the continuous loop as the rate grows (vhc, {t_final:g} s, perfect sensors)\n"
+    )
+    print("| rate | e(t_final) - continuous [mm] | max over t of abs(e - continuous) [mm] | order |")
+    print("|---|---:|---:|---:|")
+    cont = simulate(_scenario("vhc", None, t_final))
+    previous = None
+    for rate in ORDER_RATES:
+        run = simulate(_scenario("vhc", rate, t_final))
+        d_end = (run.cross_track[-1] - cont.cross_track[-1]) * 1e3
+        d_max = np.abs(run.cross_track - cont.cross_track).max() * 1e3
+        order = "" if previous is None else f"{np.log(previous[1] / d_max) / np.log(rate / previous[0]):.2f}"
+        print(f"| {rate:g} Hz | {d_end:.4f} | {d_max:.4f} | {order} |", flush=True)
+        previous = (rate, d_max)
+    print("\n## 100 Hz, perfect sensors, against the continuous loop (paper scenario)\n")
     print("| controller | continuous e(300 s) [m] | 100 Hz e(300 s) [m] | difference [mm] | wall [s] |")
     print("|---|---:|---:|---:|---:|")
     for c in CONTROLLERS:

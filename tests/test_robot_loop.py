@@ -32,6 +32,76 @@ def test_the_sampled_loop_tends_to_the_continuous_one():
     assert errors[-1] < 0.02
 
 
+def test_the_deviation_shrinks_like_the_period_squared():
+    """The midpoint is predicted with the controller's model (position AND velocity), so the
+    deviation from the continuous loop is second order in the period (with the velocity held at
+    its tick value it was first order: 1.75 / 0.83 / 0.40 mm at 100 / 200 / 400 Hz)."""
+    sc = _paper(20.0)
+    plant, ctrl = sc.build_plant(), sc.build_controller()
+    x0, xdot0 = sc.initial_state()
+    continuous = simulate(sc)
+    errors = [
+        np.abs(run_sampled(plant, ctrl, x0, xdot0, 20.0, rate).x - continuous.x).max()
+        for rate in (25, 50, 100)
+    ]
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert (orders > 1.7).all(), (errors, orders)
+
+
+def _variants():
+    robot_loop = scenarios.load("robot_loop").to_dict()
+    robot_loop["simulation"]["t_final"] = 10.0
+    limited = _paper(8.0, type="classic-los").to_dict()
+    limited["control"] = {"rate_hz": 50.0}
+    limited["sensors"] = {"encoder_counts": 1024, "encoder_noise_deg": 0.2, "imu_noise_deg": 0.5,
+                          "position_noise_m": 0.01, "position_rate_hz": 10.0, "position_latency_s": 0.1,
+                          "seed": 3}  # fmt: skip
+    limited["actuators"] = {"torque_limit": 0.05, "lag_time": 0.03, "joint_limit": 0.6}
+    circle = scenarios.load("circle").to_dict()
+    circle["controller"]["type"] = "vhc-robust"
+    circle["simulation"]["t_final"] = 8.0
+    circle["control"] = {"rate_hz": 200.0}
+    circle["sensors"] = {"imu_noise_deg": 0.2, "position_noise_m": 0.002, "seed": 5}
+    return {"robot_loop": robot_loop, "limits-lag-late": limited, "circle-robust": circle}
+
+
+@pytest.mark.parametrize("name", ["robot_loop", "limits-lag-late", "circle-robust"])
+def test_the_compiled_loop_is_the_python_step(name):
+    """The compiled tick loop against SampledController.step tick by tick (noise on: both draw
+    the same seeded numbers), with saturation, lag, joint stops, a late slow tracker, a tracked
+    path, integral LOS and a disturbance observer among the variants."""
+    sc = Scenario.from_dict(_variants()[name])
+    fast, ref = simulate(sc, engine="fast"), simulate(sc, engine="reference")
+    assert fast.metadata["engine"] == "fast" and ref.metadata["engine"] == "reference"
+    assert fast.status == ref.status == "completed"
+    for key in ("x", "xdot", "z", "tau", "y", "ydot", "cross_track", "los_angle", "path_s"):
+        np.testing.assert_allclose(getattr(fast, key), getattr(ref, key), rtol=0, atol=1e-10, err_msg=key)
+    if name == "limits-lag-late":
+        assert np.nanmax(np.abs(fast.tau)) == pytest.approx(0.05)
+
+
+def test_a_python_controller_runs_the_python_tick_and_says_why():
+    from snakepath.control import VHCController
+
+    class Mine(VHCController):
+        def evaluate(self, t, x, xdot, z, *, model=None):
+            return super().evaluate(t, x, xdot, z, model=model)
+
+    sc = _paper(2.0)
+    plant, ctrl = sc.build_plant(), sc.build_controller()
+    mine = Mine(**{f.name: getattr(ctrl, f.name) for f in __import__("dataclasses").fields(ctrl)})
+    x0, xdot0 = sc.initial_state()
+    run = run_sampled(plant, mine, x0, xdot0, 2.0, 50.0)
+    assert (
+        run.metadata["engine"] == "reference" and "Mine is written in Python" in run.metadata["engine_reason"]
+    )
+    same = run_sampled(plant, ctrl, x0, xdot0, 2.0, 50.0)
+    assert same.metadata["engine"] == "fast"
+    np.testing.assert_allclose(run.x, same.x, rtol=0, atol=1e-10)
+    with pytest.raises(TypeError, match="engine 'fast' cannot run"):
+        run_sampled(plant, mine, x0, xdot0, 2.0, 50.0, engine="fast")
+
+
 def test_the_scenario_runs_the_sampled_loop_and_records_it():
     data = _paper(5.0).to_dict()
     data["control"] = {"rate_hz": 50.0}
