@@ -19,7 +19,7 @@ import numpy as np
 from snakepath import Scenario, scenarios, simulate
 
 CONTROLLERS = ("vhc", "vhc-headswing", "vhc-robust", "classic-los")
-RATES = (2.0, 5.0, 10.0, 20.0, 50.0, 100.0)
+RATES = (0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0)
 
 
 ENGINE_RATES = (10.0, 100.0, 1000.0)

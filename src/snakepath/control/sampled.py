@@ -232,11 +232,12 @@ class SampledController:
     rate_hz : float
         Tick rate, Hz.
     estimator : AlphaBeta, optional
-        Velocity-estimator bandwidths (ignored with ``perfect``).
+        Velocity-estimator bandwidths (unused with ``perfect``).
     torque_limit : float or (N-1,), optional
         Saturation of each joint's torque, N m (``inf``: none).
     perfect : bool
-        Use the measurement's true velocities ``xdot`` (no estimator).
+        The measurement is the estimate: its coordinates and its true velocities ``xdot``
+        (no filtering).
     """
 
     def __init__(
