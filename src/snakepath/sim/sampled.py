@@ -9,6 +9,12 @@ limits as a stiff one-sided spring-damper) or any object with the stepping proto
 :class:`~snakepath.sim.Result` as a continuous run: states on the sample grid, the controller
 states, torques and outputs of the last tick before each sample (zero-order hold), and the
 cross-track error of the TRUE position (what the robot really did, not what it believed).
+
+Two loops run it. For a built-in controller and path on the snakepath plant the whole tick
+loop is compiled (:mod:`snakepath.fast.sampled`); otherwise (a controller, path or friction
+law written in Python, or a plant with its own engine) each tick runs in Python through
+:meth:`SampledController.step`. Both use the same sensor function, filters, law and
+integrator and the same pre-drawn noise, and agree to round-off (``tests/test_robot_loop.py``).
 """
 
 from __future__ import annotations
