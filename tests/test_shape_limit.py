@@ -126,3 +126,22 @@ def test_no_joint_passes_the_bound_in_any_shipped_scenario(name):
             r = simulate(sc)
             assert r.status == "completed", (kind, turn, r.message)
             assert np.abs(r.x[:, : r.n_links - 1]).max() < sc.shape_limit() + 0.05, (kind, turn)
+
+
+def test_touching_the_joint_stop_is_reported_in_the_metrics():
+    """Sampled loop with a 0.7 rad joint stop: a controller allowed a 1.3 rad shape presses the
+    stop (time reported, the stop's spring holds the joint near 0.7 rad); the default bound
+    (0.9 x 0.7 rad) keeps it off the stop."""
+    d = _facing_away("vhc-headswing", theta=math.pi, t_final=30.0).to_dict()
+    d["control"] = {"rate_hz": 100.0}
+    d["sensors"] = {"perfect": True}
+    d["actuators"] = {"joint_limit": 0.7}
+    d["controller"]["shape_limit"] = 1.3
+    pressed = simulate(Scenario.from_dict(d)).metrics()
+    assert pressed["joint_limit_time_s"] > 0.5
+    assert 0.7 < pressed["joint_max_abs_rad"] < 0.85
+    d["controller"]["shape_limit"] = None
+    kept = simulate(Scenario.from_dict(d)).metrics()
+    assert kept["joint_limit_time_s"] == 0.0
+    assert kept["joint_max_abs_rad"] < 0.7
+    assert simulate(_facing_away("vhc", t_final=5.0)).metrics()["joint_limit_time_s"] is None

@@ -45,6 +45,8 @@ METRIC_KEYS = (
     "cross_track_max_per_segment_m",
     "mean_forward_speed_mps",
     "phi0_max_abs_rad",
+    "joint_max_abs_rad",
+    "joint_limit_time_s",
     "joint_error_rms_after_20s_rad",
     "peak_torque_Nm",
     "energy_J",
@@ -296,6 +298,10 @@ class Result:
             if duration
             else None,
             "phi0_max_abs_rad": _num(np.abs(phi0).max()) if phi0 is not None else None,
+            "joint_max_abs_rad": _num(np.nanmax(np.abs(self.x[:, : self.n_links - 1])))
+            if self.n_links > 1
+            else None,
+            "joint_limit_time_s": self._time_past_joint_limit(),
             "joint_error_rms_after_20s_rad": (
                 _num(np.sqrt(np.nanmean(self.y[joint_window, :-1] ** 2))) if joint_window.any() else None
             ),
@@ -307,6 +313,16 @@ class Result:
             if self.path_length and len(t) > 1
             else None,
         }
+
+    def _time_past_joint_limit(self) -> float | None:
+        """Time (s, on the sample grid) during which some ``|q_i|`` was at or past the actuators'
+        joint limit (``metadata["joint_limit_rad"]``, the sampled loop's); None without a limit."""
+        limit = self.metadata.get("joint_limit_rad")
+        if limit is None or not math.isfinite(limit) or len(self.t) < 2:
+            return None
+        past = (np.abs(self.x[:, : self.n_links - 1]) >= limit).any(axis=1)
+        dt = np.diff(self.t, append=self.t[-1])
+        return _num(float(dt[past].sum()))
 
     def _scenario_path(self):
         """The path of the scenario in ``metadata``, or None (no scenario, or one that no longer

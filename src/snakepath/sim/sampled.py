@@ -328,6 +328,8 @@ def run_sampled(
     run = loop.run_compiled() if compiled else loop.run_python()
     meta = dict(metadata or {})
     meta.update(rate_hz=float(rate_hz), loop="sampled")
+    if math.isfinite(actuators.joint_limit):
+        meta["joint_limit_rad"] = float(actuators.joint_limit)
     if "engine" not in meta:
         meta["engine"] = "fast" if compiled else "reference"
         meta["engine_reason"] = (
