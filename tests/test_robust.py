@@ -32,25 +32,98 @@ def test_on_its_own_ground_the_outputs_decay_in_closed_form():
     assert_outputs_decay_in_closed_form(res, ctrl.gains, tol=1e-6)
 
 
-def test_nominal_run_is_the_head_swing_vhc():
-    robust, headswing = simulate(_ground("vhc-robust")), simulate(_ground("vhc-headswing"))
+def _ground_with(controller, ct=1.0, cn=1.0, t_final=300.0, coulomb=None, **fields):
+    data = _ground(controller, ct, cn, t_final).to_dict()
+    data["controller"].update(fields)
+    if coulomb is not None:
+        data["robot"]["friction"]["coulomb"] = {"mu_t": coulomb[0], "mu_n": coulomb[1], "smoothing": 0.01}
+    return Scenario.from_dict(data)
+
+
+def test_without_the_speed_hold_the_nominal_run_is_the_head_swing_vhc():
+    """The observer alone changes nothing on the model's ground (d = 0)."""
+    robust = simulate(_ground_with("vhc-robust", frequency_range=[1.0, 1.0]))
+    headswing = simulate(_ground("vhc-headswing"))
+    assert "omega" not in robust.state_names
     n = robust.x.shape[1]
     assert np.abs(robust.x - headswing.x[:, :n]).max() < 1e-8
     assert robust.metrics()["converged_at_s"] == pytest.approx(headswing.metrics()["converged_at_s"])
 
 
-@pytest.mark.parametrize("ct, cn", [(0.3, 0.3), (0.5, 0.5), (3.0, 3.0), (0.3, 3.0)])
-def test_other_ground_bounded_and_on_the_path(ct, cn):
-    """Where the paper's vhc and the head-swing VHC leave the envelope or stall (0.3x, 0.5x:
-    the joints spin up; 3x: no progress), the robust VHC converges."""
-    robust = simulate(_ground("vhc-robust", ct, cn))
-    assert robust.ok, robust.message
-    assert np.abs(robust.x[:, :3]).max() < 1.5
-    m = robust.metrics()
-    assert m["converged_at_s"] is not None and m["converged_at_s"] < 250
-    assert m["cross_track_rms_after_convergence_m"] < 0.05
-    if ct == cn and ct < 1:
-        assert simulate(_ground("vhc-headswing", ct, cn)).status != "completed"
+def test_nominal_ground_the_speed_hold_keeps_the_gait_and_converges_as_early():
+    sc = _ground("vhc-robust")
+    ctrl = sc.build_controller()
+    omega = ctrl.gait.frequency
+    loop = ctrl.speed_loop_used()
+    assert loop.reference(0.0) == ctrl.swing.speed and loop.speed_per_omega == ctrl.swing.speed / omega
+    assert (loop.omega_min, loop.omega_max) == pytest.approx((omega / 3, 6 * omega))
+    robust, headswing = simulate(sc), simulate(_ground("vhc-headswing"))
+    assert robust.converged_at() <= 1.1 * headswing.converged_at()
+    late = robust.t > 150.0
+    assert robust.state("omega")[late] == pytest.approx(omega, rel=0.05)  # the gait's own frequency
+    assert robust.metrics()["mean_forward_speed_mps"] == pytest.approx(ctrl.swing.speed, rel=0.1)
+
+
+@pytest.mark.parametrize(
+    "ct, cn, faster",
+    [(3.0, 1.0, True), (2.0, 0.5, True), (3.0, 0.5, True), (1.0, 0.3, True), (2.0, 0.3, True), (0.3, 3.0, False)],
+)
+def test_low_anisotropy_ground_the_speed_hold_raises_the_frequency_and_converges(ct, cn, faster):
+    """c_n / c_t of 1.5-3.3 instead of 10: the gait at its own frequency moves at 0.3-1.7 cm/s and
+    does not reach the band in 300 s; holding the speed converges. On ground with more thrust
+    (anisotropy 100) the frequency goes down instead."""
+    sc = _ground("vhc-robust", ct, cn)
+    omega = sc.build_controller().gait.frequency
+    res = simulate(sc)
+    assert res.ok, res.message
+    assert np.abs(res.x[:, :3]).max() < 1.5
+    assert res.converged_at() is not None and res.converged_at() < 250
+    assert res.metrics()["cross_track_rms_after_convergence_m"] < 0.05
+    final = res.state("omega")[-1]
+    assert omega / 3 - 1e-9 <= final <= 6 * omega + 1e-9
+    assert (final > 1.5 * omega) if faster else (final < omega)
+    if faster:  # without the speed hold it is short of the band at 300 s
+        still = simulate(_ground_with("vhc-robust", ct, cn, frequency_range=[1.0, 1.0]))
+        assert still.converged_at() is None and abs(still.cross_track[-1]) > 0.1
+
+
+def test_unmodelled_coulomb_friction_converges():
+    res = simulate(_ground_with("vhc-robust", coulomb=(0.05, 0.15)))
+    assert res.ok, res.message
+    assert np.abs(res.x[:, :3]).max() < 1.5
+    assert res.converged_at() is not None and res.converged_at() < 200
+    assert res.metrics()["cross_track_rms_after_convergence_m"] < 0.05
+
+
+@pytest.mark.parametrize("controller", ["vhc-robust", "vhc", "open-loop"])
+def test_on_isotropic_ground_no_controller_moves_the_centre_of_mass(controller):
+    """c_t = c_n = c: the friction forces sum to -c N p', so N m p'' = -c N p' whatever the joint
+    torques (they are internal): the CM starts at rest and stays where it is."""
+    sc = _ground(controller, ct=3.0, cn=0.3, t_final=60.0)  # c_t = c_n = 3
+    res = simulate(sc)
+    if controller == "vhc-robust":
+        assert res.ok, res.message
+    else:  # these over-cancel the friction and spin the joints up within a second: still no CM motion
+        assert res.status == "left_envelope" and len(res.t) > 10
+    n = res.n_links
+    assert np.ptp(res.x[:, 0]) > 0.5  # the joints do move
+    assert np.abs(res.x[:, n : n + 2] - res.x[0, n : n + 2]).max() < 1e-7
+    assert np.abs(res.xdot[:, n : n + 2]).max() < 1e-7
+
+
+def test_frequency_range_is_validated_and_a_given_speed_loop_wins():
+    from snakepath.control import SpeedRegulator
+    from snakepath.scenario import ScenarioError
+
+    ctrl = _ground("vhc-robust").build_controller()
+    for bad in ((2.0, 3.0), (0.5, 0.9), (0.0, 2.0), (1.0,), "fast"):
+        with pytest.raises(ValueError, match="frequency_range"):
+            ctrl.replace(frequency_range=bad)
+    assert ctrl.replace(frequency_range=None).speed_loop_used() is None
+    mine = SpeedRegulator(v_ref=0.03)
+    assert ctrl.replace(speed=mine).speed_loop_used() is mine
+    with pytest.raises(ScenarioError, match=r"controller.frequency_range: needs 0 < low <= 1 <= high"):
+        _ground_with("vhc-robust", frequency_range=[1.5, 3.0])
 
 
 def test_disturbance_bandwidth_is_validated_and_replace_keeps_the_design():

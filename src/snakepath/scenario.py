@@ -237,7 +237,10 @@ class ControllerSpec(_Section):
     # vhc-headswing, free-gait design: multiplies the gait's own H
     swing_scale: Plausible(0.0, 10.0, open_low=True) = 1.0
     # vhc-robust (the head-swing VHC plus a disturbance observer, docs/robust.md): its bandwidth, 1/s
-    disturbance_bandwidth: Plausible(1e-3, 1e4, "1/s") = 10.0
+    disturbance_bandwidth: Plausible(1e-3, 1e4, "1/s") = 20.0
+    # vhc-robust without [speed]: it holds the gait's own speed with the gait frequency between these
+    # multiples of gait.frequency, 0 < low <= 1 <= high; [1, 1] keeps the frequency constant
+    frequency_range: Pair = [1.0 / 3.0, 6.0]
 
 
 PATH_FIELDS = {  # fields each path type accepts (besides ``type``); docs/paths-and-speed.md
@@ -633,6 +636,12 @@ class Scenario(_Section):
             raise ValueError(
                 f"controller.swing_scale: applies to swing_design = 'free-gait' only (got {c.swing_design!r})"
             )
+        low, high = c.frequency_range
+        if not 0 < low <= 1 <= high:
+            raise ValueError(
+                f"controller.frequency_range: needs 0 < low <= 1 <= high (got [{low:g}, {high:g}]); "
+                "[1, 1] keeps the gait frequency constant"
+            )
         problems = self.path.problems() + (self.speed.problems() if self.speed is not None else [])
         if problems:
             raise ValueError(problems[0])
@@ -837,7 +846,11 @@ class Scenario(_Section):
             speed=speed,
         )
         if c.type in ("vhc-headswing", "vhc-robust"):
-            robust = {"disturbance_bandwidth": c.disturbance_bandwidth} if c.type == "vhc-robust" else {}
+            robust = (
+                {"disturbance_bandwidth": c.disturbance_bandwidth, "frequency_range": tuple(c.frequency_range)}
+                if c.type == "vhc-robust"
+                else {}
+            )
             return (RobustVHC if robust else HeadSwingVHC)(
                 **robust,
                 **common,

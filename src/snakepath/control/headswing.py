@@ -580,7 +580,8 @@ def design_head_swing(model: SnakeRobot, gait: Serpenoid, design: tuple) -> Head
 
 @dataclass(frozen=True)
 class RobustVHC(HeadSwingVHC):
-    """The head-swing VHC with a disturbance observer: it does not need to know the ground.
+    """The head-swing VHC with a disturbance observer and a speed hold: it does not need to know
+    the ground.
 
     The partial feedback linearization (24) and the compensator (58) use the controller's own
     model, friction included; on other ground the joints and the head get accelerations the
@@ -590,10 +591,18 @@ class RobustVHC(HeadSwingVHC):
     velocities, ``d_hat = zeta + L v``, ``zeta' = -L (predicted acceleration + d_hat)``, so that
     ``d_hat' = L (d - d_hat)``; the joint law subtracts ``d_q_hat`` from ``vartheta`` and (58)
     is solved with ``d_N_hat`` and ``beta . d_q_hat``. On the model's own ground ``d = 0`` and
-    ``d_hat`` stays 0: the outputs decay exactly as (53), (59), as for :class:`HeadSwingVHC`.
-    docs/robust.md derives it and states the bound.
+    ``d_hat`` stays 0: the outputs decay exactly as (53), (59).
 
-    Controller states: those of :class:`HeadSwingVHC`, then ``dob_1 .. dob_{N-1}, dob_head``.
+    Other ground also gives the gait another speed (its thrust comes from the anisotropy
+    ``c_n / c_t``), while the triple-pole head filter is designed for the gait's own speed
+    ``U`` (``swing.speed``). Unless a speed loop is given (``speed``), the controller holds
+    ``U``: the speed loop of :mod:`snakepath.control.speed` with ``v_ref = U``, feed-forward
+    ``U / omega``, and the gait frequency kept within ``frequency_range`` times the gait's
+    ``omega``. On the model's ground the speed is ``U`` and the frequency stays near
+    ``omega``. docs/robust.md derives both parts and states the bounds.
+
+    Controller states: those of :class:`HeadSwingVHC`, then (speed hold) ``speed_lp1,
+    speed_lp2, speed_integral, omega``, then ``dob_1 .. dob_{N-1}, dob_head``.
 
     Parameters
     ----------
@@ -602,19 +611,59 @@ class RobustVHC(HeadSwingVHC):
     swing_harmonics, align_with_travel, swing, reference_design, swing_design, swing_scale
         As for :class:`HeadSwingVHC`.
     disturbance_bandwidth : float
-        ``L`` > 0, 1/s: how fast the estimates follow the disturbance (default 10).
+        ``L`` > 0, 1/s: how fast the estimates follow the disturbance (default 20).
+    frequency_range : (float, float) or None
+        ``(low, high)`` with ``0 < low <= 1 <= high``: the speed hold keeps the gait frequency
+        within ``[low omega, high omega]`` (default ``(1/3, 6)``); ``None`` or ``(1, 1)``: no
+        speed hold, the gait's constant ``omega``. Not used when ``speed`` is given.
     """
 
-    disturbance_bandwidth: float = 10.0
+    disturbance_bandwidth: float = 20.0
+    frequency_range: tuple[float, float] | None = (1.0 / 3.0, 6.0)
 
     name = "vhc-robust"
-    packed_fields = HeadSwingVHC.packed_fields + ("disturbance_bandwidth",)
+    packed_fields = HeadSwingVHC.packed_fields + ("disturbance_bandwidth", "frequency_range")
 
     def __post_init__(self):
         super().__post_init__()
         v = float(self.disturbance_bandwidth)
         if not (math.isfinite(v) and v > 0):
             raise ValueError(f"disturbance_bandwidth must be finite and > 0 (got {v})")
+        if self.frequency_range is not None:
+            try:
+                low, high = (float(r) for r in self.frequency_range)
+            except (TypeError, ValueError):
+                raise ValueError(
+                    f"frequency_range must be two numbers (low, high) or None (got {self.frequency_range!r})"
+                ) from None
+            if not (math.isfinite(low) and math.isfinite(high) and 0 < low <= 1 <= high):
+                raise ValueError(f"frequency_range must satisfy 0 < low <= 1 <= high (got {low}, {high})")
+            object.__setattr__(self, "frequency_range", (low, high))
+            if low < high and self.speed is None and not self.gait.frequency > 0:
+                raise ValueError(
+                    f"frequency_range: the speed hold needs gait.frequency > 0 (got {self.gait.frequency}); "
+                    "give frequency_range = None"
+                )
 
     def _observer(self):
         return self.disturbance_bandwidth
+
+    def speed_loop_used(self):
+        """``speed`` when given, else the speed hold at the gait's own speed ``U = swing.speed``
+        (None when ``frequency_range`` is None or ``(1, 1)``).
+
+        Returns
+        -------
+        SpeedRegulator or None
+        """
+        if self.speed is not None or self.frequency_range is None:
+            return self.speed
+        low, high = self.frequency_range
+        if low == high:
+            return None
+        from .speed import SpeedRegulator
+
+        omega, speed = self.gait.frequency, self.swing.speed
+        return SpeedRegulator(
+            v_ref=speed, speed_per_omega=speed / omega, omega_min=low * omega, omega_max=high * omega
+        )

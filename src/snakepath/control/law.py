@@ -216,8 +216,8 @@ class KernelController(Controller):
         proj = self.guidance.path.project(x0[n : n + 2])  # global: the start picks the branch
         if C[K.TRACKED]:
             z[K.hint_index(C)] = proj.s
-        if C[K.SPEED]:  # filters at rest, no integral, omega at its command
-            z[-1] = K.speed_command(0.0, C, 0.0, 0.0)[3]
+        if C[K.SPEED]:  # filters at rest, no integral, omega at its command (the observer follows)
+            z[self.state_names.index("omega")] = K.speed_command(0.0, C, 0.0, 0.0)[3]
         if C[K.KIND] == K.VHC:
             z[3] = x0[n - 1]  # anchor: the LOS angle's branch nearest the head angle
         pl = (0.0, 0.0, 0.0, np.ones(n - 1))  # angles only: no model needed

@@ -142,12 +142,21 @@ class VHCController(KernelController):
         """Bandwidth of the disturbance observer packed with the law (0: none, the paper's)."""
         return 0.0
 
+    def speed_loop_used(self) -> SpeedRegulator | None:
+        """The speed loop packed with the law: ``speed`` (None: constant ``omega``, the paper's).
+
+        Returns
+        -------
+        SpeedRegulator or None
+        """
+        return self.speed
+
     def pack(self) -> np.ndarray:
         check_packed(self, self.packed_fields, self.not_packed)
         check_packed(self.gains, ("kp", "kd", "kp_head", "kd_head"))
         k = self.gains
         return pack_parts(
-            K.VHC, self.gait, k.kp, k.kd, self.guidance, self.speed, self.path_tracking_gain,
+            K.VHC, self.gait, k.kp, k.kd, self.guidance, self.speed_loop_used(), self.path_tracking_gain,
             kp_head=k.kp_head, kd_head=k.kd_head, reference_filter=self.reference_filter,
             head_mode=K.HEAD_MODES[self.head_reference], beta_tolerance=self.beta_tolerance,
             swing=self._swing(), dob_gain=self._observer(), n_links=self.model.n_links,
