@@ -56,7 +56,7 @@ def test_nominal_ground_the_speed_hold_keeps_the_gait_and_converges_as_early():
     omega = ctrl.gait.frequency
     loop = ctrl.speed_loop_used()
     assert loop.reference(0.0) == ctrl.swing.speed and loop.speed_per_omega == ctrl.swing.speed / omega
-    assert (loop.omega_min, loop.omega_max) == pytest.approx((omega / 3, 6 * omega))
+    assert (loop.omega_min, loop.omega_max) == pytest.approx((0.2 * omega, 6 * omega))
     robust, headswing = simulate(sc), simulate(_ground("vhc-headswing"))
     assert robust.converged_at() <= 1.1 * headswing.converged_at()
     late = robust.t > 150.0
@@ -80,7 +80,7 @@ def test_low_anisotropy_ground_the_speed_hold_raises_the_frequency_and_converges
     assert res.converged_at() is not None and res.converged_at() < 250
     assert res.metrics()["cross_track_rms_after_convergence_m"] < 0.05
     final = res.state("omega")[-1]
-    assert omega / 3 - 1e-9 <= final <= 6 * omega + 1e-9
+    assert 0.2 * omega - 1e-9 <= final <= 6 * omega + 1e-9
     assert (final > 1.5 * omega) if faster else (final < omega)
     if faster:  # without the speed hold it is short of the band at 300 s
         still = simulate(_ground_with("vhc-robust", ct, cn, frequency_range=[1.0, 1.0]))

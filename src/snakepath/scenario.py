@@ -240,7 +240,7 @@ class ControllerSpec(_Section):
     disturbance_bandwidth: Plausible(1e-3, 1e4, "1/s") = 20.0
     # vhc-robust without [speed]: it holds the gait's own speed with the gait frequency between these
     # multiples of gait.frequency, 0 < low <= 1 <= high; [1, 1] keeps the frequency constant
-    frequency_range: Pair = [1.0 / 3.0, 6.0]
+    frequency_range: Pair = [0.2, 6.0]
 
 
 PATH_FIELDS = {  # fields each path type accepts (besides ``type``); docs/paths-and-speed.md

@@ -614,12 +614,12 @@ class RobustVHC(HeadSwingVHC):
         ``L`` > 0, 1/s: how fast the estimates follow the disturbance (default 20).
     frequency_range : (float, float) or None
         ``(low, high)`` with ``0 < low <= 1 <= high``: the speed hold keeps the gait frequency
-        within ``[low omega, high omega]`` (default ``(1/3, 6)``); ``None`` or ``(1, 1)``: no
+        within ``[low omega, high omega]`` (default ``(0.2, 6)``); ``None`` or ``(1, 1)``: no
         speed hold, the gait's constant ``omega``. Not used when ``speed`` is given.
     """
 
     disturbance_bandwidth: float = 20.0
-    frequency_range: tuple[float, float] | None = (1.0 / 3.0, 6.0)
+    frequency_range: tuple[float, float] | None = (0.2, 6.0)
 
     name = "vhc-robust"
     packed_fields = HeadSwingVHC.packed_fields + ("disturbance_bandwidth", "frequency_range")
@@ -647,6 +647,29 @@ class RobustVHC(HeadSwingVHC):
 
     def _observer(self):
         return self.disturbance_bandwidth
+
+    def initial_state(self, x0, xdot0):
+        """As :meth:`HeadSwingVHC.initial_state`; the speed hold's two filters start at the gait's
+        own speed ``U`` (so ``omega`` starts at the gait's, and the hold acts on the speed it
+        measures, not on the start from rest).
+
+        Parameters
+        ----------
+        x0 : array_like, shape (N+2,)
+            Initial plant state ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot0 : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+
+        Returns
+        -------
+        ndarray, shape (n_states,)
+        """
+        z = super().initial_state(x0, xdot0)
+        if self.speed is None and self.speed_loop_used() is not None:
+            names = self.state_names
+            z[names.index("speed_lp1")] = z[names.index("speed_lp2")] = self.swing.speed
+            z[names.index("omega")] = self.gait.frequency
+        return z
 
     def speed_loop_used(self):
         """``speed`` when given, else the speed hold at the gait's own speed ``U = swing.speed``
