@@ -66,7 +66,14 @@ def test_nominal_ground_the_speed_hold_keeps_the_gait_and_converges_as_early():
 
 @pytest.mark.parametrize(
     "ct, cn, faster",
-    [(3.0, 1.0, True), (2.0, 0.5, True), (3.0, 0.5, True), (1.0, 0.3, True), (2.0, 0.3, True), (0.3, 3.0, False)],
+    [
+        (3.0, 1.0, True),
+        (2.0, 0.5, True),
+        (3.0, 0.5, True),
+        (1.0, 0.3, True),
+        (2.0, 0.3, True),
+        (0.3, 3.0, False),
+    ],
 )
 def test_low_anisotropy_ground_the_speed_hold_raises_the_frequency_and_converges(ct, cn, faster):
     """c_n / c_t of 1.5-3.3 instead of 10: the gait at its own frequency moves at 0.3-1.7 cm/s and

@@ -847,7 +847,10 @@ class Scenario(_Section):
         )
         if c.type in ("vhc-headswing", "vhc-robust"):
             robust = (
-                {"disturbance_bandwidth": c.disturbance_bandwidth, "frequency_range": tuple(c.frequency_range)}
+                {
+                    "disturbance_bandwidth": c.disturbance_bandwidth,
+                    "frequency_range": tuple(c.frequency_range),
+                }
                 if c.type == "vhc-robust"
                 else {}
             )

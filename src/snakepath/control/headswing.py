@@ -597,8 +597,8 @@ class RobustVHC(HeadSwingVHC):
     ``c_n / c_t``), while the triple-pole head filter is designed for the gait's own speed
     ``U`` (``swing.speed``). Unless a speed loop is given (``speed``), the controller holds
     ``U``: the speed loop of :mod:`snakepath.control.speed` with ``v_ref = U``, feed-forward
-    ``U / omega``, and the gait frequency kept within ``frequency_range`` times the gait's
-    ``omega``. On the model's ground the speed is ``U`` and the frequency stays near
+    ``U / omega``, integral gain :attr:`speed_hold_integral_gain` and the gait frequency kept
+    within ``frequency_range`` times the gait's ``omega``. On the model's ground the speed is ``U`` and the frequency stays near
     ``omega``. docs/robust.md derives both parts and states the bounds.
 
     Controller states: those of :class:`HeadSwingVHC`, then (speed hold) ``speed_lp1,
@@ -623,6 +623,10 @@ class RobustVHC(HeadSwingVHC):
 
     name = "vhc-robust"
     packed_fields = HeadSwingVHC.packed_fields + ("disturbance_bandwidth", "frequency_range")
+    #: integral gain of the speed hold, (rad/s) / m: half the speed loop's default, whose
+    #: integral winds the command onto the frequency bound on high-thrust ground, where the
+    #: conditional anti-windup then switches on and off (a 300 s run took 3-6 s instead of 0.2 s)
+    speed_hold_integral_gain = 2.0
 
     def __post_init__(self):
         super().__post_init__()
@@ -688,5 +692,6 @@ class RobustVHC(HeadSwingVHC):
 
         omega, speed = self.gait.frequency, self.swing.speed
         return SpeedRegulator(
-            v_ref=speed, speed_per_omega=speed / omega, omega_min=low * omega, omega_max=high * omega
-        )
+            v_ref=speed, ki=self.speed_hold_integral_gain, speed_per_omega=speed / omega,
+            omega_min=low * omega, omega_max=high * omega,
+        )  # fmt: skip
