@@ -597,9 +597,11 @@ class RobustVHC(HeadSwingVHC):
     ``c_n / c_t``), while the triple-pole head filter is designed for the gait's own speed
     ``U`` (``swing.speed``). Unless a speed loop is given (``speed``), the controller holds
     ``U``: the speed loop of :mod:`snakepath.control.speed` with ``v_ref = U``, feed-forward
-    ``U / omega``, integral gain :attr:`speed_hold_integral_gain` and the gait frequency kept
-    within ``frequency_range`` times the gait's ``omega``. On the model's ground the speed is ``U`` and the frequency stays near
-    ``omega``. docs/robust.md derives both parts and states the bounds.
+    slope ``U / omega``, integral gain :attr:`speed_hold_integral_gain` and the gait frequency
+    kept within ``frequency_range`` times the gait's ``omega``; its filters start at ``U``. On
+    the model's ground the speed is ``U`` and the frequency stays near ``omega``; with less
+    thrust it rises, with more it falls. docs/robust.md derives both parts and states the
+    bounds.
 
     Controller states: those of :class:`HeadSwingVHC`, then (speed hold) ``speed_lp1,
     speed_lp2, speed_integral, omega``, then ``dob_1 .. dob_{N-1}, dob_head``.
