@@ -141,3 +141,31 @@ def test_disturbance_bandwidth_is_validated_and_replace_keeps_the_design():
     faster = ctrl.replace(disturbance_bandwidth=30.0)
     assert faster.swing == ctrl.swing and isinstance(faster, HeadSwingVHC)
     assert faster.packed[30] == 30.0
+
+
+def test_friction_four_times_at_150_s_never_takes_it_out_of_the_band():
+    data = _ground("vhc-robust").to_dict()
+    data["terrain"] = {"friction_steps": [[150.0, 4.0]]}
+    res = simulate(Scenario.from_dict(data))
+    assert res.ok, res.message
+    after = res.t >= 150.0
+    assert res.converged_at() < 150.0
+    assert np.abs(res.cross_track[after]).max() < 0.05
+
+
+def test_the_speed_hold_runs_through_the_sampled_loop():
+    """Perfect sensors at 100 Hz on low-thrust ground: the same frequency rise as the continuous loop."""
+    from snakepath.sim.sampled import run_sampled
+
+    sc = _ground("vhc-robust", 2.0, 0.3, t_final=30.0)
+    plant, ctrl = sc.build_plant(), sc.build_controller()
+    x0, xdot0 = sc.initial_state()
+    continuous = simulate(sc)
+    sampled = run_sampled(plant, ctrl, x0, xdot0, 30.0, 100.0)
+    assert sampled.status == "completed", sampled.message
+    omega = ctrl.gait.frequency
+    assert continuous.state("omega")[-1] > 3 * omega
+    assert sampled.state("omega")[-1] == pytest.approx(continuous.state("omega")[-1], rel=0.02)
+    # the gait phase integrates omega, so the joints drift apart in phase; the CM does not
+    assert np.abs(sampled.x[:, 4:6] - continuous.x[:, 4:6]).max() < 0.01
+    assert np.abs(sampled.x[:, :3]).max() == pytest.approx(np.abs(continuous.x[:, :3]).max(), abs=0.02)
