@@ -1,4 +1,6 @@
-"""vhc-robust: the head-swing VHC with a disturbance observer (docs/robust.md)."""
+"""vhc-robust: the head-swing VHC with a disturbance observer and a speed hold (docs/robust.md)."""
+
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -127,6 +129,12 @@ def test_frequency_range_is_validated_and_a_given_speed_loop_wins():
         with pytest.raises(ValueError, match="frequency_range"):
             ctrl.replace(frequency_range=bad)
     assert ctrl.replace(frequency_range=None).speed_loop_used() is None
+    still = ctrl.replace(
+        swing=replace(ctrl.swing, speed=0.0, design=None), reference_design="paper", frequency_range=None
+    )  # a given swing without its speed: fine without the hold, refused with it
+    assert still.packed is not None
+    with pytest.raises(ValueError, match="swing's speed U > 0"):
+        still.replace(frequency_range=(0.2, 6.0))
     mine = SpeedRegulator(v_ref=0.03)
     assert ctrl.replace(speed=mine).speed_loop_used() is mine
     with pytest.raises(ScenarioError, match=r"controller.frequency_range: needs 0 < low <= 1 <= high"):

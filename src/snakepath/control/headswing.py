@@ -645,11 +645,17 @@ class RobustVHC(HeadSwingVHC):
             if not (math.isfinite(low) and math.isfinite(high) and 0 < low <= 1 <= high):
                 raise ValueError(f"frequency_range must satisfy 0 < low <= 1 <= high (got {low}, {high})")
             object.__setattr__(self, "frequency_range", (low, high))
-            if low < high and self.speed is None and not self.gait.frequency > 0:
-                raise ValueError(
-                    f"frequency_range: the speed hold needs gait.frequency > 0 (got {self.gait.frequency}); "
-                    "give frequency_range = None"
-                )
+            if low < high and self.speed is None:
+                if not self.gait.frequency > 0:
+                    raise ValueError(
+                        "frequency_range: the speed hold needs gait.frequency > 0 "
+                        f"(got {self.gait.frequency}); give frequency_range = None"
+                    )
+                if not (math.isfinite(self.swing.speed) and self.swing.speed > 0):
+                    raise ValueError(
+                        f"frequency_range: the speed hold needs the swing's speed U > 0 (swing.speed = "
+                        f"{self.swing.speed}); give the HeadSwing its speed or frequency_range = None"
+                    )
 
     def _observer(self):
         return self.disturbance_bandwidth
