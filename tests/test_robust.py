@@ -139,6 +139,12 @@ def test_frequency_range_is_validated_and_a_given_speed_loop_wins():
     assert ctrl.replace(speed=mine).speed_loop_used() is mine
     with pytest.raises(ScenarioError, match=r"controller.frequency_range: needs 0 < low <= 1 <= high"):
         _ground_with("vhc-robust", frequency_range=[1.5, 3.0])
+    backwards = _ground("vhc-robust").to_dict()
+    backwards["gait"]["frequency"] *= -1
+    with pytest.raises(ScenarioError, match=r"gait.frequency: must be > 0 for the speed hold"):
+        Scenario.from_dict(backwards)
+    backwards["controller"]["frequency_range"] = [1.0, 1.0]
+    assert Scenario.from_dict(backwards).build_controller().speed_loop_used() is None
 
 
 def test_disturbance_bandwidth_is_validated_and_replace_keeps_the_design():
