@@ -237,7 +237,10 @@ class ControllerSpec(_Section):
     # vhc-headswing, free-gait design: multiplies the gait's own H
     swing_scale: Plausible(0.0, 10.0, open_low=True) = 1.0
     # vhc-robust (the head-swing VHC plus a disturbance observer, docs/robust.md): its bandwidth, 1/s
-    disturbance_bandwidth: Plausible(1e-3, 1e4, "1/s") = 10.0
+    disturbance_bandwidth: Plausible(1e-3, 1e4, "1/s") = 20.0
+    # vhc-robust without [speed]: it holds the gait's own speed with the gait frequency between these
+    # multiples of gait.frequency, 0 < low <= 1 <= high; [1, 1] keeps the frequency constant
+    frequency_range: Pair = [0.2, 6.0]
     # bound on the commanded joint angles S_i + phi_0 (docs/robot-loop.md); default: 0.9 x the
     # smaller of simulation.joint_limit and actuators.joint_limit
     shape_limit: Plausible(0.0, math.pi, "rad", open_low=True) | None = None
@@ -639,6 +642,12 @@ class Scenario(_Section):
             raise ValueError(
                 f"controller.swing_scale: applies to swing_design = 'free-gait' only (got {c.swing_design!r})"
             )
+        low, high = c.frequency_range
+        if not 0 < low <= 1 <= high:
+            raise ValueError(
+                f"controller.frequency_range: needs 0 < low <= 1 <= high (got [{low:g}, {high:g}]); "
+                "[1, 1] keeps the gait frequency constant"
+            )
         problems = self.path.problems() + (self.speed.problems() if self.speed is not None else [])
         if problems:
             raise ValueError(problems[0])
@@ -862,7 +871,14 @@ class Scenario(_Section):
             **shape,
         )
         if c.type in ("vhc-headswing", "vhc-robust"):
-            robust = {"disturbance_bandwidth": c.disturbance_bandwidth} if c.type == "vhc-robust" else {}
+            robust = (
+                {
+                    "disturbance_bandwidth": c.disturbance_bandwidth,
+                    "frequency_range": tuple(c.frequency_range),
+                }
+                if c.type == "vhc-robust"
+                else {}
+            )
             return (RobustVHC if robust else HeadSwingVHC)(
                 **robust,
                 **common,
@@ -1010,6 +1026,12 @@ def buildable_problem(scenario: Scenario) -> str | None:
             return f"gait.frequency: must be non-zero for controller.type = '{kind}' (the head swing is fitted to the moving gait)"  # noqa: E501
         if g.amplitude == 0:
             return f"gait.amplitude: must be non-zero for controller.type = '{kind}' (a gait that does not move has no head swing)"  # noqa: E501
+        low, high = scenario.controller.frequency_range
+        if kind == "vhc-robust" and scenario.speed is None and low < high and g.frequency < 0:
+            return (
+                f"gait.frequency: must be > 0 for the speed hold of controller.type = '{kind}' (got {g.frequency:g}); "  # noqa: E501
+                "set controller.frequency_range = [1, 1] to keep the frequency constant"
+            )
     return None
 
 

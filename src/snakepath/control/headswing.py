@@ -582,7 +582,8 @@ def design_head_swing(model: SnakeRobot, gait: Serpenoid, design: tuple) -> Head
 
 @dataclass(frozen=True)
 class RobustVHC(HeadSwingVHC):
-    """The head-swing VHC with a disturbance observer: it does not need to know the ground.
+    """The head-swing VHC with a disturbance observer and a speed hold: it does not need to know
+    the ground.
 
     The partial feedback linearization (24) and the compensator (58) use the controller's own
     model, friction included; on other ground the joints and the head get accelerations the
@@ -592,10 +593,20 @@ class RobustVHC(HeadSwingVHC):
     velocities, ``d_hat = zeta + L v``, ``zeta' = -L (predicted acceleration + d_hat)``, so that
     ``d_hat' = L (d - d_hat)``; the joint law subtracts ``d_q_hat`` from ``vartheta`` and (58)
     is solved with ``d_N_hat`` and ``beta . d_q_hat``. On the model's own ground ``d = 0`` and
-    ``d_hat`` stays 0: the outputs decay exactly as (53), (59), as for :class:`HeadSwingVHC`.
-    docs/robust.md derives it and states the bound.
+    ``d_hat`` stays 0: the outputs decay exactly as (53), (59).
 
-    Controller states: those of :class:`HeadSwingVHC`, then ``dob_1 .. dob_{N-1}, dob_head``.
+    Other ground also gives the gait another speed (its thrust comes from the anisotropy
+    ``c_n / c_t``), while the triple-pole head filter is designed for the gait's own speed
+    ``U`` (``swing.speed``). Unless a speed loop is given (``speed``), the controller holds
+    ``U``: the speed loop of :mod:`snakepath.control.speed` with ``v_ref = U``, feed-forward
+    slope ``U / omega``, integral gain :attr:`speed_hold_integral_gain` and the gait frequency
+    kept within ``frequency_range`` times the gait's ``omega``; its filters start at ``U``. On
+    the model's ground the speed is ``U`` and the frequency stays near ``omega``; with less
+    thrust it rises, with more it falls. docs/robust.md derives both parts and states the
+    bounds.
+
+    Controller states: those of :class:`HeadSwingVHC`, then (speed hold) ``speed_lp1,
+    speed_lp2, speed_integral, omega``, then ``dob_1 .. dob_{N-1}, dob_head``.
 
     Parameters
     ----------
@@ -606,19 +617,93 @@ class RobustVHC(HeadSwingVHC):
     swing_harmonics, align_with_travel, swing, reference_design, swing_design, swing_scale
         As for :class:`HeadSwingVHC`.
     disturbance_bandwidth : float
-        ``L`` > 0, 1/s: how fast the estimates follow the disturbance (default 10).
+        ``L`` > 0, 1/s: how fast the estimates follow the disturbance (default 20).
+    frequency_range : (float, float) or None
+        ``(low, high)`` with ``0 < low <= 1 <= high``: the speed hold keeps the gait frequency
+        within ``[low omega, high omega]`` (default ``(0.2, 6)``); ``None`` or ``(1, 1)``: no
+        speed hold, the gait's constant ``omega``. Not used when ``speed`` is given.
     """
 
-    disturbance_bandwidth: float = 10.0
+    disturbance_bandwidth: float = 20.0
+    frequency_range: tuple[float, float] | None = (0.2, 6.0)
 
     name = "vhc-robust"
-    packed_fields = HeadSwingVHC.packed_fields + ("disturbance_bandwidth",)
+    packed_fields = HeadSwingVHC.packed_fields + ("disturbance_bandwidth", "frequency_range")
+    #: integral gain of the speed hold, (rad/s) / m: half the speed loop's default, whose
+    #: integral winds the command onto the frequency bound on high-thrust ground, where the
+    #: conditional anti-windup then switches on and off (a 300 s run took 3-6 s instead of 0.2 s)
+    speed_hold_integral_gain = 2.0
 
     def __post_init__(self):
         super().__post_init__()
         v = float(self.disturbance_bandwidth)
         if not (math.isfinite(v) and v > 0):
             raise ValueError(f"disturbance_bandwidth must be finite and > 0 (got {v})")
+        if self.frequency_range is not None:
+            try:
+                low, high = (float(r) for r in self.frequency_range)
+            except (TypeError, ValueError):
+                raise ValueError(
+                    f"frequency_range must be two numbers (low, high) or None (got {self.frequency_range!r})"
+                ) from None
+            if not (math.isfinite(low) and math.isfinite(high) and 0 < low <= 1 <= high):
+                raise ValueError(f"frequency_range must satisfy 0 < low <= 1 <= high (got {low}, {high})")
+            object.__setattr__(self, "frequency_range", (low, high))
+            if low < high and self.speed is None:
+                if not self.gait.frequency > 0:
+                    raise ValueError(
+                        "frequency_range: the speed hold needs gait.frequency > 0 "
+                        f"(got {self.gait.frequency}); give frequency_range = None"
+                    )
+                if not (math.isfinite(self.swing.speed) and self.swing.speed > 0):
+                    raise ValueError(
+                        f"frequency_range: the speed hold needs the swing's speed U > 0 (swing.speed = "
+                        f"{self.swing.speed}); give the HeadSwing its speed or frequency_range = None"
+                    )
 
     def _observer(self):
         return self.disturbance_bandwidth
+
+    def initial_state(self, x0, xdot0):
+        """As :meth:`HeadSwingVHC.initial_state`; the speed hold's two filters start at the gait's
+        own speed ``U`` (so ``omega`` starts at the gait's, and the hold acts on the speed it
+        measures, not on the start from rest).
+
+        Parameters
+        ----------
+        x0 : array_like, shape (N+2,)
+            Initial plant state ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot0 : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+
+        Returns
+        -------
+        ndarray, shape (n_states,)
+        """
+        z = super().initial_state(x0, xdot0)
+        if self.speed is None and self.speed_loop_used() is not None:
+            names = self.state_names
+            z[names.index("speed_lp1")] = z[names.index("speed_lp2")] = self.swing.speed
+            z[names.index("omega")] = self.gait.frequency
+        return z
+
+    def speed_loop_used(self):
+        """``speed`` when given, else the speed hold at the gait's own speed ``U = swing.speed``
+        (None when ``frequency_range`` is None or ``(1, 1)``).
+
+        Returns
+        -------
+        SpeedRegulator or None
+        """
+        if self.speed is not None or self.frequency_range is None:
+            return self.speed
+        low, high = self.frequency_range
+        if low == high:
+            return None
+        from .speed import SpeedRegulator
+
+        omega, speed = self.gait.frequency, self.swing.speed
+        return SpeedRegulator(
+            v_ref=speed, ki=self.speed_hold_integral_gain, speed_per_omega=speed / omega,
+            omega_min=low * omega, omega_max=high * omega,
+        )  # fmt: skip
