@@ -81,8 +81,9 @@ class Sticky(FrictionModel):
 
 def test_kernels_are_cached_on_disk():
     from snakepath.control import kernels as control_kernels
-    from snakepath.fast import integrator, loop
+    from snakepath.fast import loop
     from snakepath.model import kernels as plant
+    from snakepath.ode import dop853 as integrator
     from snakepath.paths import kernels as path_kernels
 
     step = integrator.make_integrator(loop.closed_loop_rhs)

@@ -21,8 +21,8 @@ from ..control.base import UnsupportedByKernels
 from ..control.kernels import D_BETA_SUM
 from ..control.law import KernelController
 from ..model.kernels import FastModel, make_work, pack_robot, supports
+from ..ode.dop853 import N_STATS, STEP_TOO_SMALL, make_integrator, sample_grid
 from ..paths import packable
-from .integrator import N_STATS, STEP_TOO_SMALL, make_integrator, sample_grid
 from .loop import (
     BETA_VANISHED,
     D_MAX_STATE,

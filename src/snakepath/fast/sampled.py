@@ -37,9 +37,9 @@ from .._jit import kernel
 from ..control.kernels import D_LOS_ANGLE, D_PATH_S, ROW_Y, ROW_YD
 from ..control.sampled import HEAD, JOINTS, POSITION, alpha_beta_update, predict_estimate
 from ..model.kernels import _TAU, _fd
+from ..ode.dop853 import make_integrator
 from ..paths.kernels import path_project
 from .held import TAU0, held_torque_rhs
-from .integrator import make_integrator
 from .loop import OK, closed_loop_rhs
 
 __all__ = [

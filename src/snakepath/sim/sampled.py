@@ -203,7 +203,7 @@ class _SnakePlant:
     def __init__(self, plant, actuators: Actuators, rtol, atol):
         from .. import fast
         from ..fast.held import TAU0, held_torque_rhs
-        from ..fast.integrator import N_STATS
+        from ..ode.dop853 import N_STATS
 
         self.n = plant.n_links
         nq = self.n + 2
@@ -461,8 +461,8 @@ class _Loop:
         from ..control import kernels as K
         from ..control.law import STATUS_MESSAGES
         from ..fast import sampled as fs
-        from ..fast.integrator import K_OUT
         from ..fast.loop import D_MAX_STATE, N_D
+        from ..ode.dop853 import K_OUT
 
         n_z = len(self.controller.state_names)
         n, period, body, sampled = self.n, self.period, self.body, self.sampled
