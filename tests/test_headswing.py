@@ -191,3 +191,40 @@ def test_swing_scale_trades_speed_for_effort():
         HeadSwingVHC(model=SnakeRobot.paper(), swing_design="max-speed", swing_scale=2.0)
     with pytest.raises(ValueError, match="swing_scale"):
         HeadSwingVHC(model=SnakeRobot.paper(), swing_scale=0.0)
+
+
+class _CustomViscous(ViscousFriction):
+    """A friction law the compiled kernels do not know (a subclass): the design falls back to SciPy."""
+
+
+@pytest.mark.parametrize("robot, gait", ROBOTS_AND_GAITS + [(SnakeRobot.paper(), Serpenoid(0.79, 2.3, 0.7))],
+                         ids=["paper", "N6", "fast-gait"])  # fmt: skip
+def test_compiled_design_equals_scipy(robot, gait):
+    """The two design integrations on the compiled DOP853 (O(N) kernels) take SciPy's steps over
+    the matrix-form model: H, the free gait's speed and the manifold speed agree to 1e-10."""
+    from snakepath.control.headswing import fit_head_swing, simulate_free_gait
+
+    fast, ref = (simulate_free_gait(robot, gait, compiled=c) for c in (True, False))
+    assert np.abs(fast.theta_N - ref.theta_N).max() < 1e-10
+    assert np.abs(fast.p - ref.p).max() < 1e-10
+    sw_fast, sw_ref = fit_head_swing(fast, 3), fit_head_swing(ref, 3)
+    assert np.allclose(sw_fast.cosines + sw_fast.sines, sw_ref.cosines + sw_ref.sines, rtol=0, atol=1e-10)
+    assert sw_fast.speed == pytest.approx(sw_ref.speed, rel=1e-10)
+    scaled = HeadSwing(
+        cosines=tuple(1.4 * c for c in sw_fast.cosines), sines=tuple(1.4 * b for b in sw_fast.sines)
+    )
+    v_fast, off_fast = manifold_gait_speed(robot, gait, scaled, compiled=True)
+    v_ref, off_ref = manifold_gait_speed(robot, gait, scaled, compiled=False)
+    assert v_fast > 0 and v_fast == pytest.approx(v_ref, rel=1e-10)
+    assert off_fast == pytest.approx(off_ref, abs=1e-10)
+
+
+def test_design_of_a_custom_friction_law_falls_back_to_scipy():
+    """A friction law the kernels cannot compile is designed with SciPy and the matrix model."""
+    paper = SnakeRobot.paper()
+    custom = SnakeRobot(paper.n_links, paper.mass, paper.half_length, paper.inertia,
+                        _CustomViscous(paper.friction.ct, paper.friction.cn))  # fmt: skip
+    swing, same = free_gait_head_swing(custom, Serpenoid()), free_gait_head_swing(paper, Serpenoid())
+    assert np.allclose(swing.cosines + swing.sines, same.cosines + same.sines, rtol=0, atol=1e-10)
+    with pytest.raises(ValueError, match="compiled=True"):
+        manifold_gait_speed(custom, Serpenoid(), swing, compiled=True)

@@ -49,14 +49,18 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
+from .._jit import kernel
 from ..model import SnakeRobot
-from ..model.kernels import FastModel, supports
+from ..model.kernels import _BETA, _pl, make_work, pack_robot, supports
 from . import kernels as K
 from .gait import Serpenoid
 from .guidance import ReferenceFilter
 from .vhc import VHCController
 
 SAMPLES_PER_PERIOD = 128
+#: integration tolerances of the two design integrations (DOP853, relative and absolute)
+FREE_GAIT_TOLERANCES = (1e-10, 1e-12)
+MANIFOLD_TOLERANCES = (1e-8, 1e-10)
 REFERENCE_DESIGNS = ("triple-pole", "paper")
 SWING_DESIGNS = ("free-gait", "max-speed")
 
@@ -168,12 +172,150 @@ class FreeGait:
     p: np.ndarray
 
 
-def simulate_free_gait(model: SnakeRobot, gait: Serpenoid, periods: int = 4) -> FreeGait:
+@kernel
+def free_gait_rhs(t, s, pp, gait, unused, X, W, D, out):
+    """Right-hand side of :func:`simulate_free_gait`: ``s = [theta_N, p_x, p_y]`` and rates.
+
+    Joints prescribed on ``S(omega t)`` (43); ``theta_N'' = f_theta + beta . q''`` with ``q'' =
+    -omega^2 S`` and ``p'' = (f_x, f_y)`` (28)-(30), by the O(N) partial linearization of
+    :mod:`snakepath.model.kernels`. Signature of :func:`snakepath.fast.integrator.make_integrator`.
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    s : ndarray, shape (6,)
+        ``[theta_N, p_x, p_y, theta_N', p_x', p_y']``.
+    pp : ndarray
+        Packed model, :func:`~snakepath.model.kernels.pack_robot`.
+    gait : ndarray, shape (3,)
+        ``[alpha, omega, delta]`` of (43).
+    unused : ndarray
+        Not read.
+    X : ndarray, shape (2 (N+2),)
+        Scratch: the full ``x`` and ``xdot``.
+    W : ndarray, shape (N_WORK, N+2)
+        Scratch, :func:`~snakepath.model.kernels.make_work`.
+    D : ndarray
+        Not read.
+    out : ndarray, shape (6,)
+        Receives ``s'``.
+
+    Returns
+    -------
+    int
+        0.
+    """
+    n = W.shape[1] - 2
+    alpha, omega, delta = gait[0], gait[1], gait[2]
+    eta = omega * t
+    for i in range(n - 1):
+        phase = eta + delta * i
+        X[i] = alpha * math.sin(phase)
+        X[n + 2 + i] = omega * (alpha * math.cos(phase))
+    for k in range(3):
+        X[n - 1 + k] = s[k]
+        X[2 * n + 1 + k] = s[3 + k]
+    f_theta, f_x, f_y = _pl(X, 0, X, n + 2, n, pp, W)
+    acc = 0.0
+    for i in range(n - 1):
+        acc += W[_BETA, i] * (-(omega**2) * X[i])
+    out[0], out[1], out[2] = s[3], s[4], s[5]
+    out[3], out[4], out[5] = f_theta + acc, f_x, f_y
+    return 0
+
+
+@kernel
+def manifold_gait_rhs(t, s, pp, gait, C, X, W, D, out):
+    """Right-hand side of :func:`manifold_gait_speed`: ``s = [phi_0, phi_0', p_x, p_y, p_x', p_y']``.
+
+    Joints on ``S(eta) + phi_0``, head on ``H(eta)``, ``phi_0'' = (beta . omega^2 S + omega^2
+    H'' - f_theta) / sum(beta)`` ((58) with zero errors), ``p'' = (f_x, f_y)`` (29)-(30).
+    Signature of :func:`snakepath.fast.integrator.make_integrator`.
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    s : ndarray, shape (6,)
+        ``[phi_0, phi_0', p_x, p_y, p_x', p_y']``.
+    pp : ndarray
+        Packed model, :func:`~snakepath.model.kernels.pack_robot`.
+    gait : ndarray, shape (3,)
+        ``[alpha, omega, delta]`` of (43).
+    C : ndarray
+        The packed head swing, :meth:`HeadSwing.packed`.
+    X : ndarray, shape (2 (N+2),)
+        Scratch: the full ``x`` and ``xdot``.
+    W : ndarray, shape (N_WORK, N+2)
+        Scratch, :func:`~snakepath.model.kernels.make_work`.
+    D : ndarray
+        Not read.
+    out : ndarray, shape (6,)
+        Receives ``s'``.
+
+    Returns
+    -------
+    int
+        0.
+    """
+    n = W.shape[1] - 2
+    alpha, omega, delta = gait[0], gait[1], gait[2]
+    eta = omega * t
+    h, dh, ddh = K.head_swing(C, eta)
+    for i in range(n - 1):
+        phase = eta + delta * i
+        X[i] = alpha * math.sin(phase) + s[0]
+        X[n + 2 + i] = omega * (alpha * math.cos(phase)) + s[1]
+    X[n - 1], X[n], X[n + 1] = h, s[2], s[3]
+    X[2 * n + 1], X[2 * n + 2], X[2 * n + 3] = omega * dh, s[4], s[5]
+    f_theta, f_x, f_y = _pl(X, 0, X, n + 2, n, pp, W)
+    beta_s = 0.0
+    beta_sum = 0.0
+    for i in range(n - 1):
+        beta_s += W[_BETA, i] * (alpha * math.sin(eta + delta * i))
+        beta_sum += W[_BETA, i]
+    out[0], out[1] = s[1], (omega**2 * (beta_s + ddh) - f_theta) / beta_sum
+    out[2], out[3], out[4], out[5] = s[4], s[5], f_x, f_y
+    return 0
+
+
+def _compiled(model: SnakeRobot, rhs, gait: Serpenoid, C, t_eval, tolerances):
+    """DOP853 of ``rhs`` from rest to ``t_eval[-1]`` on the compiled integrator (SciPy's steps to
+    round-off): the samples at ``t_eval`` (shape (T, 6)), or None when it fails."""
+    from ..fast.integrator import N_STATS, make_integrator  # call time: fast sits above control
+
+    n = model.n_links
+    step = make_integrator(rhs)
+    y, f, stats = np.zeros(6), np.empty(6), np.zeros(N_STATS)
+    samples = np.full((len(t_eval), 6), np.nan)
+    g = np.array([gait.amplitude, gait.frequency, gait.phase_shift])
+    rtol, atol = tolerances
+    status, k = step(
+        pack_robot(model), g, np.ascontiguousarray(C, dtype=np.float64), np.empty(2 * (n + 2)),
+        make_work(n), np.zeros(1), y, f, stats, float(t_eval[-1]), np.ascontiguousarray(t_eval),
+        samples, rtol, atol, math.inf, 2**62,
+    )  # fmt: skip
+    return samples if status == 0 and k == len(t_eval) else None
+
+
+def _use_compiled(model, compiled):
+    if compiled is None:
+        return supports(model)
+    if compiled and not supports(model):
+        raise ValueError("compiled=True needs a friction law of the built-in ones (model.kernels.supports)")
+    return bool(compiled)
+
+
+def simulate_free_gait(
+    model: SnakeRobot, gait: Serpenoid, periods: int = 4, *, compiled: bool | None = None
+) -> FreeGait:
     """The unsteered gait with the joints exactly on ``S(eta)`` (``phi_0 = 0``), from rest.
 
     With ``q = S(omega t)`` prescribed, only the unactuated coordinates remain: eq. (28)-(30),
     ``theta_N'' = f_theta + beta . q''``, ``p'' = (f_x, f_y)``, with ``q'' = -omega^2 S``.
-    Integrated with the model's own partial linearization (no plant involved).
+    Integrated with the model's own partial linearization (no plant involved), DOP853 at
+    ``FREE_GAIT_TOLERANCES``.
 
     Parameters
     ----------
@@ -183,6 +325,11 @@ def simulate_free_gait(model: SnakeRobot, gait: Serpenoid, periods: int = 4) -> 
         The joint gait (43); its frequency must be non-zero.
     periods : int
         Gait periods to simulate from rest (``SAMPLES_PER_PERIOD`` samples each).
+    compiled : bool, optional
+        True: :func:`free_gait_rhs` on the compiled DOP853 (the O(N) model kernels); False:
+        SciPy's ``solve_ivp`` over the model's matrix form (:meth:`SnakeRobot.partial_linearization`),
+        the reference the compiled path is tested against. Default: compiled when the model's
+        friction law allows (:func:`~snakepath.model.kernels.supports`).
 
     Returns
     -------
@@ -192,25 +339,24 @@ def simulate_free_gait(model: SnakeRobot, gait: Serpenoid, periods: int = 4) -> 
     omega = gait.frequency
     if omega == 0:
         raise ValueError("the gait frequency must be non-zero to have a head swing")
-    lin = FastModel(model) if supports(model) else model  # the O(N) kernels: a tuning study fits H per gait
-
-    def joints(t):
-        eta = omega * t
-        return gait.value(n - 1, eta), omega * gait.d_eta(n - 1, eta)
-
-    def rhs(t, s):
-        q, dq = joints(t)
-        x = np.concatenate([q, s[:3]])
-        xdot = np.concatenate([dq, s[3:]])
-        f_theta, f_x, f_y, beta = lin.partial_linearization(x, xdot)
-        ddq = -(omega**2) * gait.value(n - 1, omega * t)
-        return np.array([s[3], s[4], s[5], f_theta + beta @ ddq, f_x, f_y])
-
     period = gait.period
     t_eval = np.arange(periods * SAMPLES_PER_PERIOD + 1) * (period / SAMPLES_PER_PERIOD)
-    sol = solve_ivp(
-        rhs, (0.0, t_eval[-1]), np.zeros(6), method="DOP853", t_eval=t_eval, rtol=1e-10, atol=1e-12
-    )
+    if _use_compiled(model, compiled):
+        y = _compiled(model, free_gait_rhs, gait, np.zeros(1), t_eval, FREE_GAIT_TOLERANCES)
+        if y is None:
+            raise RuntimeError("free-gait simulation failed: the step size underflowed")
+        return FreeGait(t=t_eval, eta=omega * t_eval, theta_N=y[:, 0].copy(), p=y[:, 1:3].copy())
+
+    def rhs(t, s):
+        eta = omega * t
+        x = np.concatenate([gait.value(n - 1, eta), s[:3]])
+        xdot = np.concatenate([omega * gait.d_eta(n - 1, eta), s[3:]])
+        f_theta, f_x, f_y, beta = model.partial_linearization(x, xdot)
+        ddq = -(omega**2) * gait.value(n - 1, eta)
+        return np.array([s[3], s[4], s[5], f_theta + beta @ ddq, f_x, f_y])
+
+    rtol, atol = FREE_GAIT_TOLERANCES
+    sol = solve_ivp(rhs, (0.0, t_eval[-1]), np.zeros(6), method="DOP853", t_eval=t_eval, rtol=rtol, atol=atol)
     if not sol.success:
         raise RuntimeError(f"free-gait simulation failed: {sol.message}")
     return FreeGait(t=sol.t, eta=omega * sol.t, theta_N=sol.y[0], p=sol.y[1:3].T)
@@ -294,16 +440,23 @@ def triple_pole_filter(speed: float, look_ahead: float) -> ReferenceFilter:
 
 
 def manifold_gait_speed(
-    model: SnakeRobot, gait: Serpenoid, swing: HeadSwing, *, periods: int = 6, average_periods: int = 2
+    model: SnakeRobot,
+    gait: Serpenoid,
+    swing: HeadSwing,
+    *,
+    periods: int = 6,
+    average_periods: int = 2,
+    compiled: bool | None = None,
 ) -> tuple[float, float]:
     """Steady speed (m/s) and travel offset (rad) of the head-swing VHC's gait on its manifold.
 
     Straight path, robot on it: joints exactly on ``S(eta) + phi_0``, head exactly on ``H(eta)``
     (the LOS reference held at 0), so ``phi_0'' = (beta . omega^2 S + omega^2 H'' - f_theta) /
-    sum(beta)`` (58 with zero errors); states ``phi_0, p`` from rest, the controller's own model.
-    Speed is ``|Delta p| / Delta t`` over the last ``average_periods`` whole periods (the LOS loop
-    aligns the travel direction with the path); the offset is the head's mean angle minus the
-    travel direction (``-atan2(Delta p)``). Returns ``(0, 0)`` if the integration fails.
+    sum(beta)`` (58 with zero errors); states ``phi_0, p`` from rest, the controller's own model,
+    DOP853 at ``MANIFOLD_TOLERANCES``. Speed is ``|Delta p| / Delta t`` over the last
+    ``average_periods`` whole periods (the LOS loop aligns the travel direction with the path);
+    the offset is the head's mean angle minus the travel direction (``-atan2(Delta p)``).
+    Returns ``(0, 0)`` if the integration fails.
 
     Parameters
     ----------
@@ -317,6 +470,9 @@ def manifold_gait_speed(
         Gait periods integrated from rest.
     average_periods : int
         Last whole periods the speed is measured over.
+    compiled : bool, optional
+        As for :func:`simulate_free_gait` (:func:`manifold_gait_rhs` on the compiled DOP853, or
+        SciPy over the matrix-form model).
 
     Returns
     -------
@@ -326,9 +482,16 @@ def manifold_gait_speed(
         rad.
     """
     n = model.n_links
-    lin = FastModel(model) if supports(model) else model
     omega = gait.frequency
     packed = swing.packed()
+    T = gait.period
+    t_eval = np.array([(periods - average_periods) * T, periods * T])
+    if _use_compiled(model, compiled):
+        y = _compiled(model, manifold_gait_rhs, gait, packed, t_eval, MANIFOLD_TOLERANCES)
+        if y is None or not np.all(np.isfinite(y)):
+            return 0.0, 0.0
+        dp = y[1, 2:4] - y[0, 2:4]
+        return float(np.hypot(*dp) / (average_periods * T)), float(-math.atan2(dp[1], dp[0]))
 
     def rhs(t, s):
         eta = omega * t
@@ -336,15 +499,14 @@ def manifold_gait_speed(
         S = gait.value(n - 1, eta)
         x = np.concatenate([S + s[0], [h], s[2:4]])
         xdot = np.concatenate([omega * gait.d_eta(n - 1, eta) + s[1], [omega * dh], s[4:6]])
-        f_theta, f_x, f_y, beta = lin.partial_linearization(x, xdot)
+        f_theta, f_x, f_y, beta = model.partial_linearization(x, xdot)
         phi0_ddot = (omega**2 * (beta @ S + ddh) - f_theta) / beta.sum()
         return np.array([s[1], phi0_ddot, s[4], s[5], f_x, f_y])
 
-    T = gait.period
-    t_eval = np.array([(periods - average_periods) * T, periods * T])
+    rtol, atol = MANIFOLD_TOLERANCES
     with np.errstate(all="ignore"):
         sol = solve_ivp(
-            rhs, (0.0, periods * T), np.zeros(6), method="DOP853", t_eval=t_eval, rtol=1e-8, atol=1e-10
+            rhs, (0.0, periods * T), np.zeros(6), method="DOP853", t_eval=t_eval, rtol=rtol, atol=atol
         )
     if not sol.success or sol.y.shape[1] != 2 or not np.all(np.isfinite(sol.y)):
         return 0.0, 0.0
