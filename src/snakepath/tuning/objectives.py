@@ -47,7 +47,16 @@ import numpy as np
 
 from ..sim.result import CONVERGENCE_BAND_M
 
-__all__ = ["CONVERGED", "METRICS", "Constraint", "Metric", "TrialOutcome", "evaluate", "run_summary"]
+__all__ = [
+    "CONVERGED",
+    "METRICS",
+    "Constraint",
+    "Metric",
+    "TrialOutcome",
+    "evaluate",
+    "run_summary",
+    "summarize_run",
+]
 
 #: the implicit constraint of objectives that need a converged run
 CONVERGED = "converged"
@@ -211,6 +220,24 @@ def run_summary(result, scenario) -> dict:
     if not result.ok and result.message:
         summary["error"] = result.message
     return summary
+
+
+def summarize_run(scenario, result) -> dict:
+    """:func:`run_summary` with the argument order of ``simulate_many(summarize=...)``: a study's
+    workers reduce each run to its summary, so no run's arrays travel back to the study.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's scenario.
+    result : Result
+        The finished run.
+
+    Returns
+    -------
+    dict
+    """
+    return run_summary(result, scenario)
 
 
 @dataclass(frozen=True)

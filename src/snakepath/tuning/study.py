@@ -29,7 +29,7 @@ import math
 from dataclasses import dataclass, field
 
 from ..scenario import Scenario, ScenarioError
-from .objectives import METRICS, Constraint, TrialOutcome, evaluate, run_summary
+from .objectives import METRICS, Constraint, TrialOutcome, evaluate, run_summary, summarize_run
 from .space import SearchSpace
 
 __all__ = [
@@ -275,7 +275,7 @@ def _sqlite_pragmas(connection, record) -> None:
 @dataclass
 class _Pending:
     number: int  # in the storage
-    storage_id: int
+    storage_id: int | None
     memory_number: int
     params: dict
     keys: list = field(default_factory=list)
@@ -365,8 +365,7 @@ def optimize(
     import optuna
     from optuna.trial import TrialState, create_trial
 
-    from ..store import run_key
-    from ..sweep import default_workers, simulate_many
+    from ..sweep import default_workers
 
     if n_trials < 1:
         raise TuneError(f"--trials must be >= 1 (got {n_trials})")
@@ -405,15 +404,21 @@ def optimize(
     baseline = spec.space.values_of(spec.base) if not stored else None
     if baseline is not None:
         memory.enqueue_trial(baseline)
-    if batch is None:
-        batch = 2 * (default_workers() if workers is None else int(workers))
+    by_generation = batch is None and spec.sampler == "nsga2"
+    if batch is None:  # NSGA-II: a generation at a time; TPE: twice the workers (fresher posteriors)
+        batch = (
+            spec.population if by_generation else 2 * (default_workers() if workers is None else int(workers))
+        )
     if batch < 1:
         raise TuneError(f"--batch must be >= 1 (got {batch})")
     if warm_up and client is None and (count < n_trials or pending):
         _warm_up(spec)
 
+    next_number = len(stored)  # the storage numbers trials in creation order; one process per study
+    writer = _Writer()
+
     def ask() -> _Pending:
-        nonlocal baseline
+        nonlocal baseline, next_number
         trial = memory.ask(distributions)
         memory_tid = memory_storage.get_trial_id_from_study_id_trial_number(memory_id, trial.number)
         origin = "scenario" if baseline is not None else "sampler"
@@ -422,32 +427,64 @@ def optimize(
             state=TrialState.RUNNING, params=trial.params, distributions=distributions,
             system_attrs=memory_storage.get_trial_system_attrs(memory_tid), user_attrs={"origin": origin},
         )  # fmt: skip
-        pid = storage.create_new_trial(study_id, template_trial=template)
-        number = storage.get_trial_number_from_id(pid)
-        return _Pending(number, pid, trial.number, dict(trial.params))
+        p = _Pending(next_number, None, trial.number, dict(trial.params))
+        next_number += 1
+
+        def create(p=p, template=template):
+            p.storage_id = storage.create_new_trial(study_id, template_trial=template)
+            number = storage.get_trial_number_from_id(p.storage_id)
+            if number != p.number:
+                raise TuneError(
+                    f"--storage {url}: another process added trials to study {study_name!r} "
+                    f"(trial {p.number} was stored as {number}); run one process per study"
+                )
+
+        writer.put(create)
+        return p
 
     def finish(p: _Pending, outcome: TrialOutcome) -> None:
         p.done = True
         memory_tid = memory_storage.get_trial_id_from_study_id_trial_number(memory_id, p.memory_number)
-        attrs = {"metrics": outcome.metrics, "error": outcome.error, "run_keys": p.keys,
-                 "wall_time_s": p.seconds}  # fmt: skip
-        storage.set_trial_user_attr(p.storage_id, "result", _finite(attrs))
+        attrs = _finite({"metrics": outcome.metrics, "error": outcome.error, "run_keys": p.keys,
+                         "wall_time_s": p.seconds})  # fmt: skip
         for name, value in outcome.constraints.items():
             memory_storage.set_trial_system_attr(memory_tid, f"constraints:{name}", value)
-            storage.set_trial_system_attr(p.storage_id, f"constraints:{name}", value)
         if outcome.values is None:
             memory.tell(p.memory_number, state=TrialState.FAIL)
-            storage.set_trial_state_values(p.storage_id, TrialState.FAIL)
         else:
             memory.tell(p.memory_number, list(outcome.values))
-            storage.set_trial_state_values(p.storage_id, TrialState.COMPLETE, list(outcome.values))
+
+        def write(p=p, outcome=outcome, attrs=attrs):
+            storage.set_trial_user_attr(p.storage_id, "result", attrs)
+            for name, value in outcome.constraints.items():
+                storage.set_trial_system_attr(p.storage_id, f"constraints:{name}", value)
+            if outcome.values is None:
+                storage.set_trial_state_values(p.storage_id, TrialState.FAIL)
+            else:
+                storage.set_trial_state_values(p.storage_id, TrialState.COMPLETE, list(outcome.values))
+
+        writer.put(write)
         if on_trial is not None:
             on_trial(p.number, outcome, p.number in resumed)
 
+    try:
+        _loop(spec, n_trials, count, batch, by_generation, pending, ask, finish, memory, workers, client,
+              store)  # fmt: skip
+    finally:
+        writer.close()  # every storage write queued so far, even on Ctrl-C or an error
+    return study
+
+
+def _loop(spec, n_trials, count, batch, by_generation, pending, ask, finish, memory, workers, client, store):
+    """Ask trials in batches, run them through ``simulate_many`` and finish them as they end."""
+    from ..store import run_key
+    from ..sweep import SummarizedRun, simulate_many
+
     while True:
-        trials = pending[:batch]
+        size = min(batch, _generation_room(memory, spec.population)) if by_generation else batch
+        trials = pending[:size]
         del pending[: len(trials)]
-        while len(trials) < batch and count < n_trials:
+        while len(trials) < size and count < n_trials:
             trials.append(ask())
             count += 1
         if not trials:
@@ -476,7 +513,7 @@ def optimize(
         def finished(i, result, seconds, order=order, jobs=jobs, trials=trials):
             key = order[i]
             scenario, users = jobs[key]
-            summary = run_summary(result, scenario)
+            summary = result.summary if isinstance(result, SummarizedRun) else run_summary(result, scenario)
             if store is not None and not getattr(result, "retryable", False):
                 store.add(_record(key, scenario, result, summary, seconds))
             for k, j in users:
@@ -487,8 +524,69 @@ def optimize(
                     finish(p, spec.outcome(p.summaries))
 
         if order:
-            simulate_many([jobs[k][0] for k in order], workers=workers, client=client, on_result=finished)
-    return study
+            simulate_many([jobs[k][0] for k in order], workers=workers, client=client, on_result=finished,
+                          summarize=summarize_run)  # fmt: skip
+
+
+def _generation_room(memory, population: int) -> int:
+    """Trials NSGA-II still needs in its current generation: ``population`` minus the trials of
+    that generation that completed (a full generation: the next one's ``population``). Optuna's
+    NSGA-II puts every trial asked before a generation has ``population`` complete trials into
+    that generation, so asking more than this in one batch would only enlarge it."""
+    from optuna.samplers import NSGAIISampler
+    from optuna.trial import TrialState
+
+    key = NSGAIISampler._get_generation_key() if hasattr(NSGAIISampler, "_get_generation_key") else None
+    key = key or "NSGAIISampler:generation"
+    counts: dict[int, int] = {}
+    for t in memory.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)):
+        g = t.system_attrs.get(key)
+        if g is not None:
+            counts[g] = counts.get(g, 0) + 1
+    if not counts:
+        return population
+    done = counts[max(counts)]
+    return population - done if done < population else population
+
+
+class _Writer:
+    """The study storage's writes, in order, on one background thread: the tuning loop goes on
+    asking and running trials while SQLAlchemy commits (each write costs milliseconds of Python).
+    A trial is created in the storage before anything of it is finished there (one queue);
+    :meth:`close` waits for every queued write and re-raises the first error."""
+
+    def __init__(self):
+        import queue
+        import threading
+
+        self._queue = queue.SimpleQueue()
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name="snakepath-tune-storage", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while True:
+            write = self._queue.get()
+            if write is None:
+                return
+            if self._error is None:
+                try:
+                    write()
+                except BaseException as exc:  # noqa: BLE001 - re-raised in the loop's thread
+                    self._error = exc
+
+    def put(self, write) -> None:
+        """Queue ``write()``; raise the error of an earlier write, if any."""
+        if self._error is not None:
+            raise self._error
+        self._queue.put(write)
+
+    def close(self) -> None:
+        """Wait for every queued write; raise the first error of any."""
+        self._queue.put(None)
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
 
 
 def _record(key: str, scenario: Scenario, result, summary: dict, seconds: float) -> dict:
@@ -509,18 +607,32 @@ def _record(key: str, scenario: Scenario, result, summary: dict, seconds: float)
 
 
 def _warm_up(spec: TuneSpec) -> None:
-    """One short run in this process: forked workers then share its compiled engine."""
+    """Short runs in this process, so that forked workers inherit the compiled engine and every
+    kernel a trial needs instead of loading them each: the base scenario's values and the
+    middle of the space (a head-swing VHC with ``swing_scale != 1`` also integrates its gait on
+    the manifold), each summarised as a trial's run is."""
     from ..runner import simulate
 
-    values = spec.space.values_of(spec.base) or {}
-    try:
-        scenario = spec.trial_scenario(values)
-        data = scenario.to_dict()
-        dt = scenario.simulation.sample_dt
-        data["simulation"]["t_final"] = max(dt, min(1.0, scenario.simulation.t_final))
-        simulate(Scenario.from_dict(data))
-    except Exception:  # noqa: S110 - only a warm-up: the trials report their own errors
-        pass
+    middle = {}
+    for p in spec.space.params:
+        if p.kind == "categorical":
+            middle[p.field] = p.choices[0]
+        elif p.log:
+            middle[p.field] = math.sqrt(p.low * p.high)
+        else:
+            middle[p.field] = p.low + (p.high - p.low) / 2
+        if p.kind == "int":
+            middle[p.field] = int(round(middle[p.field]))
+    for values in (spec.space.values_of(spec.base) or {}, middle):
+        try:
+            scenario = spec.trial_scenario(values)
+            data = scenario.to_dict()
+            dt = scenario.simulation.sample_dt
+            data["simulation"]["t_final"] = max(dt, min(1.0, scenario.simulation.t_final))
+            short = Scenario.from_dict(data)
+            summarize_run(short, simulate(short))
+        except Exception:  # noqa: S112 - only a warm-up: the trials report their own errors
+            continue
 
 
 def _finite(value):
