@@ -319,6 +319,58 @@ def test_a_study_starts_from_the_scenario_and_records_every_trial(tmp_path):
     assert [t.number for t in study.get_trials()] == list(range(13))
 
 
+def test_nsga2_asks_one_generation_at_a_time_and_tops_up_failed_trials(tmp_path, monkeypatch):
+    """Default batches: a generation (population 6) at a time; when trials of a generation fail,
+    the next batch asks only the missing ones, so a generation grows by its failures only."""
+    import snakepath.tuning.study as study_module
+
+    spec = small_spec()
+    original = spec.outcome
+    failing = {2, 3}  # the outcome of the 3rd and 4th evaluated trials is a failure
+    seen = []
+
+    def outcome(self, summaries):
+        seen.append(1)
+        out = original(summaries)
+        return (
+            study_module.TrialOutcome(None, {}, out.metrics, "made to fail") if len(seen) in failing else out
+        )
+
+    monkeypatch.setattr(TuneSpec, "outcome", outcome)
+    batches = []
+    real = study_module._generation_room
+    monkeypatch.setattr(
+        study_module, "_generation_room", lambda m, p: batches.append(real(m, p)) or batches[-1]
+    )
+    url = f"sqlite:///{tmp_path / 'study.db'}"
+    study = optimize(spec, 18, storage=url, study_name="s", workers=1)
+    trials = study.get_trials()
+    assert [t.number for t in trials] == list(range(18))
+    assert sum(t.state.name == "FAIL" for t in trials) == 2
+    # trial 0 is the scenario's own settings (enqueued: no generation, as Optuna's NSGA-II has it);
+    # generation 0 lost two trials, so the second batch asks the three it still needs
+    assert batches[:3] == [6, 3, 6]
+    generations = [t.system_attrs.get("NSGAIISampler:generation") for t in trials]
+    assert generations[:15] == [None] + [0] * 8 + [1] * 6
+
+
+def test_storage_writes_keep_their_order_and_raise_their_errors():
+    from snakepath.tuning.study import _Writer
+
+    done = []
+    writer = _Writer()
+    for k in range(50):
+        writer.put(lambda k=k: done.append(k))
+    writer.close()
+    assert done == list(range(50))
+    failing = _Writer()
+    failing.put(lambda: 1 / 0)
+    failing.put(lambda: done.append("after"))  # not run: the storage stops at its first error
+    with pytest.raises(ZeroDivisionError):
+        failing.close()
+    assert done[-1] == 49
+
+
 def test_a_study_does_not_resume_with_other_settings(tmp_path):
     url = f"sqlite:///{tmp_path / 'study.db'}"
     optimize(small_spec(), 2, storage=url, study_name="s", workers=1)
@@ -349,8 +401,14 @@ def test_a_study_runs_its_trials_on_a_dask_cluster(tmp_path):
 def test_worst_case_friction_runs_every_scale_through_the_study(tmp_path):
     base = short(t_final=10.0)
     space = SearchSpace.from_dict(SMALL_SPACE, base)
-    spec = TuneSpec(base, "classic-los", ("worst_case_friction", "energy_per_m"), space, population=4,
-                    friction_scales=(0.8, 1.0, 1.25))  # fmt: skip  (0.5x leaves the envelope: a failed trial)
+    spec = TuneSpec(
+        base,
+        "classic-los",
+        ("worst_case_friction", "energy_per_m"),
+        space,
+        population=4,
+        friction_scales=(0.8, 1.0, 1.25),
+    )  # fmt: skip  (0.5x leaves the envelope: a failed trial)
     store = RunStore.in_folder(tmp_path)
     study = optimize(
         spec, 3, storage=f"sqlite:///{tmp_path / 's.db'}", study_name="s", workers=1, store=store

@@ -91,7 +91,7 @@ def add_subcommands(sub) -> None:
         "--dask-timeout", type=float, default=DEFAULT_DASK_TIMEOUT_S, metavar="S",
         help=f"give up connecting to --dask after S seconds (default: {DEFAULT_DASK_TIMEOUT_S:g})",
     )  # fmt: skip
-    p.add_argument("--batch", type=int, default=None, help="trials asked at a time (default: 2 x workers)")
+    p.add_argument("--batch", type=int, default=None, help="trials asked at a time (default: see docs)")
     p.add_argument("--sampler", choices=SAMPLERS, default="nsga2", help="Optuna sampler (default: nsga2)")
     p.add_argument("--population", type=int, default=50, help="NSGA-II population size (default: 50)")
     p.add_argument("--seed", type=int, default=0, help="sampler seed (default: 0)")

@@ -4,23 +4,29 @@ How a study is kept (so that a killed study resumes with the same command, losin
 trial and repeating none):
 
 * **The Optuna study in its RDB storage is the record of trials** (SQLite ``study.db`` by
-  default, any SQLAlchemy URL with ``storage=``). A trial is written there the moment it is
-  asked, as ``RUNNING`` with its parameters, and finished there (values, constraints, metrics,
-  state) the moment its last run finishes.
+  default, any SQLAlchemy URL with ``storage=``). A trial is written there when it is asked,
+  as ``RUNNING`` with its parameters, and finished there (values, constraints, metrics,
+  state) when its last run finishes.
 * The sampler works on an in-memory copy of that study, rebuilt from the storage at every
   start: asking and telling in memory costs microseconds, where Optuna's RDB storage re-reads
-  every running trial on each ``ask``. The storage gets three writes per trial.
+  every running trial on each ``ask``. The storage writes (a trial's creation, then its
+  result) go, in order, through one background thread, so the loop goes on running trials
+  while SQLAlchemy commits; :func:`optimize` returns once every write is done.
 * Every run is recorded in a :class:`~snakepath.store.RunStore` (``runs.jsonl``) as it
   finishes. At a restart the trials still ``RUNNING`` in the storage (asked by the killed
   process) are evaluated first, with their stored parameters; their runs that had finished
-  come from the run store, so none is computed twice.
+  come from the run store, so none is computed twice. A trial asked but not yet written when
+  the process died is simply not in the study: no trial number is skipped or used twice.
 * The trial budget is the study's total: ``n_trials = 300`` after a kill at trial 120 asks
   the 180 missing ones. The sampler's seed is ``seed`` plus the number of trials already in
   the study, so a resumed study does not replay the random draws of its first part.
 
-Trials are asked in batches (default: twice the workers) and each batch runs through
-:func:`~snakepath.sweep.simulate_many` on local processes or a Dask cluster; a trial is told
-as soon as its runs are done.
+Trials are asked in batches and each batch runs through :func:`~snakepath.sweep.simulate_many`
+on local processes or a Dask cluster, the workers reducing each run to its summary
+(:func:`~snakepath.tuning.objectives.summarize_run`); a trial is told as soon as its runs are
+done. NSGA-II asks one generation at a time (``population`` trials, topped up when some
+failed: Optuna's NSGA-II puts every trial asked before a generation is complete into that
+generation), TPE twice the workers at a time.
 """
 
 from __future__ import annotations
@@ -349,12 +355,14 @@ def optimize(
     store : snakepath.store.RunStore, optional
         Every run's summary, so that a resumed trial computes no finished run again.
     batch : int, optional
-        Trials asked at a time (default: twice the workers).
+        Trials asked at a time (default: NSGA-II one generation, see the module docstring; TPE
+        twice the workers).
     on_trial : callable, optional
-        ``on_trial(frozen_trial_number, outcome, resumed)`` after each trial is finished in
-        the storage (``resumed``: the trial was asked by an earlier process).
+        ``on_trial(frozen_trial_number, outcome, resumed)`` after each trial is finished (told
+        to the sampler, its storage writes queued; ``resumed``: the trial was asked by an
+        earlier process).
     warm_up : bool
-        Run a 1 s simulation in this process first, so that forked workers inherit the
+        Run 1 s simulations in this process first, so that forked workers inherit the
         compiled engine instead of loading it each.
 
     Returns
