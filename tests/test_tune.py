@@ -371,6 +371,20 @@ def test_storage_writes_keep_their_order_and_raise_their_errors():
     assert done[-1] == 49
 
 
+def test_a_second_writer_of_the_same_study_is_refused(tmp_path):
+    """One process per study: trials another process adds in between are detected (the storage
+    numbers trials in creation order), not silently renumbered."""
+    url = f"sqlite:///{tmp_path / 'study.db'}"
+
+    def intrude(number, outcome, resumed):
+        if number == 0:
+            other = optuna.load_study(study_name="s", storage=url)
+            other.add_trial(optuna.trial.create_trial(state=optuna.trial.TrialState.FAIL))
+
+    with pytest.raises(TuneError, match="another process added trials to study 's'"):
+        optimize(small_spec(), 6, storage=url, study_name="s", workers=1, batch=2, on_trial=intrude)
+
+
 def test_a_study_does_not_resume_with_other_settings(tmp_path):
     url = f"sqlite:///{tmp_path / 'study.db'}"
     optimize(small_spec(), 2, storage=url, study_name="s", workers=1)
