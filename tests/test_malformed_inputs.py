@@ -297,8 +297,10 @@ def test_command_line_misuse(tmp_path, capsys):
         (["sweep", "--set", "robot.mass=1", "--workers", "0", "--out", tmp_path / "s"], "--workers"),
         (["sweep", "--set", "robot.mass=1", "--out", a_file], "not a folder"),
         (["sweep", "--set", "robot.mass=1", "--out", ""], "--out"),
-        (["sweep", "--set", "robot.mass=1", "--dask", "tcp://x", "--dask-timeout", "0", "--out", dask_out],
-         "--dask-timeout"),  # fmt: skip
+        (
+            ["sweep", "--set", "robot.mass=1", "--dask", "tcp://x", "--dask-timeout", "0", "--out", dask_out],
+            "--dask-timeout",
+        ),  # fmt: skip
         (["compare", "--workers", "0", "--out", tmp_path / "c"], "--workers"),
         (["compare", "--offsets", "nan", "--out", tmp_path / "c"], "--offsets"),
         (["compare", "--out", blocked], "--force"),

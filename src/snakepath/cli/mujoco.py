@@ -123,7 +123,11 @@ def cmd_export_mjcf(args) -> int:
     if limit is None and args.scenario is not None:
         limit = _scenario_from(args.scenario).actuators.joint_limit
     xml = export_mjcf(
-        robot, gravity=args.gravity, contact=args.contact, timestep=args.timestep, joint_limit=limit,
+        robot,
+        gravity=args.gravity,
+        contact=args.contact,
+        timestep=args.timestep,
+        joint_limit=limit,
         **friction,
     )
     try:  # check that it loads when MuJoCo is there; the export itself does not need it

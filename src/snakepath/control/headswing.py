@@ -52,6 +52,7 @@ from scipy.optimize import minimize_scalar
 from .._jit import kernel
 from ..model import SnakeRobot
 from ..model.kernels import _BETA, _pl, make_work, pack_robot, supports
+from ..ode import N_STATS, make_integrator
 from . import kernels as K
 from .gait import Serpenoid
 from .guidance import ReferenceFilter
@@ -178,7 +179,7 @@ def free_gait_rhs(t, s, pp, gait, unused, X, W, D, out):
 
     Joints prescribed on ``S(omega t)`` (43); ``theta_N'' = f_theta + beta . q''`` with ``q'' =
     -omega^2 S`` and ``p'' = (f_x, f_y)`` (28)-(30), by the O(N) partial linearization of
-    :mod:`snakepath.model.kernels`. Signature of :func:`snakepath.fast.integrator.make_integrator`.
+    :mod:`snakepath.model.kernels`. Signature of :func:`snakepath.ode.make_integrator`.
 
     Parameters
     ----------
@@ -231,7 +232,7 @@ def manifold_gait_rhs(t, s, pp, gait, C, X, W, D, out):
 
     Joints on ``S(eta) + phi_0``, head on ``H(eta)``, ``phi_0'' = (beta . omega^2 S + omega^2
     H'' - f_theta) / sum(beta)`` ((58) with zero errors), ``p'' = (f_x, f_y)`` (29)-(30).
-    Signature of :func:`snakepath.fast.integrator.make_integrator`.
+    Signature of :func:`snakepath.ode.make_integrator`.
 
     Parameters
     ----------
@@ -283,7 +284,6 @@ def manifold_gait_rhs(t, s, pp, gait, C, X, W, D, out):
 def _compiled(model: SnakeRobot, rhs, gait: Serpenoid, C, t_eval, tolerances):
     """DOP853 of ``rhs`` from rest to ``t_eval[-1]`` on the compiled integrator (SciPy's steps to
     round-off): the samples at ``t_eval`` (shape (T, 6)), or None when it fails."""
-    from ..fast.integrator import N_STATS, make_integrator  # call time: fast sits above control
 
     n = model.n_links
     step = make_integrator(rhs)

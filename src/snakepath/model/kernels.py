@@ -47,6 +47,7 @@ _ROW, _TV, _AV, _V, _MV = 14, 15, 16, 17, 18  # row N-1 of M_a; scratch of the M
 _H, _BETA, _VAR, _TAU, _Q = 19, 20, 21, 22, 23  # h (N+2); beta, vartheta, tau (N-1); Q (N)
 _R0 = 24  # first row free for callers (the closed loop uses 24..31)
 
+
 # ---------------------------------------------------------------------------------------
 # Packing
 # ---------------------------------------------------------------------------------------
@@ -565,6 +566,7 @@ def linearizing_torque_kernel(x, xdot, vartheta, p, W, tau):
     _lt_after(W, n, p)
     for i in range(n - 1):
         tau[i] = W[_TAU, i]
+
 
 # ---------------------------------------------------------------------------------------
 # Python facade
