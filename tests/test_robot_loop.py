@@ -211,3 +211,16 @@ def test_a_change_of_ground_mid_run():
 
     with pytest.raises(ScenarioError, match="times must increase"):
         Scenario.from_dict(data)
+
+
+@pytest.mark.parametrize("engine", ["fast", "reference"])
+def test_a_tick_that_leaves_the_envelope_stops_the_run_at_once(engine):
+    """vhc at 1 Hz: the held torque of one tick spins the joints up; the plant's guard (twice the
+    envelope) stops the integration inside that tick instead of letting it crawl in ever
+    smaller steps, and the run ends left_envelope with the samples computed so far."""
+    d = Scenario.paper().to_dict()
+    d["control"] = {"rate_hz": 1.0}
+    d["simulation"]["t_final"] = 30.0
+    r = simulate(Scenario.from_dict(d), engine=engine)
+    assert r.status == "left_envelope", r.message
+    assert 0 < len(r.t) and r.t[-1] < 10.0

@@ -197,10 +197,14 @@ class _Sensors:
         return Measurement(t, q=q, theta_N=float(theta), p=p, p_time=float(p_time))
 
 
+#: the sampled loop's plant integration stops at this multiple of the envelope's bounds
+GUARD_FACTOR = 2.0
+
+
 class _SnakePlant:
     """The snakepath robot between ticks: compiled DOP853 under the held torques."""
 
-    def __init__(self, plant, actuators: Actuators, rtol, atol):
+    def __init__(self, plant, actuators: Actuators, rtol, atol, guard=(math.inf, math.inf)):
         from .. import fast
         from ..fast.held import TAU0, held_torque_rhs
         from ..ode.dop853 import N_STATS
@@ -215,6 +219,7 @@ class _SnakePlant:
             actuators.joint_limit,
             actuators.limit_stiffness,
             actuators.limit_damping,
+            *guard,
         ]
         self.empty = np.zeros(1)
         self.work = fast.make_work(self.n)
@@ -365,7 +370,10 @@ class _Loop:
         self.n_ticks = int(math.ceil(t_final / self.period - 1e-9))
         self.is_robot = hasattr(plant, "n_links") and hasattr(plant, "friction")
         if self.is_robot:
-            self.body = _SnakePlant(plant, actuators, rtol, atol)
+            lim = self.envelope.limits(plant)
+            #: the plant integration stops at twice the envelope (fast/held.py's guard)
+            self.guard = (GUARD_FACTOR * lim.joint, GUARD_FACTOR * lim.angular_rate)
+            self.body = _SnakePlant(plant, actuators, rtol, atol, self.guard)
             self.body.set_state(self.x0, self.xdot0)
             self.samples = np.empty((len(self.t_eval), self.body.y.shape[0]))
         else:
@@ -408,6 +416,17 @@ class _Loop:
             self.checked = k_out
         return None
 
+    def _plant_failure(self, code, t1):
+        """``(status, message)`` of the plant integration's failure ``code`` in the tick ending at ``t1``."""
+        from ..fast.loop import TOO_LARGE
+
+        if code == TOO_LARGE:
+            return Status.LEFT_ENVELOPE, (
+                f"joint angles or angular rates passed twice the envelope's bounds "
+                f"({self.guard[0]:.6g} rad, {self.guard[1]:.6g} rad/s) in the tick ending at t = {t1:.6g} s"
+            )
+        return Status.DIVERGED, f"state is not finite near t = {t1:.6g} s"
+
     def _close(self):
         if self.bar is not None:
             self.bar.close()
@@ -437,7 +456,10 @@ class _Loop:
                     code, k_out = body.advance(tau, t0, t1, self.t_eval, self.samples)
                     x, xdot = body.state()
                     if code != 0:
-                        status, message = Status.DIVERGED, f"state is not finite near t = {t1:.6g} s"
+                        status, message = self._plant_failure(code, t1)
+                        stop = self._check(k_out, t1, True)
+                        if stop is not None:
+                            k_out, status, message = stop
                         break
                 else:
                     self.plant.step(tau, self.steps_per_tick)
@@ -499,8 +521,7 @@ class _Loop:
                     status = Status.CONTROLLER_ERROR
                     message = f"{STATUS_MESSAGES[code].format(value)} at the tick t = {k * period:.6g} s"
                 elif code:
-                    t1 = min((k + 1) * period, self.t_final)
-                    status, message = Status.DIVERGED, f"state is not finite near t = {t1:.6g} s"
+                    status, message = self._plant_failure(code, min((k + 1) * period, self.t_final))
                 stop = self._check(k_out, float(body.stats[0]), bool(code) or k1 == self.n_ticks)
                 if stop is not None:
                     k_out, status, message = stop
