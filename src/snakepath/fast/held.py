@@ -4,19 +4,13 @@
 ``y = [x (N+2), xdot (N+2), tau_act (N-1, only with an actuator lag)]`` and ``p2`` the
 actuator block::
 
-    p2 = [lag_time (0: none), joint_limit, limit_stiffness, limit_damping, guard_angle, guard_rate,
-          tau_cmd_1 .. tau_cmd_{N-1}]
+    p2 = [lag_time (0: none), joint_limit, limit_stiffness, limit_damping, tau_cmd_1 .. tau_cmd_{N-1}]
 
 Actuators: the applied torque follows the held command through a first-order lag,
 ``tau_act' = (tau_cmd - tau_act) / lag_time`` (``lag_time = 0``: applied at once). Joint
 limits are physics, not clipping: past ``|q_i| > joint_limit`` a stiff one-sided
 spring-damper acts on the joint, ``tau_lim = -k (q_i - q_max) - c q_i'`` (damping only while
 moving further out), added to the actuator torque; ``joint_limit = inf`` leaves it out.
-
-The guard stops the integration (status ``TOO_LARGE``) as soon as a joint angle passes
-``guard_angle`` or a joint or head angular rate passes ``guard_rate`` (the sampled loop sets
-twice the physical envelope's bounds): a tick of a run that has left the envelope cannot hold
-the integrator in ever smaller steps before the envelope check between ticks sees it.
 """
 
 from __future__ import annotations
@@ -27,9 +21,16 @@ import numpy as np
 
 from .._jit import kernel
 from ..model.kernels import _TAU, _fd
-from .loop import NOT_FINITE, OK, TOO_LARGE
+from .loop import NOT_FINITE, OK
 
-LAG, LIMIT, STIFFNESS, DAMPING, GUARD_ANGLE, GUARD_RATE, TAU0 = 0, 1, 2, 3, 4, 5, 6
+LAG, LIMIT, STIFFNESS, DAMPING, TAU0 = 0, 1, 2, 3, 4
+
+#: accepted integrator steps one tick may take; a normal tick takes one or two. Past it the
+#: state is running away under the held torques (one tick at a very low rate can spin the
+#: joints up) and the sampled loop stops with :data:`TICK_STEPS_EXCEEDED` instead of crawling
+#: in ever smaller steps before the envelope check between ticks sees it.
+TICK_STEPS = 100_000
+TICK_STEPS_EXCEEDED = 7
 
 
 @kernel
@@ -75,10 +76,9 @@ def held_torque_rhs(t, y, pp, p2, p3, p4, W, D, out):
         (rad/s, m/s), then the applied torques ``tau_act`` (N m) when ``p2[LAG] > 0``.
     pp : ndarray
         Packed plant parameters (:func:`~snakepath.model.kernels.pack_robot`).
-    p2 : ndarray, shape (6 + N-1,)
+    p2 : ndarray, shape (4 + N-1,)
         Actuator block ``[lag_time (s), joint_limit (rad), limit_stiffness (N m / rad),
-        limit_damping (N m s / rad), guard_angle (rad), guard_rate (rad/s), tau_cmd_1 ..
-        tau_cmd_{N-1} (N m)]``; its length sets N.
+        limit_damping (N m s / rad), tau_cmd_1 .. tau_cmd_{N-1} (N m)]``; its length sets N.
     p3, p4 : ndarray
         Unused (the integrator's other parameter slots).
     W : ndarray, shape (N_WORK, N+2)
@@ -91,8 +91,7 @@ def held_torque_rhs(t, y, pp, p2, p3, p4, W, D, out):
     Returns
     -------
     int
-        ``OK`` (0), ``NOT_FINITE`` when an entry of ``y`` is not finite, ``TOO_LARGE`` past
-        the guard.
+        ``OK`` (0), or ``NOT_FINITE`` when an entry of ``y`` is not finite.
     """
     lag = p2[LAG]
     n_j = p2.shape[0] - TAU0
@@ -102,12 +101,6 @@ def held_torque_rhs(t, y, pp, p2, p3, p4, W, D, out):
         if not abs(y[i]) < math.inf:
             out[:] = np.nan
             return NOT_FINITE
-    for i in range(n_j):
-        if abs(y[i]) > p2[GUARD_ANGLE]:
-            return TOO_LARGE
-    for i in range(n):
-        if abs(y[nq + i]) > p2[GUARD_RATE]:
-            return TOO_LARGE
     for i in range(n_j):
         applied = y[2 * nq + i] if lag > 0.0 else p2[TAU0 + i]
         if p2[LIMIT] < math.inf:

@@ -39,7 +39,7 @@ from ..control.sampled import HEAD, JOINTS, POSITION, alpha_beta_update, predict
 from ..model.kernels import _TAU, _fd
 from ..ode.dop853 import make_integrator
 from ..paths.kernels import path_project
-from .held import TAU0, held_torque_rhs
+from .held import TAU0, TICK_STEPS, TICK_STEPS_EXCEEDED, held_torque_rhs
 from .loop import OK, closed_loop_rhs
 
 __all__ = [
@@ -369,7 +369,9 @@ def run_ticks(k0, k1, period, t_final, pp, pc, C, P, W, D, lim, p2, Wp, Dp, y, f
         stats[0] = t0  # restart: the torque jumped
         stats[2] = 0.0
         code, _ = _held_step(pp, p2, empty, empty, Wp, Dp, y, f, stats, t1, t_eval, samples, rtol, atol,
-                             np.inf, 1000000000)  # fmt: skip
+                             np.inf, TICK_STEPS)  # fmt: skip
+        if code == 0 and stats[0] < t1:
+            code = TICK_STEPS_EXCEEDED
         if code != 0:
             return code, k, IN_PLANT
     return OK, k1, IN_LAW

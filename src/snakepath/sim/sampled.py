@@ -26,6 +26,8 @@ import numpy as np
 
 from ..control.base import ControllerError
 from ..control.sampled import AlphaBeta, Measurement, SampledController
+from ..fast.held import TICK_STEPS, TICK_STEPS_EXCEEDED
+from ..ode.dop853 import T_REACHED
 from .result import Result, Status
 
 __all__ = ["Actuators", "SensorModel", "run_sampled"]
@@ -197,14 +199,10 @@ class _Sensors:
         return Measurement(t, q=q, theta_N=float(theta), p=p, p_time=float(p_time))
 
 
-#: the sampled loop's plant integration stops at this multiple of the envelope's bounds
-GUARD_FACTOR = 2.0
-
-
 class _SnakePlant:
     """The snakepath robot between ticks: compiled DOP853 under the held torques."""
 
-    def __init__(self, plant, actuators: Actuators, rtol, atol, guard=(math.inf, math.inf)):
+    def __init__(self, plant, actuators: Actuators, rtol, atol):
         from .. import fast
         from ..fast.held import TAU0, held_torque_rhs
         from ..ode.dop853 import N_STATS
@@ -219,7 +217,6 @@ class _SnakePlant:
             actuators.joint_limit,
             actuators.limit_stiffness,
             actuators.limit_damping,
-            *guard,
         ]
         self.empty = np.zeros(1)
         self.work = fast.make_work(self.n)
@@ -255,8 +252,10 @@ class _SnakePlant:
             self.rtol,
             self.atol,
             math.inf,
-            10**9,
+            TICK_STEPS,
         )
+        if code == 0 and self.stats[T_REACHED] < t1:
+            code = TICK_STEPS_EXCEEDED
         return code, k
 
     def state(self):
@@ -370,10 +369,7 @@ class _Loop:
         self.n_ticks = int(math.ceil(t_final / self.period - 1e-9))
         self.is_robot = hasattr(plant, "n_links") and hasattr(plant, "friction")
         if self.is_robot:
-            lim = self.envelope.limits(plant)
-            #: the plant integration stops at twice the envelope (fast/held.py's guard)
-            self.guard = (GUARD_FACTOR * lim.joint, GUARD_FACTOR * lim.angular_rate)
-            self.body = _SnakePlant(plant, actuators, rtol, atol, self.guard)
+            self.body = _SnakePlant(plant, actuators, rtol, atol)
             self.body.set_state(self.x0, self.xdot0)
             self.samples = np.empty((len(self.t_eval), self.body.y.shape[0]))
         else:
@@ -418,12 +414,10 @@ class _Loop:
 
     def _plant_failure(self, code, t1):
         """``(status, message)`` of the plant integration's failure ``code`` in the tick ending at ``t1``."""
-        from ..fast.loop import TOO_LARGE
-
-        if code == TOO_LARGE:
-            return Status.LEFT_ENVELOPE, (
-                f"joint angles or angular rates passed twice the envelope's bounds "
-                f"({self.guard[0]:.6g} rad, {self.guard[1]:.6g} rad/s) in the tick ending at t = {t1:.6g} s"
+        if code == TICK_STEPS_EXCEEDED:
+            return Status.NUMERICAL_ERROR, (
+                f"the plant took more than {TICK_STEPS} integrator steps in the tick ending at "
+                f"t = {t1:.6g} s: its state is running away under the held torques"
             )
         return Status.DIVERGED, f"state is not finite near t = {t1:.6g} s"
 
