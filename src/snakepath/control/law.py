@@ -148,6 +148,13 @@ class KernelController(Controller):
         C.setflags(write=False)
         return C
 
+    @functools.cached_property
+    def _kernel_C(self) -> np.ndarray:
+        """A writable copy of :attr:`packed` for the kernels called from Python: Numba types a
+        read-only array apart, so passing :attr:`packed` itself would compile every kernel a
+        second time beside the compiled loop's (which gets a writable copy)."""
+        return np.array(self.packed)
+
     def replace(self, **changes):
         """A copy with ``changes``; every design step (e.g. a head swing, a designed filter) is
         re-derived from the new parameters.
@@ -192,8 +199,8 @@ class KernelController(Controller):
         D = np.zeros(K.N_DIAG)
         out = np.zeros(len(z))
         proj = tuple(float(v) for v in proj)
-        status = K.control_law(float(t), s, nq, self.packed, proj, float(pl[0]), float(pl[1]), float(pl[2]),
-                               W, D, out, 0)  # fmt: skip
+        status = K.control_law(float(t), s, nq, self._kernel_C, proj, float(pl[0]), float(pl[1]),
+                               float(pl[2]), W, D, out, 0)  # fmt: skip
         return status, W, D, out
 
     def initial_state(self, x0, xdot0):
@@ -216,7 +223,7 @@ class KernelController(Controller):
         x0 = np.asarray(x0, dtype=float)
         xdot0 = np.asarray(xdot0, dtype=float)
         n = self.model.n_links
-        C = self.packed
+        C = self._kernel_C
         z = np.zeros(len(self.state_names))
         proj = self.guidance.path.project(x0[n : n + 2])  # global: the start picks the branch
         if C[K.TRACKED]:
@@ -250,7 +257,7 @@ class KernelController(Controller):
         Projection
         """
         n = self.model.n_links
-        i = K.hint_index(self.packed)
+        i = K.hint_index(self._kernel_C)
         return self.guidance.path.project(
             np.asarray(x, dtype=float)[n : n + 2], None if i < 0 else float(z[i])
         )

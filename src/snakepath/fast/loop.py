@@ -109,10 +109,8 @@ def closed_loop_rhs(t, s, pp, pc, C, P, W, D, out):
         return st
     hint = K.hint_index(C)
     z0 = 2 * nq
-    if hint >= 0:
-        proj = path_project(P, s[n], s[n + 1], s[z0 + hint], True)
-    else:
-        proj = path_project(P, s[n], s[n + 1], 0.0, False)
+    tracked = hint >= 0  # a run-time flag: one compiled projection for both cases
+    proj = path_project(P, s[n], s[n + 1], s[z0 + hint] if tracked else 0.0, tracked)
     f_theta, f_x, f_y = _pl(s, 0, s, nq, n, pc, W)
     st = K.control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, z0)
     if st != OK:
