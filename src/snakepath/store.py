@@ -28,7 +28,7 @@ import os
 from collections.abc import Iterator
 from pathlib import Path as FilePath
 
-__all__ = ["STORE_FILE", "RunStore", "run_key"]
+__all__ = ["STORE_FILE", "RunStore", "json_safe", "run_key"]
 
 #: the store's file name inside a study's output folder
 STORE_FILE = "runs.jsonl"
@@ -161,7 +161,7 @@ class RunStore:
         """
         if not isinstance(record.get("key"), str):
             raise ValueError("a store record needs a string 'key'")
-        line = json.dumps(_finite(record), allow_nan=False, separators=(",", ":")) + "\n"
+        line = json.dumps(json_safe(record), allow_nan=False, separators=(",", ":")) + "\n"
         self.path.parent.mkdir(parents=True, exist_ok=True)
         fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
         try:
@@ -177,14 +177,25 @@ class RunStore:
         self._lines += 1
 
 
-def _finite(value):
-    """``value`` with every NaN or infinity replaced by None (JSON has neither)."""
+def json_safe(value):
+    """``value`` with every NaN or infinity replaced by None (JSON has neither), recursively
+    through dicts (keys made strings), lists and tuples.
+
+    Parameters
+    ----------
+    value : object
+        A float, dict, list, tuple or anything else (returned as it is).
+
+    Returns
+    -------
+    object
+    """
     if isinstance(value, float):
         return value if math.isfinite(value) else None
     if isinstance(value, dict):
-        return {str(k): _finite(v) for k, v in value.items()}
+        return {str(k): json_safe(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
-        return [_finite(v) for v in value]
+        return [json_safe(v) for v in value]
     return value
 
 

@@ -35,6 +35,7 @@ import math
 from dataclasses import dataclass, field
 
 from ..scenario import Scenario, ScenarioError
+from ..store import json_safe
 from .objectives import METRICS, Constraint, TrialOutcome, evaluate, run_summary, summarize_run
 from .space import SearchSpace
 
@@ -453,7 +454,7 @@ def optimize(
     def finish(p: _Pending, outcome: TrialOutcome) -> None:
         p.done = True
         memory_tid = memory_storage.get_trial_id_from_study_id_trial_number(memory_id, p.memory_number)
-        attrs = _finite({"metrics": outcome.metrics, "error": outcome.error, "run_keys": p.keys,
+        attrs = json_safe({"metrics": outcome.metrics, "error": outcome.error, "run_keys": p.keys,
                          "wall_time_s": p.seconds})  # fmt: skip
         for name, value in outcome.constraints.items():
             memory_storage.set_trial_system_attr(memory_tid, f"constraints:{name}", value)
@@ -641,13 +642,3 @@ def _warm_up(spec: TuneSpec) -> None:
             summarize_run(short, simulate(short))
         except Exception:  # noqa: S112 - only a warm-up: the trials report their own errors
             continue
-
-
-def _finite(value):
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {str(k): _finite(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_finite(v) for v in value]
-    return value
