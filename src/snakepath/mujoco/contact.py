@@ -31,7 +31,6 @@ eq. (6) and the angles into ``[q_1 .. q_{N-1}, theta_N]``.
 
 from __future__ import annotations
 
-import contextlib
 import math
 
 import numpy as np
@@ -39,7 +38,7 @@ import numpy as np
 from ..model.friction import CoulombFriction, FrictionModel, FrictionSum, NoFriction
 from . import mapping
 from .export import DEFAULT_MU_N, DEFAULT_MU_T, export_mjcf, planar_indices
-from .friction import passive_friction
+from .friction import FrictionScope
 
 __all__ = ["MujocoContactPlant", "split_coulomb"]
 
@@ -78,7 +77,7 @@ def split_coulomb(friction: FrictionModel) -> tuple[CoulombFriction | None, Fric
     return coulomb, rest
 
 
-class MujocoContactPlant:
+class MujocoContactPlant(FrictionScope):
     """``robot`` on MuJoCo's contact friction, stepped in the paper's coordinates.
 
     Parameters
@@ -159,22 +158,9 @@ class MujocoContactPlant:
             mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, f"skid{i}"): i - 1
             for i in range(1, robot.n_links + 1)
         }
-        self._applied_robot = None if isinstance(rest, NoFriction) else robot.replace(friction=rest)
-        self._stack = contextlib.ExitStack()
-        self._depth = 0
+        # the viscous part as MuJoCo's passive callback, while inside ``with plant:``
+        self._init_scope(None if isinstance(rest, NoFriction) else robot.replace(friction=rest))
         self._z_rest = self._resting_height()
-
-    # -- viscous-part context -------------------------------------------------------------
-    def __enter__(self) -> MujocoContactPlant:
-        if self._depth == 0 and self._applied_robot is not None:
-            self._stack.enter_context(passive_friction(self.model, self._applied_robot))
-        self._depth += 1
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self._depth -= 1
-        if self._depth == 0:
-            self._stack.close()
 
     def _resting_height(self) -> float:
         """``base_z`` of the straight chain resting (sunk into the soft contact by its weight)."""
@@ -188,11 +174,6 @@ class MujocoContactPlant:
         return z
 
     # -- state ------------------------------------------------------------------------------
-    @property
-    def time(self) -> float:
-        """MuJoCo's clock, s."""
-        return float(self.data.time)
-
     def set_state(self, x, xdot, t: float = 0.0) -> None:
         """Place the chain at ``(x, xdot)`` resting on the plane and run ``mj_forward``.
 

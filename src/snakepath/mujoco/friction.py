@@ -23,7 +23,7 @@ import numpy as np
 
 from .mapping import link_body_ids
 
-__all__ = ["LinkFriction", "passive_friction"]
+__all__ = ["FrictionScope", "LinkFriction", "passive_friction"]
 
 
 class LinkFriction:
@@ -154,3 +154,33 @@ def passive_friction(model, robot):
             if not _registry:
                 mujoco.set_mjcb_passive(_previous[0] if _previous else None)
                 _previous.clear()
+
+
+class FrictionScope:
+    """Base of the MuJoCo plants: ``with plant:`` keeps :func:`passive_friction` of
+    ``(self.model, friction robot)`` installed; nested ``with`` blocks share one installation.
+
+    A subclass sets ``self.model`` and ``self.data`` and calls :meth:`_init_scope` with the
+    robot whose friction law MuJoCo's passive callback applies (None: no callback).
+    """
+
+    def _init_scope(self, friction_robot) -> None:
+        self._friction_robot = friction_robot
+        self._stack = contextlib.ExitStack()
+        self._depth = 0
+
+    def __enter__(self):
+        if self._depth == 0 and self._friction_robot is not None:
+            self._stack.enter_context(passive_friction(self.model, self._friction_robot))
+        self._depth += 1
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._depth -= 1
+        if self._depth == 0:
+            self._stack.close()
+
+    @property
+    def time(self) -> float:
+        """MuJoCo's clock, s."""
+        return float(self.data.time)

@@ -7,20 +7,18 @@ with the same torque sequence compares the two integrations of eq. (11) and noth
 
 from __future__ import annotations
 
-import contextlib
-
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..model.dynamics import forward_dynamics
 from . import mapping
 from .export import export_mjcf
-from .friction import passive_friction
+from .friction import FrictionScope
 
 __all__ = ["MujocoPlant", "ReferencePlant"]
 
 
-class MujocoPlant:
+class MujocoPlant(FrictionScope):
     """The exported MJCF of ``robot`` stepped by MuJoCo, friction applied at every stage.
 
     Parameters
@@ -48,26 +46,9 @@ class MujocoPlant:
         self.model = mujoco.MjModel.from_xml_string(xml)
         self.data = mujoco.MjData(self.model)
         self.body_ids = mapping.link_body_ids(self.model)
-        self._stack = contextlib.ExitStack()
-        self._depth = 0
-
-    # -- friction context ---------------------------------------------------------------
-    def __enter__(self) -> MujocoPlant:
-        if self._depth == 0:
-            self._stack.enter_context(passive_friction(self.model, self.robot))
-        self._depth += 1
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self._depth -= 1
-        if self._depth == 0:
-            self._stack.close()
+        self._init_scope(robot)
 
     # -- state ----------------------------------------------------------------------------
-    @property
-    def time(self) -> float:
-        return float(self.data.time)
-
     def set_state(self, x, xdot, t: float = 0.0) -> None:
         """Set MuJoCo's ``qpos, qvel`` from the paper's ``(x, xdot)`` and run ``mj_forward``.
 
