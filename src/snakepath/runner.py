@@ -41,6 +41,16 @@ def simulate(
     x0, xdot0 = scenario.initial_state()
     sim = scenario.simulation
     options = sim.solver_options()  # envelope thresholds and the memory limit included
+    meta = {"scenario": scenario.to_dict()}
+    if scenario.ground_note():  # the default Coulomb smoothing, stated with the run
+        meta["ground"] = scenario.ground_note()
+    if sim.method == "moreau":  # exact stick-slip: the nonsmooth time-stepper
+        from .sim.stickslip import simulate_moreau
+
+        return simulate_moreau(
+            plant, controller, x0, xdot0, sim.t_final, options, time_step=sim.time_step, progress=progress,
+            metadata=meta,
+        )  # fmt: skip
     try:
         choose_engine(plant, controller, options, engine)
     except ValueError as exc:
@@ -58,8 +68,7 @@ def simulate(
         return run_sampled(
             plant, controller, x0, xdot0, sim.t_final, scenario.control.rate_hz, sensors=sensors,
             actuators=scenario.actuators.build(), sample_dt=sim.sample_dt, rtol=sim.rtol, atol=sim.atol,
-            envelope=options.envelope, progress=progress, metadata={"scenario": scenario.to_dict()},
-            engine=engine,
+            envelope=options.envelope, progress=progress, metadata=meta, engine=engine,
         )  # fmt: skip
     terrain = scenario.build_terrain()
     if terrain and engine == "reference":
@@ -68,7 +77,7 @@ def simulate(
         )
     return run_closed_loop(
         plant, controller, x0, xdot0, sim.t_final, options, engine=engine, progress=progress,
-        metadata={"scenario": scenario.to_dict()}, terrain=terrain,
+        metadata=meta, terrain=terrain,
     )  # fmt: skip
 
 

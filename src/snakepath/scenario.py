@@ -36,6 +36,7 @@ from .control import (
 from .control.integral_los import IntegralLOSGuidance
 from .control.speed import SpeedRegulator
 from .model import CoulombFriction, FrictionModel, NoFriction, SnakeRobot, ViscousFriction
+from .model.regularization import default_smoothing
 from .paths import Circle, CubicSplinePath, Path, Polyline, StraightLine
 from .sim import Envelope, SolverOptions
 from .sim.budget import DEFAULT_MAX_MEMORY_GB, BudgetError, check_budget
@@ -99,9 +100,13 @@ class ViscousSpec(_Section):
 
 
 class CoulombSpec(_Section):
+    """Eq. (15). ``smoothing`` left out: the gait-derived speed of
+    :func:`snakepath.model.regularization.default_smoothing`; 0, the exact sign, needs
+    ``simulation.method = "moreau"`` (docs/model.md)."""
+
     mu_t: Plausible(0.0, 10.0)
     mu_n: Plausible(0.0, 10.0)
-    smoothing: Plausible(0.0, 10.0, "m/s") = 0.0
+    smoothing: Plausible(0.0, 10.0, "m/s") | None = None
     g: Plausible(0.1, 100.0, "m/s^2") = 9.81
 
 
@@ -112,8 +117,14 @@ class FrictionSpec(_Section):
     viscous: ViscousSpec | None = None
     coulomb: CoulombSpec | None = None
 
-    def build(self) -> FrictionModel:
+    def build(self, smoothing: float | None = None) -> FrictionModel:
         """The friction law: the laws present summed, :class:`NoFriction` when none is.
+
+        Parameters
+        ----------
+        smoothing : float, optional
+            The Coulomb smoothing speed, m/s, used when ``coulomb.smoothing`` is left out
+            (:meth:`Scenario.coulomb_smoothing` passes the gait's); required then.
 
         Returns
         -------
@@ -124,7 +135,10 @@ class FrictionSpec(_Section):
             parts.append(ViscousFriction(self.viscous.ct, self.viscous.cn))
         if self.coulomb is not None:
             c = self.coulomb
-            parts.append(CoulombFriction(c.mu_t, c.mu_n, c.smoothing, c.g))
+            eps = c.smoothing if c.smoothing is not None else smoothing
+            if eps is None:
+                raise ValueError("robot.friction.coulomb.smoothing: left out, and no default smoothing given")
+            parts.append(CoulombFriction(c.mu_t, c.mu_n, eps, c.g))
         if not parts:
             return NoFriction()
         total = parts[0]
@@ -173,14 +187,20 @@ class RobotSpec(_Section):
     inertia: Plausible(1e-16, 1e7, "kg m^2", open_low=True) = 0.0016
     friction: FrictionSpec = FrictionSpec(viscous=ViscousSpec(ct=1.0, cn=10.0))
 
-    def build(self) -> SnakeRobot:
+    def build(self, smoothing: float | None = None) -> SnakeRobot:
         """The plant of this section.
+
+        Parameters
+        ----------
+        smoothing : float, optional
+            Coulomb smoothing speed, m/s, where ``friction.coulomb.smoothing`` is left out.
 
         Returns
         -------
         SnakeRobot
         """
-        return SnakeRobot(self.n_links, self.mass, self.half_length, self.inertia, self.friction.build())
+        friction = self.friction.build(smoothing)
+        return SnakeRobot(self.n_links, self.mass, self.half_length, self.inertia, friction)
 
 
 class ModelOverrideSpec(_Section):
@@ -421,7 +441,10 @@ class SimulationSpec(_Section):
     """
 
     t_final: Annotated[float, Field(gt=0, le=1e6)] = 300.0
-    method: Literal["RK45", "DOP853", "Radau", "BDF", "LSODA"] = "DOP853"
+    #: an adaptive ODE solver of SciPy's (DOP853 also compiled), or "moreau": the exact Coulomb law
+    #: with sticking, Moreau-Jean time-stepping at ``time_step`` (snakepath.sim.stickslip)
+    method: Literal["RK45", "DOP853", "Radau", "BDF", "LSODA", "moreau"] = "DOP853"
+    time_step: Plausible(1e-6, 0.1, "s") = 1e-3  # method = "moreau" only
     rtol: Plausible(1e-13, 0.1) = 1e-8
     atol: Plausible(1e-15, 1.0) = 1e-9
     sample_dt: Plausible(1e-6, 1e4, "s") = 0.05
@@ -460,7 +483,7 @@ class SimulationSpec(_Section):
         SolverOptions
         """
         return SolverOptions(
-            method=self.method,
+            method="DOP853" if self.method == "moreau" else self.method,  # moreau: sim.stickslip steps
             rtol=self.rtol,
             atol=self.atol,
             sample_dt=self.sample_dt,
@@ -600,7 +623,7 @@ class Scenario(_Section):
     @model_validator(mode="after")
     def _cross_checks(self):
         n = self.robot.n_links
-        problem = self._plant_problem()
+        problem = self._plant_problem() or self._method_problem()
         if problem:
             raise ValueError(problem)
         for name in ("q", "dq"):
@@ -671,6 +694,37 @@ class Scenario(_Section):
         if problem:
             raise ValueError(problem)
         return self
+
+    def _method_problem(self) -> str | None:
+        """Exact-sign Coulomb on an adaptive solver (it crawls) and what ``moreau`` does not run."""
+        sim = self.simulation
+        if sim.method == "moreau":
+            if self.plant.type != "snakepath":
+                return "simulation.method: 'moreau' steps snakepath's plant only (plant.type = 'snakepath')"
+            if self.control.rate_hz is not None:
+                return "simulation.method: 'moreau' runs the continuous loop only (leave control.rate_hz out)"
+            if self.terrain.friction_steps:
+                return "simulation.method: 'moreau' does not model terrain.friction_steps"
+            if sim.engine == "fast":
+                return "simulation.engine: 'fast' runs the adaptive DOP853; use 'auto' with method = 'moreau'"
+            return None
+        if self.plant.type != "snakepath":  # MuJoCo steps at a fixed timestep; the sign is no trap
+            return None
+        override = self.controller.model
+        for where, friction in (
+            ("robot", self.robot.friction),
+            ("controller.model", override and override.friction),
+        ):
+            c = friction.coulomb if friction is not None else None
+            if c is not None and c.smoothing == 0 and (c.mu_t > 0 or c.mu_n > 0):
+                return (
+                    f"{where}.friction.coulomb.smoothing: 0 (the exact sign) cannot be stepped by "
+                    f"simulation.method = {sim.method!r} (an adaptive solver crawls through every "
+                    f"velocity reversal); leave smoothing out for the gait's default "
+                    f"({self.coulomb_smoothing():.3g} m/s here) or set simulation.method = 'moreau' "
+                    "for exact stick-slip"
+                )
+        return None
 
     def _plant_problem(self) -> str | None:
         p = self.plant
@@ -783,7 +837,36 @@ class Scenario(_Section):
         -------
         SnakeRobot
         """
-        return self.robot.build()
+        return self.robot.build(self.coulomb_smoothing())
+
+    def coulomb_smoothing(self) -> float:
+        """The Coulomb smoothing speed where ``[robot.friction.coulomb]`` leaves ``smoothing``
+        out: :func:`~snakepath.model.regularization.default_smoothing` of the gait and link.
+
+        Returns
+        -------
+        float
+            m/s.
+        """
+        g = self.gait
+        return default_smoothing(g.amplitude, g.frequency, self.robot.half_length)
+
+    def ground_note(self) -> str | None:
+        """One line for the run's output when the Coulomb smoothing is the gait's default, else None.
+
+        Returns
+        -------
+        str or None
+        """
+        from .model.regularization import describe_smoothing
+
+        c = self.robot.friction.coulomb
+        if c is None or c.smoothing is not None or (c.mu_t == 0 and c.mu_n == 0):
+            return None
+        if self.simulation.method == "moreau":
+            return "Coulomb friction exact (set-valued sign): Moreau-Jean time-stepping"
+        g = self.gait
+        return describe_smoothing(self.coulomb_smoothing(), g.amplitude, g.frequency, self.robot.half_length)
 
     def build_terrain(self) -> list[tuple[float, SnakeRobot]]:
         """``[(t, plant), ...]``: the plant from each ``[terrain]`` friction step on.
@@ -802,7 +885,8 @@ class Scenario(_Section):
                 mu = {"mu_t": f.coulomb.mu_t * scale, "mu_n": f.coulomb.mu_n * scale}
                 coulomb = f.coulomb.model_copy(update=mu)
             scaled = FrictionSpec(viscous=viscous, coulomb=coulomb)
-            steps.append((float(t), self.robot.model_copy(update={"friction": scaled}).build()))
+            robot = self.robot.model_copy(update={"friction": scaled})
+            steps.append((float(t), robot.build(self.coulomb_smoothing())))
         return steps
 
     def build_controller_model(self, plant: SnakeRobot) -> SnakeRobot:
@@ -831,7 +915,7 @@ class Scenario(_Section):
             if v is not None
         }
         if override.friction is not None:
-            changes["friction"] = override.friction.build()
+            changes["friction"] = override.friction.build(self.coulomb_smoothing())
         return plant.replace(**changes)
 
     def build_controller(self, plant: SnakeRobot | None = None) -> Controller:

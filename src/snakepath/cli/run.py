@@ -83,12 +83,16 @@ def _write_run_files(result, scenario, out: FilePath, *, summary=True, fmt="png"
 def run_record(result) -> dict:
     """The metrics of ``result`` plus which engine ran it and why (``engine``, ``engine_reason``)."""
     meta = result.metadata
-    return {**result.metrics(), "engine": meta.get("engine"), "engine_reason": meta.get("engine_reason")}
+    record = {**result.metrics(), "engine": meta.get("engine"), "engine_reason": meta.get("engine_reason")}
+    if meta.get("ground"):
+        record["ground"] = meta["ground"]
+    return record
 
 
 def engine_line(result) -> str:
     meta = result.metadata
-    return f"engine: {meta.get('engine', '?')} ({meta.get('engine_reason', 'not recorded')})"
+    line = f"engine: {meta.get('engine', '?')} ({meta.get('engine_reason', 'not recorded')})"
+    return line + (f"\nground: {meta['ground']}" if meta.get("ground") else "")
 
 
 def _check(args, scenario: Scenario) -> int:
