@@ -245,6 +245,8 @@ def test_a_dead_workers_run_is_retried_once_then_reported(tmp_path, monkeypatch)
     assert "SIGKILL" in failed.message
     assert marker.exists()
     assert store.lines() == 4 and run_key(scenarios[2]) not in store  # retried by the next resume
+    assert store.get(run_key(scenarios[1]))["attempts"] == 2  # the retry is counted
+    assert store.get(run_key(scenarios[0]))["attempts"] == 1
 
 
 # -- killed sweeps --------------------------------------------------------------------------

@@ -17,6 +17,12 @@ package version. A record may carry any further JSON fields a study wants to kee
 is written with one ``write`` call, flushed and ``fsync``-ed, under an exclusive ``flock``; a
 line cut short by a kill is ignored when the file is read back, so the worst a kill can do is
 lose the run that was being written (which is then computed again).
+
+Every record carries a ``checksum`` and is validated when read (:mod:`snakepath.record_check`):
+a line that is not JSON, misses a field, holds a non-finite number or was edited by hand is
+named in :attr:`RunStore.problems` and its run computed again. A record that cannot be written
+(full disk, read-only folder) raises :class:`StoreError` with one line; the file is cut back
+to its last complete record.
 """
 
 from __future__ import annotations
@@ -28,12 +34,18 @@ import os
 from collections.abc import Iterator
 from pathlib import Path as FilePath
 
-__all__ = ["STORE_FILE", "RunStore", "json_safe", "run_key"]
+from .record_check import parse_line, seal
+
+__all__ = ["STORE_FILE", "RunStore", "StoreError", "json_safe", "run_key"]
 
 #: the store's file name inside a study's output folder
 STORE_FILE = "runs.jsonl"
 #: scenario fields that label a run without changing what it computes
 _LABELS = ("name", "description")
+
+
+class StoreError(OSError):
+    """A record could not be written (full disk, read-only folder); the message is one line."""
 
 
 def run_key(scenario, engine: str | None = None) -> str:
@@ -72,12 +84,19 @@ class RunStore:
     ----------
     path : str or os.PathLike
         The JSON-lines file; read at once if it exists, created on the first :meth:`add`.
+
+    Attributes
+    ----------
+    problems : list of str
+        One line per line of the file that was not used, naming the file, the line number and
+        what is wrong (its run is computed again).
     """
 
     def __init__(self, path):
         self.path = FilePath(path)
         self._records: dict[str, dict] = {}
         self._lines = 0
+        self.problems: list[str] = []
         for record in self._read():
             self._records[record["key"]] = record
             self._lines += 1
@@ -102,15 +121,16 @@ class RunStore:
             raw = self.path.read_bytes()
         except FileNotFoundError:
             return
-        for line in raw.split(b"\n"):
+        except OSError as exc:
+            raise StoreError(f"{self.path}: cannot read the run store ({exc.strerror})") from None
+        for number, line in enumerate(raw.split(b"\n"), start=1):
             if not line.strip():
                 continue
-            try:
-                record = json.loads(line)
-            except ValueError:  # a line cut short by a kill, or damage: that run is recomputed
+            record, problem = parse_line(line)
+            if problem is not None:  # a line cut short by a kill, damage, an edit: recomputed
+                self.problems.append(f"{self.path} line {number}: {problem}; that run is computed again")
                 continue
-            if isinstance(record, dict) and isinstance(record.get("key"), str):
-                yield record
+            yield record
 
     def __contains__(self, key: str) -> bool:
         return key in self._records
@@ -161,20 +181,42 @@ class RunStore:
         """
         if not isinstance(record.get("key"), str):
             raise ValueError("a store record needs a string 'key'")
-        line = json.dumps(json_safe(record), allow_nan=False, separators=(",", ":")) + "\n"
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        record = seal(json_safe(record))
+        line = json.dumps(record, allow_nan=False, separators=(",", ":")) + "\n"
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise self._cannot_write(exc) from None
         try:
             _lock(fd)
+            size = os.fstat(fd).st_size
             # a previous writer killed mid-line left no newline: start on a fresh line
-            if os.fstat(fd).st_size and _last_byte(self.path) != b"\n":
+            if size and _last_byte(self.path) != b"\n":
                 line = "\n" + line
-            os.write(fd, line.encode())
-            os.fsync(fd)
+            data = line.encode()
+            try:
+                written = os.write(fd, data)
+                if written != len(data):
+                    raise OSError(28, os.strerror(28))  # ENOSPC: a short write
+                os.fsync(fd)
+            except OSError as exc:
+                try:  # keep every complete record: cut the partial line off again
+                    os.ftruncate(fd, size)
+                except OSError:
+                    pass
+                raise self._cannot_write(exc) from None
         finally:
             os.close(fd)
         self._records[record["key"]] = record
         self._lines += 1
+
+    def _cannot_write(self, exc: OSError) -> StoreError:
+        reason = exc.strerror or str(exc)
+        return StoreError(
+            f"{self.path}: cannot write the run store ({reason}); its {len(self._records)} complete "
+            "records are kept: free space or make the folder writable, then run the same command again"
+        )
 
 
 def json_safe(value):

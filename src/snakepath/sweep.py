@@ -130,17 +130,29 @@ class StoredRun:
         return self.status == "completed"
 
     def metrics(self) -> dict:
-        """The stored metrics with ``status`` (and ``error``, if any), as ``Result.metrics()`` gives them.
+        """The stored metrics with ``status`` (and ``error``, if any), in the order ``Result.metrics()``
+        gives them (so a resumed table has the columns of a fresh one).
 
         Returns
         -------
         dict
         """
-        out = dict(self.record.get("metrics") or {})
-        out["status"] = self.status
+        from .sim.result import METRIC_KEYS
+
+        stored = dict(self.record.get("metrics") or {})
+        if stored:
+            out = {k: (self.status if k == "status" else stored.pop(k, None)) for k in METRIC_KEYS}
+            out.update(stored)
+        else:  # a run that raised: its row is status and error, as FailedRun.metrics() gives it
+            out = {"status": self.status}
         if self.record.get("error"):
             out["error"] = self.record["error"]
         return out
+
+    @property
+    def metadata(self) -> dict:
+        """``engine`` (the engine that ran it) and ``wall_time_s`` of the stored run."""
+        return {"engine": self.record.get("engine_used"), "wall_time_s": self.record.get("wall_time_s")}
 
     @property
     def summary(self) -> dict | None:
@@ -321,10 +333,10 @@ def simulate_many(
             todo.append(i)
     bar = _bar(len(todo)) if progress and todo else None
 
-    def finished(i: int, result, seconds: float) -> None:
+    def finished(i: int, result, seconds: float, attempts: int = 1) -> None:
         out[i] = result
         if store is not None and not getattr(result, "retryable", False):
-            store.add(_record(keys[i], scenarios[i], engine, result, seconds))
+            store.add(_record(keys[i], scenarios[i], engine, result, seconds, attempts))
         if on_result is not None:
             on_result(i, result, seconds)
         if bar is not None:
@@ -350,7 +362,7 @@ def simulate_many(
     return out
 
 
-def _record(key: str, scenario: Scenario, engine, result, seconds: float) -> dict:
+def _record(key: str, scenario: Scenario, engine, result, seconds: float, attempts: int = 1) -> dict:
     from ._version import __version__
 
     error = None
@@ -369,8 +381,9 @@ def _record(key: str, scenario: Scenario, engine, result, seconds: float) -> dic
         "status": result.status,
         "metrics": metrics,
         "error": error,
-        "attempts": getattr(result, "attempts", 1),
-        "wall_time_s": seconds,
+        "attempts": max(getattr(result, "attempts", 1), attempts),  # a worker died under the others
+        # the run's own time, as the table of a fresh run shows it (seconds: also summarize)
+        "wall_time_s": getattr(result, "metadata", {}).get("wall_time_s", seconds),
     }
     if isinstance(result, SummarizedRun):
         record["summary"] = result.summary
@@ -434,7 +447,7 @@ def _on_processes(scenarios, todo, n_workers, engine, finished, summarize=None) 
                     worker.task = None
                     if deaths[i]:
                         result = _with_attempts(result, deaths[i] + 1)
-                    finished(i, result, seconds)
+                    finished(i, result, seconds, deaths[i] + 1)
                     if not assign(worker):
                         retire(worker)
                     continue

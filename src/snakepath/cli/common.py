@@ -203,6 +203,7 @@ class OutputFolder:
                     refuse(self.target, problem, option)
                 self.mode = "merge"
         self._remove_stale_partials()
+        self._found = _identity(self.target)  # another writer's commit in between changes it
 
     def __enter__(self) -> FilePath:
         parent = self.target.parent
@@ -239,6 +240,16 @@ class OutputFolder:
             self._merge(files)
             return
         write_manifest(self.tmp, self.command, files)
+        with _folder_lock(self.target.parent):  # one commit into a parent at a time
+            if _identity(self.target) != self._found:
+                raise UserError(
+                    f"{self.option} {self.target}: another snakepath process wrote this folder while this "
+                    "one was computing; this run lost the race and wrote nothing (the other's output is "
+                    "kept): run it again, or give each run its own --out"
+                )
+            self._replace(files)
+
+    def _replace(self, files: list[str]) -> None:
         if not self.target.exists():
             os.rename(self.tmp, self.target)
             return
@@ -291,6 +302,40 @@ class OutputFolder:
                 if self.target.is_dir():
                     _rescue(entry, self.target, nested_outputs(entry))
                 shutil.rmtree(entry, ignore_errors=True)
+
+
+def _identity(folder: FilePath):
+    """``(device, inode)`` of ``folder``, None when it does not exist."""
+    try:
+        st = os.stat(folder)
+    except OSError:
+        return None
+    return (st.st_dev, st.st_ino)
+
+
+class _folder_lock:
+    """An exclusive ``flock`` on a folder (POSIX; elsewhere nothing), for one block."""
+
+    def __init__(self, folder: FilePath):
+        self.folder = folder
+        self.fd = None
+
+    def __enter__(self):
+        try:
+            import fcntl
+
+            self.fd = os.open(self.folder, os.O_RDONLY)
+            fcntl.flock(self.fd, fcntl.LOCK_EX)
+        except (ImportError, OSError):  # pragma: no cover - not POSIX, or not lockable: unlocked
+            if self.fd is not None:
+                os.close(self.fd)
+            self.fd = None
+        return self
+
+    def __exit__(self, *exc):
+        if self.fd is not None:
+            os.close(self.fd)  # releases the lock
+        return False
 
 
 def nested_outputs(folder: FilePath) -> list[str]:

@@ -137,9 +137,22 @@ def cmd_run(args) -> int:
         print(f"wrote {out / 'result.npz'}, {out / 'trajectory.csv'}, {out / f'summary.{args.format}'}")
         for path in extras:
             print(f"wrote {path}")
-        if not result.ok:
+        if not result.ok and result.status != "interrupted":
             print(f"run stopped early: {result.message}", file=sys.stderr)
-    return 0 if result.ok else 1
+    return exit_code(result, out)
+
+
+def exit_code(result, out) -> int:
+    """0 completed, 1 stopped early; an interrupted run (its samples written) 130, or 143 for
+    SIGTERM, with one line saying what was kept (docs/reliability.md)."""
+    if result.status != "interrupted":
+        return 0 if result.ok else 1
+    print(
+        f"snakepath: {result.message}; kept the {len(result.t)} samples computed "
+        f"(status interrupted) in {out}",
+        file=sys.stderr,
+    )
+    return 143 if "SIGTERM" in result.message else 130
 
 
 def cmd_reproduce(args) -> int:
@@ -170,7 +183,7 @@ def cmd_reproduce(args) -> int:
         print(engine_line(result))
         print(format_metrics(result.metrics()))
     print(f"wrote {', '.join(p.name for p in written)}, trajectory.csv, report.md to {out} in {total:.1f} s")
-    return 0 if result.ok else 1
+    return exit_code(result, out)
 
 
 def _report(scenario: Scenario, result, sim_seconds: float, fmt: str = "png") -> str:

@@ -140,7 +140,7 @@ def connect_dask(address: str, timeout: float):
 
 def cmd_sweep(args) -> int:
     from ..comparison.compare import format_cell
-    from ..store import STORE_FILE, RunStore
+    from ..store import STORE_FILE, RunStore, StoreError
     from ..sweep import simulate_many
     from .common import (
         MANIFEST,
@@ -168,7 +168,12 @@ def cmd_sweep(args) -> int:
         refuse(target, problem, "--out")
     client = connect_dask(args.dask, args.dask_timeout) if args.dask else None  # before making any folder
     out = out_dir(args.out)
-    store = RunStore.in_folder(out)
+    try:
+        store = RunStore.in_folder(out)
+    except StoreError as exc:
+        raise UserError(str(exc)) from None
+    for problem in store.problems:  # unreadable or altered lines: named, their runs recomputed
+        print(f"snakepath sweep: {problem}", file=sys.stderr)
     stored = sum(1 for _, sc in runs if _stored(store, sc))
     if stored:
         print(f"resuming: {stored} of {len(runs)} runs already in {out / STORE_FILE}", file=sys.stderr)
@@ -180,6 +185,8 @@ def cmd_sweep(args) -> int:
             progress=progress_wanted(args.quiet),
             store=store,
         )
+    except StoreError as exc:  # full disk, read-only folder: every complete record is kept
+        raise UserError(str(exc)) from None
     finally:
         if client is not None:
             client.close()
@@ -187,7 +194,7 @@ def cmd_sweep(args) -> int:
         {"run_id": k, **setting, **_run_columns(result), **result.metrics()}
         for k, ((setting, _), result) in enumerate(zip(runs, results, strict=True))
     ]
-    columns = list(dict.fromkeys(k for row in rows for k in row))
+    columns = _columns(rows)
     buffer = io.StringIO(newline="")
     writer = csv.DictWriter(buffer, fieldnames=columns)
     writer.writeheader()
@@ -213,6 +220,20 @@ def cmd_sweep(args) -> int:
     if failed:
         print(f"{len(failed)} of {len(rows)} runs did not complete", file=sys.stderr)
     return 0 if not failed else 1
+
+
+def _columns(rows: list[dict]) -> list[str]:
+    """Every column in one order, fresh or resumed: run_id, the swept fields, engine, wall_time_s,
+    the metrics in ``Result.metrics()`` order, then the rest (``error``)."""
+    from ..sim.result import METRIC_KEYS
+
+    present = list(dict.fromkeys(k for row in rows for k in row))
+    head = [k for k in present if k not in METRIC_KEYS and k != "error"]
+    return (
+        head
+        + [k for k in METRIC_KEYS if k in present]
+        + [k for k in present if k not in head + list(METRIC_KEYS)]
+    )
 
 
 def _stored(store, scenario) -> bool:

@@ -265,8 +265,9 @@ class CompiledLoop:
                     continue
                 if code != 0 or stats[0] >= t_final:
                     break
-        except KeyboardInterrupt:
-            status, message = "interrupted", f"interrupted (Ctrl-C) at t = {stats[0]:.6g} s"
+        except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM raised as one by the CLI
+            why = "interrupted (SIGTERM)" if type(exc).__name__ == "Terminated" else "interrupted (Ctrl-C)"
+            status, message = "interrupted", f"{why} at t = {stats[0]:.6g} s"
         if status is None:
             status = STATUS_NAMES[int(code)]
             message = self._message(int(code), stats)

@@ -465,8 +465,11 @@ class _Loop:
                 if stop is not None:
                     k_out, status, message = stop
                     break
-        except KeyboardInterrupt:
-            status, message = Status.INTERRUPTED, "interrupted (Ctrl-C)"
+        except KeyboardInterrupt as exc:  # SIGTERM is raised as one by the CLI (Terminated)
+            status, message = (
+                Status.INTERRUPTED,
+                f"interrupted ({'SIGTERM' if type(exc).__name__ == 'Terminated' else 'Ctrl-C'})",
+            )
         finally:
             self._close()
         return rec, k_out, status, message
@@ -522,8 +525,11 @@ class _Loop:
                     break
                 if code:
                     break
-        except KeyboardInterrupt:
-            status, message = Status.INTERRUPTED, "interrupted (Ctrl-C)"
+        except KeyboardInterrupt as exc:  # SIGTERM is raised as one by the CLI (Terminated)
+            status, message = (
+                Status.INTERRUPTED,
+                f"interrupted ({'SIGTERM' if type(exc).__name__ == 'Terminated' else 'Ctrl-C'})",
+            )
         finally:
             self._close()
         return rec, k_out, status, message

@@ -270,6 +270,9 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False, *, check
                 break
             if bar is not None:
                 bar.update(solver.t - bar.n)
+    except KeyboardInterrupt as exc:  # Ctrl-C (or SIGTERM, raised as one by the CLI): keep the samples
+        where = solver.t if solver is not None else 0.0
+        status, message = Status.INTERRUPTED, f"{interrupt_reason(exc)} at t = {where:.6g} s"
     except ControllerError as exc:
         status, message = Status.CONTROLLER_ERROR, f"{exc} near t = {solver.t if solver else 0.0:.6g} s"
     except Divergence as exc:
@@ -281,6 +284,21 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False, *, check
         if bar is not None:
             bar.close()
     return t_grid[:k], samples[:k], status, message
+
+
+def interrupt_reason(exc: BaseException) -> str:
+    """``"interrupted (SIGTERM)"`` for the CLI's ``Terminated``, else ``"interrupted (Ctrl-C)"``.
+
+    Parameters
+    ----------
+    exc : BaseException
+        The ``KeyboardInterrupt`` caught.
+
+    Returns
+    -------
+    str
+    """
+    return "interrupted (SIGTERM)" if type(exc).__name__ == "Terminated" else "interrupted (Ctrl-C)"
 
 
 def warn_if_discontinuous(plant, stacklevel: int = 2) -> None:

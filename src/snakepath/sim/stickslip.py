@@ -41,7 +41,7 @@ from ..model import CoulombFriction, FrictionSum, NoFriction
 from .budget import check_budget
 from .envelope import first_violation
 from .result import Result, Status
-from .simulate import NUMERICAL_ERRORS, SolverOptions, progress_bar
+from .simulate import NUMERICAL_ERRORS, SolverOptions, interrupt_reason, progress_bar
 
 #: projected Gauss-Seidel: sweeps at most, and the velocity change (m/s) that ends them
 PGS_SWEEPS = 500
@@ -328,8 +328,8 @@ def simulate_moreau(
                     break
             if bar is not None and i % 1000 == 0:
                 bar.update(t - bar.n)
-    except KeyboardInterrupt:
-        status, message = Status.INTERRUPTED, f"interrupted (Ctrl-C) at t = {t:.6g} s"
+    except KeyboardInterrupt as exc:
+        status, message = Status.INTERRUPTED, f"{interrupt_reason(exc)} at t = {t:.6g} s"
     except ControllerError as exc:
         status, message = Status.CONTROLLER_ERROR, f"{exc} near t = {t:.6g} s"
     except NUMERICAL_ERRORS as exc:
