@@ -182,3 +182,19 @@ def test_a_store_that_cannot_be_read_is_one_line(tmp_path, monkeypatch, capsys):
     )
     err = capsys.readouterr().err
     assert code == 2 and "cannot read the run store" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    "content, what", [(b"", "is empty (0 bytes)"), (b"not a database " * 40, "is not an SQLite database")]
+)
+def test_a_damaged_or_empty_study_storage_is_one_line_naming_it(tmp_path, capsys, content, what):
+    pytest.importorskip("optuna")
+    out = tmp_path / "o"
+    out.mkdir()
+    db = out / "study.db"
+    db.write_bytes(content)
+    code = main(["tune", "--trials", "2", "--t-final", "2", "--workers", "1", "--quiet", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert f"{db} {what}" in err and "move it aside" in err and "--storage sqlite:///NEW.db" in err
+    assert db.read_bytes() == content  # left as it was

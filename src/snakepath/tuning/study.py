@@ -258,6 +258,9 @@ def open_storage(url: str):
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     sqlite = url.startswith("sqlite")
+    problem = _sqlite_file_problem(url) if sqlite else None
+    if problem:
+        raise TuneError(problem)
     kwargs = {"engine_kwargs": {"connect_args": {"timeout": 60}}} if sqlite else {}
     try:
         storage = optuna.storages.RDBStorage(url, **kwargs)
@@ -270,6 +273,32 @@ def open_storage(url: str):
         event.listen(storage.engine, "connect", _sqlite_pragmas)
         storage.engine.dispose()  # connections opened before the listener: closed
     return storage
+
+
+def _sqlite_file_problem(url: str) -> str | None:
+    """One line naming a SQLite study file that cannot be a study (0 bytes, not SQLite), else None."""
+    from pathlib import Path
+
+    name = url.split(":///", 1)[1] if ":///" in url else ""
+    if not name or name == ":memory:":
+        return None
+    path = Path(name)
+    try:
+        with path.open("rb") as fh:
+            head = fh.read(16)
+    except FileNotFoundError:
+        return None  # a new study
+    except OSError as exc:
+        return f"{path}: cannot read the study storage ({exc.strerror})"
+    what = "is empty (0 bytes)" if not head else None
+    if what is None and head != b"SQLite format 3\x00":
+        what = "is not an SQLite database (damaged, or another kind of file)"
+    if what is None:
+        return None
+    return (
+        f"{path} {what}, so it holds no study: move it aside (mv {path} {path}.bad) to start a new "
+        "study there, or give --storage sqlite:///NEW.db"
+    )
 
 
 def _sqlite_pragmas(connection, record) -> None:
