@@ -180,8 +180,23 @@ def _body_problems(where: str, mass: float, half_length: float, inertia: float, 
     return out
 
 
+#: most links of a scenario's robot (the message says why)
+MAX_LINKS = 1000
+
+
+def _n_links(v: int) -> int:
+    if v < 2:
+        raise ValueError("must be >= 2: a snake robot has at least two links and one joint")
+    if v > MAX_LINKS:
+        raise ValueError(
+            f"must be <= {MAX_LINKS}: the cost of a run grows with N (the compiled kernels as N, the "
+            "readable model's dense matrices as N^2) and no larger robot is tested"
+        )
+    return v
+
+
 class RobotSpec(_Section):
-    n_links: Annotated[int, Field(ge=2, le=1000)] = 4
+    n_links: Annotated[int, AfterValidator(_n_links)] = 4
     mass: Plausible(*LINK_MASS_KG, "kg") = 0.5
     half_length: Plausible(*HALF_LENGTH_M, "m") = 0.15
     inertia: Plausible(1e-16, 1e7, "kg m^2", open_low=True) = 0.0016

@@ -321,6 +321,15 @@ class _Pending:
     done: bool = False
 
 
+#: proposals a study asks its sampler for before it accepts a parameter set it already has (a
+#: space with fewer distinct points than trials)
+ASK_ATTEMPTS = 50
+
+
+def _params_key(params: dict) -> tuple:
+    return tuple(sorted((k, repr(v)) for k, v in params.items()))
+
+
 def _sampler(spec: TuneSpec, seed: int):
     import optuna
 
@@ -455,9 +464,16 @@ def optimize(
     next_number = len(stored)  # the storage numbers trials in creation order; one process per study
     writer = _Writer()
 
+    seen = {_params_key(t.params) for t in stored if t.state != TrialState.WAITING}
+
     def ask() -> _Pending:
         nonlocal baseline, next_number
-        trial = memory.ask(distributions)
+        for _ in range(ASK_ATTEMPTS):  # a parameter set a trial already has is not evaluated again
+            trial = memory.ask(distributions)
+            if _params_key(trial.params) not in seen:
+                break
+            memory.tell(trial, state=TrialState.FAIL)  # the sampler's own study only: ask once more
+        seen.add(_params_key(trial.params))
         memory_tid = memory_storage.get_trial_id_from_study_id_trial_number(memory_id, trial.number)
         origin = "scenario" if baseline is not None else "sampler"
         baseline = None

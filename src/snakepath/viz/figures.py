@@ -24,6 +24,20 @@ FORMATS = ("png", "pdf", "svg")
 BAND_M = 0.05
 
 
+#: a legend with more entries than this is not drawn (it cannot be read, and drawing a
+#: 1000-entry legend takes most of a large robot's figure time); the axes say why instead
+MAX_LEGEND_ENTRIES = 24
+
+
+def _legend(ax, entries: int, **kwargs) -> None:
+    """``ax.legend(**kwargs)`` when ``entries`` can be read, else a note in the corner."""
+    if entries <= MAX_LEGEND_ENTRIES:
+        ax.legend(**kwargs)
+        return
+    ax.text(0.01, 0.02, f"{entries} curves: no legend (over {MAX_LEGEND_ENTRIES} cannot be read)",
+            transform=ax.transAxes, fontsize=7, alpha=0.7)  # fmt: skip
+
+
 def new_figure(figsize) -> Figure:
     """An empty constrained-layout Figure on its own Agg canvas (no pyplot, no global state).
 
@@ -139,10 +153,10 @@ def fig3_joints(result, window=(0.0, 20.0)) -> Figure:
         axes[1].plot(result.t[sel], result.y[sel, i], label=f"$y_{i + 1}$")
     axes[0].set_ylabel("joint angle [rad]")
     axes[0].set_title(f"Fig. 3: joints (solid) and serpenoid references (dashed), first {window[1]:g} s")
-    axes[0].legend(ncol=min(n - 1, 6), fontsize=7)
+    _legend(axes[0], 2 * (n - 1), ncol=min(n - 1, 6), fontsize=7)
     axes[1].set_ylabel(r"joint error $y_i$ [rad]")
     axes[1].set_xlabel("time [s]")
-    axes[1].legend(ncol=min(n - 1, 6), fontsize=8)
+    _legend(axes[1], n - 1, ncol=min(n - 1, 6), fontsize=8)
     for ax in axes:
         ax.grid(alpha=0.3)
     return fig
@@ -309,7 +323,7 @@ def torque_and_power(result) -> Figure:
         top.plot(result.t, result.tau[:, i], lw=0.7, label=rf"$\tau_{i + 1}$")
     top.set_ylabel("joint torque [N m]")
     top.set_title("joint torques and actuator power")
-    top.legend(fontsize=7, ncol=result.tau.shape[1], loc="lower left")
+    _legend(top, result.tau.shape[1], fontsize=7, ncol=result.tau.shape[1], loc="lower left")
     _first_seconds_inset(top, result.t, list(result.tau.T), 5.0, labels=True)
     power = joint_power(result)
     bottom.plot(result.t, power, lw=0.6, color="C0", label=r"power $\sum_i |\tau_i \dot q_i|$")
@@ -374,14 +388,14 @@ def summary(result, path=None, robot=None) -> Figure:
     ax.plot(result.t, result.y[:, -1], "k", lw=1.2, label=f"head $y_{n}$")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("outputs y [rad] (eq. 47)")
-    ax.legend(fontsize=7, ncol=2, loc="lower right")
+    _legend(ax, n, fontsize=7, ncol=2, loc="lower right")
     _first_seconds_inset(ax, result.t, list(result.y.T), 5.0, labels=True)
     ax = axes[1, 1]
     for i in range(n - 1):
         ax.plot(result.t, result.tau[:, i], lw=0.8, label=rf"$\tau_{i + 1}$")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("joint torque [N m]")
-    ax.legend(fontsize=7, ncol=n - 1, loc="lower left")
+    _legend(ax, n - 1, fontsize=7, ncol=n - 1, loc="lower left")
     _first_seconds_inset(ax, result.t, list(result.tau.T), 5.0, labels=True)
     for a in axes.flat:
         a.grid(alpha=0.3)
