@@ -474,7 +474,11 @@ def test_trials_running_when_the_process_died_are_finished_first_from_the_run_st
         if t.state.is_finished():
             assert after[n].values == t.values and after[n].datetime_complete == t.datetime_complete
     assert store.lines() == len(store)  # nothing computed twice
-    assert store.lines() - finished_runs == 12 - 6  # trials 5 (stored run), 6, 7 ... 11
+    # trials 6, 7 ... 11 (5's run was stored), plus one: NSGA-II proposed a child equal to a
+    # parent, which is asked again rather than evaluated twice
+    assert store.lines() - finished_runs == 12 - 6 + 1
+    params = [tuple(sorted(t.params.items())) for t in after.values()]
+    assert len(set(params)) == len(params)  # no parameter set twice
 
 
 def test_sigkilled_study_resumes_with_no_trial_lost_or_repeated(tmp_path):
