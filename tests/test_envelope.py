@@ -284,12 +284,12 @@ def test_sample_count_matches_the_integrators_grid(t_final, dt):
 
 def test_budget_refuses_in_one_line_before_the_run():
     budget = run_budget(300.0, 0.05, 4, 5)
-    assert budget.n_samples == 6001 and budget.bytes == 6001 * 8 * (9 * 4 + 2 * 5 + 15)
+    assert budget.n_samples == 6001 and budget.bytes == 6001 * 8 * (32 * 4 + 2 * 5 + 190)
     with pytest.raises(BudgetError) as info:
         check_budget(1e6, 0.05, 4)
     message = str(info.value)
     assert "\n" not in message and "sample_dt" in message and "max_memory_gb = 2 GiB" in message
-    assert check_budget(1e6, 0.05, 4, max_memory_gb=16).gib < 16
+    assert check_budget(1e6, 0.05, 4, max_memory_gb=64).gib < 64
     sc = Scenario.paper()
     plant = sc.build_plant()
     x0, xdot0 = sc.initial_state()
@@ -304,9 +304,9 @@ def test_scenario_budget_is_checked_when_the_scenario_is_built():
         _scenario(simulation={"t_final": 1e6})
     message = str(info.value)
     assert "\n" not in message and "simulation.sample_dt" in message and "simulation.max_memory_gb" in message
-    assert _scenario(simulation={"t_final": 1e6, "max_memory_gb": 16.0}).simulation.max_memory_gb == 16.0
+    assert _scenario(simulation={"t_final": 1e6, "max_memory_gb": 64.0}).simulation.max_memory_gb == 64.0
     assert _scenario(simulation={"t_final": 1e6, "sample_dt": 10.0}).simulation.t_final == 1e6
-    assert 1e6 / 0.05 * 8 * (9 * 4 + 2 * 10 + 15) > 2 * GIB  # the arithmetic of the refusal
+    assert 1e6 / 0.05 * 8 * (32 * 4 + 2 * 10 + 190) > 2 * GIB  # the arithmetic of the refusal
 
 
 # -- plausible ranges and absurd settings --------------------------------------------------------

@@ -1,17 +1,21 @@
 """How many samples and how much memory a run will need, checked before it starts.
 
-A run keeps every sample of its uniform grid: the integrator's states ``[x, xdot, z]`` (the
-:class:`~snakepath.sim.Result` arrays ``x``, ``xdot``, ``z`` are views of them), the outputs
-computed per sample (``tau``, ``y``, ``ydot``, cross-track error, LOS angle, arc length,
-commanded speed, time) and, when it is written as CSV, one more table of all columns. At
-8 bytes a value that is
+A run keeps every sample of its uniform grid: the integrator's states ``[x, xdot, z]``, the
+outputs computed per sample (``tau``, ``y``, ``ydot``, cross-track error, LOS angle, arc
+length, commanded speed, time) — ``8 (9 N + 2 n_z + 15)`` bytes — and ``snakepath run`` then
+holds more per sample while it writes: the metrics' temporaries, the text of
+``trajectory.csv`` and the figures' copies of every curve. The estimate is the measured peak
+of ``snakepath run`` per sample,
 
-    8 * (9 N + 2 n_z + 15) bytes a sample
+    8 * (PER_LINK N + 2 n_z + PER_SAMPLE) bytes a sample,  PER_LINK = 32, PER_SAMPLE = 190,
 
-for ``N`` links and ``n_z`` controller states (about 490 bytes for the paper's robot and
-controller). :func:`check_budget` refuses a run whose total passes ``max_memory_gb`` GiB
-(default 2) in one line, before any memory is taken: ``sample_dt = 1e-9`` over 300 s
-(3e11 samples) or ``t_final = 1e6 s`` at ``sample_dt = 0.05 s`` (2e7 samples, 9 GiB).
+for ``N`` links and ``n_z`` controller states (about 2.5 kB for the paper's robot). Measured
+(peak resident memory over the same command's on a 3-sample run, Linux, NumPy 2): N = 4,
+``sample_dt = 1e-4`` over 20 s, 2.41 kB a sample (estimate 2.55 kB); N = 200, 71.7 kB
+(estimate 51.4 kB); N = 1000, 199 kB (estimate 257 kB): within 1.5x either way.
+:func:`check_budget` refuses a run whose total passes ``max_memory_gb`` GiB (default 2) in one
+line, before any memory is taken: ``sample_dt = 1e-9`` over 300 s (3e11 samples) or
+``t_final = 1e6 s`` at ``sample_dt = 0.05 s`` (2e7 samples, 50 GiB).
 """
 
 from __future__ import annotations
@@ -25,6 +29,9 @@ DEFAULT_MAX_MEMORY_GB = 2.0
 #: controller carries: VHC 5 + integral LOS 1 + speed loop 4)
 MAX_CONTROLLER_STATES = 10
 GIB = 2**30
+#: 8-byte values a sample holds per link and per sample beyond the controller states (module docstring)
+PER_LINK = 32
+PER_SAMPLE = 190
 
 
 class BudgetError(ValueError):
@@ -94,7 +101,7 @@ def run_budget(t_final: float, sample_dt: float, n_links: int, n_controller_stat
     RunBudget
     """
     n = sample_count(t_final, sample_dt)
-    per_sample = 8 * (9 * n_links + 2 * n_controller_states + 15)
+    per_sample = 8 * (PER_LINK * n_links + 2 * n_controller_states + PER_SAMPLE)
     return RunBudget(n, n * per_sample)
 
 
