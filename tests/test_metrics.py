@@ -11,8 +11,7 @@ from snakepath import Result, scenarios
 from snakepath.cli import main
 from snakepath.comparison.compare import TABLE_COLUMNS, format_cell, markdown_table
 from snakepath.paths import Circle, CubicSplinePath, Polyline, StraightLine
-from snakepath.sim.result import METRIC_KEYS
-from snakepath.sim.segments import segment_of, segment_starts
+from snakepath.metrics import METRIC_KEYS, segment_of, segment_starts
 
 NEW_KEYS = (
     "first_entry_s",

@@ -9,6 +9,7 @@ import pytest
 
 from snakepath import Result, Scenario, simulate
 from snakepath.cli import main
+from snakepath import viz
 from snakepath.viz import animation, figures, viewer
 from snakepath.viz.scene import Scene, body_points, target_points
 
@@ -99,7 +100,7 @@ def test_figures_do_not_switch_the_backend(tmp_path):
 @pytest.mark.parametrize("kind", ["summary", *figures.PAPER_FIGURES])
 def test_every_figure_has_a_legend_for_its_lines(short_run, kind):
     result, _ = short_run
-    fig = result.plot(kind)
+    fig = viz.plot(result, kind)
     for ax in fig.axes:
         if ax.get_label() == "<colorbar>" or not ax.get_lines() or ax.get_title().startswith("first"):
             continue  # insets repeat the lines of their parent

@@ -21,12 +21,12 @@ Each run is judged in its worker by :func:`judge` (no arrays travel back or are 
 * ``bounded``: every joint angle ``|q_i| <`` :data:`BOUND_RAD` at every sample, and the run
   did not stop as diverged;
 * ``converged``: the run completed and ``|e|`` stays inside the 5 cm band
-  (:data:`snakepath.sim.result.CONVERGENCE_BAND_M`) from ``converged_at_s`` to ``t_final``;
+  (:data:`snakepath.metrics.CONVERGENCE_BAND_M`) from ``converged_at_s`` to ``t_final``;
 * ``outcome``: ``"diverged"`` (not bounded), ``"failed"`` (bounded, but the run stopped with a
   controller or solver error, or raised), ``"converged"`` or ``"bounded"`` (bounded, not
   converged);
 * RMS cross-track error after convergence, mean speed along the path, actuator energy per
-  metre (:func:`snakepath.comparison.summarize`);
+  metre (:func:`snakepath.metrics.summarize`);
 * after a friction step, ``recovery_time_s``: from the step until ``|e|`` is back in the band
   for good, and ``recovered`` when that is at most :data:`RECOVERY_WITHIN_S`.
 
@@ -37,17 +37,15 @@ unchanged on local processes or a Dask cluster.
 
 from __future__ import annotations
 
-import math
 import typing
 from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .comparison.compare import Case as _CompareCase
 from .comparison.compare import format_cell
-from .comparison.compare import summarize as _compare_summary
+from .metrics import CONVERGENCE_BAND_M, summarize
 from .scenario import ControllerSpec, Scenario
-from .sim.result import CONVERGENCE_BAND_M
+from .store import json_safe
 
 __all__ = [
     "BOUND_RAD",
@@ -377,7 +375,7 @@ def judge(scenario: Scenario, result) -> dict:
     else:
         outcome = "converged" if converged else "bounded"
     try:
-        row = _compare_summary(result, scenario, _CompareCase(scenario.controller.type))
+        row = summarize(scenario, result, ("energy_per_metre_J_per_m",))
     except Exception:  # arrays a diverged run left NaN: the verdict stands, the extras are None
         row = result.metrics()
     out = {
@@ -400,7 +398,7 @@ def judge(scenario: Scenario, result) -> dict:
         recovery = max(0.0, converged_at - step[0]) if converged else None
         out["recovery_time_s"] = recovery
         out["recovered"] = recovery is not None and recovery <= RECOVERY_WITHIN_S
-    return {k: _finite(v) for k, v in out.items()}
+    return json_safe(out)
 
 
 def row(controller: str, case: PlantCase, result, seconds: float | None = None) -> dict:
@@ -801,13 +799,3 @@ def heatmap(rows: list[dict], controller: str, t_final: float, title: str = ""):
             )
     fig.suptitle(f"{title or controller}" + (f"  —  {'; '.join(caption)}" if caption else ""), fontsize=10)
     return fig
-
-
-def _finite(v):
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, np.floating):
-        return _finite(float(v))
-    if isinstance(v, np.bool_):
-        return bool(v)
-    return v

@@ -36,7 +36,7 @@ from .control import (
 from .control.integral_los import IntegralLOSGuidance
 from .control.speed import SpeedRegulator
 from .model import CoulombFriction, FrictionModel, NoFriction, SnakeRobot, ViscousFriction
-from .paths import Circle, CubicSplinePath, Path, Polyline, StraightLine
+from .paths import PATH_FIELDS, Path, build_path
 from .sim import Envelope, SolverOptions
 from .sim.budget import DEFAULT_MAX_MEMORY_GB, BudgetError, check_budget
 
@@ -249,13 +249,6 @@ class ControllerSpec(_Section):
 #: the commanded joint angles are kept inside this fraction of the joint limit by default
 SHAPE_MARGIN = 0.9
 
-PATH_FIELDS = {  # fields each path type accepts (besides ``type``); docs/paths-and-speed.md
-    "line": ("origin", "angle"),
-    "circle": ("center", "radius", "clockwise", "start_angle", "sweep"),
-    "waypoints": ("points", "corner_radius", "closed", "search_window"),
-    "spline": ("points", "closed", "search_window"),
-}
-
 
 class PathSpec(_Section):
     """``type = "line"`` (``origin``, ``angle``), ``"circle"`` (``center``, ``radius``,
@@ -306,28 +299,10 @@ class PathSpec(_Section):
         Returns
         -------
         Path
-            :class:`StraightLine`, :class:`Circle`, :class:`Polyline` or :class:`CubicSplinePath`.
+            :class:`StraightLine`, :class:`Circle`, :class:`Polyline` or :class:`CubicSplinePath`
+            (:func:`snakepath.paths.build_path`).
         """
-        if self.type == "circle":
-            return Circle(
-                tuple(self.center or (0.0, 0.0)),
-                self.radius,
-                clockwise=bool(self.clockwise),
-                start_angle=self.start_angle or 0.0,
-                sweep=self.sweep,
-            )
-        if self.type == "waypoints":
-            return Polyline(
-                self.points,
-                corner_radius=self.corner_radius or 1.0,
-                closed=bool(self.closed),
-                search_window=self.search_window or 1.0,
-            )
-        if self.type == "spline":
-            return CubicSplinePath(
-                self.points, closed=bool(self.closed), search_window=self.search_window or 1.0
-            )
-        return StraightLine(tuple(self.origin), self.angle)
+        return build_path(self.model_dump())
 
 
 class GuidanceSpec(_Section):

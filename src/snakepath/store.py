@@ -23,10 +23,13 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import os
 from collections.abc import Iterator
 from pathlib import Path as FilePath
+
+import numpy as np
+
+from .metrics import finite
 
 __all__ = ["STORE_FILE", "RunStore", "json_safe", "run_key"]
 
@@ -178,8 +181,9 @@ class RunStore:
 
 
 def json_safe(value):
-    """``value`` with every NaN or infinity replaced by None (JSON has neither), recursively
-    through dicts (keys made strings), lists and tuples.
+    """``value`` with every NaN or infinity replaced by None (JSON has neither,
+    :func:`snakepath.metrics.finite`) and NumPy scalars made Python ones, recursively through
+    dicts (keys made strings), lists and tuples.
 
     Parameters
     ----------
@@ -190,8 +194,10 @@ def json_safe(value):
     -------
     object
     """
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
+    if isinstance(value, float | np.floating):
+        return finite(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
     if isinstance(value, dict):
         return {str(k): json_safe(v) for k, v in value.items()}
     if isinstance(value, list | tuple):

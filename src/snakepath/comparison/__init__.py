@@ -5,24 +5,24 @@ from .compare import (
     CONTROLLERS,
     EXTRA_KEYS,
     Case,
+    case_row,
     case_scenario,
     failed_row,
     figure,
     markdown_table,
     run_case,
     run_comparison,
-    summarize,
 )
 
 __all__ = [
     "CONTROLLERS",
     "EXTRA_KEYS",
     "Case",
+    "case_row",
     "case_scenario",
     "failed_row",
     "figure",
     "markdown_table",
     "run_case",
     "run_comparison",
-    "summarize",
 ]

@@ -3,8 +3,8 @@
 A *case* is one controller from one initial offset and heading. :func:`run_comparison` runs the
 cases through :func:`snakepath.sweep.simulate_many` (in parallel processes when ``workers > 1``)
 and returns one row per case, a failed case included (``status = "error"``, reason in
-``error``): the metrics of
-``snakepath run --json`` (:meth:`~snakepath.sim.Result.metrics`) plus
+``error``): the run summary of :func:`snakepath.metrics.summarize` (the metrics of
+``snakepath run --json``) with the columns
 
 * ``controller``, ``initial_offset_m``, ``initial_heading_rad``: the case;
 * ``p_x_final_m``: where the CM ended up along the x-axis (the paper's path);
@@ -24,11 +24,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..metrics import CONVERGENCE_BAND_M, summarize
 from ..scenario import Scenario
 from ..sim import Result
 
 #: ``controller`` column name -> ``controller.type`` of the scenario
 CONTROLLERS = ("vhc", "vhc-headswing", "vhc-robust", "classic-los", "open-loop")
+#: the summary columns a comparison adds to the metrics (:func:`snakepath.metrics.summarize`)
 EXTRA_KEYS = (
     "p_x_final_m",
     "distance_along_path_m",
@@ -109,56 +111,21 @@ def case_scenario(scenario: Scenario, case: Case) -> Scenario:
     return Scenario.from_dict(data, source="compare")
 
 
-def _joint_offset(result, scenario: Scenario) -> np.ndarray:
-    """``phi_0(t)`` as recorded: the mean over joints of ``q - y - S(eta)``."""
-    n = result.n_links
-    if "eta" not in result.state_names:
-        return np.zeros(len(result.t))
-    gait = scenario.gait.build()
-    eta = result.state("eta")
-    S = np.array([gait.value(n - 1, e) for e in eta])
-    return np.nanmean(result.x[:, : n - 1] - result.y[:, : n - 1] - S, axis=1)
+def _case_columns(scenario: Scenario, case: Case) -> dict:
+    """``controller`` and the initial offset and heading relative to the path at ``s = 0``."""
+    n = scenario.robot.n_links
+    x0 = scenario.initial_state()[0]
+    path = scenario.path.build()
+    return {
+        "controller": case.controller,
+        "initial_offset_m": float(path.project(x0[n : n + 2]).cross_track),
+        "initial_heading_rad": float(x0[n - 1] - path.tangent_angle(0.0)),
+    }
 
 
-def distance_along_path(result) -> float:
-    """Arc length the CM's projection travelled along the path, m (``s*(t_end) - s*(0)``).
-
-    Parameters
-    ----------
-    result : Result
-        A run.
-
-    Returns
-    -------
-    float
-        Negative when the robot went backwards; 0 for a run of one sample.
-    """
-    return float(result.path_s[-1] - result.path_s[0]) if len(result.t) > 1 else 0.0
-
-
-def energy_per_metre(result, metrics: dict | None = None) -> float | None:
-    """Actuator work ``int sum |tau_i q_i'| dt`` (``energy_J`` of :meth:`Result.metrics`) per
-    metre travelled along the path, J/m.
-
-    Parameters
-    ----------
-    result : Result
-        A run.
-    metrics : dict, optional
-        ``result.metrics()`` if already computed.
-
-    Returns
-    -------
-    float or None
-        None when the robot did not advance along the path or the energy is undefined.
-    """
-    energy = (metrics if metrics is not None else result.metrics())["energy_J"]
-    distance = distance_along_path(result)
-    return _num(energy / distance) if energy is not None and distance > 0 else None
-
-
-def summarize(result, scenario: Scenario, case: Case) -> dict:
-    """The row of one case: ``Result.metrics()`` keys plus :data:`EXTRA_KEYS`.
+def case_row(result, scenario: Scenario, case: Case) -> dict:
+    """The row of one case: its case columns, then :func:`snakepath.metrics.summarize` with
+    :data:`EXTRA_KEYS`.
 
     Parameters
     ----------
@@ -174,29 +141,7 @@ def summarize(result, scenario: Scenario, case: Case) -> dict:
     dict
         The table row.
     """
-    path = scenario.path.build()
-    metrics = result.metrics(path=path)
-    n = result.n_links
-    distance = distance_along_path(result)
-    tau = result.tau
-    phi0 = _joint_offset(result, scenario)
-    x0 = scenario.initial_state()[0]
-    e0 = path.project(x0[n : n + 2]).cross_track
-    extras = {
-        "p_x_final_m": _num(result.x[-1, n]) if len(result.t) else None,
-        "distance_along_path_m": _num(distance),
-        "torque_rms_Nm": _num(np.sqrt(np.nanmean(tau**2))) if np.isfinite(tau).any() else None,
-        "energy_per_metre_J_per_m": energy_per_metre(result, metrics),
-        "joint_offset_max_abs_rad": _num(np.nanmax(np.abs(phi0))) if np.isfinite(phi0).any() else None,
-    }
-    heading0 = float(x0[n - 1] - path.tangent_angle(0.0))
-    return {
-        "controller": case.controller,
-        "initial_offset_m": float(e0),
-        "initial_heading_rad": heading0,
-        **metrics,
-        **extras,
-    }
+    return {**_case_columns(scenario, case), **summarize(scenario, result, EXTRA_KEYS)}
 
 
 def run_case(
@@ -221,7 +166,7 @@ def run_case(
     Returns
     -------
     row : dict
-        :func:`summarize` plus ``wall_time_s``.
+        :func:`case_row` plus ``wall_time_s``.
     trace : dict
         ``t``, ``p`` (CM, shape (T, 2)) and ``cross_track`` (and ``result``).
     """
@@ -230,7 +175,7 @@ def run_case(
     scenario = case_scenario(Scenario.from_dict(scenario_data), case)
     start = time.perf_counter()
     result = simulate(scenario)
-    row = summarize(result, scenario, case)
+    row = case_row(result, scenario, case)
     row["wall_time_s"] = time.perf_counter() - start
     trace = _trace(result, keep_every)
     if keep_result:
@@ -266,14 +211,7 @@ def failed_row(scenario: Scenario, case: Case, error: str, metric_keys=()) -> di
         ``controller``, ``initial_offset_m`` (m), ``initial_heading_rad`` (rad), the metric
         keys, ``status`` and ``error``.
     """
-    n = scenario.robot.n_links
-    x0 = scenario.initial_state()[0]
-    path = scenario.path.build()
-    row = {
-        "controller": case.controller,
-        "initial_offset_m": float(path.project(x0[n : n + 2]).cross_track),
-        "initial_heading_rad": float(x0[n - 1] - path.tangent_angle(0.0)),
-    }
+    row = _case_columns(scenario, case)
     row.update(dict.fromkeys(metric_keys))
     row.update({"status": "error", "error": error})
     return row
@@ -318,7 +256,7 @@ def run_comparison(
     Returns
     -------
     rows : list of dict
-        One per case (:func:`summarize` plus ``wall_time_s``).
+        One per case (:func:`case_row` plus ``wall_time_s``).
     traces : list of dict or None
         One per case (see :func:`run_case`); None for a failed case.
     """
@@ -344,7 +282,7 @@ def run_comparison(
         done += 1
         if isinstance(result, Result):  # completed or stopped early (diverged, controller error)
             try:
-                rows[k] = summarize(result, scenarios[k], cases[k])
+                rows[k] = case_row(result, scenarios[k], cases[k])
                 traces[k] = _trace(result, keep_every)
                 if keep_results:
                     traces[k]["result"] = result
@@ -457,7 +395,9 @@ def figure(rows: list[dict], traces: list[dict], scenario: Scenario):
     axes[0].set_ylabel("$p_y$ [m]")
     axes[0].set_title("centre-of-mass paths")
     axes[0].legend(fontsize=8)
-    axes[1].axhspan(-0.05, 0.05, color="0.9", label="±5 cm")
+    axes[1].axhspan(
+        -CONVERGENCE_BAND_M, CONVERGENCE_BAND_M, color="0.9", label=f"±{CONVERGENCE_BAND_M * 100:g} cm"
+    )
     axes[1].set_xlabel("time [s]")
     axes[1].set_ylabel("cross-track error [m]")
     axes[1].set_title("cross-track error")
@@ -465,10 +405,3 @@ def figure(rows: list[dict], traces: list[dict], scenario: Scenario):
     for ax in axes:
         ax.grid(alpha=0.3)
     return fig
-
-
-def _num(v) -> float | None:
-    if v is None:
-        return None
-    v = float(v)
-    return v if math.isfinite(v) else None

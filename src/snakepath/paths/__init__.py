@@ -9,7 +9,7 @@
 All but the straight line project locally around ``s_hint`` (see :mod:`.finite`). The
 built-in paths are frozen parameter objects; their geometry is written once, as compiled
 functions over ``path.pack()`` (:mod:`.kernels`). :func:`packable` tells a built-in path from
-one written in Python.
+one written in Python. :func:`build_path` makes a path from its ``[path]`` table.
 """
 
 from .base import Path, Projection, StraightLine, packable
@@ -17,9 +17,11 @@ from .circle import Circle
 from .custom import CustomPath
 from .finite import FinitePath
 from .polyline import Polyline
+from .spec import PATH_FIELDS, build_path
 from .spline import CubicSplinePath
 
 __all__ = [
+    "PATH_FIELDS",
     "Circle",
     "CubicSplinePath",
     "CustomPath",
@@ -28,5 +30,6 @@ __all__ = [
     "Polyline",
     "Projection",
     "StraightLine",
+    "build_path",
     "packable",
 ]

@@ -29,7 +29,7 @@ from .front import (
     reference_point,
     trial_rows,
 )
-from .objectives import CONVERGED, METRICS, Constraint, Metric, TrialOutcome, evaluate, run_summary
+from .objectives import CONVERGED, METRICS, Constraint, Metric, TrialOutcome, evaluate
 from .space import Param, SearchSpace, default_space, default_space_text
 from .study import (
     DEFAULT_FRICTION_SCALES,
@@ -64,7 +64,6 @@ __all__ = [
     "optimize",
     "pareto_rows",
     "reference_point",
-    "run_summary",
     "study_name_for",
     "trial_rows",
 ]

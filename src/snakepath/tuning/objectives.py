@@ -9,7 +9,7 @@ name                          direction   unit    what (one trial)
                                                   ``|e| < 5 cm`` for good
 ``speed``                     maximize    m/s     ``mean_forward_speed_mps`` along the path
 ``energy_per_m``              minimize    J/m     actuator work per metre along the path
-                                                  (:func:`snakepath.comparison.energy_per_metre`)
+                                                  (:func:`snakepath.metrics.energy_per_metre`)
 ``energy``                    minimize    J       ``energy_J``
 ``peak_torque``               minimize    N m     ``peak_torque_Nm``
 ``joint_amplitude``           minimize    rad     ``max |q_i(t)|`` over joints and time
@@ -43,9 +43,7 @@ import math
 import re
 from dataclasses import dataclass
 
-import numpy as np
-
-from ..sim.result import CONVERGENCE_BAND_M
+from ..metrics import CONVERGENCE_BAND_M
 
 __all__ = [
     "CONVERGED",
@@ -54,8 +52,6 @@ __all__ = [
     "Metric",
     "TrialOutcome",
     "evaluate",
-    "run_summary",
-    "summarize_run",
 ]
 
 #: the implicit constraint of objectives that need a converged run
@@ -71,7 +67,7 @@ class Metric:
     name : str
         Its name on the command line.
     column : str
-        Key of the run summary (:func:`run_summary`) it reads.
+        Key of the run summary (:func:`snakepath.metrics.summarize`) it reads.
     direction : str
         ``"minimize"`` or ``"maximize"``.
     unit : str
@@ -190,56 +186,6 @@ class Constraint:
         return excess / scale
 
 
-def run_summary(result, scenario) -> dict:
-    """What a study keeps of one run: :meth:`Result.metrics` plus ``energy_per_metre_J_per_m``,
-    ``distance_along_path_m``, ``joint_amplitude_rad`` and ``t_final_s``.
-
-    Parameters
-    ----------
-    result : Result or FailedRun
-        A finished run (a :class:`~snakepath.sweep.FailedRun` gives status and error only).
-    scenario : Scenario
-        Its scenario.
-
-    Returns
-    -------
-    dict
-        JSON-ready (None for undefined values).
-    """
-    from ..comparison.compare import distance_along_path, energy_per_metre
-
-    summary = {k: v for k, v in result.metrics().items()}
-    summary["t_final_s"] = float(scenario.simulation.t_final)
-    if not hasattr(result, "x"):  # a run that raised
-        return summary
-    n = result.n_links
-    joints = np.abs(result.x[:, : n - 1])
-    summary["energy_per_metre_J_per_m"] = energy_per_metre(result, summary)
-    summary["distance_along_path_m"] = _num(distance_along_path(result))
-    summary["joint_amplitude_rad"] = _num(np.nanmax(joints)) if np.isfinite(joints).any() else None
-    if not result.ok and result.message:
-        summary["error"] = result.message
-    return summary
-
-
-def summarize_run(scenario, result) -> dict:
-    """:func:`run_summary` with the argument order of ``simulate_many(summarize=...)``: a study's
-    workers reduce each run to its summary, so no run's arrays travel back to the study.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The run's scenario.
-    result : Result
-        The finished run.
-
-    Returns
-    -------
-    dict
-    """
-    return run_summary(result, scenario)
-
-
 @dataclass(frozen=True)
 class TrialOutcome:
     """The result of one trial.
@@ -277,8 +223,8 @@ def evaluate(objectives, constraints, summaries, friction_scales=()) -> TrialOut
         Names of :data:`METRICS`.
     constraints : sequence of Constraint
     summaries : sequence of dict
-        :func:`run_summary` of the nominal run, then of one run per friction scale other than 1
-        (in the order of ``friction_scales``).
+        :func:`snakepath.metrics.summarize` of the nominal run, then of one run per friction
+        scale other than 1 (in the order of ``friction_scales``).
     friction_scales : sequence of float
         The scales of ``worst_case_friction`` (1 is the nominal run).
 
@@ -326,8 +272,3 @@ def evaluate(objectives, constraints, summaries, friction_scales=()) -> TrialOut
         else:
             violations[CONVERGED] = (max(finals) - CONVERGENCE_BAND_M) / CONVERGENCE_BAND_M
     return TrialOutcome(tuple(values), violations, nominal)
-
-
-def _num(v) -> float | None:
-    v = float(v)
-    return v if math.isfinite(v) else None

@@ -23,7 +23,7 @@ trial and repeating none):
 
 Trials are asked in batches and each batch runs through :func:`~snakepath.sweep.simulate_many`
 on local processes or a Dask cluster, the workers reducing each run to its summary
-(:func:`~snakepath.tuning.objectives.summarize_run`); a trial is told as soon as its runs are
+(:func:`~snakepath.metrics.summarize`); a trial is told as soon as its runs are
 done. NSGA-II asks one generation at a time (``population`` trials, topped up when some
 failed: Optuna's NSGA-II puts every trial asked before a generation is complete into that
 generation), TPE twice the workers at a time.
@@ -34,9 +34,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from ..metrics import summarize
 from ..scenario import Scenario, ScenarioError
 from ..store import json_safe
-from .objectives import METRICS, Constraint, TrialOutcome, evaluate, run_summary, summarize_run
+from .objectives import METRICS, Constraint, TrialOutcome, evaluate
 from .space import SearchSpace
 
 __all__ = [
@@ -522,7 +523,7 @@ def _loop(spec, n_trials, count, batch, by_generation, pending, ask, finish, mem
         def finished(i, result, seconds, order=order, jobs=jobs, trials=trials):
             key = order[i]
             scenario, users = jobs[key]
-            summary = result.summary if isinstance(result, SummarizedRun) else run_summary(result, scenario)
+            summary = result.summary if isinstance(result, SummarizedRun) else summarize(scenario, result)
             if store is not None and not getattr(result, "retryable", False):
                 store.add(_record(key, scenario, result, summary, seconds))
             for k, j in users:
@@ -534,7 +535,7 @@ def _loop(spec, n_trials, count, batch, by_generation, pending, ask, finish, mem
 
         if order:
             simulate_many([jobs[k][0] for k in order], workers=workers, client=client, on_result=finished,
-                          summarize=summarize_run)  # fmt: skip
+                          summarize=summarize)  # fmt: skip
 
 
 def _generation_room(memory, population: int) -> int:
@@ -639,6 +640,6 @@ def _warm_up(spec: TuneSpec) -> None:
             dt = scenario.simulation.sample_dt
             data["simulation"]["t_final"] = max(dt, min(1.0, scenario.simulation.t_final))
             short = Scenario.from_dict(data)
-            summarize_run(short, simulate(short))
+            summarize(short, simulate(short))
         except Exception:  # noqa: S112 - only a warm-up: the trials report their own errors
             continue

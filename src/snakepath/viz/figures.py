@@ -5,7 +5,8 @@ Each function takes a :class:`~snakepath.sim.Result` and returns a
 :class:`matplotlib.figure.Figure` built on the Agg canvas: importing this module or drawing
 a figure never switches Matplotlib's global backend (inline plots in Jupyter keep working,
 and ``fig`` displays there as usual). Nothing is shown or saved unless asked;
-:func:`save_paper_figures` writes PNG, PDF or SVG.
+:func:`save_paper_figures` writes PNG, PDF or SVG. :func:`plot` draws any of them for a
+result alone, reading the path and robot from its stored scenario.
 """
 
 from __future__ import annotations
@@ -16,12 +17,13 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..metrics import CONVERGENCE_BAND_M, actuator_power
 from ..model import kinematics
+from ..paths import StraightLine
+from ..scenario import Scenario
 
 #: file formats :func:`save_paper_figures` and ``--format`` accept
 FORMATS = ("png", "pdf", "svg")
-#: the band drawn around zero cross-track error, m (the convergence band of ``metrics()``)
-BAND_M = 0.05
 
 
 def new_figure(figsize) -> Figure:
@@ -193,8 +195,6 @@ def fig5_path(result, path=None, robot=None, snapshots=6) -> Figure:
     -------
     matplotlib.figure.Figure
     """
-    from ..paths import StraightLine
-
     path = path or StraightLine()
     n = result.n_links
     fig = new_figure((8, 6))
@@ -219,7 +219,9 @@ def fig5_path(result, path=None, robot=None, snapshots=6) -> Figure:
     ax.grid(alpha=0.3)
     along = result.path_s
     err.plot(along, result.cross_track, color="C0", lw=1, label="cross-track error $e$")
-    err.axhspan(-BAND_M, BAND_M, color="0.9", label=f"±{BAND_M * 100:g} cm band")
+    err.axhspan(
+        -CONVERGENCE_BAND_M, CONVERGENCE_BAND_M, color="0.9", label=f"±{CONVERGENCE_BAND_M * 100:g} cm band"
+    )
     err.set_xlabel("arc length along the path $s$ [m]")
     err.set_ylabel("$e$ [m]")
     err.legend(fontsize=7)
@@ -273,23 +275,6 @@ def phase_portrait(result) -> Figure:
     return fig
 
 
-def joint_power(result) -> np.ndarray:
-    """Actuator power ``sum_i |tau_i dq_i/dt|`` at every sample, W (the integrand of
-    ``metrics()["energy_J"]``).
-
-    Parameters
-    ----------
-    result : Result
-        A run.
-
-    Returns
-    -------
-    ndarray, shape (T,)
-    """
-    qdot = result.xdot[:, : result.n_links - 1]
-    return np.nansum(np.abs(result.tau * qdot), axis=1)
-
-
 def torque_and_power(result) -> Figure:
     """Joint torques ``tau_i`` (above, the first seconds inset), actuator power and the energy
     spent (below).
@@ -311,7 +296,7 @@ def torque_and_power(result) -> Figure:
     top.set_title("joint torques and actuator power")
     top.legend(fontsize=7, ncol=result.tau.shape[1], loc="lower left")
     _first_seconds_inset(top, result.t, list(result.tau.T), 5.0, labels=True)
-    power = joint_power(result)
+    power = actuator_power(result.tau, result.xdot)
     bottom.plot(result.t, power, lw=0.6, color="C0", label=r"power $\sum_i |\tau_i \dot q_i|$")
     bottom.set_ylabel("power [W]")
     bottom.set_xlabel("time [s]")
@@ -342,8 +327,6 @@ def summary(result, path=None, robot=None) -> Figure:
     -------
     matplotlib.figure.Figure
     """
-    from ..paths import StraightLine
-
     path = path or StraightLine()
     n = result.n_links
     fig = new_figure((11, 7.5))
@@ -362,8 +345,14 @@ def summary(result, path=None, robot=None) -> Figure:
     ax.set_title(f"{result.controller}: {result.status}")
     ax = axes[0, 1]
     ax.plot(result.t, result.cross_track, label="cross-track error $e$")
-    ax.axhline(BAND_M, color="k", lw=0.6, ls=":", label=f"±{BAND_M * 100:g} cm (convergence band)")
-    ax.axhline(-BAND_M, color="k", lw=0.6, ls=":")
+    ax.axhline(
+        CONVERGENCE_BAND_M,
+        color="k",
+        lw=0.6,
+        ls=":",
+        label=f"±{CONVERGENCE_BAND_M * 100:g} cm (convergence band)",
+    )
+    ax.axhline(-CONVERGENCE_BAND_M, color="k", lw=0.6, ls=":")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("cross-track error [m]")
     ax.legend(fontsize=7, loc="lower left")
@@ -456,9 +445,9 @@ def save_paper_figures(result, out_dir, path=None, robot=None, dpi=130, fmt="png
     return written
 
 
-def plot_result(result, kind: str = "summary", **kwargs) -> Figure:
-    """The figure ``kind`` of ``result`` with the path and robot of its stored scenario (what
-    :meth:`snakepath.sim.Result.plot` calls).
+def plot(result, kind: str = "summary", **kwargs) -> Figure:
+    """The figure ``kind`` of ``result``, with the path and robot of its stored scenario (the
+    paper's without one): ``snakepath.viz.plot(result)`` is the one-page summary.
 
     Parameters
     ----------
@@ -473,8 +462,6 @@ def plot_result(result, kind: str = "summary", **kwargs) -> Figure:
     -------
     matplotlib.figure.Figure
     """
-    from ..scenario import Scenario
-
     makers = {"summary": summary, **PAPER_FIGURES}
     if kind not in makers:
         raise ValueError(f"kind must be one of {sorted(makers)} (got {kind!r})")

@@ -13,6 +13,7 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
+from ..metrics import CONVERGENCE_BAND_M
 from ..model import kinematics
 from .figures import FORMATS, new_figure, save_figure
 
@@ -97,7 +98,9 @@ def cross_track_and_speed(result):
     axes = fig.subplots(2, 1, sharex=True)
     ax = axes[0]
     ax.plot(result.t, result.cross_track, lw=0.8, label="cross-track error $e$")
-    ax.axhspan(-0.05, 0.05, color="0.9", label="±5 cm band")
+    ax.axhspan(
+        -CONVERGENCE_BAND_M, CONVERGENCE_BAND_M, color="0.9", label=f"±{CONVERGENCE_BAND_M * 100:g} cm band"
+    )
     ax.axhline(0.0, color="k", lw=0.5)
     ax.legend(fontsize=8)
     ax.set_ylabel("cross-track error e [m]")

@@ -1,0 +1,53 @@
+"""Scoring runs: every metric, the convergence band, and the one run summary the studies share.
+
+The metrics are functions of a run's arrays and the path it followed (:mod:`.run`, the
+per-segment split in :mod:`.segments`); :func:`summarize` adds the columns ``compare``,
+``tune`` and ``robustness`` report. This layer sits below :mod:`snakepath.sim`, so that
+:meth:`snakepath.sim.Result.metrics` and every study score a run the same way
+(definitions: docs/metrics.md).
+"""
+
+from .run import (
+    CONVERGENCE_BAND_M,
+    JOINT_ERROR_AFTER_S,
+    METRIC_KEYS,
+    SPEED_SETTLING_S,
+    actuator_power,
+    converged_at,
+    finite,
+    first_entry,
+    gait_periods,
+    run_metrics,
+    speed_error_after_settling,
+    speed_per_period,
+    stored_path,
+    time_past_joint_limit,
+)
+from .segments import max_per_segment, segment_of, segment_starts
+from .summary import EXTRA_KEYS, STUDY_EXTRAS, distance_along_path, energy_per_metre, joint_offset, summarize
+
+__all__ = [
+    "CONVERGENCE_BAND_M",
+    "EXTRA_KEYS",
+    "JOINT_ERROR_AFTER_S",
+    "METRIC_KEYS",
+    "SPEED_SETTLING_S",
+    "STUDY_EXTRAS",
+    "actuator_power",
+    "converged_at",
+    "distance_along_path",
+    "energy_per_metre",
+    "finite",
+    "first_entry",
+    "gait_periods",
+    "joint_offset",
+    "max_per_segment",
+    "run_metrics",
+    "segment_of",
+    "segment_starts",
+    "speed_error_after_settling",
+    "speed_per_period",
+    "stored_path",
+    "summarize",
+    "time_past_joint_limit",
+]
