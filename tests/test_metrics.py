@@ -10,8 +10,8 @@ import pytest
 from snakepath import Result, scenarios
 from snakepath.cli import main
 from snakepath.comparison.compare import TABLE_COLUMNS, format_cell, markdown_table
-from snakepath.paths import Circle, CubicSplinePath, Polyline, StraightLine
 from snakepath.metrics import METRIC_KEYS, segment_of, segment_starts
+from snakepath.paths import Circle, CubicSplinePath, Polyline, StraightLine
 
 NEW_KEYS = (
     "first_entry_s",

@@ -7,9 +7,8 @@ import sys
 import numpy as np
 import pytest
 
-from snakepath import Result, Scenario, simulate
+from snakepath import Result, Scenario, simulate, viz
 from snakepath.cli import main
-from snakepath import viz
 from snakepath.viz import animation, figures, viewer
 from snakepath.viz.scene import Scene, body_points, target_points
 

@@ -23,10 +23,14 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
 from ..metrics import CONVERGENCE_BAND_M, summarize
+from ..runner import simulate
 from ..scenario import Scenario
 from ..sim import Result
+from ..sweep import simulate_many
 
 #: ``controller`` column name -> ``controller.type`` of the scenario
 CONTROLLERS = ("vhc", "vhc-headswing", "vhc-robust", "classic-los", "open-loop")
@@ -170,8 +174,6 @@ def run_case(
     trace : dict
         ``t``, ``p`` (CM, shape (T, 2)) and ``cross_track`` (and ``result``).
     """
-    from ..runner import simulate
-
     scenario = case_scenario(Scenario.from_dict(scenario_data), case)
     start = time.perf_counter()
     result = simulate(scenario)
@@ -260,8 +262,6 @@ def run_comparison(
     traces : list of dict or None
         One per case (see :func:`run_case`); None for a failed case.
     """
-    from ..sweep import simulate_many
-
     if workers < 1:
         raise ValueError(f"workers must be >= 1 (got {workers})")
     cases = [
@@ -368,9 +368,6 @@ def figure(rows: list[dict], traces: list[dict], scenario: Scenario):
     -------
     matplotlib.figure.Figure
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
     fig = Figure(figsize=(8, 7), layout="constrained")  # no pyplot: the global backend stays
     FigureCanvasAgg(fig)
     axes = fig.subplots(2, 1)

@@ -15,8 +15,10 @@ from pathlib import Path as FilePath
 import numpy as np
 
 from .. import metrics as _metrics
+from .._version import __version__
 from ..control.base import ControllerError
 from ..metrics import CONVERGENCE_BAND_M, SPEED_SETTLING_S
+from ..model import kinematics
 from .result_io import (
     ARRAYS,
     COLUMNS,
@@ -301,8 +303,6 @@ class Result:
         -------
         ndarray
         """
-        from ..model import kinematics
-
         T = len(self.t)
         v_ref = self.v_ref if self.v_ref is not None else np.full(T, np.nan)
         extra = [self.ydot, v_ref]
@@ -391,8 +391,6 @@ class Result:
             import xarray as xr
         except ImportError:
             raise ImportError("Result.to_xarray needs xarray: pip install 'snakepath[xarray]'") from None
-        from .._version import __version__
-
         n = self.n_links
         coords = {
             "t": ("t", self.t, {"units": "s", "long_name": "time"}),
@@ -501,8 +499,6 @@ class Result:
         -------
         pathlib.Path
         """
-        from .._version import __version__
-
         path = FilePath(path)
         meta = {
             "status": self.status,

@@ -1,40 +1,13 @@
-"""What a tuning study measures: objectives, constraints and the outcome of one trial.
+"""What a tuning study measures: objectives and constraints (:data:`METRICS`, the table of
+docs/tuning.md) and the outcome of one trial (:func:`evaluate`).
 
-Every objective and constraint is a name of :data:`METRICS`:
-
-============================  ==========  ======  ============================================
-name                          direction   unit    what (one trial)
-============================  ==========  ======  ============================================
-``converge_time``             minimize    s       ``converged_at_s``: first time after which
-                                                  ``|e| < 5 cm`` for good
-``speed``                     maximize    m/s     ``mean_forward_speed_mps`` along the path
-``energy_per_m``              minimize    J/m     actuator work per metre along the path
-                                                  (:func:`snakepath.metrics.energy_per_metre`)
-``energy``                    minimize    J       ``energy_J``
-``peak_torque``               minimize    N m     ``peak_torque_Nm``
-``joint_amplitude``           minimize    rad     ``max |q_i(t)|`` over joints and time
-``cross_track_rms``           minimize    m       RMS of ``e`` after convergence
-``worst_case_friction``       minimize    s       the largest ``converged_at_s`` over the plant
-                                                  friction scaled by each of ``friction_scales``
-                                                  (the controller keeps the nominal model)
-============================  ==========  ======  ============================================
-
-A trial's metrics are those of its nominal run (the scenario with the trial's parameters);
-``worst_case_friction`` adds one run per friction scale other than 1, and then every
-constraint must hold in each of the trial's runs (a torque limit holds for every plant).
-
-Constraints (``peak_torque<=0.2``, ``joint_amplitude<=1.2``, ``energy_per_m<=3``,
-``speed>=0.05``) are handed to the sampler as Optuna constraint values (a trial is feasible
-when every value is <= 0): the violation relative to the limit, ``(value - limit) / |limit|``
-for ``<=``. When an objective needs convergence (``converge_time``, ``cross_track_rms``,
-``worst_case_friction``) a trial also carries the constraint ``converged``:
-``(|e(t_final)| - 0.05 m) / 0.05 m`` over the runs that objective uses, positive exactly when
-a run ends outside the band (its ``converged_at_s`` is then None and the objective is given
-``t_final``: the trial stays complete and ranks among the infeasible ones by how far from the
-band it ends). A trial whose run
-fails (diverges, a controller or solver error) or whose objective is undefined (the robot did
-not advance along the path, so ``energy_per_m`` has no value) is a failed trial: it counts
-towards the budget and is not on any front.
+A trial's metrics are its nominal run's summary (:func:`snakepath.metrics.summarize`);
+``worst_case_friction`` adds one run per friction scale other than 1, and every constraint
+must then hold in each run. Constraints go to the sampler as Optuna constraint values, the
+violation relative to the limit (<= 0: feasible). An objective that needs convergence adds
+the constraint ``converged``, ``(|e(t_final)| - band) / band`` over the runs it uses, and is
+given ``t_final`` when a run does not converge. A trial whose run fails, or whose objective
+is undefined, is a failed trial: it counts towards the budget and is on no front.
 """
 
 from __future__ import annotations
