@@ -98,8 +98,16 @@ class FailedRun:
         return {"status": self.status, "error": f"{self.error_type}: {self.message}"}
 
 
+class _Finished:
+    """``ok`` from ``status``, as a :class:`~snakepath.sim.Result` has it."""
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "completed"
+
+
 @dataclass(frozen=True)
-class StoredRun:
+class StoredRun(_Finished):
     """A run finished by an earlier call, read back from a :class:`~snakepath.store.RunStore`:
     its stored record (status, metrics, error), no arrays.
 
@@ -125,10 +133,6 @@ class StoredRun:
     def status(self) -> str:
         return self.record["status"]
 
-    @property
-    def ok(self) -> bool:
-        return self.status == "completed"
-
     def metrics(self) -> dict:
         """The stored metrics with ``status`` (and ``error``, if any), as ``Result.metrics()`` gives them.
 
@@ -149,7 +153,7 @@ class StoredRun:
 
 
 @dataclass(frozen=True)
-class SummarizedRun:
+class SummarizedRun(_Finished):
     """A run reduced, in its worker, to what a study keeps: ``simulate_many(summarize=...)``.
 
     No arrays travel back from the worker.
@@ -174,10 +178,6 @@ class SummarizedRun:
     run_metrics: dict
     summary: dict
     metadata: dict
-
-    @property
-    def ok(self) -> bool:
-        return self.status == "completed"
 
     def metrics(self) -> dict:
         """The run's :meth:`~snakepath.sim.Result.metrics`, computed in its worker.
