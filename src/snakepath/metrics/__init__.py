@@ -1,7 +1,7 @@
 """Scoring runs: every metric, the convergence band, and the one run summary the studies share.
 
-The metrics are functions of a run's arrays and the path it followed (:mod:`.run`, the
-per-segment split in :mod:`.segments`); :func:`summarize` adds the columns ``compare``,
+The metrics are functions of a run's arrays and the path it followed (:mod:`.run`; the
+pieces of a path for the per-segment maximum in :mod:`.segments`); :func:`summarize` adds the columns ``compare``,
 ``tune`` and ``robustness`` report. This layer sits below :mod:`snakepath.sim`, so that
 :meth:`snakepath.sim.Result.metrics` and every study score a run the same way
 (definitions: docs/metrics.md).
@@ -17,13 +17,14 @@ from .run import (
     finite,
     first_entry,
     gait_periods,
+    max_per_segment,
     run_metrics,
     speed_error_after_settling,
     speed_per_period,
     stored_path,
     time_past_joint_limit,
 )
-from .segments import max_per_segment, segment_of, segment_starts
+from .segments import segment_of, segment_starts
 from .summary import EXTRA_KEYS, STUDY_EXTRAS, distance_along_path, energy_per_metre, joint_offset, summarize
 
 __all__ = [

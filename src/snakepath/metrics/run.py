@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from ..paths import build_path
-from .segments import max_per_segment
+from .segments import segment_of, segment_starts
 
 #: the convergence band of the cross-track error, m: ``converged_at_s``, ``first_entry_s``, the
 #: robustness verdict, the tuning constraint ``converged`` and the band the figures draw
@@ -249,6 +249,34 @@ def speed_error_after_settling(t, eta, path_s, v_ref, settling: float = SPEED_SE
     return finite(np.mean(np.abs(v[keep] - ref[keep]) / ref[keep]))
 
 
+def max_per_segment(cross_track, path_s, path, selected) -> list[float | None]:
+    """``max |e|`` of the ``selected`` samples in each segment (None: no such sample there).
+
+    Parameters
+    ----------
+    cross_track : array_like, shape (T,)
+        Cross-track error of each sample, m.
+    path_s : array_like, shape (T,)
+        Arc length of each sample's projection, m.
+    path : Path
+        The path the run followed.
+    selected : ndarray of bool, shape (T,)
+        The samples that count (e.g. after the first entry).
+
+    Returns
+    -------
+    list of float or None
+        One entry per segment, in the order of :func:`~snakepath.metrics.segment_starts`, m.
+    """
+    e = np.abs(np.asarray(cross_track, dtype=float))
+    index = segment_of(path_s, path)
+    out: list[float | None] = []
+    for k in range(len(segment_starts(path))):
+        sel = selected & (index == k) & np.isfinite(e)
+        out.append(finite(e[sel].max()) if sel.any() else None)
+    return out
+
+
 def stored_path(metadata):
     """The path of the scenario stored in a run's ``metadata`` (``metadata["scenario"]["path"]``),
     or None: no scenario, or a path table that no longer builds.
@@ -348,6 +376,7 @@ __all__ = [
     "finite",
     "first_entry",
     "gait_periods",
+    "max_per_segment",
     "run_metrics",
     "speed_error_after_settling",
     "speed_per_period",

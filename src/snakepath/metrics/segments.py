@@ -15,8 +15,6 @@ past the end: the last).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ..paths import CubicSplinePath, Polyline
@@ -78,33 +76,4 @@ def segment_of(path_s, path) -> np.ndarray:
     return out
 
 
-def max_per_segment(cross_track, path_s, path, selected) -> list[float | None]:
-    """``max |e|`` of the ``selected`` samples in each segment (None: no such sample there).
-
-    Parameters
-    ----------
-    cross_track : array_like, shape (T,)
-        Cross-track error of each sample, m.
-    path_s : array_like, shape (T,)
-        Arc length of each sample's projection, m.
-    path : Path
-        The path the run followed.
-    selected : ndarray of bool, shape (T,)
-        The samples that count (e.g. after the first entry).
-
-    Returns
-    -------
-    list of float or None
-        One entry per segment, in the order of :func:`segment_starts`, m.
-    """
-    e = np.abs(np.asarray(cross_track, dtype=float))
-    index = segment_of(path_s, path)
-    out: list[float | None] = []
-    for k in range(len(segment_starts(path))):
-        sel = selected & (index == k) & np.isfinite(e)
-        value = float(e[sel].max()) if sel.any() else math.nan
-        out.append(value if math.isfinite(value) else None)
-    return out
-
-
-__all__ = ["max_per_segment", "segment_of", "segment_starts"]
+__all__ = ["segment_of", "segment_starts"]
