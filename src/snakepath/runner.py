@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from . import fast
+from .mujoco.contact import MujocoContactPlant
 from .scenario import Scenario, ScenarioError
 from .sim import ENGINES, Result, choose_engine, run_closed_loop
+from .sim.sampled import SensorModel, run_sampled
 
 __all__ = ["ENGINES", "simulate"]
 
@@ -41,17 +43,16 @@ def simulate(
     x0, xdot0 = scenario.initial_state()
     sim = scenario.simulation
     options = sim.solver_options()  # envelope thresholds and the memory limit included
-    try:
-        choose_engine(plant, controller, options, engine)
-    except ValueError as exc:
-        raise ValueError(str(exc)) from None
-    except TypeError as exc:
-        raise ScenarioError(f"simulation.engine: {exc}; use 'auto' or 'reference'") from None
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {ENGINES} (got {engine!r})")
     if scenario.plant.type == "mujoco-contact":
         return _run_on_mujoco_contact(scenario, plant, controller, progress)
-    if scenario.control.rate_hz is not None:  # the loop as it runs on a robot
-        from .sim.sampled import SensorModel, run_sampled
-
+    sampled = scenario.control.rate_hz is not None  # the loop as it runs on a robot
+    try:  # the one look for a reason against the compiled engine in this run, handed down
+        choice = choose_engine(plant, controller, options, engine, sampled=sampled)
+    except TypeError as exc:
+        raise ScenarioError(f"simulation.engine: {exc}; use 'auto' or 'reference'") from None
+    if sampled:
         if not fast.supports(plant):
             raise ScenarioError("control.rate_hz: the sampled loop needs a plant with built-in friction laws")
         sensors = scenario.sensors.build() if scenario.sensors is not None else SensorModel(perfect=True)
@@ -59,7 +60,7 @@ def simulate(
             plant, controller, x0, xdot0, sim.t_final, scenario.control.rate_hz, sensors=sensors,
             actuators=scenario.actuators.build(), sample_dt=sim.sample_dt, rtol=sim.rtol, atol=sim.atol,
             envelope=options.envelope, progress=progress, metadata={"scenario": scenario.to_dict()},
-            engine=engine,
+            engine=choice,
         )  # fmt: skip
     terrain = scenario.build_terrain()
     if terrain and engine == "reference":
@@ -67,7 +68,7 @@ def simulate(
             "terrain.friction_steps: a change of ground runs on the compiled engine; use engine 'auto'"
         )
     return run_closed_loop(
-        plant, controller, x0, xdot0, sim.t_final, options, engine=engine, progress=progress,
+        plant, controller, x0, xdot0, sim.t_final, options, engine=choice, progress=progress,
         metadata={"scenario": scenario.to_dict()}, terrain=terrain,
     )  # fmt: skip
 
@@ -81,9 +82,6 @@ def _run_on_mujoco_contact(scenario: Scenario, robot, controller, progress: bool
         raise ScenarioError(
             "plant.type = 'mujoco-contact' needs MuJoCo; install it with: pip install -e '.[mujoco]'"
         ) from None
-    from .mujoco.contact import MujocoContactPlant
-    from .sim.sampled import SensorModel, run_sampled
-
     spec, sim = scenario.plant, scenario.simulation
     limit = scenario.actuators.joint_limit
     body = MujocoContactPlant(

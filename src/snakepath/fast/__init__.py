@@ -134,10 +134,12 @@ class CompiledLoop:
         :func:`why_not` must return None for the pair.
     max_state : float
         Divergence guard on the joint angles and velocities.
+    checked : bool
+        The caller has already found no reason against the pair (:func:`why_not`, once per run).
     """
 
-    def __init__(self, plant, controller, max_state: float = 1e6):
-        reason = why_not(plant, controller)
+    def __init__(self, plant, controller, max_state: float = 1e6, *, checked: bool = False):
+        reason = None if checked else why_not(plant, controller)
         if reason is not None:
             raise TypeError(f"cannot compile this closed loop: {reason}")
         self.n_links = plant.n_links

@@ -36,9 +36,8 @@ import math
 import numpy as np
 
 from ..model.friction import CoulombFriction, FrictionModel, FrictionSum, NoFriction
-from . import mapping
 from .export import DEFAULT_MU_N, DEFAULT_MU_T, export_mjcf, planar_indices
-from .friction import FrictionScope
+from .plant import MujocoBody
 
 __all__ = ["MujocoContactPlant", "split_coulomb"]
 
@@ -77,7 +76,7 @@ def split_coulomb(friction: FrictionModel) -> tuple[CoulombFriction | None, Fric
     return coulomb, rest
 
 
-class MujocoContactPlant(FrictionScope):
+class MujocoContactPlant(MujocoBody):
     """``robot`` on MuJoCo's contact friction, stepped in the paper's coordinates.
 
     Parameters
@@ -106,9 +105,9 @@ class MujocoContactPlant(FrictionScope):
 
     Notes
     -----
-    The protocol is :class:`~snakepath.mujoco.plant.MujocoPlant`'s: :meth:`set_state`,
-    :meth:`state`, :meth:`step` (torques held for ``n_steps`` timesteps), :attr:`time`,
-    :attr:`timestep`, and a context manager that keeps the viscous callback installed.
+    A :class:`~snakepath.sim.plant.Plant` (through :class:`~snakepath.mujoco.plant.MujocoBody`,
+    which it shares with :class:`~snakepath.mujoco.plant.MujocoPlant`); ``with plant:`` keeps the
+    viscous callback installed.
     """
 
     def __init__(
@@ -123,23 +122,19 @@ class MujocoContactPlant(FrictionScope):
         contact_half_length: float | None = None,
         joint_limit: float | None = None,
     ):
-        import mujoco
-
-        self._mj = mujoco
-        self.robot = robot
-        self.timestep = float(timestep)
-        if not (math.isfinite(self.timestep) and self.timestep > 0):
+        timestep = float(timestep)
+        if not (math.isfinite(timestep) and timestep > 0):
             raise ValueError(f"timestep must be finite and > 0 (got {timestep})")
         coulomb, rest = split_coulomb(robot.friction)
         self.mu_t = float(mu_t if mu_t is not None else coulomb.mu_t if coulomb else DEFAULT_MU_T)
         self.mu_n = float(mu_n if mu_n is not None else coulomb.mu_n if coulomb else DEFAULT_MU_N)
         self.g = coulomb.g if coulomb else 9.81
-        self.solref = tuple(float(v) for v in solref) if solref is not None else (2 * self.timestep, 1.0)
+        self.solref = tuple(float(v) for v in solref) if solref is not None else (2 * timestep, 1.0)
         #: the friction applied as a force (the robot's friction without its Coulomb part)
         self.applied_friction = rest
         xml = export_mjcf(
             robot,
-            timestep=self.timestep,
+            timestep=timestep,
             integrator=integrator,
             contact_friction=True,
             mu_t=self.mu_t,
@@ -150,9 +145,8 @@ class MujocoContactPlant(FrictionScope):
             joint_limit=joint_limit,
         )
         self.xml = xml
-        self.model = mujoco.MjModel.from_xml_string(xml)
-        self.data = mujoco.MjData(self.model)
-        self.body_ids = mapping.link_body_ids(self.model)
+        self._load(robot, timestep, xml)
+        mujoco = self._mj
         self._planar = np.asarray(planar_indices(robot.n_links, True))
         self._geom_link = {
             mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, f"skid{i}"): i - 1
@@ -173,55 +167,10 @@ class MujocoContactPlant(FrictionScope):
         self._mj.mj_resetData(self.model, d)
         return z
 
-    # -- state ------------------------------------------------------------------------------
-    def set_state(self, x, xdot, t: float = 0.0) -> None:
-        """Place the chain at ``(x, xdot)`` resting on the plane and run ``mj_forward``.
-
-        Parameters
-        ----------
-        x : array_like, shape (N+2,)
-            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
-        xdot : array_like, shape (N+2,)
-            Its time derivative, rad/s and m/s.
-        t : float
-            Time, s.
-        """
-        x = self.robot.check_state(x)
-        xdot = self.robot.check_state(xdot, "xdot")
-        l = self.robot.half_length
-        d = self.data
-        d.qpos[self._planar] = mapping.x_to_qpos(x, l)
-        d.qvel[self._planar] = mapping.xdot_to_qvel(x, xdot, l)
-        d.qpos[2], d.qvel[2] = self._z_rest, 0.0
-        d.qacc_warmstart[:] = 0.0
-        d.time = float(t)
-        d.ctrl[:] = 0.0
-        with self:
-            self._mj.mj_forward(self.model, d)
-
-    def state(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(x, xdot)`` in the paper's coordinates (the vertical slide left out).
-
-        Returns
-        -------
-        x, xdot : ndarray, shape (N+2,)
-        """
-        d = self.data
-        return mapping.mujoco_to_paper(d.qpos[self._planar], d.qvel[self._planar], self.robot.half_length)
-
-    def step(self, tau, n_steps: int = 1) -> None:
-        """Advance ``n_steps`` timesteps holding ``ctrl = tau`` (eq. 10), N m.
-
-        Parameters
-        ----------
-        tau : array_like, shape (N-1,)
-            Joint torques, N m.
-        n_steps : int
-            Number of MuJoCo timesteps.
-        """
-        self.data.ctrl[:] = mapping.tau_to_ctrl(tau)
-        with self:
-            self._mj.mj_step(self.model, self.data, int(n_steps))
+    def _place_extra(self, data) -> None:
+        """The chain resting on the plane: the vertical slide at rest, no warm start."""
+        data.qpos[2], data.qvel[2] = self._z_rest, 0.0
+        data.qacc_warmstart[:] = 0.0
 
     # -- observations -----------------------------------------------------------------------
     def link_contact_forces(self) -> np.ndarray:
@@ -251,18 +200,3 @@ class MujocoContactPlant(FrictionScope):
                 world = -world
             out[link] += [axes[link][:, 0] @ world, axes[link][:, 1] @ world, world[2]]
         return out
-
-    def refresh(self) -> None:
-        """Recompute MuJoCo's derived quantities (positions, contacts) at the current state."""
-        with self:
-            self._mj.mj_forward(self.model, self.data)
-
-    def link_positions(self) -> np.ndarray:
-        """Link centres from MuJoCo's ``xpos`` (call :meth:`refresh` after stepping), m, (N, 2).
-
-        Returns
-        -------
-        ndarray, shape (N, 2)
-            m.
-        """
-        return self.data.xpos[self.body_ids, :2].copy()

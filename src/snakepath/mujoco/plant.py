@@ -1,8 +1,10 @@
-"""A MuJoCo plant of a :class:`~snakepath.SnakeRobot` with the paper's friction, in the paper's
-coordinates, and snakepath's own reference plant with the same stepping interface.
+"""The MuJoCo plants' shared body (:class:`MujocoBody`), a MuJoCo plant of a
+:class:`~snakepath.SnakeRobot` with the paper's friction (:class:`MujocoPlant`), and snakepath's
+own reference plant with the same stepping interface (:class:`ReferencePlant`).
 
-Both plants hold the joint torques constant over each step (zero-order hold), so driving them
-with the same torque sequence compares the two integrations of eq. (11) and nothing else.
+All are :class:`~snakepath.sim.plant.Plant` s: they hold the joint torques constant over each
+step (zero-order hold), so driving two of them with the same torque sequence compares their
+integrations of eq. (11) and nothing else.
 """
 
 from __future__ import annotations
@@ -11,14 +13,120 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..model.dynamics import forward_dynamics
+from ..sim.plant import Plant
 from . import mapping
 from .export import export_mjcf
 from .friction import FrictionScope
 
-__all__ = ["MujocoPlant", "ReferencePlant"]
+__all__ = ["MujocoBody", "MujocoPlant", "ReferencePlant"]
 
 
-class MujocoPlant(FrictionScope):
+class MujocoBody(FrictionScope, Plant):
+    """What both MuJoCo plants share: the MJCF loaded, the paper's state mapped onto MuJoCo's
+    planar coordinates, stepping, and MuJoCo's own link positions.
+
+    A subclass calls :meth:`_load` and :meth:`_init_scope` in its constructor and may set
+    ``self._planar`` (the ``qpos``/``qvel`` entries of the planar chain; all by default) and
+    override :meth:`_place_extra` (coordinates outside the plane).
+
+    Attributes
+    ----------
+    robot : SnakeRobot
+        The robot exported.
+    timestep : float
+        MuJoCo timestep, s.
+    model, data : mujoco.MjModel, mujoco.MjData
+        MuJoCo's model and state.
+    """
+
+    _planar = slice(None)
+
+    def _load(self, robot, timestep: float, xml: str) -> None:
+        """Import MuJoCo (an optional extra) and load ``xml``."""
+        import mujoco
+
+        self._mj = mujoco
+        self.robot = robot
+        self.timestep = float(timestep)
+        self.model = mujoco.MjModel.from_xml_string(xml)
+        self.data = mujoco.MjData(self.model)
+        self.body_ids = mapping.link_body_ids(self.model)
+
+    def _place_extra(self, data) -> None:
+        """Set the coordinates outside the paper's chart before ``mj_forward`` (none here)."""
+        return None
+
+    # -- state ------------------------------------------------------------------------------
+    def set_state(self, x, xdot, t: float = 0.0) -> None:
+        """Set MuJoCo's ``qpos, qvel`` from the paper's ``(x, xdot)`` and run ``mj_forward``.
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+        t : float
+            Time, s.
+        """
+        x = self.robot.check_state(x)
+        xdot = self.robot.check_state(xdot, "xdot")
+        l = self.robot.half_length
+        d = self.data
+        d.qpos[self._planar] = mapping.x_to_qpos(x, l)
+        d.qvel[self._planar] = mapping.xdot_to_qvel(x, xdot, l)
+        self._place_extra(d)
+        d.time = float(t)
+        d.ctrl[:] = 0.0
+        with self:
+            self._mj.mj_forward(self.model, d)
+
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(x, xdot)`` in the paper's coordinates.
+
+        Returns
+        -------
+        x, xdot : ndarray, shape (N+2,)
+        """
+        d = self.data
+        qpos, qvel = d.qpos[self._planar].copy(), d.qvel[self._planar].copy()
+        return mapping.mujoco_to_paper(qpos, qvel, self.robot.half_length)
+
+    def step(self, tau, n_steps: int = 1) -> None:
+        """Advance ``n_steps`` timesteps holding ``ctrl = tau`` (eq. 10), N m.
+
+        Parameters
+        ----------
+        tau : array_like, shape (N-1,)
+            Joint torques, N m.
+        n_steps : int
+            Number of MuJoCo timesteps.
+        """
+        self.data.ctrl[:] = mapping.tau_to_ctrl(tau)
+        with self:
+            self._mj.mj_step(self.model, self.data, int(n_steps))
+
+    # -- observations (MuJoCo's own kinematics) ---------------------------------------------
+    def refresh(self) -> None:
+        """Recompute MuJoCo's derived quantities (positions, energy, contacts) at the current state.
+
+        After ``mj_step`` with RK4 they belong to the last stage, not to the new state.
+        """
+        with self:
+            self._mj.mj_forward(self.model, self.data)
+
+    def link_positions(self) -> np.ndarray:
+        """Link centres from MuJoCo's ``xpos`` (call :meth:`refresh` after stepping), m, (N, 2).
+
+        Returns
+        -------
+        ndarray, shape (N, 2)
+            m.
+        """
+        return self.data.xpos[self.body_ids, :2].copy()
+
+
+class MujocoPlant(MujocoBody):
     """The exported MJCF of ``robot`` stepped by MuJoCo, friction applied at every stage.
 
     Parameters
@@ -37,63 +145,8 @@ class MujocoPlant(FrictionScope):
     """
 
     def __init__(self, robot, *, timestep: float = 1e-3, integrator: str = "RK4"):
-        import mujoco
-
-        self._mj = mujoco
-        self.robot = robot
-        self.timestep = float(timestep)
-        xml = export_mjcf(robot, timestep=timestep, integrator=integrator)
-        self.model = mujoco.MjModel.from_xml_string(xml)
-        self.data = mujoco.MjData(self.model)
-        self.body_ids = mapping.link_body_ids(self.model)
+        self._load(robot, timestep, export_mjcf(robot, timestep=timestep, integrator=integrator))
         self._init_scope(robot)
-
-    # -- state ----------------------------------------------------------------------------
-    def set_state(self, x, xdot, t: float = 0.0) -> None:
-        """Set MuJoCo's ``qpos, qvel`` from the paper's ``(x, xdot)`` and run ``mj_forward``.
-
-        Parameters
-        ----------
-        x : array_like, shape (N+2,)
-            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
-        xdot : array_like, shape (N+2,)
-            Its time derivative, rad/s and m/s.
-        t : float
-            Time, s.
-        """
-        x = self.robot.check_state(x)
-        xdot = self.robot.check_state(xdot, "xdot")
-        l = self.robot.half_length
-        self.data.qpos[:] = mapping.x_to_qpos(x, l)
-        self.data.qvel[:] = mapping.xdot_to_qvel(x, xdot, l)
-        self.data.time = float(t)
-        self.data.ctrl[:] = 0.0
-        with self:
-            self._mj.mj_forward(self.model, self.data)
-
-    def state(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(x, xdot)`` in the paper's coordinates.
-
-        Returns
-        -------
-        x, xdot : ndarray, shape (N+2,)
-        """
-        return mapping.mujoco_to_paper(self.data.qpos.copy(), self.data.qvel.copy(), self.robot.half_length)
-
-    def step(self, tau, n_steps: int = 1) -> None:
-        """Advance ``n_steps`` timesteps holding ``ctrl = tau`` (eq. 10), N m.
-
-        Parameters
-        ----------
-        tau : array_like, shape (N-1,)
-            Joint torques, N m.
-        n_steps : int
-            Number of MuJoCo timesteps.
-        """
-        self.data.ctrl[:] = mapping.tau_to_ctrl(tau)
-        with self:
-            for _ in range(n_steps):
-                self._mj.mj_step(self.model, self.data)
 
     def accelerations(self, x, xdot, tau) -> np.ndarray:
         """The paper's ``xddot`` computed by MuJoCo (``mj_forward`` with friction), (N+2,).
@@ -120,25 +173,6 @@ class MujocoPlant(FrictionScope):
         d = self.data
         return mapping.qacc_to_xddot(d.qpos, d.qvel, d.qacc, self.robot.half_length)
 
-    # -- observations (MuJoCo's own kinematics) ---------------------------------------------
-    def refresh(self) -> None:
-        """Recompute MuJoCo's derived quantities (positions, energy) at the current state.
-
-        After ``mj_step`` with RK4 they belong to the last stage, not to the new state.
-        """
-        with self:
-            self._mj.mj_forward(self.model, self.data)
-
-    def link_positions(self) -> np.ndarray:
-        """Link centres from MuJoCo's ``xpos`` (call :meth:`refresh` after stepping), m, (N, 2).
-
-        Returns
-        -------
-        ndarray, shape (N, 2)
-            m.
-        """
-        return self.data.xpos[self.body_ids, :2].copy()
-
     def kinetic_energy(self) -> float:
         """MuJoCo's kinetic energy ``data.energy[1]`` (call :meth:`refresh` first), J.
 
@@ -150,7 +184,7 @@ class MujocoPlant(FrictionScope):
         return float(self.data.energy[1])
 
 
-class ReferencePlant:
+class ReferencePlant(Plant):
     """snakepath's own plant: ``robot.forward_dynamics`` (eq. 11) integrated by DOP853.
 
     Each :meth:`step` is one ``solve_ivp`` over ``[t, t + timestep]`` with the torque held,
@@ -174,14 +208,9 @@ class ReferencePlant:
         self._steps = 0
         self._t0 = 0.0
 
-    def __enter__(self) -> ReferencePlant:
-        return self
-
-    def __exit__(self, *exc) -> None:
-        return None
-
     @property
     def time(self) -> float:
+        """The plant's clock, s."""
         return self._t
 
     def set_state(self, x, xdot, t: float = 0.0) -> None:

@@ -10,14 +10,17 @@ import math
 import numpy as np
 
 from .. import fast
+from .budget import check_budget
+from .envelope import first_violation
 from .result import Result, Status
+from .simulate import SolverOptions, progress_bar, warn_if_discontinuous
 
 #: accepted steps per compiled chunk (a millisecond or so of wall time at N = 4)
 CHUNK_STEPS = 500
 
 
 def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progress=False, metadata=None,
-                      terrain=()):  # fmt: skip
+                      terrain=(), checked=False):  # fmt: skip
     """Run ``plant`` + ``controller`` on the compiled engine; see :func:`snakepath.sim.simulate_system`.
 
     ``terrain``: ``(t, plant)`` pairs, a change of ground at time ``t`` (the plant from then on;
@@ -44,20 +47,20 @@ def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progres
         Copied into ``Result.metadata``.
     terrain : sequence of (float, SnakeRobot)
         Changes of ground: the plant from time ``t`` on.
+    checked : bool
+        The caller has already found no reason against the compiled engine
+        (:func:`~snakepath.sim.engine.choose_engine`); the check is not repeated.
 
     Returns
     -------
     Result
         The same samples and outputs :func:`~snakepath.sim.simulate_system` gives.
     """
-    from .budget import check_budget
-    from .envelope import first_violation
-    from .simulate import SolverOptions, progress_bar, warn_if_discontinuous
-
     options = options or SolverOptions()
-    reason = fast.why_not(plant, controller, options)
-    if reason is not None:
-        raise TypeError(f"the compiled engine cannot run this: {reason}")
+    if not checked:
+        reason = fast.why_not(plant, controller, options)
+        if reason is not None:
+            raise TypeError(f"the compiled engine cannot run this: {reason}")
     if not (math.isfinite(t_final) and t_final > 0):
         raise ValueError(f"t_final must be finite and > 0 (got {t_final})")
     x0 = plant.check_state(x0, "x0")
@@ -65,24 +68,24 @@ def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progres
     warn_if_discontinuous(plant, stacklevel=3)
     n_z = len(controller.state_names)
     check_budget(t_final, options.sample_dt, plant.n_links, n_z, options.max_memory_gb)
-    loop = fast.CompiledLoop(plant, controller, options.max_state)
+    loop = fast.CompiledLoop(plant, controller, options.max_state, checked=True)
     s0 = np.concatenate([x0, xdot0, controller.initial_state(x0, xdot0)])
     t_eval = fast.sample_grid(t_final, options.sample_dt)
     bar = progress_bar(t_final) if progress else None
     nq = plant.n_links + 2
-    checked = [0]
+    envelope_checked = [0]
 
     def after_chunk(t_reached, k, samples):
         """The physical envelope on the new samples (the readable engine's check), progress."""
         if bar is not None:
             bar.update(min(t_reached, t_final) - bar.n)
-        k0 = checked[0]
+        k0 = envelope_checked[0]
         if k <= k0:
             return None
         S = samples[k0:k]  # states only here; the torque bound is checked once on the outputs
         hit = first_violation(t_eval[k0:k], S[:, :nq], S[:, nq : 2 * nq], None, plant, options.envelope,
                               max_state=options.max_state)  # fmt: skip
-        checked[0] = k
+        envelope_checked[0] = k
         if hit is not None:
             return k0 + hit.index + 1, hit.status, hit.reason
         return None

@@ -1,11 +1,10 @@
 """The sampled-data loop: sensors -> :class:`~snakepath.control.sampled.SampledController`
 -> actuators -> plant, one tick every ``1 / rate_hz`` s.
 
-The plant is either the snakepath robot (integrated between ticks under the held torques by
-the compiled DOP853, :mod:`snakepath.fast.held`, with an optional actuator lag and joint
-limits as a stiff one-sided spring-damper) or any object with the stepping protocol of
-:class:`snakepath.mujoco.plant.MujocoPlant` (``set_state``, ``state``, ``step(tau, n)``,
-``timestep``), e.g. MuJoCo with its own contact friction. The result is the same
+The plant is either the snakepath robot (:class:`~snakepath.sim.plant.SnakePlant`: integrated
+between ticks under the held torques by the compiled DOP853, with an optional actuator lag and
+joint limits as a stiff one-sided spring-damper) or any :class:`~snakepath.sim.plant.Plant`,
+e.g. MuJoCo with its own contact friction. The result is the same
 :class:`~snakepath.sim.Result` as a continuous run: states on the sample grid, the controller
 states, torques and outputs of the last tick before each sample (zero-order hold), and the
 cross-track error of the TRUE position (what the robot really did, not what it believed).
@@ -20,247 +19,27 @@ integrator and the same pre-drawn noise, and agree to round-off (``tests/test_ro
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
+from .. import fast
+from ..control import kernels as K
 from ..control.base import ControllerError
-from ..control.sampled import AlphaBeta, Measurement, SampledController
+from ..control.law import STATUS_MESSAGES
+from ..control.sampled import SampledController
+from ..fast import sampled as fs
 from ..fast.held import TICK_STEPS, TICK_STEPS_EXCEEDED
-from ..ode.dop853 import T_REACHED
+from ..fast.loop import D_MAX_STATE, N_D
+from ..ode.dop853 import K_OUT
+from ..paths import packable
+from .engine import EngineChoice, choose_engine
+from .envelope import Envelope, first_violation
+from .plant import SnakePlant
 from .result import Result, Status
+from .sensors import Actuators, SensorModel, Sensors
+from .simulate import progress_bar
 
 __all__ = ["Actuators", "SensorModel", "run_sampled"]
-
-
-@dataclass(frozen=True)
-class SensorModel:
-    """What the robot measures and how badly (all noise Gaussian, seeded, reproducible).
-
-    Parameters
-    ----------
-    perfect : bool
-        True state, true velocities, every tick (the default: noise off).
-    encoder_counts : int, optional
-        Joint encoders' counts per revolution (quantization ``2 pi / counts``); None: exact.
-    encoder_noise, encoder_bias : float
-        Joint-angle noise (standard deviation) and bias, rad.
-    imu_noise, imu_bias : float
-        Head-angle noise and bias, rad.
-    position_noise : float
-        CM position noise per axis, m.
-    position_rate_hz : float, optional
-        Rate of the position sensor, Hz (None: every tick).
-    position_latency : float
-        Age of each position sample when it arrives, s.
-    seed : int
-        Seed of the noise.
-    estimator : AlphaBeta
-        Velocity-estimator bandwidths.
-    """
-
-    perfect: bool = True
-    encoder_counts: int | None = None
-    encoder_noise: float = 0.0
-    encoder_bias: float = 0.0
-    imu_noise: float = 0.0
-    imu_bias: float = 0.0
-    position_noise: float = 0.0
-    position_rate_hz: float | None = None
-    position_latency: float = 0.0
-    seed: int = 0
-    estimator: AlphaBeta = AlphaBeta()
-
-    def __post_init__(self):
-        for name in (
-            "encoder_noise",
-            "encoder_bias",
-            "imu_noise",
-            "imu_bias",
-            "position_noise",
-            "position_latency",
-        ):
-            v = float(getattr(self, name))
-            if not math.isfinite(v) or (v < 0 and not name.endswith("bias")):
-                raise ValueError(
-                    f"sensors.{name} must be finite{' and >= 0' if 'bias' not in name else ''} (got {v})"
-                )
-        if self.encoder_counts is not None and int(self.encoder_counts) < 4:
-            raise ValueError(f"sensors.encoder_counts must be >= 4 (got {self.encoder_counts})")
-        if self.position_rate_hz is not None and not (
-            self.position_rate_hz > 0 and math.isfinite(self.position_rate_hz)
-        ):
-            raise ValueError(f"sensors.position_rate_hz must be finite and > 0 (got {self.position_rate_hz})")
-
-
-@dataclass(frozen=True)
-class Actuators:
-    """Joint actuators and joint limits.
-
-    Parameters
-    ----------
-    torque_limit : float
-        Saturation of every joint torque, N m (inf: none).
-    lag_time : float
-        First-order lag of the applied torque behind the command, s (0: none).
-    joint_limit : float
-        ``|q_i|`` beyond which the joint-limit spring-damper acts, rad (inf: none).
-    limit_stiffness, limit_damping : float
-        Its stiffness (N m / rad) and damping (N m s / rad).
-    """
-
-    torque_limit: float = math.inf
-    lag_time: float = 0.0
-    joint_limit: float = math.inf
-    limit_stiffness: float = 50.0
-    limit_damping: float = 1.0
-
-    def __post_init__(self):
-        if not self.torque_limit > 0:
-            raise ValueError(f"actuators.torque_limit must be > 0 (got {self.torque_limit})")
-        for name in ("lag_time", "limit_stiffness", "limit_damping"):
-            v = float(getattr(self, name))
-            if not (math.isfinite(v) and v >= 0):
-                raise ValueError(f"actuators.{name} must be finite and >= 0 (got {v})")
-        if not self.joint_limit > 0:
-            raise ValueError(f"actuators.joint_limit must be > 0 (got {self.joint_limit})")
-
-
-def sensor_config(model: SensorModel, period: float) -> np.ndarray:
-    """The sensors as the array ``cfg`` of :mod:`snakepath.fast.sampled` for a tick ``period``.
-
-    Parameters
-    ----------
-    model : SensorModel
-        What the robot measures.
-    period : float
-        Tick period, s.
-
-    Returns
-    -------
-    ndarray, shape (N_CFG,)
-    """
-    from ..fast import sampled as fs
-
-    cfg = np.zeros(fs.N_CFG)
-    cfg[fs.CFG_PERFECT] = 1.0 if model.perfect else 0.0
-    cfg[fs.CFG_ENC_BIAS], cfg[fs.CFG_ENC_NOISE] = model.encoder_bias, model.encoder_noise
-    cfg[fs.CFG_ENC_STEP] = 2 * math.pi / int(model.encoder_counts) if model.encoder_counts else 0.0
-    cfg[fs.CFG_IMU_BIAS], cfg[fs.CFG_IMU_NOISE] = model.imu_bias, model.imu_noise
-    cfg[fs.CFG_POS_NOISE] = model.position_noise
-    rate = model.position_rate_hz
-    cfg[fs.CFG_POS_EVERY] = 1 if rate is None else max(1, round(1.0 / (rate * period)))
-    cfg[fs.CFG_POS_DELAY] = int(round(model.position_latency / period))
-    return cfg
-
-
-class _Sensors:
-    """Turns the true state into :class:`Measurement` objects tick by tick (through
-    :func:`snakepath.fast.sampled.sense`, the function the compiled loop runs), with the noise
-    drawn block by block in the order :func:`snakepath.fast.sampled.noise_block` fixes."""
-
-    def __init__(self, model: SensorModel, n_links: int, period: float):
-        from ..fast import sampled as fs
-
-        self.m = model
-        self.n = n_links
-        self.rng = np.random.default_rng(model.seed)
-        self.period = period
-        self.cfg = sensor_config(model, period)
-        self.block = fs.noise_block_ticks(period)
-        self.ring = np.zeros((int(self.cfg[fs.CFG_POS_DELAY]) + 1, 2))
-        self.noise = None
-        self.noise_start = -self.block
-
-    def noise_for(self, k: int):
-        """The block of draws holding tick ``k`` (blocks are drawn in order, each once)."""
-        from ..fast.sampled import noise_block
-
-        while k >= self.noise_start + self.block:
-            self.noise_start += self.block
-            self.noise = noise_block(self.rng, self.block, self.n)
-        return self.noise
-
-    def measure(self, k: int, t: float, x, xdot) -> Measurement:
-        from ..fast.sampled import sense
-
-        n = self.n
-        if self.m.perfect:
-            return Measurement(
-                t, q=x[: n - 1].copy(), theta_N=float(x[n - 1]), p=x[n : n + 2].copy(), xdot=xdot
-            )
-        noise = self.noise_for(k)
-        q, p = np.empty(n - 1), np.empty(2)
-        x = np.ascontiguousarray(x, dtype=float)
-        theta, has_p, p_time = sense(k, float(t), self.period, x, self.cfg, self.ring, *noise,
-                                     k - self.noise_start, q, p)  # fmt: skip
-        if not has_p:
-            return Measurement(t, q=q, theta_N=float(theta))
-        return Measurement(t, q=q, theta_N=float(theta), p=p, p_time=float(p_time))
-
-
-class _SnakePlant:
-    """The snakepath robot between ticks: compiled DOP853 under the held torques."""
-
-    def __init__(self, plant, actuators: Actuators, rtol, atol):
-        from .. import fast
-        from ..fast.held import TAU0, held_torque_rhs
-        from ..ode.dop853 import N_STATS
-
-        self.n = plant.n_links
-        nq = self.n + 2
-        self.lag = actuators.lag_time > 0
-        self.pp = fast.pack_robot(plant)
-        self.p2 = np.zeros(TAU0 + self.n - 1)
-        self.p2[:TAU0] = [
-            actuators.lag_time,
-            actuators.joint_limit,
-            actuators.limit_stiffness,
-            actuators.limit_damping,
-        ]
-        self.empty = np.zeros(1)
-        self.work = fast.make_work(self.n)
-        self.D = np.zeros(4)
-        self.step_fn = fast.make_integrator(held_torque_rhs)
-        self.y = np.zeros(2 * nq + (self.n - 1 if self.lag else 0))
-        self.f = np.empty_like(self.y)
-        self.stats = np.zeros(N_STATS)
-        self.rtol, self.atol = max(rtol, 1e-13), atol
-        self.tau0 = TAU0
-
-    def set_state(self, x, xdot):
-        nq = self.n + 2
-        self.y[:nq], self.y[nq : 2 * nq] = x, xdot
-
-    def advance(self, tau, t0, t1, t_eval, samples):
-        """Integrate from ``t0`` to ``t1`` under ``tau``; fill the samples in (t0, t1]."""
-        self.p2[self.tau0 :] = tau
-        self.stats[0], self.stats[2] = t0, 0.0  # restart: the torque jumped
-        code, k = self.step_fn(
-            self.pp,
-            self.p2,
-            self.empty,
-            self.empty,
-            self.work,
-            self.D,
-            self.y,
-            self.f,
-            self.stats,
-            t1,
-            t_eval,
-            samples,
-            self.rtol,
-            self.atol,
-            math.inf,
-            TICK_STEPS,
-        )
-        if code == 0 and self.stats[T_REACHED] < t1:
-            code = TICK_STEPS_EXCEEDED
-        return code, k
-
-    def state(self):
-        nq = self.n + 2
-        return self.y[:nq].copy(), self.y[nq : 2 * nq].copy()
 
 
 def run_sampled(
@@ -279,7 +58,7 @@ def run_sampled(
     envelope=None,
     progress: bool = False,
     metadata: dict | None = None,
-    engine: str = "auto",
+    engine: str | EngineChoice = "auto",
 ) -> Result:
     """Run ``controller`` at ``rate_hz`` on ``plant`` (see the module docstring).
 
@@ -287,9 +66,8 @@ def run_sampled(
     ----------
     plant : SnakeRobot or a plant object
         A :class:`~snakepath.model.SnakeRobot` with built-in friction (compiled between ticks)
-        or an object with ``set_state(x, xdot)``, ``state()``, ``step(tau, n_steps)`` and
-        ``timestep`` (e.g. :class:`snakepath.mujoco.plant.MujocoPlant`); its tick must be a whole
-        number of its steps.
+        or any :class:`~snakepath.sim.plant.Plant` (e.g. :class:`snakepath.mujoco.MujocoPlant`);
+        the tick must be a whole number of its timesteps.
     controller : Controller
     x0, xdot0 : (N+2,) initial state.
     t_final, rate_hz : float
@@ -306,25 +84,23 @@ def run_sampled(
         A progress bar over simulated time.
     metadata : dict, optional
         Stored in the result.
-    engine : {"auto", "fast", "reference"}
+    engine : {"auto", "fast", "reference"} or EngineChoice
         ``"fast"``: the whole tick loop compiled (:mod:`snakepath.fast.sampled`; built-in
         controller, path and plant only). ``"reference"``: the tick in Python through
         :meth:`SampledController.step`, the plant compiled between ticks. ``"auto"``: the fast
         one whenever :func:`snakepath.fast.sampled.why_not` allows; ``metadata["engine"]`` and
-        ``metadata["engine_reason"]`` say which and why (unless the caller set them).
+        ``metadata["engine_reason"]`` say which and why (unless the caller set them). An
+        :class:`~snakepath.sim.engine.EngineChoice` made for this run
+        (``choose_engine(..., sampled=True)``) is used as it is.
 
     Returns
     -------
     Result
     """
-    from ..fast import sampled as fs
-
-    if engine not in ("auto", "fast", "reference"):
-        raise ValueError(f"engine must be one of ('auto', 'fast', 'reference') (got {engine!r})")
-    reason = "asked for (engine = 'reference')" if engine == "reference" else fs.why_not(plant, controller)
-    if engine == "fast" and reason is not None:
-        raise TypeError(f"engine 'fast' cannot run this sampled loop: {reason}")
-    compiled = reason is None
+    if not isinstance(engine, EngineChoice):
+        engine = choose_engine(plant, controller, None, engine, sampled=True)
+    compiled = engine.engine == "fast"
+    reason = engine.reason
     sensors = sensors or SensorModel()
     actuators = actuators or Actuators()
     loop = _Loop(plant, controller, x0, xdot0, t_final, rate_hz, sensors, actuators, sample_dt, rtol, atol,
@@ -349,8 +125,6 @@ class _Loop:
 
     def __init__(self, plant, controller, x0, xdot0, t_final, rate_hz, sensors, actuators, sample_dt, rtol,
                  atol, envelope, progress):  # fmt: skip
-        from .. import fast
-        from .envelope import Envelope
 
         self.plant, self.controller = plant, controller
         self.sensors, self.actuators = sensors, actuators
@@ -369,7 +143,7 @@ class _Loop:
         self.n_ticks = int(math.ceil(t_final / self.period - 1e-9))
         self.is_robot = hasattr(plant, "n_links") and hasattr(plant, "friction")
         if self.is_robot:
-            self.body = _SnakePlant(plant, actuators, rtol, atol)
+            self.body = SnakePlant(plant, actuators, rtol, atol, self.period)
             self.body.set_state(self.x0, self.xdot0)
             self.samples = np.empty((len(self.t_eval), self.body.y.shape[0]))
         else:
@@ -380,7 +154,7 @@ class _Loop:
                 )
             plant.set_state(self.x0, self.xdot0)
             self.samples = np.empty((len(self.t_eval), 2 * self.nq))
-        self.sens = _Sensors(sensors, self.n, self.period)
+        self.sens = Sensors(sensors, self.n, self.period)
         self.bar = None
         self.checked = 0
 
@@ -389,16 +163,12 @@ class _Loop:
         m = self.sens.measure(0, 0.0, self.x0, self.xdot0)
         self.sampled.reset(0.0, m, self.xdot0 if self.sensors.perfect else None)
         if self.progress:
-            from .simulate import progress_bar
-
             self.bar = progress_bar(self.t_final)
         return m
 
     def _check(self, k_out, t_reached, last):
         """Progress and the physical envelope over the new samples; ``(k_out, status, message)``
         when a sample left it, else None."""
-        from .envelope import first_violation
-
         if self.bar is not None:
             self.bar.update(t_reached - self.bar.n)
         if k_out - self.checked >= 20 or last:
@@ -473,13 +243,6 @@ class _Loop:
 
     # -- the whole loop compiled ----------------------------------------------------------------
     def run_compiled(self):
-        from .. import fast
-        from ..control import kernels as K
-        from ..control.law import STATUS_MESSAGES
-        from ..fast import sampled as fs
-        from ..fast.loop import D_MAX_STATE, N_D
-        from ..ode.dop853 import K_OUT
-
         n_z = len(self.controller.state_names)
         n, period, body, sampled = self.n, self.period, self.body, self.sampled
         rec = _Records(self.n_ticks, n, n_z)
@@ -530,8 +293,6 @@ class _Loop:
 
     # -- the Result -----------------------------------------------------------------------------
     def result(self, rec, k_out, status, message, meta) -> Result:
-        from ..paths import packable
-
         n, nq, controller = self.n, self.nq, self.controller
         t_eval, samples = self.t_eval, self.samples
         if k_out == 0:
@@ -556,11 +317,9 @@ class _Loop:
         hints = held(rec.s)
         cross, path_s = np.empty(len(t)), np.empty(len(t))
         if packable(path):  # the TRUE position's projection, on the branch the controller tracks
-            from ..fast.sampled import true_projection
-
             P = np.ascontiguousarray(path.pack(), dtype=np.float64)
             h = np.ascontiguousarray(np.nan_to_num(hints), dtype=float)
-            true_projection(P, np.ascontiguousarray(S), n, h, tracked, cross, path_s)
+            fs.true_projection(P, np.ascontiguousarray(S), n, h, tracked, cross, path_s)
         else:
             for i in range(len(t)):
                 proj = path.project(S[i, n : n + 2], hints[i] if tracked else None)
