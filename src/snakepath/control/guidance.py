@@ -13,6 +13,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..paths import Path, Projection, StraightLine
+from . import kernels as K
 
 
 class LOSReference(NamedTuple):
@@ -77,15 +78,11 @@ class LOSGuidance:
         C : ndarray, shape (HEADER,)
             The header being packed.
         """
-        from . import kernels as K
-
         C[K.LOOK_AHEAD] = self.look_ahead
         if hasattr(self, "integral_gain"):
             C[K.GUIDE], C[K.SIGMA], C[K.LEAD] = 1.0, self.integral_gain, self.curvature_lead
 
     def _packed(self) -> np.ndarray:
-        from . import kernels as K
-
         C = np.zeros(K.HEADER)
         self.pack_into(C)
         return C
@@ -128,13 +125,11 @@ class LOSGuidance:
         -------
         LOSReference
         """
-        from .kernels import guidance_terms
-
         proj = self.path.project(np.asarray(p, dtype=float), s_hint)
         y_int = 0.0 if state is None or len(state) == 0 else float(state[0])
         pdot = np.asarray(pdot, dtype=float)
         pddot = np.asarray(pddot, dtype=float)
-        phi, rate, acc, sdot, ydot = guidance_terms(
+        phi, rate, acc, sdot, ydot = K.guidance_terms(
             self._packed(), tuple(float(v) for v in proj), float(pdot[0]), float(pdot[1]),
             float(pddot[0]), float(pddot[1]), y_int,
         )  # fmt: skip

@@ -51,11 +51,12 @@ from scipy.optimize import minimize_scalar
 
 from .._jit import kernel
 from ..model import SnakeRobot
-from ..model.kernels import _BETA, _pl, make_work, pack_robot, supports
+from ..model.kernels import ROW_BETA, make_work, pack_robot, partial_linearization_rows, supports
 from ..ode import N_STATS, make_integrator
 from . import kernels as K
 from .gait import Serpenoid
 from .guidance import ReferenceFilter
+from .speed import SpeedRegulator
 from .vhc import VHCController
 
 SAMPLES_PER_PERIOD = 128
@@ -217,10 +218,10 @@ def free_gait_rhs(t, s, pp, gait, unused, X, W, D, out):
     for k in range(3):
         X[n - 1 + k] = s[k]
         X[2 * n + 1 + k] = s[3 + k]
-    f_theta, f_x, f_y = _pl(X, 0, X, n + 2, n, pp, W)
+    f_theta, f_x, f_y = partial_linearization_rows(X, 0, X, n + 2, n, pp, W)
     acc = 0.0
     for i in range(n - 1):
-        acc += W[_BETA, i] * (-(omega**2) * X[i])
+        acc += W[ROW_BETA, i] * (-(omega**2) * X[i])
     out[0], out[1], out[2] = s[3], s[4], s[5]
     out[3], out[4], out[5] = f_theta + acc, f_x, f_y
     return 0
@@ -270,12 +271,12 @@ def manifold_gait_rhs(t, s, pp, gait, C, X, W, D, out):
         X[n + 2 + i] = omega * (alpha * math.cos(phase)) + s[1]
     X[n - 1], X[n], X[n + 1] = h, s[2], s[3]
     X[2 * n + 1], X[2 * n + 2], X[2 * n + 3] = omega * dh, s[4], s[5]
-    f_theta, f_x, f_y = _pl(X, 0, X, n + 2, n, pp, W)
+    f_theta, f_x, f_y = partial_linearization_rows(X, 0, X, n + 2, n, pp, W)
     beta_s = 0.0
     beta_sum = 0.0
     for i in range(n - 1):
-        beta_s += W[_BETA, i] * (alpha * math.sin(eta + delta * i))
-        beta_sum += W[_BETA, i]
+        beta_s += W[ROW_BETA, i] * (alpha * math.sin(eta + delta * i))
+        beta_sum += W[ROW_BETA, i]
     out[0], out[1] = s[1], (omega**2 * (beta_s + ddh) - f_theta) / beta_sum
     out[2], out[3], out[4], out[5] = s[4], s[5], f_x, f_y
     return 0
@@ -862,8 +863,6 @@ class RobustVHC(HeadSwingVHC):
         low, high = self.frequency_range
         if low == high:
             return None
-        from .speed import SpeedRegulator
-
         omega, speed = self.gait.frequency, self.swing.speed
         return SpeedRegulator(
             v_ref=speed, ki=self.speed_hold_integral_gain, speed_per_omega=speed / omega,

@@ -13,9 +13,9 @@ O(N) kernels' (:mod:`snakepath.model.kernels`). What the engine supplies:
   :mod:`snakepath.paths.kernels`, or a Python path's ``project``), taken from the tracked arc
   length ``z[hint_index(C)]`` when the path needs one;
 * the partial linearization of the controller's *own* model (eq. 26-30): ``f_theta, f_x,
-  f_y`` and ``beta`` in row ``_BETA`` of the work array ``W``.
+  f_y`` and ``beta`` in row ``ROW_BETA`` of the work array ``W``.
 
-It returns ``vartheta`` (the joint accelerations to impose, eq. 24's input) in row ``_VAR`` of
+It returns ``vartheta`` (the joint accelerations to impose, eq. 24's input) in row ``ROW_VARTHETA`` of
 ``W``, the outputs ``y, ydot`` (eq. 47, 49) in rows :data:`ROW_Y`, :data:`ROW_YD`, the
 controller-state derivatives into ``out[zo:]`` and diagnostics in ``D`` (indices ``D_*``).
 
@@ -56,7 +56,7 @@ from __future__ import annotations
 import math
 
 from .._jit import kernel
-from ..model.kernels import _BETA, _R0, _VAR
+from ..model.kernels import ROW_BETA, ROW_FREE, ROW_VARTHETA
 
 # -- layout of C ----------------------------------------------------------------------------
 KIND, ALPHA, OMEGA, DELTA = 0, 1, 2, 3
@@ -80,7 +80,7 @@ HEAD_MODES = {"filtered": 0.0, "exact": 1.0}
 GUIDES = {"los": 0.0, "integral_los": 1.0}
 
 # -- rows of W used here (beyond the plant kernels' rows) -----------------------------------
-ROW_S, ROW_Y, ROW_YD, ROW_DQ = _R0, _R0 + 1, _R0 + 2, _R0 + 3
+ROW_S, ROW_Y, ROW_YD, ROW_DQ = ROW_FREE, ROW_FREE + 1, ROW_FREE + 2, ROW_FREE + 3
 
 # -- diagnostics in D -------------------------------------------------------------------------
 D_CROSS_TRACK, D_LOS_ANGLE, D_PATH_S, D_PHI0_DDOT, D_BETA_SUM, D_HEAD_REF = 0, 1, 2, 3, 4, 5
@@ -458,9 +458,9 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
         ``(s*, e, gamma, kappa, kappa')`` of the CM on the path (m, m, rad, 1/m, 1/m^2).
     f_theta, f_x, f_y : float
         Eq. (26)-(30) of the controller's model, rad/s^2 and m/s^2; ``beta`` (eq. 28) is read
-        from ``W[_BETA, :N-1]``.
+        from ``W[ROW_BETA, :N-1]``.
     W : ndarray, shape (32, N+2)
-        Work array: ``vartheta`` (rad/s^2) is written to ``W[_VAR, :N-1]``, ``y`` and ``ydot``
+        Work array: ``vartheta`` (rad/s^2) is written to ``W[ROW_VARTHETA, :N-1]``, ``y`` and ``ydot``
         (eq. 47, 49) to rows :data:`ROW_Y` and :data:`ROW_YD`.
     D : ndarray, shape (N_DIAG,)
         Receives the diagnostics (indices ``D_*``).
@@ -531,7 +531,7 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
             W[ROW_YD, j] = s[nq + j] - (omega * alpha * math.cos(eta + j * delta) + dphi0)
         sb = 0.0
         for j in range(n - 1):
-            sb += W[_BETA, j]
+            sb += W[ROW_BETA, j]
         D[D_BETA_SUM] = sb
         om2dot = -C[FILTER_WN] * C[FILTER_WN] * om1 - 2.0 * C[FILTER_PSI] * C[FILTER_WN] * om2
         om2dot += C[FILTER_WN] * C[FILTER_WN] * phi_n  # filter (62)
@@ -561,7 +561,7 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
             if speed:
                 g -= domega * alpha * math.cos(eta + j * delta)
             W[ROW_S, j] = g  # the gait term from here on
-            total += W[_BETA, j] * (g + kp * W[ROW_Y, j] + kd * W[ROW_YD, j])
+            total += W[ROW_BETA, j] * (g + kp * W[ROW_Y, j] + kd * W[ROW_YD, j])
         if dob:
             # Robust VHC: the estimates d_hat = zeta + L * velocity of the acceleration the model
             # does not predict, d_q = q'' - vartheta and d_N = theta_N'' - f_theta - beta.vartheta,
@@ -570,22 +570,22 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
             for j in range(n - 1):
                 d_j = s[i_dob + j] + gain * s[nq + j]
                 W[ROW_DQ, j] = d_j
-                total += W[_BETA, j] * d_j
+                total += W[ROW_BETA, j] * d_j
             total -= s[i_dob + n - 1] + gain * s[nq + n - 1]
         phi0dd = (total + ddref - f_theta - C[KP_HEAD] * y_n - C[KD_HEAD] * yd_n) / sb
         phi0dd, clipped = offset_barrier(C, phi0, dphi0, phi0dd)
         D[D_SHAPE_SATURATED] = 1.0 if clipped else 0.0
         for j in range(n - 1):
-            W[_VAR, j] = -W[ROW_S, j] + phi0dd - kp * W[ROW_Y, j] - kd * W[ROW_YD, j]
+            W[ROW_VARTHETA, j] = -W[ROW_S, j] + phi0dd - kp * W[ROW_Y, j] - kd * W[ROW_YD, j]
         if dob:
             # disturbance observer (Chen 2000): zeta' = -L (predicted acceleration + d_hat),
             # hence d_hat' = L (d - d_hat): each estimate follows its disturbance at bandwidth L
             gain = C[DOB_GAIN]
             head_pred = f_theta
             for j in range(n - 1):
-                W[_VAR, j] -= W[ROW_DQ, j]
-                head_pred += W[_BETA, j] * W[_VAR, j]
-                out[zo + (i_dob - z0) + j] = -gain * (W[_VAR, j] + W[ROW_DQ, j])
+                W[ROW_VARTHETA, j] -= W[ROW_DQ, j]
+                head_pred += W[ROW_BETA, j] * W[ROW_VARTHETA, j]
+                out[zo + (i_dob - z0) + j] = -gain * (W[ROW_VARTHETA, j] + W[ROW_DQ, j])
             d_n = s[i_dob + n - 1] + gain * s[nq + n - 1]
             out[zo + (i_dob - z0) + n - 1] = -gain * (head_pred + d_n)
         out[zo] = dphi0
@@ -619,7 +619,7 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
             dphi0 = sig1 * du
             c_sum = 0.0
             for j in range(n - 1):
-                c_sum += (j + 1.0) / n + W[_BETA, j]
+                c_sum += (j + 1.0) / n + W[ROW_BETA, j]
             denom = 1.0 - sig1 * kt * c_sum
             D[D_SHAPE_SATURATED] = 1.0 if sig1 != 1.0 else 0.0
         D[D_DENOM] = denom
@@ -634,8 +634,8 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
             base = -w2 * W[ROW_S, j] - kp * y - kd * yd
             if speed:
                 base += domega * dS
-            W[_VAR, j] = base
-            cb += ((j + 1.0) / n + W[_BETA, j]) * base
+            W[ROW_VARTHETA, j] = base
+            cb += ((j + 1.0) / n + W[ROW_BETA, j]) * base
         W[ROW_Y, n - 1] = s[n - 1] - phi_n
         W[ROW_YD, n - 1] = s[nq + n - 1] - rate
         phi0dd = 0.0
@@ -646,7 +646,7 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
             # phi0'' = sigma'' u'^2 + sigma' k_theta (theta_bar'' - theta_ref'')
             phi0dd = (sig2 * du * du + sig1 * kt * (cb + f_theta - acc)) / denom
         for j in range(n - 1):
-            W[_VAR, j] += phi0dd
+            W[ROW_VARTHETA, j] += phi0dd
         out[zo] = omega
         D[D_HEAD_REF] = phi_n
 

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from ..model.kernels import _BETA, _VAR, make_work
+from ..model.kernels import ROW_BETA, ROW_VARTHETA, make_work
 from . import kernels as K
 from .base import Controller, ControllerError, ControlOutput, UnsupportedByKernels, check_packed
 from .gait import Serpenoid
@@ -195,7 +195,7 @@ class KernelController(Controller):
         nq = n + 2
         s = np.concatenate([x, xdot, z]).astype(np.float64)
         W = make_work(n)
-        W[_BETA, : n - 1] = pl[3]
+        W[ROW_BETA, : n - 1] = pl[3]
         D = np.zeros(K.N_DIAG)
         out = np.zeros(len(z))
         proj = tuple(float(v) for v in proj)
@@ -308,7 +308,7 @@ class KernelController(Controller):
         if status != K.OK:
             value = D[K.D_BETA_SUM] if status == K.BETA_VANISHED else D[K.D_DENOM]
             raise ControllerError(STATUS_MESSAGES[status].format(value))
-        tau = model.linearizing_torque(x, xdot, W[_VAR, : n - 1].copy())
+        tau = model.linearizing_torque(x, xdot, W[ROW_VARTHETA, : n - 1].copy())
         extras = {
             "phi0_ddot": D[K.D_PHI0_DDOT], "phi_0": D[K.D_PHI0], "dphi_0": D[K.D_DPHI0],
             "head_reference": D[K.D_HEAD_REF], "path_rate": D[K.D_PATH_RATE], "omega": D[K.D_OMEGA],
@@ -348,25 +348,3 @@ def check_shape_limit(shape_limit, gait):
             f"(got {v}): the commanded joint angles S_i + phi_0 must fit inside it"
         )
     return v
-
-
-def finite_positive(name, value, *, allow_zero=False):
-    """``value`` as a float, or ``ValueError`` naming ``name`` when it is not finite and > 0.
-
-    Parameters
-    ----------
-    name : str
-        The parameter's name, for the message.
-    value : float
-        The value to check.
-    allow_zero : bool
-        Accept 0 too.
-
-    Returns
-    -------
-    float
-    """
-    value = float(value)
-    if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
-        raise ValueError(f"{name} must be finite and {'>= 0' if allow_zero else '> 0'} (got {value})")
-    return value

@@ -49,7 +49,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._jit import kernel
+from ..model.compiled import FastModel
+from ..model.kernels import supports
 from .base import Controller
+from .law import KernelController
 
 __all__ = [
     "AlphaBeta",
@@ -262,9 +265,6 @@ class SampledController:
         if not (self.torque_limit > 0).all():
             raise ValueError(f"torque_limit must be > 0 (got {torque_limit})")
         self.perfect = bool(perfect)
-        from ..model.kernels import FastModel, supports
-        from .law import KernelController
-
         # a built-in controller evaluates its law with the compiled model (the same numbers, faster)
         compiled = isinstance(controller, KernelController) and supports(controller.model)
         self._model = FastModel(controller.model) if compiled else None

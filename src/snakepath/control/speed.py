@@ -27,6 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import kernels as K
+
 
 @dataclass(frozen=True)
 class SpeedRegulator:
@@ -99,8 +101,6 @@ class SpeedRegulator:
         -------
         list of float
         """
-        from . import kernels as K
-
         C[K.SPEED] = 1.0
         C[K.V_KP], C[K.V_KI] = self.kp, self.ki
         C[K.OMEGA_MIN], C[K.OMEGA_MAX] = self.omega_min, self.omega_max
@@ -112,8 +112,6 @@ class SpeedRegulator:
 
     def _packed(self) -> np.ndarray:
         """A controller array holding only this loop (for the thin methods below)."""
-        from . import kernels as K
-
         C = np.zeros(K.HEADER)
         return np.concatenate([C, self.pack_into(C)])
 
@@ -130,9 +128,7 @@ class SpeedRegulator:
         float
             m/s.
         """
-        from .kernels import speed_reference
-
-        return float(speed_reference(float(t), self._packed()))
+        return float(K.speed_reference(float(t), self._packed()))
 
     def initial_state(self, t0: float = 0.0) -> np.ndarray:
         """Filters at rest (the robot starts at rest), no integral, ``omega`` at its command.
@@ -147,9 +143,7 @@ class SpeedRegulator:
         ndarray, shape (4,)
             ``[speed_lp1, speed_lp2, speed_integral, omega]``.
         """
-        from .kernels import speed_command
-
-        return np.array([0.0, 0.0, 0.0, speed_command(float(t0), self._packed(), 0.0, 0.0)[3]])
+        return np.array([0.0, 0.0, 0.0, K.speed_command(float(t0), self._packed(), 0.0, 0.0)[3]])
 
     def frequency(self, t: float, state) -> tuple[float, float]:
         """``(omega, omega_dot)`` from the speed states alone (no measurement needed).
@@ -196,7 +190,5 @@ class SpeedRegulator:
         return np.array([d1, d2, di, omega_dot]), omega_dot, v_ref
 
     def _terms(self, t, state, speed):
-        from .kernels import speed_terms
-
         lp1, lp2, integral, omega = (float(v) for v in state)
-        return speed_terms(float(t), self._packed(), lp1, lp2, integral, omega, float(speed))
+        return K.speed_terms(float(t), self._packed(), lp1, lp2, integral, omega, float(speed))

@@ -1,5 +1,5 @@
 """The compiled engine: the fused closed loop of :mod:`.loop` stepped by the compiled DOP853
-of :mod:`.integrator`.
+of :mod:`snakepath.ode.dop853`.
 
 It runs every built-in controller (:class:`~snakepath.control.KernelController` subclasses)
 on every built-in path and friction law; :func:`why_not` says, for any other combination,
@@ -20,7 +20,8 @@ from .._jit import CACHE_DIR
 from ..control.base import UnsupportedByKernels
 from ..control.kernels import D_BETA_SUM
 from ..control.law import KernelController
-from ..model.kernels import FastModel, make_work, pack_robot, supports
+from ..model.compiled import FastModel
+from ..model.kernels import make_work, pack_robot, supports
 from ..ode.dop853 import N_STATS, STEP_TOO_SMALL, make_integrator, sample_grid
 from ..paths import packable
 from .loop import (

@@ -1,6 +1,6 @@
 """The plant alone under torques held between controller ticks (the sampled-data loop).
 
-:func:`held_torque_rhs` is a right-hand side for :func:`~.integrator.make_integrator`:
+:func:`held_torque_rhs` is a right-hand side for :func:`~snakepath.ode.dop853.make_integrator`:
 ``y = [x (N+2), xdot (N+2), tau_act (N-1, only with an actuator lag)]`` and ``p2`` the
 actuator block::
 
@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from .._jit import kernel
-from ..model.kernels import _TAU, _fd
+from ..model.kernels import ROW_TAU, forward_dynamics_rows
 from .loop import NOT_FINITE, OK
 
 LAG, LIMIT, STIFFNESS, DAMPING, TAU0 = 0, 1, 2, 3, 4
@@ -105,10 +105,10 @@ def held_torque_rhs(t, y, pp, p2, p3, p4, W, D, out):
         applied = y[2 * nq + i] if lag > 0.0 else p2[TAU0 + i]
         if p2[LIMIT] < math.inf:
             applied += joint_limit_torque(y[i], y[nq + i], p2[LIMIT], p2[STIFFNESS], p2[DAMPING])
-        W[_TAU, i] = applied
+        W[ROW_TAU, i] = applied
         if lag > 0.0:
             out[2 * nq + i] = (p2[TAU0 + i] - y[2 * nq + i]) / lag
     for i in range(nq):
         out[i] = y[nq + i]
-    _fd(y, 0, y, nq, n, pp, W, out, nq)
+    forward_dynamics_rows(y, 0, y, nq, n, pp, W, out, nq)
     return OK

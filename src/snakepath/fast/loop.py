@@ -29,7 +29,12 @@ import numpy as np
 
 from .._jit import kernel
 from ..control import kernels as K
-from ..model.kernels import _TAU, _fd, _lt_after, _pl
+from ..model.kernels import (
+    ROW_TAU,
+    forward_dynamics_rows,
+    linearizing_torques_rows,
+    partial_linearization_rows,
+)
 from ..paths.kernels import path_project
 
 #: status codes of the closed loop (0 = fine; the control law's codes pass through)
@@ -111,15 +116,15 @@ def closed_loop_rhs(t, s, pp, pc, C, P, W, D, out):
     z0 = 2 * nq
     tracked = hint >= 0  # a run-time flag: one compiled projection for both cases
     proj = path_project(P, s[n], s[n + 1], s[z0 + hint] if tracked else 0.0, tracked)
-    f_theta, f_x, f_y = _pl(s, 0, s, nq, n, pc, W)
+    f_theta, f_x, f_y = partial_linearization_rows(s, 0, s, nq, n, pc, W)
     st = K.control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, z0)
     if st != OK:
         out[:] = np.nan
         return st
-    _lt_after(W, n, pc)  # torques of eq. (24) of the controller's model into W[_TAU]
+    linearizing_torques_rows(W, n, pc)  # torques of eq. (24) of the controller's model into W[ROW_TAU]
     for i in range(nq):
         out[i] = s[nq + i]
-    _fd(s, 0, s, nq, n, pp, W, out, nq)  # the plant, eq. (11)
+    forward_dynamics_rows(s, 0, s, nq, n, pp, W, out, nq)  # the plant, eq. (11)
     return OK
 
 
@@ -174,7 +179,7 @@ def outputs_kernel(t, S, pp, pc, C, P, W, tau, y, ydot, e, los, path_s, v_ref):
             v_ref[k] = np.nan
             continue
         for i in range(n - 1):
-            tau[k, i] = W[_TAU, i]
+            tau[k, i] = W[ROW_TAU, i]
         for i in range(n):
             y[k, i] = W[K.ROW_Y, i]
             ydot[k, i] = W[K.ROW_YD, i]

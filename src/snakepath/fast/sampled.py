@@ -36,9 +36,10 @@ import numpy as np
 from .._jit import kernel
 from ..control.kernels import D_LOS_ANGLE, D_PATH_S, ROW_Y, ROW_YD
 from ..control.sampled import HEAD, JOINTS, POSITION, alpha_beta_update, predict_estimate
-from ..model.kernels import _TAU, _fd
+from ..model.kernels import ROW_TAU, forward_dynamics_rows
 from ..ode.dop853 import make_integrator
 from ..paths.kernels import path_project
+from . import why_not as continuous_why_not
 from .held import TAU0, TICK_STEPS, TICK_STEPS_EXCEEDED, held_torque_rhs
 from .loop import OK, closed_loop_rhs
 
@@ -79,8 +80,6 @@ def why_not(plant, controller) -> str | None:
     """
     if not (hasattr(plant, "n_links") and hasattr(plant, "friction")):
         return f"plant {type(plant).__name__} is stepped by its own engine (not the snakepath model)"
-    from . import why_not as continuous_why_not
-
     return continuous_why_not(plant, controller)
 
 
@@ -238,13 +237,13 @@ def tick(t, period, xh, vh, z, pc, C, P, W, D, lim, s, out, tau):
         return st
     clipped = False
     for i in range(n - 1):
-        v = W[_TAU, i]
+        v = W[ROW_TAU, i]
         c = min(lim[i], max(-lim[i], v))
         if c != v:
-            W[_TAU, i] = c
+            W[ROW_TAU, i] = c
             clipped = True
     if clipped:  # the model's prediction under the torques the robot will really get
-        _fd(s, 0, s, nq, n, pc, W, out, nq)
+        forward_dynamics_rows(s, 0, s, nq, n, pc, W, out, nq)
     half = 0.5 * period
     for i in range(nq):
         a = out[nq + i]
@@ -258,7 +257,7 @@ def tick(t, period, xh, vh, z, pc, C, P, W, D, lim, s, out, tau):
     for i in range(nz):
         z[i] = z[i] + period * out[z0 + i]
     for i in range(n - 1):
-        tau[i] = min(lim[i], max(-lim[i], W[_TAU, i]))
+        tau[i] = min(lim[i], max(-lim[i], W[ROW_TAU, i]))
     return OK
 
 

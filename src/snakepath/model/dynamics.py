@@ -193,22 +193,6 @@ def bias_forces(x: np.ndarray, xdot: np.ndarray, robot) -> np.ndarray:
     return coriolis_forces(x, xdot, robot) + friction_forces(x, xdot, robot)
 
 
-def actuation_matrix(n_links: int) -> np.ndarray:
-    """``B = [e_1 ... e_{N-1}]`` of eq. (10): joint torques act on ``q_i`` only, (N+2, N-1).
-
-    Parameters
-    ----------
-    n_links : int
-        Number of links ``N``.
-
-    Returns
-    -------
-    ndarray, shape (N+2, N-1)
-        ``B``.
-    """
-    return np.eye(n_links + 2, n_links - 1)
-
-
 def forward_dynamics(x: np.ndarray, xdot: np.ndarray, tau: np.ndarray, robot) -> np.ndarray:
     """Accelerations ``x_ddot = M^{-1} (B tau - h)`` (eq. 11), shape (N+2,).
 

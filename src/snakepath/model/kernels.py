@@ -33,7 +33,6 @@ import math
 import numpy as np
 
 from .._jit import kernel
-from .dynamics import PartialLinearization
 from .friction import CoulombFriction, FrictionSum, NoFriction, ViscousFriction
 
 #: Rows of the work array ``W`` (shape ``(N_WORK, N + 2)``) used by the kernels.
@@ -44,8 +43,14 @@ N_WORK = 32
 _TH, _DTH, _C, _S, _F1, _F2, _FX, _FY = 0, 1, 2, 3, 4, 5, 6, 7
 _T1, _T2, _T3, _T4, _T5, _T6 = 8, 9, 10, 11, 12, 13
 _ROW, _TV, _AV, _V, _MV = 14, 15, 16, 17, 18  # row N-1 of M_a; scratch of the M_a products
-_H, _BETA, _VAR, _TAU, _Q = 19, 20, 21, 22, 23  # h (N+2); beta, vartheta, tau (N-1); Q (N)
-_R0 = 24  # first row free for callers (the closed loop uses 24..31)
+_H, _Q = 19, 23  # h (N+2); Q (N)
+#: rows of ``W`` the callers read or write: ``beta`` (eq. 26, written by
+#: :func:`partial_linearization_rows`), ``vartheta`` (eq. 25, read by
+#: :func:`linearizing_torques_rows`), the joint torques ``tau`` (written by it, read by
+#: :func:`forward_dynamics_rows`), each ``N-1`` long
+ROW_BETA, ROW_VARTHETA, ROW_TAU = 20, 21, 22
+#: the first row free for callers (the closed loop uses 24..31)
+ROW_FREE = 24
 
 
 # ---------------------------------------------------------------------------------------
@@ -283,44 +288,76 @@ def _last_row(W, n, p):
 
 
 @_jit
-def _pl(x, xo, xd, xdo, n, p, W):
-    """Partial linearization (eq. 26-30): returns ``f_theta, f_x, f_y``; ``beta`` into W[BETA].
+def partial_linearization_rows(x, xo, xd, xdo, n, p, W):
+    """Partial linearization (eq. 26-30): ``f_theta, f_x, f_y``; ``beta`` into ``W[ROW_BETA]``.
 
     ``m22 = diag(M_a[N-1, N-1], N m, N m)``, so ``beta = -M_a[N-1, :N-1] / M_a[N-1, N-1]``,
-    ``f_theta = -h[N-1] / M_a[N-1, N-1]``, ``(f_x, f_y) = -h[N:] / (N m)``. Leaves ``h`` in
-    W[H] and the row in W[ROW] for :func:`_lt_after`.
+    ``f_theta = -h[N-1] / M_a[N-1, N-1]``, ``(f_x, f_y) = -h[N:] / (N m)``. Leaves ``h`` and
+    the last row of ``M_a`` in ``W`` for :func:`linearizing_torques_rows`.
+
+    Parameters
+    ----------
+    x : ndarray
+        Holds the state ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]`` from index ``xo``.
+    xo : int
+        Offset of the state in ``x``.
+    xd : ndarray
+        Holds its time derivative from index ``xdo``.
+    xdo : int
+        Offset of the velocity in ``xd``.
+    n : int
+        Number of links N.
+    p : ndarray
+        Packed model (:func:`pack_robot`).
+    W : ndarray, shape (N_WORK, N+2)
+        Work array (:func:`make_work`).
+
+    Returns
+    -------
+    f_theta, f_x, f_y : float
+        rad/s^2 and m/s^2.
     """
     m = p[0]
     _bias(x, xo, xd, xdo, n, p, W)
     _last_row(W, n, p)
     mnn = W[_ROW, n - 1]
     for i in range(n - 1):
-        W[_BETA, i] = -W[_ROW, i] / mnn
+        W[ROW_BETA, i] = -W[_ROW, i] / mnn
     return -W[_H, n - 1] / mnn, -W[_H, n] / (n * m), -W[_H, n + 1] / (n * m)
 
 
 @_jit
-def _lt_after(W, n, p):
-    """Torques of eq. (24) for ``vartheta = W[VAR]`` into W[TAU], after :func:`_pl`.
+def linearizing_torques_rows(W, n, p):
+    """Torques of eq. (24) for ``vartheta = W[ROW_VARTHETA]`` into ``W[ROW_TAU]``, right after
+    :func:`partial_linearization_rows` at the same state.
 
     ``tau = m11 vartheta - m12 m22^{-1} (m21 vartheta + h2) + h1`` with ``m12`` zero but for
     its first column ``M_a[:N-1, N-1]``.
+
+    Parameters
+    ----------
+    W : ndarray, shape (N_WORK, N+2)
+        Work array left by :func:`partial_linearization_rows`.
+    n : int
+        Number of links N.
+    p : ndarray
+        Packed model (:func:`pack_robot`).
     """
     for i in range(n - 1):
-        W[_V, i] = W[_VAR, i]
+        W[_V, i] = W[ROW_VARTHETA, i]
     W[_V, n - 1] = 0.0
     _ma_apply(W, _V, _MV, n, p)
     coupling = W[_H, n - 1]
     for i in range(n - 1):
-        coupling += W[_ROW, i] * W[_VAR, i]
+        coupling += W[_ROW, i] * W[ROW_VARTHETA, i]
     coupling /= W[_ROW, n - 1]
     for i in range(n - 1):
-        W[_TAU, i] = W[_MV, i] - W[_ROW, i] * coupling + W[_H, i]
+        W[ROW_TAU, i] = W[_MV, i] - W[_ROW, i] * coupling + W[_H, i]
 
 
 @_jit
-def _fd(x, xo, xd, xdo, n, p, W, out, oo):
-    """``out[oo : oo+N+2] = x_ddot`` (eq. 11) for the torques in W[TAU]; O(N).
+def forward_dynamics_rows(x, xo, xd, xdo, n, p, W, out, oo):
+    """``out[oo : oo+N+2] = x_ddot`` (eq. 11) for the torques in ``W[ROW_TAU]``; O(N).
 
     Newton-Euler per link with joint reaction forces ``F_k`` (force of link k+1 on link k):
     ``m a_i = F_i - F_{i-1} + E_i``, ``J theta_ddot_i = l u_i . (F_i + F_{i-1}) + Q_i`` with
@@ -329,12 +366,27 @@ def _fd(x, xo, xd, xdo, n, p, W, out, oo):
     accelerations with the joint constraints ``a_{k+1} - a_k = l (eps_k + eps_{k+1})``
     leaves a symmetric positive definite block-tridiagonal (2 x 2) system in ``F``, solved
     by block elimination.
+
+    Parameters
+    ----------
+    x, xo, xd, xdo : ndarray, int, ndarray, int
+        State and velocity and their offsets (as :func:`partial_linearization_rows`).
+    n : int
+        Number of links N.
+    p : ndarray
+        Packed model (:func:`pack_robot`).
+    W : ndarray, shape (N_WORK, N+2)
+        Work array (:func:`make_work`).
+    out : ndarray
+        Receives ``x_ddot`` from index ``oo``, rad/s^2 and m/s^2.
+    oo : int
+        Offset in ``out``.
     """
     m, l, J = p[0], p[1], p[2]
     _kin(x, xo, xd, xdo, n, W)
     _fric(xd, xdo, n, p, W)
     for i in range(n):
-        W[_Q, i] = (W[_TAU, i] if i < n - 1 else 0.0) - (W[_TAU, i - 1] if i > 0 else 0.0)
+        W[_Q, i] = (W[ROW_TAU, i] if i < n - 1 else 0.0) - (W[ROW_TAU, i - 1] if i > 0 else 0.0)
     nj = n - 1
     ia = 1.0 / m
     b = l * l / J
@@ -486,7 +538,7 @@ def bias_kernel(x, xdot, p, W, h):
 
 @kernel
 def forward_dynamics_kernel(x, xdot, tau, p, W, xddot):
-    """``x_ddot = M^{-1}(B tau - h)`` (eq. 11) into ``xddot`` (N+2,); O(N), see :func:`_fd`.
+    """``x_ddot = M^{-1}(B tau - h)`` (eq. 11) into ``xddot`` (N+2,); O(N), see :func:`forward_dynamics_rows`.
 
     Parameters
     ----------
@@ -505,8 +557,8 @@ def forward_dynamics_kernel(x, xdot, tau, p, W, xddot):
     """
     n = x.shape[0] - 2
     for i in range(n - 1):
-        W[_TAU, i] = tau[i]
-    _fd(x, 0, xdot, 0, n, p, W, xddot, 0)
+        W[ROW_TAU, i] = tau[i]
+    forward_dynamics_rows(x, 0, xdot, 0, n, p, W, xddot, 0)
 
 
 @kernel
@@ -534,9 +586,9 @@ def partial_linearization_kernel(x, xdot, p, W, beta):
         CM accelerations of eq. (29)-(30), m/s^2.
     """
     n = x.shape[0] - 2
-    f_theta, f_x, f_y = _pl(x, 0, xdot, 0, n, p, W)
+    f_theta, f_x, f_y = partial_linearization_rows(x, 0, xdot, 0, n, p, W)
     for i in range(n - 1):
-        beta[i] = W[_BETA, i]
+        beta[i] = W[ROW_BETA, i]
     return f_theta, f_x, f_y
 
 
@@ -560,139 +612,9 @@ def linearizing_torque_kernel(x, xdot, vartheta, p, W, tau):
         Receives the joint torques, N m.
     """
     n = x.shape[0] - 2
-    _pl(x, 0, xdot, 0, n, p, W)
+    partial_linearization_rows(x, 0, xdot, 0, n, p, W)
     for i in range(n - 1):
-        W[_VAR, i] = vartheta[i]
-    _lt_after(W, n, p)
+        W[ROW_VARTHETA, i] = vartheta[i]
+    linearizing_torques_rows(W, n, p)
     for i in range(n - 1):
-        tau[i] = W[_TAU, i]
-
-
-# ---------------------------------------------------------------------------------------
-# Python facade
-# ---------------------------------------------------------------------------------------
-class FastModel:
-    """The compiled model of ``robot`` with the signatures of :class:`~snakepath.SnakeRobot`.
-
-    Parameters
-    ----------
-    robot : SnakeRobot
-        Must satisfy :func:`supports`.
-    """
-
-    def __init__(self, robot):
-        self.robot = robot
-        self.n_links = robot.n_links
-        self.params = pack_robot(robot)
-        self._work = make_work(robot.n_links)
-
-    def _state(self, x, name="x"):
-        return np.ascontiguousarray(self.robot.check_state(x, name), dtype=np.float64)
-
-    def mass_matrix(self, x) -> np.ndarray:
-        """``M(q_a)`` (eq. 11), shape (N+2, N+2).
-
-        Parameters
-        ----------
-        x : array_like, shape (N+2,)
-            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
-
-        Returns
-        -------
-        ndarray, shape (N+2, N+2)
-            kg m^2 in the angular block, kg in the CM block.
-        """
-        n = self.n_links
-        out = np.empty((n + 2, n + 2))
-        mass_matrix_kernel(self._state(x), self.params, out)
-        return out
-
-    def bias_forces(self, x, xdot) -> np.ndarray:
-        """``h = C xdot + tau_f`` (eq. 11, 18), shape (N+2,).
-
-        Parameters
-        ----------
-        x : array_like, shape (N+2,)
-            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
-        xdot : array_like, shape (N+2,)
-            Its time derivative, rad/s and m/s.
-
-        Returns
-        -------
-        ndarray, shape (N+2,)
-            N m for the N angular entries, N for ``p_x``, ``p_y``.
-        """
-        h = np.empty(self.n_links + 2)
-        bias_kernel(self._state(x), self._state(xdot, "xdot"), self.params, self._work, h)
-        return h
-
-    def forward_dynamics(self, x, xdot, tau) -> np.ndarray:
-        """``xddot`` for joint torques ``tau`` (N-1,) (eq. 11), shape (N+2,).
-
-        Parameters
-        ----------
-        x : array_like, shape (N+2,)
-            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
-        xdot : array_like, shape (N+2,)
-            Its time derivative, rad/s and m/s.
-        tau : array_like, shape (N-1,)
-            Joint torques, N m.
-
-        Returns
-        -------
-        ndarray, shape (N+2,)
-            ``xddot``, rad/s^2 and m/s^2.
-        """
-        n = self.n_links
-        tau = np.ascontiguousarray(tau, dtype=np.float64)
-        if tau.shape != (n - 1,):
-            raise ValueError(f"tau must have shape ({n - 1},) for {n} links (got {tau.shape})")
-        out = np.empty(n + 2)
-        forward_dynamics_kernel(self._state(x), self._state(xdot, "xdot"), tau, self.params, self._work, out)
-        return out
-
-    def partial_linearization(self, x, xdot) -> PartialLinearization:
-        """``(f_theta, f_x, f_y, beta)`` of eq. (26)-(30).
-
-        Parameters
-        ----------
-        x : array_like, shape (N+2,)
-            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
-        xdot : array_like, shape (N+2,)
-            Its time derivative, rad/s and m/s.
-
-        Returns
-        -------
-        PartialLinearization
-        """
-        n = self.n_links
-        beta = np.empty(n - 1)
-        x, xdot = self._state(x), self._state(xdot, "xdot")
-        ft, fx, fy = partial_linearization_kernel(x, xdot, self.params, self._work, beta)
-        return PartialLinearization(float(ft), float(fx), float(fy), beta)
-
-    def linearizing_torque(self, x, xdot, vartheta) -> np.ndarray:
-        """Joint torques of eq. (24) giving ``q_a_ddot = vartheta``, shape (N-1,).
-
-        Parameters
-        ----------
-        x : array_like, shape (N+2,)
-            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
-        xdot : array_like, shape (N+2,)
-            Its time derivative, rad/s and m/s.
-        vartheta : array_like, shape (N-1,)
-            Commanded joint accelerations (eq. 25), rad/s^2.
-
-        Returns
-        -------
-        ndarray, shape (N-1,)
-            N m.
-        """
-        n = self.n_links
-        vartheta = np.ascontiguousarray(vartheta, dtype=np.float64)
-        if vartheta.shape != (n - 1,):
-            raise ValueError(f"vartheta must have shape ({n - 1},) (got {vartheta.shape})")
-        tau = np.empty(n - 1)
-        x, xdot = self._state(x), self._state(xdot, "xdot")
-        linearizing_torque_kernel(x, xdot, vartheta, self.params, self._work, tau)
-        return tau
+        tau[i] = W[ROW_TAU, i]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 from dataclasses import dataclass, field
@@ -86,9 +87,7 @@ class SnakeRobot:
         -------
         SnakeRobot
         """
-        from dataclasses import replace
-
-        return replace(self, **changes)
+        return dataclasses.replace(self, **changes)
 
     # -- shapes -------------------------------------------------------------------------
     @property

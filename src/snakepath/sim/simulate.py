@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.integrate
+from tqdm.auto import tqdm
 
 from ..control.base import Controller, ControllerError
 from ..model import SnakeRobot
@@ -316,8 +317,6 @@ def progress_bar(total):
     tqdm.tqdm
         Advance it with ``update(seconds)``; ``close()`` it at the end.
     """
-    from tqdm.auto import tqdm
-
     return tqdm(
         total=total, unit="s sim", bar_format="{l_bar}{bar}| {n:.1f}/{total:.0f} s [{elapsed}<{remaining}]"
     )
