@@ -1,29 +1,12 @@
 """Compiled (Numba) snake dynamics, eq. (9)-(30), equal to :mod:`snakepath.model.dynamics`.
 
-The model's second formulation (O(N) kernels beside the readable matrix form), held to it
-to round-off by ``tests/test_fast.py``; both engines' controllers use whichever model the
-engine runs.
+The model's second formulation: O(N) kernels beside the readable matrix form (all but the
+dense mass matrix; how, in docs/model.md, "The compiled O(N) model"), held to it to round-off
+by ``tests/test_fast.py``. The kernels work on the rows of one work array ``W``
+(:func:`make_work`); the ``ROW_*`` constants and the ``*_rows`` kernels are what the closed
+loop, the sampled loop and the controllers build on.
 
-Everything but the dense mass matrix costs O(N):
-
-* ``K w`` and ``K^T f`` (link-centre offsets from the CM, eq. 2-8) are prefix sums, since
-  ``K = L - 1 c^T`` with ``L`` lower triangular (2 below the diagonal, 1 on it) and
-  ``c_j = (2N - 2j - 1) / N`` (0-based ``j``); hence ``V w = K^T (K w)`` is O(N) too.
-* ``(V o cos(theta_i - theta_j)) w = c o V (c o w) + s o V (s o w)`` and the same with
-  ``sin`` (Coriolis, eq. 11) need no N x N matrix.
-* Forward dynamics does not factor ``M``: it solves for the N-1 joint reaction forces of the
-  Newton-Euler equations of the links, a block-tridiagonal (2 x 2 blocks) symmetric positive
-  definite system, then reads off the angular accelerations. This is the same motion as
-  ``M x_ddot + h = B tau`` (eq. 11) to round-off; the CM block is ``N m p_ddot = -sum f_i``.
-* ``beta`` and ``f_theta`` (eq. 26) need only the last row of ``M_a``: ``(A 1)`` summed
-  (``m22`` is ``diag(M_a[N-1, N-1], N m, N m)``).
-
-Model parameters are packed in one float array (see :func:`pack_robot`)::
-
-    p = [m, l, J, c_t, c_n, n_c, (mu_t, mu_n, eps, g) * n_c]
-
-a viscous part plus ``n_c`` Coulomb terms, each ``m g mu sgn(v)`` (``eps = 0``) or
-``m g mu tanh(v / eps)``.
+Model parameters come packed in one float array (:func:`~snakepath.model.packing.pack_robot`).
 """
 
 from __future__ import annotations
@@ -33,7 +16,26 @@ import math
 import numpy as np
 
 from .._jit import kernel
-from .friction import CoulombFriction, FrictionSum, NoFriction, ViscousFriction
+from .packing import pack_robot, supports
+
+__all__ = [
+    "N_WORK",
+    "ROW_BETA",
+    "ROW_FREE",
+    "ROW_TAU",
+    "ROW_VARTHETA",
+    "bias_kernel",
+    "forward_dynamics_kernel",
+    "forward_dynamics_rows",
+    "linearizing_torque_kernel",
+    "linearizing_torques_rows",
+    "make_work",
+    "mass_matrix_kernel",
+    "pack_robot",
+    "partial_linearization_kernel",
+    "partial_linearization_rows",
+    "supports",
+]
 
 #: Rows of the work array ``W`` (shape ``(N_WORK, N + 2)``) used by the kernels.
 N_WORK = 32
@@ -51,71 +53,6 @@ _H, _Q = 19, 23  # h (N+2); Q (N)
 ROW_BETA, ROW_VARTHETA, ROW_TAU = 20, 21, 22
 #: the first row free for callers (the closed loop uses 24..31)
 ROW_FREE = 24
-
-
-# ---------------------------------------------------------------------------------------
-# Packing
-# ---------------------------------------------------------------------------------------
-def _friction_terms(friction, viscous, coulomb) -> bool:
-    if type(friction) is NoFriction:
-        return True
-    if type(friction) is ViscousFriction:
-        viscous[0] += friction.ct
-        viscous[1] += friction.cn
-        return True
-    if type(friction) is CoulombFriction:
-        coulomb.append((friction.mu_t, friction.mu_n, friction.smoothing, friction.g))
-        return True
-    if type(friction) is FrictionSum:
-        return all(_friction_terms(part, viscous, coulomb) for part in friction.models)
-    return False
-
-
-def supports(robot) -> bool:
-    """True when ``robot``'s friction is built from the built-in laws only.
-
-    Custom :class:`~snakepath.model.FrictionModel` subclasses cannot be compiled; callers
-    then fall back to the reference model.
-
-    Parameters
-    ----------
-    robot : SnakeRobot
-        The robot whose friction law is asked about.
-
-    Returns
-    -------
-    bool
-    """
-    return _friction_terms(getattr(robot, "friction", None), [0.0, 0.0], [])
-
-
-def pack_robot(robot) -> np.ndarray:
-    """Model parameters of ``robot`` as the float array the kernels take.
-
-    Parameters
-    ----------
-    robot : SnakeRobot
-        Its friction must satisfy :func:`supports`.
-
-    Returns
-    -------
-    ndarray, shape (6 + 4 n_c,)
-        ``[m, l, J, c_t, c_n, n_c, (mu_t, mu_n, eps, g) * n_c]`` (kg, m, kg m^2, N s/m, N s/m,
-        -, then -, -, m/s, m/s^2), ``n_c`` the number of Coulomb terms.
-
-    Raises
-    ------
-    TypeError
-        If the friction law is not a combination of the built-in ones (see :func:`supports`).
-    """
-    viscous, coulomb = [0.0, 0.0], []
-    if not _friction_terms(robot.friction, viscous, coulomb):
-        raise TypeError(
-            f"friction model {robot.friction!r} cannot be compiled: use the reference model "
-            "(snakepath.fast.supports(robot) is False)"
-        )
-    head = [robot.mass, robot.half_length, robot.inertia, viscous[0], viscous[1], float(len(coulomb))]
-    return np.array(head + [v for term in coulomb for v in term], dtype=np.float64)
 
 
 # ---------------------------------------------------------------------------------------
