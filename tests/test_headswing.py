@@ -8,7 +8,8 @@ import pytest
 from helpers import assert_outputs_decay_in_closed_form
 from snakepath import Scenario, Serpenoid, SnakeRobot, ViscousFriction, simulate, simulate_system
 from snakepath.control import HeadSwing, HeadSwingVHC, OpenLoopGait, free_gait_head_swing
-from snakepath.control.headswing import manifold_gait_speed, max_speed_head_swing, triple_pole_filter
+from snakepath.control.free_gait import manifold_gait_speed
+from snakepath.control.headswing import max_speed_head_swing, triple_pole_filter
 from snakepath.sim import SolverOptions
 
 #: the paper's robot and gait, and a different N, alpha, delta, omega
@@ -202,7 +203,8 @@ class _CustomViscous(ViscousFriction):
 def test_compiled_design_equals_scipy(robot, gait):
     """The two design integrations on the compiled DOP853 (O(N) kernels) take SciPy's steps over
     the matrix-form model: H, the free gait's speed and the manifold speed agree to 1e-10."""
-    from snakepath.control.headswing import fit_head_swing, simulate_free_gait
+    from snakepath.control.free_gait import simulate_free_gait
+    from snakepath.control.headswing import fit_head_swing
 
     fast, ref = (simulate_free_gait(robot, gait, compiled=c) for c in (True, False))
     assert np.abs(fast.theta_N - ref.theta_N).max() < 1e-10
