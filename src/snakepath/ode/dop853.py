@@ -99,6 +99,8 @@ def _stages_template(first, stop, t, h, y, K, ytmp, p1, p2, p3, p4, work, D, sta
     return 0, nfev
 
 
+# One function on purpose (176 lines): make_integrator compiles a copy of it per right-hand
+# side, and the step loop keeps its whole state in locals that Numba holds in registers.
 def _chunk_template(p1, p2, p3, p4, work, D, y, f, stats, t_final, t_eval, samples, rtol, atol, max_step,
                     max_steps):  # fmt: skip
     """Advance the integration held in ``(y, f, stats)`` by at most ``max_steps`` accepted
