@@ -1,9 +1,9 @@
 """An independent check against MuJoCo, and MJCF export of any snake robot.
 
-:func:`export_mjcf` and the state maps need only NumPy; everything that steps MuJoCo
-(:class:`MujocoPlant`, :class:`MujocoContactPlant`, :func:`passive_friction`,
-:func:`run_validation`) imports ``mujoco``
-on first use (``pip install -e '.[mujoco]'``).
+:func:`export_mjcf`, the state maps and importing the plants need only NumPy; everything that
+steps MuJoCo (:class:`MujocoPlant`, :class:`MujocoContactPlant`, :func:`passive_friction`,
+:func:`run_validation`) imports ``mujoco`` on first use (``pip install -e '.[mujoco]'``). The
+plants are :class:`~snakepath.sim.plant.Plant` s of the sampled loop.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from .mapping import (
 _LAZY = {
     "LinkFriction": "friction",
     "passive_friction": "friction",
+    "MujocoBody": "plant",
     "MujocoContactPlant": "contact",
     "MujocoPlant": "plant",
     "ReferencePlant": "plant",
