@@ -125,7 +125,6 @@ class _Loop:
 
     def __init__(self, plant, controller, x0, xdot0, t_final, rate_hz, sensors, actuators, sample_dt, rtol,
                  atol, envelope, progress):  # fmt: skip
-
         self.plant, self.controller = plant, controller
         self.sensors, self.actuators = sensors, actuators
         self.envelope = envelope or Envelope()
