@@ -37,8 +37,7 @@ def _wall(sc, engine, repeats):
 
 
 def _scenario(controller, rate=None, t_final=300.0, base="paper"):
-    data = scenarios.load(base).to_dict()
-    data["controller"]["type"] = controller
+    data = scenarios.load(base).with_controller(controller).to_dict()
     data["simulation"]["t_final"] = t_final
     if rate is None:
         data.pop("control", None)
@@ -107,8 +106,7 @@ def main(argv=None):
     print("| controller | status | converged at [s] | e RMS after conv. [m] | peak torque [N m] |")
     print("|---|---|---:|---:|---:|")
     for c in CONTROLLERS:
-        data = scenarios.load("robot_loop").to_dict()
-        data["controller"]["type"] = c
+        data = scenarios.load("robot_loop").with_controller(c).to_dict()
         data["simulation"]["t_final"] = t_final
         run = simulate(Scenario.from_dict(data))
         m = run.metrics()

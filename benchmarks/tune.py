@@ -41,9 +41,8 @@ def warm(controllers) -> None:
     from snakepath.runner import simulate
 
     for controller in controllers:
-        data = Scenario.paper().to_dict()
+        data = Scenario.paper().with_controller(controller).to_dict()
         data["simulation"]["t_final"] = 1.0
-        data["controller"]["type"] = controller
         if controller == "vhc-headswing":  # a scaled swing also integrates the gait on its manifold
             data["controller"]["swing_scale"] = 1.2
         simulate(Scenario.from_dict(data))
@@ -54,9 +53,7 @@ def one_study(controller: str, trials: int, workers: int, batch: int | None, pro
     data = base.to_dict()
     data["simulation"]["t_final"] = 300.0
     base = Scenario.from_dict(data)
-    controlled = base.model_copy(
-        update={"controller": base.controller.model_copy(update={"type": controller})}
-    )
+    controlled = base.with_controller(controller)
     space = default_space(controller, controlled)
     objectives, constraints = ("converge_time", "energy_per_m"), (Constraint.parse("peak_torque<=0.2"),)
     spec = TuneSpec(base, controller, objectives, space, constraints)

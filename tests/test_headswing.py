@@ -159,7 +159,8 @@ def test_scenario_selects_the_controllers():
         ("classic-los", "ClassicLOSController"),
         ("open-loop", "OpenLoopGait"),
     ]:
-        sc = Scenario.from_dict({"controller": {"type": kind, "swing_harmonics": 2, "heading_gain": 0.3}})
+        own = {"vhc-headswing": {"swing_harmonics": 2}, "classic-los": {"heading_gain": 0.3}}.get(kind, {})
+        sc = Scenario.from_dict({"controller": {"type": kind, **own}})
         ctrl = sc.build_controller()
         assert type(ctrl).__name__ == cls_name
         assert ctrl.name == kind

@@ -57,8 +57,7 @@ def _variants():
                           "position_noise_m": 0.01, "position_rate_hz": 10.0, "position_latency_s": 0.1,
                           "seed": 3}  # fmt: skip
     limited["actuators"] = {"torque_limit": 0.05, "lag_time": 0.03, "joint_limit": 0.6}
-    circle = scenarios.load("circle").to_dict()
-    circle["controller"]["type"] = "vhc-robust"
+    circle = scenarios.load("circle").with_controller("vhc-robust").to_dict()
     circle["simulation"]["t_final"] = 8.0
     circle["control"] = {"rate_hz": 200.0}
     circle["sensors"] = {"imu_noise_deg": 0.2, "position_noise_m": 0.002, "seed": 5}
@@ -194,8 +193,7 @@ def test_bad_rates_are_refused(field, value):
 def test_a_change_of_ground_mid_run():
     """[terrain] friction_steps: from t on the plant's friction is scaled; the run restarts its
     integrator exactly there, and before it nothing differs from the unchanged ground."""
-    data = Scenario.paper().to_dict()
-    data["controller"]["type"] = "vhc-robust"
+    data = Scenario.paper().with_controller("vhc-robust").to_dict()
     data["simulation"]["t_final"] = 40.0
     steady = simulate(Scenario.from_dict(data))
     data["terrain"] = {"friction_steps": [[20.0, 4.0]]}

@@ -17,15 +17,14 @@ import pytest
 
 from snakepath import Scenario, simulate
 from snakepath import robustness as study
+from snakepath.robustness import judging
 from snakepath.cli import main
+from snakepath.scenario import CONTROLLER_TYPES
 from snakepath.sim import Result
 from snakepath.store import STORE_FILE, RunStore
 from snakepath.sweep import StoredRun, SummarizedRun, simulate_many
 
 ROOT = Path(__file__).resolve().parents[1]
-needs_terrain = pytest.mark.skipif(
-    not study.terrain_supported(), reason="the scenario schema has no [terrain] section (friction_steps) yet"
-)
 
 
 def _env():
@@ -142,7 +141,7 @@ def test_judge_bounded_converged_and_diverged_from_the_arrays():
 def test_recovery_after_the_friction_step(monkeypatch):
     sc = Scenario.paper()
     t = np.linspace(0.0, 300.0, 3001)
-    monkeypatch.setattr(study, "_step_of", lambda scenario: (150.0, 4.0))
+    monkeypatch.setattr(judging, "friction_step_of", lambda scenario: (150.0, 4.0))
     e = np.where(t < 30, 0.5, np.where((t > 150) & (t < 190), 0.1, 0.0))
     back = study.judge(sc, _fake(sc, t, 0.3 * np.ones_like(t), e))
     assert back["recovery_time_s"] == pytest.approx(40.0, abs=0.11) and back["recovered"] is True
@@ -184,7 +183,7 @@ SMALL = ["--grid", "0.5,1", "--masses", "1", "--samples", "2", "--t-final", "20"
 
 def test_the_command_writes_the_csv_json_report_and_a_heatmap_per_controller(tmp_path, capsys):
     out = tmp_path / "rob"
-    step = ["--friction-step", "10,4"] if study.terrain_supported() else []
+    step = ["--friction-step", "10,4"]
     argv = ["robustness", "--controllers", "vhc,classic-los", *SMALL, *step, "--workers", "2", "--out", out]
     assert main(argv) == 0
     printed = capsys.readouterr().out
@@ -237,7 +236,7 @@ def test_the_heatmap_colours_each_cell_by_its_outcome():
     cells = [p for p in fig.axes[0].patches if isinstance(p, Rectangle)]
     colours = [to_hex(p.get_facecolor()) for p in cells]
     assert len(cells) == 4
-    assert colours.count(study._COLOURS["diverged"]) == 2 and colours.count(study._COLOURS["bounded"]) == 1
+    assert colours.count(study.OUTCOME_COLOURS["diverged"]) == 2 and colours.count(study.OUTCOME_COLOURS["bounded"]) == 1
     assert fig.axes[0].get_xscale() == "log" and fig.axes[0].get_yscale() == "log"
 
 
@@ -255,10 +254,7 @@ def test_unknown_controller_and_bad_options_are_one_line_errors(tmp_path, capsys
         (["--sensor-seeds", "2"], "[control] rate_hz"),  # the paper's scenario has no sampled loop
         (["--sensor-seeds", "0"], "--sensor-seeds"),
     ]
-    if study.terrain_supported():
-        cases.append((["--t-final", "100", "--friction-step", "150,4"], "--friction-step"))
-    else:
-        cases.append((["--friction-step", "10,4"], "--friction-step"))
+    cases.append((["--t-final", "100", "--friction-step", "150,4"], "--friction-step"))
     for extra, needle in cases:
         code = main(["robustness", *extra, "--out", tmp_path / "r"])
         err = capsys.readouterr().err
@@ -267,13 +263,13 @@ def test_unknown_controller_and_bad_options_are_one_line_errors(tmp_path, capsys
     assert not (tmp_path / "r").exists()  # nothing computed or written
     code = main(["robustness", "--controllers", "nope", "--out", tmp_path / "r"])
     err = capsys.readouterr().err
-    assert all(name in err for name in study.controller_types())  # the choices are named
+    assert all(name in err for name in CONTROLLER_TYPES)  # the choices are named
 
 
 def test_the_default_controllers_are_those_this_version_has():
     from snakepath.cli.robustness import _controllers
 
-    expected = [c for c in ("vhc", "vhc-robust", "classic-los") if c in study.controller_types()]
+    expected = [c for c in ("vhc", "vhc-robust", "classic-los") if c in CONTROLLER_TYPES]
     assert _controllers(None) == expected and "vhc" in expected and "classic-los" in expected
     assert _controllers("classic-los, vhc,vhc") == ["classic-los", "vhc"]
 
@@ -341,7 +337,6 @@ def test_a_study_killed_mid_way_resumes_without_losing_or_recomputing_a_run(tmp_
     assert document["study"]["runs_from_store"] == len(before)
 
 
-@needs_terrain
 def test_the_friction_step_case_runs_and_is_judged(tmp_path, capsys):
     argv = [
         "robustness", "--controllers", "vhc", "--grid", "1", "--masses", "1", "--samples", "0",
@@ -351,7 +346,7 @@ def test_the_friction_step_case_runs_and_is_judged(tmp_path, capsys):
     step = [r for r in _rows(tmp_path / "r") if r["case"] == "step"]
     assert len(step) == 1 and step[0]["step_time_s"] == "15.0" and step[0]["step_factor"] == "4.0"
     sc = study.case_scenario(_short(30.0), "vhc", study.PlantCase("step", step=(15.0, 4.0)))
-    assert study._step_of(sc) == (15.0, 4.0)
+    assert study.friction_step_of(sc) == (15.0, 4.0)
 
 
 def test_a_run_that_raises_is_a_failed_row_and_exit_code_1(tmp_path, capsys, monkeypatch):

@@ -118,8 +118,7 @@ def test_no_joint_passes_the_bound_in_any_shipped_scenario(name):
     base = scenarios.load(name)
     for kind in ("vhc", "vhc-headswing", "vhc-robust", "classic-los"):
         for turn in (math.pi / 2, math.pi):
-            d = base.to_dict()
-            d["controller"]["type"] = kind
+            d = base.with_controller(kind).to_dict()
             d["initial"]["theta_N"] = base.initial.theta_N + turn
             d["simulation"]["t_final"] = 20.0
             sc = Scenario.from_dict(d)

@@ -44,9 +44,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def short(t_final=20.0, controller="classic-los") -> Scenario:
-    data = Scenario.paper().to_dict()
+    data = Scenario.paper().with_controller(controller).to_dict()
     data["simulation"]["t_final"] = t_final
-    data["controller"]["type"] = controller
     return Scenario.from_dict(data)
 
 

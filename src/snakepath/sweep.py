@@ -229,8 +229,11 @@ def assign_field(data: dict, field: str, value, option: str = "--set") -> None:
     ScenarioError
         A name on the way is a value, not a section.
     """
-    from .scenario import ScenarioError
+    from .scenario import ScenarioError, retype_controller
 
+    if field == "controller.type":  # a new type keeps only the fields it has
+        data["controller"] = retype_controller(data.get("controller"), value)
+        return
     keys = field.split(".")
     node = data
     for key in keys[:-1]:

@@ -346,6 +346,72 @@ def _reason(exc: OSError) -> str:
     return f"{exc.strerror or exc}{where}"
 
 
+#: seconds ``--dask`` waits for its scheduler by default
+DEFAULT_DASK_TIMEOUT_S = 10.0
+
+
+def add_parallel_options(p) -> None:
+    """``--workers``, ``--dask`` and ``--dask-timeout``: where a subcommand's runs go."""
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: usable cores)")
+    p.add_argument("--dask", metavar="ADDRESS", default=None, help="run on this Dask scheduler instead")
+    p.add_argument(
+        "--dask-timeout", type=float, default=DEFAULT_DASK_TIMEOUT_S, metavar="S",
+        help=f"give up connecting to --dask after S seconds (default: {DEFAULT_DASK_TIMEOUT_S:g})",
+    )  # fmt: skip
+
+
+def check_workers(args) -> None:
+    """A one-line :class:`UserError` for ``--workers`` below 1."""
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers must be >= 1 (got {args.workers})")
+
+
+def connect_dask(address: str, timeout: float):
+    """A Dask client for ``address``, or a one-line :class:`UserError` after ``timeout`` s."""
+    if not timeout > 0 or timeout == float("inf"):
+        raise UserError(f"--dask-timeout must be a finite number of seconds > 0 (got {timeout})")
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise UserError("--dask needs the dask extra: pip install -e '.[dask]'") from None
+    try:
+        return Client(address, timeout=timeout)
+    except Exception as exc:  # OSError, TimeoutError, ValueError (bad address): all a user's to fix
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        if len(reason) > 160:
+            reason = reason[:157] + "..."
+        raise UserError(
+            f"--dask {address}: cannot reach the Dask scheduler within {timeout:g} s ({reason}); "
+            "check the address, or raise --dask-timeout"
+        ) from None
+
+
+def dask_client(args):
+    """The client of ``--dask`` (None without it); see :func:`connect_dask`."""
+    return connect_dask(args.dask, args.dask_timeout) if args.dask else None
+
+
+def add_output_options(p, default: str, holds: str = "runs.jsonl") -> None:
+    """``--out`` (a resumable output folder, ``default``) and ``--force``."""
+    p.add_argument(
+        "--out", default=default,
+        help=f"output folder; holds {holds}, so the same command resumes (default: {default})",
+    )  # fmt: skip
+    p.add_argument(
+        "--force", action="store_true", help="use a folder that holds files snakepath did not write"
+    )
+
+
+def claim_output(args, command: str, own) -> FilePath:
+    """``--out`` checked before any run: a :class:`UserError` when it holds files snakepath did
+    not write or another subcommand's output (unless ``--force``); the folder is not made yet."""
+    target = check_out(args.out)
+    problem = ownership_problem(target, command, own=set(own))
+    if problem and not args.force:
+        refuse(target, problem, "--out")
+    return target
+
+
 def with_t_final(scenario: Scenario, t_final):
     if t_final is None:
         return scenario

@@ -19,6 +19,8 @@ import math
 import sys
 import time
 
+from .common import add_output_options, add_parallel_options
+
 #: the controllers of the study when --controllers is not given (those this version has)
 DEFAULT_CONTROLLERS = ("vhc", "vhc-robust", "classic-los")
 REPORT_FILES = ("robustness.csv", "robustness.json", "report.md")
@@ -39,10 +41,10 @@ def _numbers(text: str, option: str, *, count: int | None = None) -> list[float]
 
 
 def _controllers(text: str | None) -> list[str]:
-    from ..robustness import controller_types
+    from ..scenario import CONTROLLER_TYPES
     from .common import UserError
 
-    known = controller_types()
+    known = CONTROLLER_TYPES
     if text is None:
         return [c for c in DEFAULT_CONTROLLERS if c in known]
     names = [c.strip() for c in text.split(",") if c.strip()]
@@ -72,34 +74,26 @@ def cmd_robustness(args) -> int:
         MANIFEST,
         UserError,
         atomic_write_text,
-        check_out,
+        check_workers,
+        claim_output,
+        dask_client,
         load_scenario,
         out_dir,
-        ownership_problem,
-        refuse,
         with_t_final,
         write_manifest,
     )
-    from .sweep import connect_dask
 
     controllers = _controllers(args.controllers)
     if args.samples < 0:
         raise UserError(f"--samples must be >= 0 (got {args.samples})")
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be >= 1 (got {args.workers})")
+    check_workers(args)
     if args.workers is not None and args.dask:
         raise UserError("--workers and --dask exclude each other: the Dask cluster has its own workers")
     grid = sorted(set(_numbers(args.grid, "--grid")))
     masses = sorted(set(_numbers(args.masses, "--masses")))
     coulomb = _optional_pair(args.coulomb, "--coulomb", study.COULOMB_MU)
     notes = []
-    if args.friction_step is not None and args.friction_step.strip().lower() != "none":
-        if not study.terrain_supported():
-            raise UserError("--friction-step: this version of snakepath has no [terrain] section; give none")
-    default_step = study.FRICTION_STEP if study.terrain_supported() else None
-    if default_step is None and args.friction_step is None:
-        notes.append("the friction step is left out: this version of snakepath has no [terrain] section")
-    step = _optional_pair(args.friction_step, "--friction-step", default_step)
+    step = _optional_pair(args.friction_step, "--friction-step", study.FRICTION_STEP)
     base = with_t_final(load_scenario(args.scenario), args.t_final)
     t_final = base.simulation.t_final
     if args.friction_step is None and step is not None and not step[0] < t_final:
@@ -131,16 +125,13 @@ def cmd_robustness(args) -> int:
             except ValueError as exc:
                 raise UserError(str(exc)) from None
     files = [*REPORT_FILES, *(f"heatmap-{c}.png" for c in controllers)]
-    target = check_out(args.out)
-    problem = ownership_problem(target, "robustness", own={STORE_FILE, MANIFEST, *files})
-    if problem and not args.force:
-        refuse(target, problem, "--out")
+    claim_output(args, "robustness", {STORE_FILE, MANIFEST, *files})
     out = out_dir(args.out)
     store = RunStore.in_folder(out)
     stored = sum(1 for _, _, sc in runs if run_key(sc) in store)
     if stored and not args.quiet:
         print(f"resuming: {stored} of {len(runs)} runs already in {out / STORE_FILE}", file=sys.stderr)
-    client = connect_dask(args.dask, args.dask_timeout) if args.dask else None
+    client = dask_client(args)
     seconds: dict[int, float] = {}
     start = time.perf_counter()
     try:
@@ -229,8 +220,6 @@ def _summary_lines(summary: dict) -> str:
 
 
 def add_subcommands(sub) -> None:
-    from .sweep import DEFAULT_DASK_TIMEOUT_S
-
     p = sub.add_parser(
         "robustness",
         help="each controller on many plants its model does not match: report.md, CSV, JSON, heatmaps",
@@ -242,10 +231,7 @@ def add_subcommands(sub) -> None:
         "--controllers", default=None, metavar="NAME,NAME",
         help=f"comma-separated controller types (default: {','.join(DEFAULT_CONTROLLERS)}, those present)",
     )  # fmt: skip
-    p.add_argument(
-        "--out", default="out/robustness",
-        help="output folder; holds runs.jsonl, so the same command resumes (default: out/robustness)",
-    )  # fmt: skip
+    add_output_options(p, "out/robustness")
     p.add_argument("--samples", type=int, default=20, help="random plants besides the grid (default: 20)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random plants (default: 0)")
     p.add_argument(
@@ -271,14 +257,6 @@ def add_subcommands(sub) -> None:
         help="each plant with N sensor-noise seeds (a scenario with [control] rate_hz and [sensors])",
     )  # fmt: skip
     p.add_argument("--t-final", type=float, default=None, help="override simulation.t_final, s")
-    p.add_argument("--workers", type=int, default=None, help="local processes (default: usable cores)")
-    p.add_argument("--dask", metavar="ADDRESS", default=None, help="run on this Dask scheduler instead")
-    p.add_argument(
-        "--dask-timeout", type=float, default=DEFAULT_DASK_TIMEOUT_S, metavar="S",
-        help=f"give up connecting to --dask after S seconds (default: {DEFAULT_DASK_TIMEOUT_S:g})",
-    )  # fmt: skip
-    p.add_argument(
-        "--force", action="store_true", help="use a folder that holds files snakepath did not write"
-    )
+    add_parallel_options(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar, no notes")
     p.set_defaults(func=cmd_robustness)

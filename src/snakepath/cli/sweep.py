@@ -26,6 +26,7 @@ import sys
 import tomllib
 
 from ..scenario import Scenario, ScenarioError
+from .common import add_output_options, add_parallel_options
 
 
 def parse_assignment(text: str) -> tuple[str, list]:
@@ -113,29 +114,6 @@ def _assign(data: dict, field: str, value) -> None:
 
 #: the files ``snakepath sweep`` keeps in its folder
 SWEEP_FILES = ("sweep.csv", "sweep.json")
-DEFAULT_DASK_TIMEOUT_S = 10.0
-
-
-def connect_dask(address: str, timeout: float):
-    """A Dask client for ``address``, or a one-line :class:`UserError` after ``timeout`` s."""
-    from .common import UserError
-
-    if not timeout > 0 or timeout == float("inf"):
-        raise UserError(f"--dask-timeout must be a finite number of seconds > 0 (got {timeout})")
-    try:
-        from dask.distributed import Client
-    except ImportError:
-        raise UserError("--dask needs the dask extra: pip install -e '.[dask]'") from None
-    try:
-        return Client(address, timeout=timeout)
-    except Exception as exc:  # OSError, TimeoutError, ValueError (bad address): all a user's to fix
-        reason = " ".join(str(exc).split()) or type(exc).__name__
-        if len(reason) > 160:
-            reason = reason[:157] + "..."
-        raise UserError(
-            f"--dask {address}: cannot reach the Dask scheduler within {timeout:g} s ({reason}); "
-            "check the address, or raise --dask-timeout"
-        ) from None
 
 
 def cmd_sweep(args) -> int:
@@ -146,27 +124,23 @@ def cmd_sweep(args) -> int:
         MANIFEST,
         UserError,
         atomic_write_text,
-        check_out,
+        check_workers,
+        claim_output,
+        dask_client,
         load_scenario,
         out_dir,
-        ownership_problem,
         progress_wanted,
-        refuse,
         with_t_final,
         write_manifest,
     )
 
     if not args.set:
         raise UserError("nothing to sweep: give at least one --set FIELD=V1,V2,...")
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be >= 1 (got {args.workers})")
+    check_workers(args)
     base = with_t_final(load_scenario(args.scenario), args.t_final)
     runs = variants(base, [parse_assignment(a) for a in args.set])
-    target = check_out(args.out)
-    problem = ownership_problem(target, "sweep", own={STORE_FILE, *SWEEP_FILES, MANIFEST})
-    if problem and not args.force:
-        refuse(target, problem, "--out")
-    client = connect_dask(args.dask, args.dask_timeout) if args.dask else None  # before making any folder
+    claim_output(args, "sweep", {STORE_FILE, *SWEEP_FILES, MANIFEST})
+    client = dask_client(args)  # before making any folder
     out = out_dir(args.out)
     store = RunStore.in_folder(out)
     stored = sum(1 for _, sc in runs if _stored(store, sc))
@@ -238,20 +212,9 @@ def add_subcommands(sub) -> None:
         metavar="FIELD=V1,V2",
         help="a dotted scenario field and its values (repeatable)",
     )
-    p.add_argument(
-        "--out", default="out/sweep",
-        help="output folder; holds runs.jsonl, so the same command resumes (default: out/sweep)",
-    )  # fmt: skip
-    p.add_argument(
-        "--force", action="store_true", help="use a folder that holds files snakepath did not write"
-    )
+    add_output_options(p, "out/sweep")
     p.add_argument("--t-final", type=float, default=None, help="override simulation.t_final of every run, s")
-    p.add_argument("--workers", type=int, default=None, help="local processes (default: usable cores)")
-    p.add_argument("--dask", metavar="ADDRESS", default=None, help="run on this Dask scheduler instead")
-    p.add_argument(
-        "--dask-timeout", type=float, default=DEFAULT_DASK_TIMEOUT_S, metavar="S",
-        help=f"give up connecting to --dask after S seconds (default: {DEFAULT_DASK_TIMEOUT_S:g})",
-    )  # fmt: skip
+    add_parallel_options(p)
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_sweep)

@@ -28,6 +28,7 @@ import sys
 import time
 
 from ..scenario import CONTROLLER_TYPES
+from .common import add_output_options, add_parallel_options
 
 #: the files ``snakepath tune`` keeps in its folder (besides the storage's)
 TUNE_FILES = (
@@ -41,7 +42,6 @@ DEFAULT_TRIALS = 200
 
 def add_subcommands(sub) -> None:
     from ..tuning.study import DEFAULT_FRICTION_SCALES, SAMPLERS
-    from .sweep import DEFAULT_DASK_TIMEOUT_S
 
     p = sub.add_parser(
         "tune", help="search a controller's gait and gains for the Pareto front of objectives (Optuna)"
@@ -76,21 +76,13 @@ def add_subcommands(sub) -> None:
         "--trials", type=int, default=DEFAULT_TRIALS,
         help=f"trials per controller, the study's total (default: {DEFAULT_TRIALS})",
     )  # fmt: skip
-    p.add_argument(
-        "--out", default="out/tune",
-        help="output folder; holds the study and runs.jsonl, so the same command resumes (default: out/tune)",
-    )  # fmt: skip
+    add_output_options(p, "out/tune", holds="the study and runs.jsonl")
     p.add_argument(
         "--storage", metavar="URL", default=None,
         help="Optuna storage URL (default: sqlite:///OUT/study.db)",
     )  # fmt: skip
     p.add_argument("--t-final", type=float, default=None, help="override simulation.t_final of every run, s")
-    p.add_argument("--workers", type=int, default=None, help="local processes (default: usable cores)")
-    p.add_argument("--dask", metavar="ADDRESS", default=None, help="run on this Dask scheduler instead")
-    p.add_argument(
-        "--dask-timeout", type=float, default=DEFAULT_DASK_TIMEOUT_S, metavar="S",
-        help=f"give up connecting to --dask after S seconds (default: {DEFAULT_DASK_TIMEOUT_S:g})",
-    )  # fmt: skip
+    add_parallel_options(p)
     p.add_argument("--batch", type=int, default=None, help="trials asked at a time (default: see docs)")
     p.add_argument("--sampler", choices=SAMPLERS, default="nsga2", help="Optuna sampler (default: nsga2)")
     p.add_argument("--population", type=int, default=50, help="NSGA-II population size (default: 50)")
@@ -103,9 +95,6 @@ def add_subcommands(sub) -> None:
         "--reference", default=None, metavar="NAME=VALUE,...",
         help="hypervolume reference values (default: docs/tuning.md)",
     )  # fmt: skip
-    p.add_argument(
-        "--force", action="store_true", help="use a folder that holds files snakepath did not write"
-    )
     p.add_argument("--json", action="store_true", help="print the front rows as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress bar or progress lines")
     p.set_defaults(func=cmd_tune)
@@ -177,15 +166,14 @@ def _tune(args) -> int:
     from .common import (
         MANIFEST,
         UserError,
-        check_out,
+        check_workers,
+        claim_output,
+        dask_client,
         load_scenario,
         out_dir,
-        ownership_problem,
         progress_wanted,
-        refuse,
         with_t_final,
     )
-    from .sweep import connect_dask
 
     base = with_t_final(load_scenario(args.scenario), args.t_final)
     if args.compare is not None:
@@ -204,8 +192,7 @@ def _tune(args) -> int:
     for option, value, low in (("--trials", args.trials, 1), ("--population", args.population, 2)):
         if value < low:
             raise UserError(f"{option} must be >= {low} (got {value})")
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be >= 1 (got {args.workers})")
+    check_workers(args)
     if args.batch is not None and args.batch < 1:
         raise UserError(f"--batch must be >= 1 (got {args.batch})")
     objectives = tuple(_names(args.objectives, "--objectives"))
@@ -220,9 +207,7 @@ def _tune(args) -> int:
     reference = _reference(args.reference)
     specs = []
     for controller in controllers:
-        controlled = base.model_copy(
-            update={"controller": base.controller.model_copy(update={"type": controller})}
-        )
+        controlled = base.with_controller(controller)
         try:
             space = (
                 SearchSpace.from_toml(args.space, controlled)
@@ -237,15 +222,11 @@ def _tune(args) -> int:
             base, controller, objectives, space, tuple(constraints), scales,
             sampler=args.sampler, population=args.population, seed=args.seed,
         ))  # fmt: skip
-    target = check_out(args.out)
-    own = {STORE_FILE, MANIFEST, *TUNE_FILES, *STUDY_FILES}
-    problem = ownership_problem(target, "tune", own=own)
-    if problem and not args.force:
-        refuse(target, problem, "--out")
+    claim_output(args, "tune", {STORE_FILE, MANIFEST, *TUNE_FILES, *STUDY_FILES})
     out = out_dir(args.out)
     storage_url = args.storage or f"sqlite:///{out / 'study.db'}"
     store = RunStore.in_folder(out)
-    client = connect_dask(args.dask, args.dask_timeout) if args.dask else None
+    client = dask_client(args)
     studies, timings = {}, []
     try:
         for spec in specs:

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..scenario import Scenario
+from ..scenario import Scenario, retype_controller
 from ..sim import Result
 
 #: ``controller`` column name -> ``controller.type`` of the scenario
@@ -94,7 +94,7 @@ def case_scenario(scenario: Scenario, case: Case) -> Scenario:
     if case.controller not in CONTROLLERS:
         raise ValueError(f"controller must be one of {CONTROLLERS} (got {case.controller!r})")
     data = scenario.to_dict()
-    data["controller"] = {**data["controller"], "type": case.controller}
+    data["controller"] = retype_controller(data["controller"], case.controller)
     if case.offset is not None or case.heading is not None:
         path = scenario.path.build()
         gamma = path.tangent_angle(0.0)

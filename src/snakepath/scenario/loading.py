@@ -102,8 +102,8 @@ def buildable_problem(scenario) -> str | None:
             return f"gait.frequency: must be non-zero for controller.type = '{kind}' (the head swing is fitted to the moving gait)"  # noqa: E501
         if g.amplitude == 0:
             return f"gait.amplitude: must be non-zero for controller.type = '{kind}' (a gait that does not move has no head swing)"  # noqa: E501
-        low, high = scenario.controller.frequency_range
-        if kind == "vhc-robust" and scenario.speed is None and low < high and g.frequency < 0:
+        low, high = getattr(scenario.controller, "frequency_range", (1.0, 1.0))  # vhc-robust only
+        if scenario.speed is None and low < high and g.frequency < 0:
             return (
                 f"gait.frequency: must be > 0 for the speed hold of controller.type = '{kind}' (got {g.frequency:g}); "  # noqa: E501
                 "set controller.frequency_range = [1, 1] to keep the frequency constant"

@@ -267,7 +267,8 @@ def _check_field(base: Scenario, field: str, value, source: str) -> None:
         Scenario.from_dict(data, source=source)
     except ScenarioError as exc:
         text = str(exc)
-        if "Extra inputs are not permitted" in text or "is a value, not a section" in text:
+        foreign = ("Extra inputs are not permitted", "not a field of controller type", "is a value, not a section")
+        if any(reason in text for reason in foreign):
             raise ScenarioError(f"{source}: [params] {field!r} is not a scenario field ({text})") from None
         # other problems (a value the scenario rejects) are the range's to show per trial
 
@@ -357,10 +358,11 @@ def default_space(controller: str, base: Scenario) -> SearchSpace:
     ----------
     controller : str
     base : Scenario
+        The base scenario (its controller switched to ``controller`` for the check).
 
     Returns
     -------
     SearchSpace
     """
     data = tomllib.loads(default_space_text(controller))
-    return SearchSpace.from_dict(data, base, source=f"default space of {controller}")
+    return SearchSpace.from_dict(data, base.with_controller(controller), source=f"default space of {controller}")

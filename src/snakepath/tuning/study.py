@@ -201,18 +201,12 @@ class TuneSpec:
         runs = [scenario]
         if not self.uses_friction:
             return runs
-        data = scenario.to_dict()
-        nominal = data["robot"]["friction"]
+        nominal = scenario.to_dict()["robot"]["friction"]
         for scale in self.friction_scales:
             if scale == 1:
                 continue
             d = scenario.to_dict()
-            fr = d["robot"]["friction"]
-            if fr.get("viscous"):
-                fr["viscous"] = {"ct": fr["viscous"]["ct"] * scale, "cn": fr["viscous"]["cn"] * scale}
-            if fr.get("coulomb"):
-                fr["coulomb"] = {**fr["coulomb"], "mu_t": fr["coulomb"]["mu_t"] * scale,
-                                 "mu_n": fr["coulomb"]["mu_n"] * scale}  # fmt: skip
+            d["robot"]["friction"] = scenario.robot.friction.scaled(scale).model_dump(mode="json")
             model = dict(d["controller"].get("model") or {})
             if model.get("friction") is None:
                 model["friction"] = nominal
@@ -410,7 +404,7 @@ def optimize(
     resumed = {p.number for p in pending}
     count = len([t for t in stored if t.state != TrialState.WAITING])
     distributions = spec.space.distributions()
-    baseline = spec.space.values_of(spec.base) if not stored else None
+    baseline = spec.space.values_of(spec.base.with_controller(spec.controller)) if not stored else None
     if baseline is not None:
         memory.enqueue_trial(baseline)
     by_generation = batch is None and spec.sampler == "nsga2"
@@ -632,7 +626,7 @@ def _warm_up(spec: TuneSpec) -> None:
             middle[p.field] = p.low + (p.high - p.low) / 2
         if p.kind == "int":
             middle[p.field] = int(round(middle[p.field]))
-    for values in (spec.space.values_of(spec.base) or {}, middle):
+    for values in (spec.space.values_of(spec.base.with_controller(spec.controller)) or {}, middle):
         try:
             scenario = spec.trial_scenario(values)
             data = scenario.to_dict()
