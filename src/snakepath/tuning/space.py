@@ -267,7 +267,11 @@ def _check_field(base: Scenario, field: str, value, source: str) -> None:
         Scenario.from_dict(data, source=source)
     except ScenarioError as exc:
         text = str(exc)
-        foreign = ("Extra inputs are not permitted", "not a field of controller type", "is a value, not a section")
+        foreign = (
+            "Extra inputs are not permitted",
+            "not a field of controller type",
+            "is a value, not a section",
+        )
         if any(reason in text for reason in foreign):
             raise ScenarioError(f"{source}: [params] {field!r} is not a scenario field ({text})") from None
         # other problems (a value the scenario rejects) are the range's to show per trial
@@ -365,4 +369,6 @@ def default_space(controller: str, base: Scenario) -> SearchSpace:
     SearchSpace
     """
     data = tomllib.loads(default_space_text(controller))
-    return SearchSpace.from_dict(data, base.with_controller(controller), source=f"default space of {controller}")
+    return SearchSpace.from_dict(
+        data, base.with_controller(controller), source=f"default space of {controller}"
+    )

@@ -1,43 +1,27 @@
-"""The tuning loop: Optuna proposes parameters, :func:`snakepath.sweep.simulate_many` runs them.
+"""The tuning loop: Optuna proposes parameters, :func:`snakepath.sweep.simulate_many` runs
+them in batches (one NSGA-II generation, or twice the workers for TPE), and each trial is told
+as soon as its runs are done.
 
-How a study is kept (so that a killed study resumes with the same command, losing no finished
-trial and repeating none):
-
-* **The Optuna study in its RDB storage is the record of trials** (SQLite ``study.db`` by
-  default, any SQLAlchemy URL with ``storage=``). A trial is written there when it is asked,
-  as ``RUNNING`` with its parameters, and finished there (values, constraints, metrics,
-  state) when its last run finishes.
-* The sampler works on an in-memory copy of that study, rebuilt from the storage at every
-  start: asking and telling in memory costs microseconds, where Optuna's RDB storage re-reads
-  every running trial on each ``ask``. The storage writes (a trial's creation, then its
-  result) go, in order, through one background thread, so the loop goes on running trials
-  while SQLAlchemy commits; :func:`optimize` returns once every write is done.
-* Every run is recorded in a :class:`~snakepath.store.RunStore` (``runs.jsonl``) as it
-  finishes. At a restart the trials still ``RUNNING`` in the storage (asked by the killed
-  process) are evaluated first, with their stored parameters; their runs that had finished
-  come from the run store, so none is computed twice. A trial asked but not yet written when
-  the process died is simply not in the study: no trial number is skipped or used twice.
-* The trial budget is the study's total: ``n_trials = 300`` after a kill at trial 120 asks
-  the 180 missing ones. The sampler's seed is ``seed`` plus the number of trials already in
-  the study, so a resumed study does not replay the random draws of its first part.
-
-Trials are asked in batches and each batch runs through :func:`~snakepath.sweep.simulate_many`
-on local processes or a Dask cluster, the workers reducing each run to its summary
-(:func:`~snakepath.tuning.objectives.summarize_run`); a trial is told as soon as its runs are
-done. NSGA-II asks one generation at a time (``population`` trials, topped up when some
-failed: Optuna's NSGA-II puts every trial asked before a generation is complete into that
-generation), TPE twice the workers at a time.
+The Optuna study in its RDB storage is the record of trials, written through one background
+thread; the sampler works on an in-memory copy rebuilt at every start; every run is recorded in
+a :class:`~snakepath.store.RunStore`. So a killed study resumes with the same command, losing
+no finished trial and repeating none (docs/tuning.md, "Resuming, storage, parallel runs").
 """
 
 from __future__ import annotations
 
 import math
+import queue
+import threading
 from dataclasses import dataclass, field
 
+from .._version import __version__
+from ..runner import simulate
 from ..scenario import Scenario, ScenarioError
-from ..store import json_safe
-from .objectives import METRICS, Constraint, TrialOutcome, evaluate, run_summary, summarize_run
-from .space import SearchSpace
+from ..store import json_safe, run_key
+from ..sweep import SummarizedRun, default_workers, simulate_many
+from .objectives import TrialOutcome, run_summary, summarize_run
+from .spec import CONFIG_ATTR, DEFAULT_FRICTION_SCALES, SAMPLERS, TuneError, TuneSpec, study_name_for
 
 __all__ = [
     "DEFAULT_FRICTION_SCALES",
@@ -48,186 +32,6 @@ __all__ = [
     "optimize",
     "study_name_for",
 ]
-
-#: plant friction scales of ``worst_case_friction`` (the controller keeps the nominal model)
-DEFAULT_FRICTION_SCALES = (0.7, 1.0, 1.4)
-SAMPLERS = ("nsga2", "tpe")
-#: the study's configuration, stored with it; a resume must match it
-CONFIG_ATTR = "snakepath_tune"
-
-
-class TuneError(ValueError):
-    """A study that cannot start or resume as asked; one line naming the option to change."""
-
-
-def study_name_for(controller: str, prefix: str = "tune") -> str:
-    """The storage name of a controller's study, ``tune-<controller>``.
-
-    Parameters
-    ----------
-    controller : str
-    prefix : str
-
-    Returns
-    -------
-    str
-    """
-    return f"{prefix}-{controller}"
-
-
-@dataclass(frozen=True)
-class TuneSpec:
-    """What one study searches and measures.
-
-    Parameters
-    ----------
-    base : Scenario
-        The scenario every trial starts from.
-    controller : str
-        ``controller.type`` of every trial.
-    objectives : tuple of str
-        Names of :data:`~snakepath.tuning.objectives.METRICS`.
-    space : SearchSpace
-    constraints : tuple of Constraint
-    friction_scales : tuple of float
-        For the ``worst_case_friction`` objective.
-    sampler : str
-        ``"nsga2"`` (default) or ``"tpe"``.
-    population : int
-        NSGA-II population size.
-    seed : int
-    """
-
-    base: Scenario
-    controller: str
-    objectives: tuple[str, ...]
-    space: SearchSpace
-    constraints: tuple[Constraint, ...] = ()
-    friction_scales: tuple[float, ...] = DEFAULT_FRICTION_SCALES
-    sampler: str = "nsga2"
-    population: int = 50
-    seed: int = 0
-
-    def __post_init__(self):
-        if not self.objectives:
-            raise TuneError("--objectives: name at least one objective")
-        unknown = [o for o in self.objectives if o not in METRICS]
-        if unknown:
-            raise TuneError(f"--objectives: unknown {', '.join(unknown)} (choose from {', '.join(METRICS)})")
-        if len(set(self.objectives)) != len(self.objectives):
-            raise TuneError(f"--objectives: each objective once (got {', '.join(self.objectives)})")
-        if self.sampler not in SAMPLERS:
-            raise TuneError(f"--sampler must be one of {', '.join(SAMPLERS)} (got {self.sampler!r})")
-        if self.population < 2:
-            raise TuneError(f"--population must be >= 2 (got {self.population})")
-        if self.uses_friction:
-            if not self.friction_scales or any(
-                not (s > 0 and math.isfinite(s)) for s in self.friction_scales
-            ):
-                raise TuneError(f"--friction-scales must be positive numbers (got {self.friction_scales})")
-            fr = self.base.robot.friction
-            if fr.viscous is None and fr.coulomb is None:
-                raise TuneError("worst_case_friction: the robot has no friction to scale (robot.friction)")
-
-    @property
-    def uses_friction(self) -> bool:
-        """Whether trials make one run per friction scale."""
-        return "worst_case_friction" in self.objectives or any(
-            c.metric == "worst_case_friction" for c in self.constraints
-        )
-
-    @property
-    def directions(self) -> list[str]:
-        """Optuna directions of the objectives."""
-        return [METRICS[o].direction for o in self.objectives]
-
-    def config(self) -> dict:
-        """The settings a resumed study must share with the one in the storage.
-
-        Returns
-        -------
-        dict
-            JSON-ready.
-        """
-        base = {k: v for k, v in self.base.to_dict().items() if k not in ("name", "description")}
-        return {
-            "controller": self.controller,
-            "objectives": list(self.objectives),
-            "constraints": [c.text for c in self.constraints],
-            "space": self.space.to_dict()["params"],
-            "scenario": base,
-            "friction_scales": list(self.friction_scales) if self.uses_friction else None,
-            "sampler": self.sampler,
-            "population": self.population if self.sampler == "nsga2" else None,
-            "seed": self.seed,
-        }
-
-    def trial_scenario(self, params: dict, number: int | None = None) -> Scenario:
-        """The scenario of a trial: the base with ``controller.type`` and the parameters set.
-
-        Parameters
-        ----------
-        params : dict
-            ``{dotted field: value}``.
-        number : int, optional
-            The trial number, for the scenario's name.
-
-        Returns
-        -------
-        Scenario
-
-        Raises
-        ------
-        ScenarioError
-            The parameters do not make a valid scenario.
-        """
-        label = "" if number is None else f" trial {number}"
-        values = {"controller.type": self.controller, **params}
-        return self.space.apply(self.base, values, name=f"{self.base.name} {self.controller}{label}")
-
-    def run_scenarios(self, scenario: Scenario) -> list[Scenario]:
-        """The runs of a trial: the scenario itself, then (``worst_case_friction``) one per
-        friction scale other than 1, with the plant's friction coefficients scaled and the
-        controller's model keeping the nominal friction.
-
-        Parameters
-        ----------
-        scenario : Scenario
-
-        Returns
-        -------
-        list of Scenario
-        """
-        runs = [scenario]
-        if not self.uses_friction:
-            return runs
-        nominal = scenario.to_dict()["robot"]["friction"]
-        for scale in self.friction_scales:
-            if scale == 1:
-                continue
-            d = scenario.to_dict()
-            d["robot"]["friction"] = scenario.robot.friction.scaled(scale).model_dump(mode="json")
-            model = dict(d["controller"].get("model") or {})
-            if model.get("friction") is None:
-                model["friction"] = nominal
-            d["controller"]["model"] = model
-            d["name"] = f"{scenario.name} friction x{scale:g}"
-            runs.append(Scenario.from_dict(d, source=f"friction scale {scale:g}"))
-        return runs
-
-    def outcome(self, summaries: list[dict]) -> TrialOutcome:
-        """:func:`~snakepath.tuning.objectives.evaluate` with this study's settings.
-
-        Parameters
-        ----------
-        summaries : list of dict
-
-        Returns
-        -------
-        TrialOutcome
-        """
-        scales = self.friction_scales if self.uses_friction else ()
-        return evaluate(self.objectives, self.constraints, summaries, scales)
 
 
 def open_storage(url: str):
@@ -368,8 +172,6 @@ def optimize(
     import optuna
     from optuna.trial import TrialState, create_trial
 
-    from ..sweep import default_workers
-
     if n_trials < 1:
         raise TuneError(f"--trials must be >= 1 (got {n_trials})")
     url = storage if isinstance(storage, str) else getattr(storage, "url", "storage")
@@ -480,8 +282,6 @@ def optimize(
 
 def _loop(spec, n_trials, count, batch, by_generation, pending, ask, finish, memory, workers, client, store):
     """Ask trials in batches, run them through ``simulate_many`` and finish them as they end."""
-    from ..store import run_key
-    from ..sweep import SummarizedRun, simulate_many
 
     while True:
         size = min(batch, _generation_room(memory, spec.population)) if by_generation else batch
@@ -559,9 +359,6 @@ class _Writer:
     :meth:`close` waits for every queued write and re-raises the first error."""
 
     def __init__(self):
-        import queue
-        import threading
-
         self._queue = queue.SimpleQueue()
         self._error: BaseException | None = None
         self._thread = threading.Thread(target=self._run, name="snakepath-tune-storage", daemon=True)
@@ -593,7 +390,6 @@ class _Writer:
 
 
 def _record(key: str, scenario: Scenario, result, summary: dict, seconds: float) -> dict:
-    from .._version import __version__
 
     return {
         "key": key,
@@ -614,7 +410,6 @@ def _warm_up(spec: TuneSpec) -> None:
     kernel a trial needs instead of loading them each: the base scenario's values and the
     middle of the space (a head-swing VHC with ``swing_scale != 1`` also integrates its gait on
     the manifold), each summarised as a trial's run is."""
-    from ..runner import simulate
 
     middle = {}
     for p in spec.space.params:
