@@ -28,7 +28,10 @@ import sys
 import tempfile
 from pathlib import Path as FilePath
 
+from .._version import __version__
 from ..scenario import Scenario
+from ..scenarios import resolve
+from ..sim import Result
 
 #: written last into every output folder; lists the folder's files
 MANIFEST = "snakepath-manifest.json"
@@ -47,7 +50,6 @@ class Parser(argparse.ArgumentParser):
 
 def load_scenario(spec) -> Scenario:
     """The paper's scenario for None, else a TOML file path or a shipped name (``circle``)."""
-    from ..scenarios import resolve
 
     return Scenario.paper() if spec is None else resolve(spec)
 
@@ -55,14 +57,12 @@ def load_scenario(spec) -> Scenario:
 def progress_wanted(quiet: bool) -> bool:
     """A progress bar only when not ``--quiet`` and stderr is a terminal (a redirected log gets
     no carriage-return updates)."""
-    import sys
 
     return not quiet and sys.stderr.isatty()
 
 
 def load_result(path):
     """A saved ``result.npz``, or a one-line :class:`UserError`."""
-    from ..sim import Result
 
     path = FilePath(path)
     if not path.is_file():
@@ -154,8 +154,6 @@ def refuse(out: FilePath, problem: str, option: str) -> None:
 
 
 def write_manifest(folder: FilePath, command: str, files, status: str = "complete") -> None:
-    from .._version import __version__
-
     data = {"snakepath": __version__, "command": command, "status": status, "files": sorted(files)}
     atomic_write_text(folder / MANIFEST, json.dumps(data, indent=2) + "\n")
 

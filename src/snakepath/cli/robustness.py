@@ -19,7 +19,23 @@ import math
 import sys
 import time
 
-from .common import add_output_options, add_parallel_options
+from ..scenario import CONTROLLER_TYPES
+from ..store import STORE_FILE, RunStore, run_key
+from ..sweep import simulate_many
+from .common import (
+    MANIFEST,
+    UserError,
+    add_output_options,
+    add_parallel_options,
+    atomic_write_text,
+    check_workers,
+    claim_output,
+    dask_client,
+    load_scenario,
+    out_dir,
+    with_t_final,
+    write_manifest,
+)
 
 #: the controllers of the study when --controllers is not given (those this version has)
 DEFAULT_CONTROLLERS = ("vhc", "vhc-robust", "classic-los")
@@ -27,8 +43,6 @@ REPORT_FILES = ("robustness.csv", "robustness.json", "report.md")
 
 
 def _numbers(text: str, option: str, *, count: int | None = None) -> list[float]:
-    from .common import UserError
-
     try:
         values = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
@@ -41,9 +55,6 @@ def _numbers(text: str, option: str, *, count: int | None = None) -> list[float]
 
 
 def _controllers(text: str | None) -> list[str]:
-    from ..scenario import CONTROLLER_TYPES
-    from .common import UserError
-
     known = CONTROLLER_TYPES
     if text is None:
         return [c for c in DEFAULT_CONTROLLERS if c in known]
@@ -65,23 +76,7 @@ def _optional_pair(text: str | None, option: str, default):
 
 
 def cmd_robustness(args) -> int:
-    import matplotlib.pyplot as plt
-
     from .. import robustness as study
-    from ..store import STORE_FILE, RunStore, run_key
-    from ..sweep import simulate_many
-    from .common import (
-        MANIFEST,
-        UserError,
-        atomic_write_text,
-        check_workers,
-        claim_output,
-        dask_client,
-        load_scenario,
-        out_dir,
-        with_t_final,
-        write_manifest,
-    )
 
     controllers = _controllers(args.controllers)
     if args.samples < 0:
@@ -189,7 +184,6 @@ def cmd_robustness(args) -> int:
             fig.savefig(tmp, dpi=110, format="png")
             tmp.replace(out / f"heatmap-{controller}.png")
         finally:
-            plt.close(fig)
             tmp.unlink(missing_ok=True)
     write_manifest(out, "robustness", [STORE_FILE, *files])
     if not args.quiet:

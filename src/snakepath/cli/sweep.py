@@ -26,7 +26,23 @@ import sys
 import tomllib
 
 from ..scenario import Scenario, ScenarioError
-from .common import add_output_options, add_parallel_options
+from ..store import STORE_FILE, RunStore, run_key
+from ..sweep import assign_field, simulate_many
+from .common import (
+    MANIFEST,
+    UserError,
+    add_output_options,
+    add_parallel_options,
+    atomic_write_text,
+    check_workers,
+    claim_output,
+    dask_client,
+    load_scenario,
+    out_dir,
+    progress_wanted,
+    with_t_final,
+    write_manifest,
+)
 
 
 def parse_assignment(text: str) -> tuple[str, list]:
@@ -98,7 +114,8 @@ def variants(base: Scenario, assignments: list[tuple[str, list]]) -> list[tuple[
     out = []
     for combo in itertools.product(*(vals for _, vals in assignments)):
         data = base.to_dict()
-        for field, value in zip(fields, combo, strict=True):
+        pairs = sorted(zip(fields, combo, strict=True), key=lambda fv: fv[0] != "controller.type")
+        for field, value in pairs:  # the type first: its fields are then checked against it
             _assign(data, field, value)
         setting = dict(zip(fields, combo, strict=True))
         data["name"] = f"{base.name}[" + ", ".join(f"{k}={v}" for k, v in setting.items()) + "]"
@@ -107,8 +124,6 @@ def variants(base: Scenario, assignments: list[tuple[str, list]]) -> list[tuple[
 
 
 def _assign(data: dict, field: str, value) -> None:
-    from ..sweep import assign_field
-
     assign_field(data, field, value, option="--set")
 
 
@@ -118,21 +133,6 @@ SWEEP_FILES = ("sweep.csv", "sweep.json")
 
 def cmd_sweep(args) -> int:
     from ..comparison.compare import format_cell
-    from ..store import STORE_FILE, RunStore
-    from ..sweep import simulate_many
-    from .common import (
-        MANIFEST,
-        UserError,
-        atomic_write_text,
-        check_workers,
-        claim_output,
-        dask_client,
-        load_scenario,
-        out_dir,
-        progress_wanted,
-        with_t_final,
-        write_manifest,
-    )
 
     if not args.set:
         raise UserError("nothing to sweep: give at least one --set FIELD=V1,V2,...")
@@ -190,8 +190,6 @@ def cmd_sweep(args) -> int:
 
 
 def _stored(store, scenario) -> bool:
-    from ..store import run_key
-
     return run_key(scenario) in store
 
 

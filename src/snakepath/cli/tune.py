@@ -27,8 +27,23 @@ import shutil
 import sys
 import time
 
-from ..scenario import CONTROLLER_TYPES
-from .common import add_output_options, add_parallel_options
+from ..scenario import CONTROLLER_TYPES, ScenarioError
+from ..store import STORE_FILE, RunStore
+from .common import (
+    MANIFEST,
+    UserError,
+    add_output_options,
+    add_parallel_options,
+    atomic_write_text,
+    check_workers,
+    claim_output,
+    dask_client,
+    load_scenario,
+    out_dir,
+    progress_wanted,
+    with_t_final,
+    write_manifest,
+)
 
 #: the files ``snakepath tune`` keeps in its folder (besides the storage's)
 TUNE_FILES = (
@@ -101,8 +116,6 @@ def add_subcommands(sub) -> None:
 
 
 def _names(text: str, option: str) -> list[str]:
-    from .common import UserError
-
     names = [n.strip() for n in text.split(",")]
     if not text.strip() or any(not n for n in names):
         raise UserError(f"{option}: give comma-separated names (got {text!r})")
@@ -110,8 +123,6 @@ def _names(text: str, option: str) -> list[str]:
 
 
 def _numbers(text: str, option: str) -> tuple[float, ...]:
-    from .common import UserError
-
     try:
         values = tuple(float(v) for v in _names(text, option))
     except ValueError:
@@ -123,7 +134,6 @@ def _numbers(text: str, option: str) -> tuple[float, ...]:
 
 def _reference(text: str | None) -> dict:
     from ..tuning import METRICS
-    from .common import UserError
 
     if text is None:
         return {}
@@ -145,35 +155,18 @@ def cmd_tune(args) -> int:
     try:
         import optuna  # noqa: F401
     except ImportError:
-        from .common import UserError
-
         raise UserError("snakepath tune needs the tune extra: pip install -e '.[tune]' (Optuna)") from None
     from ..tuning import TuneError
 
     try:
         return _tune(args)
     except TuneError as exc:
-        from .common import UserError
-
         raise UserError(str(exc)) from None
 
 
 def _tune(args) -> int:
-    from ..scenario import ScenarioError
-    from ..store import STORE_FILE, RunStore
     from ..tuning import Constraint, SearchSpace, TuneSpec, default_space, default_space_text, optimize
     from ..tuning.study import study_name_for
-    from .common import (
-        MANIFEST,
-        UserError,
-        check_workers,
-        claim_output,
-        dask_client,
-        load_scenario,
-        out_dir,
-        progress_wanted,
-        with_t_final,
-    )
 
     base = with_t_final(load_scenario(args.scenario), args.t_final)
     if args.compare is not None:
@@ -309,9 +302,7 @@ def _finished(storage, name: str) -> int:
 
 def _write_outputs(specs, studies, args, out, base, reference, timings) -> int:
     from ..comparison.compare import format_cell
-    from ..store import STORE_FILE
     from ..tuning import front_figure, hypervolume_table, pareto_rows, trial_rows
-    from .common import atomic_write_text, write_manifest
 
     rows = {spec.controller: trial_rows(spec, studies[spec.controller]) for spec in specs}
     objectives = specs[0].objectives

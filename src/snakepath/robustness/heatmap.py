@@ -4,6 +4,12 @@ coloured by outcome and convergence time, the random draws beside them."""
 from __future__ import annotations
 
 import numpy as np
+from matplotlib import colormaps
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize
+from matplotlib.figure import Figure
+from matplotlib.patches import Patch, Rectangle
 
 from .cases import SAMPLE_MASS_RANGE
 from .judging import BOUND_RAD
@@ -51,13 +57,6 @@ def heatmap(rows: list[dict], controller: str, t_final: float, title: str = ""):
         draws; the Coulomb and friction-step outcomes in the title. With several sensor
         seeds, each plant shows its worst run.
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import Normalize
-    from matplotlib.patches import Patch, Rectangle
-
     mine = per_plant([r for r in rows if r["controller"] == controller])
     grid = [r for r in mine if r["case"] == "grid"]
     draws = [r for r in mine if r["case"] == "sample"]
@@ -67,10 +66,12 @@ def heatmap(rows: list[dict], controller: str, t_final: float, title: str = ""):
     side = 3.4 if n_scales <= 6 else 0.45 * n_scales  # a cell wide enough for its label
     width = max(side * panels + 1.2, 7.5)
     height = max(4.0, side + 1.6)
-    fig, axes = plt.subplots(1, panels, figsize=(width, height), squeeze=False)
+    fig = Figure(figsize=(width, height))
+    FigureCanvasAgg(fig)  # drawn off screen, with no pyplot state
+    axes = fig.subplots(1, panels, squeeze=False)
     cell_font = 7 if n_scales <= 6 else 5.5
     axes = axes[0]
-    cmap = plt.get_cmap("viridis")
+    cmap = colormaps["viridis"]
     norm = Normalize(0.0, t_final)
 
     def colour(r):
@@ -129,7 +130,7 @@ def heatmap(rows: list[dict], controller: str, t_final: float, title: str = ""):
     bottom, top = 1.0 / height, 1 - 0.65 / height
     fig.subplots_adjust(bottom=bottom, top=top, left=left, right=right, wspace=0.35)
     bar_axes = fig.add_axes((right + 0.25 / width, bottom, 0.12 / width, top - bottom))
-    fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), cax=bar_axes, label="converged at [s]")
+    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), cax=bar_axes, label="converged at [s]")
     handles = [
         Patch(color=OUTCOME_COLOURS[o], label=OUTCOME_LABELS[o]) for o in ("bounded", "diverged", "failed")
     ]

@@ -222,7 +222,18 @@ def retype_controller(table: dict | None, kind) -> dict:
 
 def saved_table(table):
     """A table saved by an older snakepath (one flat table of every type's fields) reduced to
-    the fields of its type; any other value is returned as it is."""
+    the fields of its type, so that old results still load.
+
+    Parameters
+    ----------
+    table : object
+        The ``[controller]`` value being validated.
+
+    Returns
+    -------
+    object
+        ``table`` itself unless it holds every field of every type.
+    """
     if isinstance(table, dict) and _ALL_FIELDS <= set(table):
         return retype_controller(table, table["type"])
     return table
