@@ -17,8 +17,8 @@ import pytest
 
 from snakepath import Scenario, simulate
 from snakepath import robustness as study
-from snakepath.robustness import judging
 from snakepath.cli import main
+from snakepath.robustness import judging
 from snakepath.scenario import CONTROLLER_TYPES
 from snakepath.sim import Result
 from snakepath.store import STORE_FILE, RunStore
@@ -236,7 +236,10 @@ def test_the_heatmap_colours_each_cell_by_its_outcome():
     cells = [p for p in fig.axes[0].patches if isinstance(p, Rectangle)]
     colours = [to_hex(p.get_facecolor()) for p in cells]
     assert len(cells) == 4
-    assert colours.count(study.OUTCOME_COLOURS["diverged"]) == 2 and colours.count(study.OUTCOME_COLOURS["bounded"]) == 1
+    assert (
+        colours.count(study.OUTCOME_COLOURS["diverged"]) == 2
+        and colours.count(study.OUTCOME_COLOURS["bounded"]) == 1
+    )
     assert fig.axes[0].get_xscale() == "log" and fig.axes[0].get_yscale() == "log"
 
 

@@ -168,6 +168,29 @@ def cmd_robustness(args) -> int:
         "wall_time_s": wall,
         "notes": notes,
     }
+    summary = _write_files(out, rows, info, base)
+    write_manifest(out, "robustness", [STORE_FILE, *files])
+    if not args.quiet:
+        for note in notes:
+            print(f"note: {note}", file=sys.stderr)
+    print(_summary_lines(summary))
+    print(
+        f"{len(runs)} runs ({len(runs) - stored} computed, {stored} from {STORE_FILE}) in {wall:.1f} s wall; "
+        f"wrote {out / 'report.md'}, robustness.csv, robustness.json and {len(controllers)} heatmaps"
+    )
+    errors = [r for r in rows if r["outcome"] == "failed" and r["bounded"] is None]
+    if errors:
+        print(
+            f"{len(errors)} of {len(rows)} runs raised instead of finishing (see report.md)", file=sys.stderr
+        )
+    return 1 if errors else 0
+
+
+def _write_files(out, rows: list[dict], info: dict, base) -> dict:
+    """robustness.csv, robustness.json, report.md and a heatmap per controller; the summary."""
+    from .. import robustness as study
+
+    controllers, t_final = info["controllers"], info["t_final_s"]
     summary = study.summarize_study(rows)
     buffer = io.StringIO(newline="")
     writer = csv.DictWriter(buffer, fieldnames=list(study.COLUMNS))
@@ -185,21 +208,7 @@ def cmd_robustness(args) -> int:
             tmp.replace(out / f"heatmap-{controller}.png")
         finally:
             tmp.unlink(missing_ok=True)
-    write_manifest(out, "robustness", [STORE_FILE, *files])
-    if not args.quiet:
-        for note in notes:
-            print(f"note: {note}", file=sys.stderr)
-    print(_summary_lines(summary))
-    print(
-        f"{len(runs)} runs ({len(runs) - stored} computed, {stored} from {STORE_FILE}) in {wall:.1f} s wall; "
-        f"wrote {out / 'report.md'}, robustness.csv, robustness.json and {len(controllers)} heatmaps"
-    )
-    errors = [r for r in rows if r["outcome"] == "failed" and r["bounded"] is None]
-    if errors:
-        print(
-            f"{len(errors)} of {len(rows)} runs raised instead of finishing (see report.md)", file=sys.stderr
-        )
-    return 1 if errors else 0
+    return summary
 
 
 def _summary_lines(summary: dict) -> str:

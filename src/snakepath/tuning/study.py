@@ -124,6 +124,49 @@ def _short(value) -> str:
     return text if len(text) <= 80 else text[:77] + "..."
 
 
+def _open_study(spec: TuneSpec, storage, study_name: str, url: str):
+    """The study in its storage (created if new, its configuration checked) and its trials."""
+    import optuna
+
+    if isinstance(storage, str):
+        storage = open_storage(storage)
+    try:
+        study = optuna.create_study(
+            storage=storage, study_name=study_name, directions=spec.directions, load_if_exists=True
+        )
+    except Exception as exc:
+        reason = " ".join(str(exc).split())[:200] or type(exc).__name__
+        raise TuneError(f"--storage {url}: cannot open study {study_name!r} ({reason})") from None
+    _check_config(study, spec, url)
+    study_id = storage.get_study_id_from_name(study_name)
+    stored = sorted(storage.get_all_trials(study_id, deepcopy=False), key=lambda t: t.number)
+    return study, storage, study_id, stored
+
+
+def _memory_copy(spec: TuneSpec, storage, study_id, stored):
+    """The sampler's in-memory copy of the stored trials, and the trials a killed process left
+    running (evaluated first, with their stored parameters)."""
+    import optuna
+    from optuna.trial import TrialState
+
+    memory_storage = optuna.storages.InMemoryStorage()
+    memory = optuna.create_study(
+        storage=memory_storage, study_name="memory", directions=spec.directions,
+        sampler=_sampler(spec, spec.seed + len(stored)),
+    )  # fmt: skip
+    memory_id = memory_storage.get_study_id_from_name("memory")
+    pending: list[_Pending] = []
+    for t in stored:
+        if t.state == TrialState.WAITING:
+            continue
+        memory.add_trial(t)
+        memory_number = len(memory_storage.get_all_trials(memory_id, deepcopy=False)) - 1
+        if t.state == TrialState.RUNNING:  # asked by a process that was killed: evaluate it now
+            pid = storage.get_trial_id_from_study_id_trial_number(study_id, t.number)
+            pending.append(_Pending(t.number, pid, memory_number, dict(t.params)))
+    return memory, memory_storage, memory_id, pending
+
+
 def optimize(
     spec: TuneSpec,
     n_trials: int,
@@ -169,40 +212,13 @@ def optimize(
     optuna.Study
         The study in its storage.
     """
-    import optuna
     from optuna.trial import TrialState, create_trial
 
     if n_trials < 1:
         raise TuneError(f"--trials must be >= 1 (got {n_trials})")
     url = storage if isinstance(storage, str) else getattr(storage, "url", "storage")
-    if isinstance(storage, str):
-        storage = open_storage(storage)
-    try:
-        study = optuna.create_study(
-            storage=storage, study_name=study_name, directions=spec.directions, load_if_exists=True
-        )
-    except Exception as exc:
-        reason = " ".join(str(exc).split())[:200] or type(exc).__name__
-        raise TuneError(f"--storage {url}: cannot open study {study_name!r} ({reason})") from None
-    _check_config(study, spec, url)
-    study_id = storage.get_study_id_from_name(study_name)
-    stored = sorted(storage.get_all_trials(study_id, deepcopy=False), key=lambda t: t.number)
-
-    memory_storage = optuna.storages.InMemoryStorage()
-    memory = optuna.create_study(
-        storage=memory_storage, study_name="memory", directions=spec.directions,
-        sampler=_sampler(spec, spec.seed + len(stored)),
-    )  # fmt: skip
-    memory_id = memory_storage.get_study_id_from_name("memory")
-    pending: list[_Pending] = []
-    for t in stored:
-        if t.state == TrialState.WAITING:
-            continue
-        memory.add_trial(t)
-        memory_number = len(memory_storage.get_all_trials(memory_id, deepcopy=False)) - 1
-        if t.state == TrialState.RUNNING:  # asked by a process that was killed: evaluate it now
-            pid = storage.get_trial_id_from_study_id_trial_number(study_id, t.number)
-            pending.append(_Pending(t.number, pid, memory_number, dict(t.params)))
+    study, storage, study_id, stored = _open_study(spec, storage, study_name, url)
+    memory, memory_storage, memory_id, pending = _memory_copy(spec, storage, study_id, stored)
     resumed = {p.number for p in pending}
     count = len([t for t in stored if t.state != TrialState.WAITING])
     distributions = spec.space.distributions()
