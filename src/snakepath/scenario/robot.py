@@ -93,7 +93,22 @@ class FrictionSpec(Section):
 
 
 def body_problems(where: str, mass: float, half_length: float, inertia: float, friction) -> list[str]:
-    """Cross-field plausibility of one link: ``J / (m l^2)`` and the viscous decay rate."""
+    """Cross-field plausibility of one link: ``J / (m l^2)`` and the viscous decay rate.
+
+    Parameters
+    ----------
+    where : str
+        The section named in the messages (``"robot"``, ``"controller.model"``).
+    mass, half_length, inertia : float
+        Of one link, kg, m, kg m^2.
+    friction : FrictionSpec or None
+        Its friction laws.
+
+    Returns
+    -------
+    list of str
+        One line per problem.
+    """
     out = []
     ratio = inertia / (mass * half_length**2)
     low, high = INERTIA_RATIO
