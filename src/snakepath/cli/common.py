@@ -400,14 +400,24 @@ def add_output_options(p, default: str, holds: str = "runs.jsonl") -> None:
     )
 
 
-def claim_output(args, command: str, own) -> FilePath:
-    """``--out`` checked before any run: a :class:`UserError` when it holds files snakepath did
-    not write or another subcommand's output (unless ``--force``); the folder is not made yet."""
+def open_output(args, command: str, own):
+    """``--out`` and ``--dask`` of a subcommand that resumes from its folder, before any run:
+    a :class:`UserError` when the folder holds files snakepath did not write or another
+    subcommand's output (unless ``--force``), then the Dask client (None without ``--dask``),
+    then the folder, made only once the scheduler answered.
+
+    Returns ``(folder, client)``; the caller closes the client."""
     target = check_out(args.out)
     problem = ownership_problem(target, command, own=set(own))
     if problem and not args.force:
         refuse(target, problem, "--out")
-    return target
+    client = dask_client(args)
+    try:
+        return out_dir(args.out), client
+    except BaseException:
+        if client is not None:
+            client.close()
+        raise
 
 
 def with_t_final(scenario: Scenario, t_final):

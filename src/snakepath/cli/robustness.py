@@ -29,10 +29,8 @@ from .common import (
     add_parallel_options,
     atomic_write_text,
     check_workers,
-    claim_output,
-    dask_client,
     load_scenario,
-    out_dir,
+    open_output,
     with_t_final,
     write_manifest,
 )
@@ -120,13 +118,11 @@ def cmd_robustness(args) -> int:
             except ValueError as exc:
                 raise UserError(str(exc)) from None
     files = [*REPORT_FILES, *(f"heatmap-{c}.png" for c in controllers)]
-    claim_output(args, "robustness", {STORE_FILE, MANIFEST, *files})
-    out = out_dir(args.out)
+    out, client = open_output(args, "robustness", {STORE_FILE, MANIFEST, *files})
     store = RunStore.in_folder(out)
     stored = sum(1 for _, _, sc in runs if run_key(sc) in store)
     if stored and not args.quiet:
         print(f"resuming: {stored} of {len(runs)} runs already in {out / STORE_FILE}", file=sys.stderr)
-    client = dask_client(args)
     seconds: dict[int, float] = {}
     start = time.perf_counter()
     try:

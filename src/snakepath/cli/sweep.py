@@ -35,10 +35,8 @@ from .common import (
     add_parallel_options,
     atomic_write_text,
     check_workers,
-    claim_output,
-    dask_client,
     load_scenario,
-    out_dir,
+    open_output,
     progress_wanted,
     with_t_final,
     write_manifest,
@@ -139,9 +137,7 @@ def cmd_sweep(args) -> int:
     check_workers(args)
     base = with_t_final(load_scenario(args.scenario), args.t_final)
     runs = variants(base, [parse_assignment(a) for a in args.set])
-    claim_output(args, "sweep", {STORE_FILE, *SWEEP_FILES, MANIFEST})
-    client = dask_client(args)  # before making any folder
-    out = out_dir(args.out)
+    out, client = open_output(args, "sweep", {STORE_FILE, *SWEEP_FILES, MANIFEST})
     store = RunStore.in_folder(out)
     stored = sum(1 for _, sc in runs if _stored(store, sc))
     if stored:

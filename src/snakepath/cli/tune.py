@@ -36,10 +36,8 @@ from .common import (
     add_parallel_options,
     atomic_write_text,
     check_workers,
-    claim_output,
-    dask_client,
     load_scenario,
-    out_dir,
+    open_output,
     progress_wanted,
     with_t_final,
     write_manifest,
@@ -215,11 +213,9 @@ def _tune(args) -> int:
             base, controller, objectives, space, tuple(constraints), scales,
             sampler=args.sampler, population=args.population, seed=args.seed,
         ))  # fmt: skip
-    claim_output(args, "tune", {STORE_FILE, MANIFEST, *TUNE_FILES, *STUDY_FILES})
-    out = out_dir(args.out)
+    out, client = open_output(args, "tune", {STORE_FILE, MANIFEST, *TUNE_FILES, *STUDY_FILES})
     storage_url = args.storage or f"sqlite:///{out / 'study.db'}"
     store = RunStore.in_folder(out)
-    client = dask_client(args)
     studies, timings = {}, []
     try:
         for spec in specs:

@@ -50,20 +50,8 @@ COLUMNS = (
     "wall_time_s",
     "error",
 )
-#: the judged quantities :func:`judge` returns (a subset of :data:`COLUMNS`)
-JUDGED = (
-    "outcome",
-    "bounded",
-    "converged",
-    "converged_at_s",
-    "joint_angle_max_abs_rad",
-    "cross_track_rms_after_convergence_m",
-    "cross_track_final_m",
-    "mean_forward_speed_mps",
-    "energy_per_metre_J_per_m",
-    "recovery_time_s",
-    "recovered",
-)
+#: the judged quantities :func:`judge` returns: the columns from ``outcome`` to ``recovered``
+JUDGED = COLUMNS[COLUMNS.index("outcome") : COLUMNS.index("recovered") + 1]
 
 
 def friction_step_of(scenario: Scenario) -> tuple[float, float] | None:
