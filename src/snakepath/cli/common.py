@@ -420,6 +420,11 @@ def open_output(args, command: str, own):
         raise
 
 
+def base_scenario(args) -> Scenario:
+    """The scenario of ``args.scenario`` (:func:`load_scenario`) with ``--t-final`` applied."""
+    return with_t_final(load_scenario(args.scenario), args.t_final)
+
+
 def with_t_final(scenario: Scenario, t_final):
     if t_final is None:
         return scenario

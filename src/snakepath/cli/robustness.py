@@ -28,10 +28,9 @@ from .common import (
     add_output_options,
     add_parallel_options,
     atomic_write_text,
+    base_scenario,
     check_workers,
-    load_scenario,
     open_output,
-    with_t_final,
     write_manifest,
 )
 
@@ -87,7 +86,7 @@ def cmd_robustness(args) -> int:
     coulomb = _optional_pair(args.coulomb, "--coulomb", study.COULOMB_MU)
     notes = []
     step = _optional_pair(args.friction_step, "--friction-step", study.FRICTION_STEP)
-    base = with_t_final(load_scenario(args.scenario), args.t_final)
+    base = base_scenario(args)
     t_final = base.simulation.t_final
     if args.friction_step is None and step is not None and not step[0] < t_final:
         step = (t_final / 2, step[1])  # a short study keeps its step, half-way

@@ -34,11 +34,10 @@ from .common import (
     add_output_options,
     add_parallel_options,
     atomic_write_text,
+    base_scenario,
     check_workers,
-    load_scenario,
     open_output,
     progress_wanted,
-    with_t_final,
     write_manifest,
 )
 
@@ -135,7 +134,7 @@ def cmd_sweep(args) -> int:
     if not args.set:
         raise UserError("nothing to sweep: give at least one --set FIELD=V1,V2,...")
     check_workers(args)
-    base = with_t_final(load_scenario(args.scenario), args.t_final)
+    base = base_scenario(args)
     runs = variants(base, [parse_assignment(a) for a in args.set])
     out, client = open_output(args, "sweep", {STORE_FILE, *SWEEP_FILES, MANIFEST})
     store = RunStore.in_folder(out)

@@ -35,11 +35,10 @@ from .common import (
     add_output_options,
     add_parallel_options,
     atomic_write_text,
+    base_scenario,
     check_workers,
-    load_scenario,
     open_output,
     progress_wanted,
-    with_t_final,
     write_manifest,
 )
 
@@ -166,7 +165,7 @@ def _tune(args) -> int:
     from ..tuning import Constraint, SearchSpace, TuneSpec, default_space, default_space_text, optimize
     from ..tuning.study import study_name_for
 
-    base = with_t_final(load_scenario(args.scenario), args.t_final)
+    base = base_scenario(args)
     if args.compare is not None:
         controllers = list(dict.fromkeys(_names(args.compare, "--compare")))
         unknown = [c for c in controllers if c not in CONTROLLER_TYPES]
