@@ -102,3 +102,52 @@ def test_invalid_toml_and_missing_file(tmp_path):
         Scenario.from_toml(f)
     with pytest.raises(ScenarioError, match="cannot read"):
         Scenario.from_toml(tmp_path / "missing.toml")
+
+
+def test_each_controller_type_has_its_own_fields():
+    """One spec per controller type: a field of another type is an error naming the type and
+    listing its fields; switching the type keeps the fields the new type has."""
+    from snakepath.scenario import CONTROLLER_FIELDS, CONTROLLER_SPECS, CONTROLLER_TYPES, retype_controller
+
+    assert CONTROLLER_TYPES == tuple(CONTROLLER_SPECS) == tuple(CONTROLLER_FIELDS)
+    assert CONTROLLER_TYPES[0] == "vhc"
+    with pytest.raises(ScenarioError) as err:
+        Scenario.from_dict({"controller": {"type": "classic-los", "swing_scale": 1.0}})
+    message = str(err.value)
+    assert "controller.swing_scale: not a field of controller type 'classic-los'" in message
+    assert "heading_gain" in message and "\n" not in message
+    for kind in CONTROLLER_TYPES:
+        sc = Scenario.paper().with_controller(kind)
+        assert sc.controller.type == kind and type(sc.controller) is CONTROLLER_SPECS[kind]
+        assert set(sc.to_dict()["controller"]) == set(CONTROLLER_FIELDS[kind])
+        assert Scenario.from_dict(sc.to_dict()) == sc
+    table = Scenario.from_dict({"controller": {"type": "vhc-robust", "kp": 7.0}}).to_dict()["controller"]
+    assert retype_controller(table, "classic-los") == {
+        "type": "classic-los", "kp": 7.0, "kd": 4.0, "look_ahead": 3.0, "model": None, "shape_limit": None,
+    }  # fmt: skip
+
+
+def test_a_saved_flat_controller_table_still_loads():
+    """Results saved before the per-type specs hold every type's fields in [controller]."""
+    from snakepath.scenario import CONTROLLER_FIELDS
+
+    flat = {}
+    for kind in CONTROLLER_FIELDS:
+        flat.update(Scenario.paper().with_controller(kind).to_dict()["controller"])
+    flat.update(type="classic-los", heading_gain=0.3)
+    sc = Scenario.from_dict({"controller": flat})
+    assert sc.controller.type == "classic-los" and sc.controller.heading_gain == 0.3
+
+
+def test_friction_scaled():
+    from snakepath.scenario import CoulombSpec, FrictionSpec, ViscousSpec
+
+    f = FrictionSpec(
+        viscous=ViscousSpec(ct=1.0, cn=10.0), coulomb=CoulombSpec(mu_t=0.1, mu_n=0.2, smoothing=0.01)
+    )
+    g = f.scaled(2.0)
+    assert (g.viscous.ct, g.viscous.cn, g.coulomb.mu_t, g.coulomb.mu_n) == (2.0, 20.0, 0.2, 0.4)
+    assert g.coulomb.smoothing == 0.01 and g.coulomb.g == f.coulomb.g
+    h = f.scaled(ct=0.5, cn=3.0)
+    assert (h.viscous.ct, h.viscous.cn, h.coulomb.mu_t) == (0.5, 30.0, 0.1)
+    assert FrictionSpec().scaled(3.0) == FrictionSpec()
