@@ -34,7 +34,8 @@ N = PAPER.n_links
 
 
 def _scenario(**sections) -> Scenario:
-    data = Scenario.paper().to_dict()
+    kind = sections.get("controller", {}).get("type", "vhc")
+    data = Scenario.paper().with_controller(kind).to_dict()
     for section, fields in sections.items():
         data[section] = {**(data.get(section) or {}), **fields}
     return Scenario.from_dict(data)
