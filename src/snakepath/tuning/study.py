@@ -10,6 +10,7 @@ no finished trial and repeating none (docs/tuning.md, "Resuming, storage, parall
 
 from __future__ import annotations
 
+import functools
 import math
 import queue
 import threading
@@ -167,6 +168,31 @@ def _memory_copy(spec: TuneSpec, storage, study_id, stored):
     return memory, memory_storage, memory_id, pending
 
 
+def _batch_size(spec: TuneSpec, batch: int | None, workers: int | None) -> tuple[int, bool]:
+    """Trials asked at a time, and whether that is one NSGA-II generation."""
+    by_generation = batch is None and spec.sampler == "nsga2"
+    if batch is None:  # NSGA-II: a generation at a time; TPE: twice the workers (fresher posteriors)
+        batch = (
+            spec.population if by_generation else 2 * (default_workers() if workers is None else int(workers))
+        )
+    if batch < 1:
+        raise TuneError(f"--batch must be >= 1 (got {batch})")
+    return batch, by_generation
+
+
+def _write_result(storage, p: _Pending, outcome: TrialOutcome, attrs: dict) -> None:
+    """A finished trial into the study's storage (run on the writer's thread)."""
+    from optuna.trial import TrialState
+
+    storage.set_trial_user_attr(p.storage_id, "result", attrs)
+    for name, value in outcome.constraints.items():
+        storage.set_trial_system_attr(p.storage_id, f"constraints:{name}", value)
+    if outcome.values is None:
+        storage.set_trial_state_values(p.storage_id, TrialState.FAIL)
+    else:
+        storage.set_trial_state_values(p.storage_id, TrialState.COMPLETE, list(outcome.values))
+
+
 def optimize(
     spec: TuneSpec,
     n_trials: int,
@@ -225,13 +251,7 @@ def optimize(
     baseline = spec.space.values_of(spec.base.with_controller(spec.controller)) if not stored else None
     if baseline is not None:
         memory.enqueue_trial(baseline)
-    by_generation = batch is None and spec.sampler == "nsga2"
-    if batch is None:  # NSGA-II: a generation at a time; TPE: twice the workers (fresher posteriors)
-        batch = (
-            spec.population if by_generation else 2 * (default_workers() if workers is None else int(workers))
-        )
-    if batch < 1:
-        raise TuneError(f"--batch must be >= 1 (got {batch})")
+    batch, by_generation = _batch_size(spec, batch, workers)
     if warm_up and client is None and (count < n_trials or pending):
         _warm_up(spec)
 
@@ -275,16 +295,7 @@ def optimize(
         else:
             memory.tell(p.memory_number, list(outcome.values))
 
-        def write(p=p, outcome=outcome, attrs=attrs):
-            storage.set_trial_user_attr(p.storage_id, "result", attrs)
-            for name, value in outcome.constraints.items():
-                storage.set_trial_system_attr(p.storage_id, f"constraints:{name}", value)
-            if outcome.values is None:
-                storage.set_trial_state_values(p.storage_id, TrialState.FAIL)
-            else:
-                storage.set_trial_state_values(p.storage_id, TrialState.COMPLETE, list(outcome.values))
-
-        writer.put(write)
+        writer.put(functools.partial(_write_result, storage, p, outcome, attrs))
         if on_trial is not None:
             on_trial(p.number, outcome, p.number in resumed)
 
