@@ -66,8 +66,8 @@ def test_offset_saturation_is_identity_inside_and_twice_differentiable():
 
 
 def _facing_away(kind, theta=math.pi / 2, t_final=30.0, **controller):
-    d = Scenario.paper().to_dict()
-    d["controller"].update(type=kind, **controller)
+    d = Scenario.paper().with_controller(kind).to_dict()
+    d["controller"].update(**controller)
     d["initial"]["theta_N"] = theta
     d["simulation"]["t_final"] = t_final
     return Scenario.from_dict(d)
