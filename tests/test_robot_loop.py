@@ -11,7 +11,7 @@ from snakepath.sim.sampled import Actuators, SensorModel, run_sampled
 
 
 def _paper(t_final=30.0, **controller):
-    data = Scenario.paper().to_dict()
+    data = Scenario.paper().with_controller(controller.get("type", "vhc")).to_dict()
     data["controller"].update(controller)
     data["simulation"]["t_final"] = t_final
     return Scenario.from_dict(data)
