@@ -122,7 +122,7 @@ def test_space_ranges_take_the_type_of_the_field():
 )
 def test_bad_space_entries_name_the_entry(params, message):
     with pytest.raises(ScenarioError) as err:
-        SearchSpace.from_dict({"params": params}, short(), source="tune.toml")
+        SearchSpace.from_dict({"params": params}, short(controller="vhc-headswing"), source="tune.toml")
     assert message in str(err.value) and str(err.value).startswith("tune.toml")
     assert "\n" not in str(err.value)
 
