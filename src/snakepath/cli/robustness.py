@@ -19,14 +19,27 @@ import math
 import sys
 import time
 
+from ..scenario import CONTROLLER_TYPES
+from ..store import STORE_FILE, RunStore, run_key
+from ..sweep import simulate_many
+from .common import (
+    MANIFEST,
+    UserError,
+    add_output_options,
+    add_parallel_options,
+    atomic_write_text,
+    base_scenario,
+    check_workers,
+    open_output,
+    write_manifest,
+)
+
 #: the controllers of the study when --controllers is not given (those this version has)
 DEFAULT_CONTROLLERS = ("vhc", "vhc-robust", "classic-los")
 REPORT_FILES = ("robustness.csv", "robustness.json", "report.md")
 
 
 def _numbers(text: str, option: str, *, count: int | None = None) -> list[float]:
-    from .common import UserError
-
     try:
         values = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
@@ -39,10 +52,7 @@ def _numbers(text: str, option: str, *, count: int | None = None) -> list[float]
 
 
 def _controllers(text: str | None) -> list[str]:
-    from ..robustness import controller_types
-    from .common import UserError
-
-    known = controller_types()
+    known = CONTROLLER_TYPES
     if text is None:
         return [c for c in DEFAULT_CONTROLLERS if c in known]
     names = [c.strip() for c in text.split(",") if c.strip()]
@@ -63,44 +73,20 @@ def _optional_pair(text: str | None, option: str, default):
 
 
 def cmd_robustness(args) -> int:
-    import matplotlib.pyplot as plt
-
     from .. import robustness as study
-    from ..store import STORE_FILE, RunStore, run_key
-    from ..sweep import simulate_many
-    from .common import (
-        MANIFEST,
-        UserError,
-        atomic_write_text,
-        check_out,
-        load_scenario,
-        out_dir,
-        ownership_problem,
-        refuse,
-        with_t_final,
-        write_manifest,
-    )
-    from .sweep import connect_dask
 
     controllers = _controllers(args.controllers)
     if args.samples < 0:
         raise UserError(f"--samples must be >= 0 (got {args.samples})")
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be >= 1 (got {args.workers})")
+    check_workers(args)
     if args.workers is not None and args.dask:
         raise UserError("--workers and --dask exclude each other: the Dask cluster has its own workers")
     grid = sorted(set(_numbers(args.grid, "--grid")))
     masses = sorted(set(_numbers(args.masses, "--masses")))
     coulomb = _optional_pair(args.coulomb, "--coulomb", study.COULOMB_MU)
     notes = []
-    if args.friction_step is not None and args.friction_step.strip().lower() != "none":
-        if not study.terrain_supported():
-            raise UserError("--friction-step: this version of snakepath has no [terrain] section; give none")
-    default_step = study.FRICTION_STEP if study.terrain_supported() else None
-    if default_step is None and args.friction_step is None:
-        notes.append("the friction step is left out: this version of snakepath has no [terrain] section")
-    step = _optional_pair(args.friction_step, "--friction-step", default_step)
-    base = with_t_final(load_scenario(args.scenario), args.t_final)
+    step = _optional_pair(args.friction_step, "--friction-step", study.FRICTION_STEP)
+    base = base_scenario(args)
     t_final = base.simulation.t_final
     if args.friction_step is None and step is not None and not step[0] < t_final:
         step = (t_final / 2, step[1])  # a short study keeps its step, half-way
@@ -131,16 +117,11 @@ def cmd_robustness(args) -> int:
             except ValueError as exc:
                 raise UserError(str(exc)) from None
     files = [*REPORT_FILES, *(f"heatmap-{c}.png" for c in controllers)]
-    target = check_out(args.out)
-    problem = ownership_problem(target, "robustness", own={STORE_FILE, MANIFEST, *files})
-    if problem and not args.force:
-        refuse(target, problem, "--out")
-    out = out_dir(args.out)
+    out, client = open_output(args, "robustness", {STORE_FILE, MANIFEST, *files})
     store = RunStore.in_folder(out)
     stored = sum(1 for _, _, sc in runs if run_key(sc) in store)
     if stored and not args.quiet:
         print(f"resuming: {stored} of {len(runs)} runs already in {out / STORE_FILE}", file=sys.stderr)
-    client = connect_dask(args.dask, args.dask_timeout) if args.dask else None
     seconds: dict[int, float] = {}
     start = time.perf_counter()
     try:
@@ -182,24 +163,7 @@ def cmd_robustness(args) -> int:
         "wall_time_s": wall,
         "notes": notes,
     }
-    summary = study.summarize_study(rows)
-    buffer = io.StringIO(newline="")
-    writer = csv.DictWriter(buffer, fieldnames=list(study.COLUMNS))
-    writer.writeheader()
-    writer.writerows(rows)
-    atomic_write_text(out / "robustness.csv", buffer.getvalue())
-    document = {"study": info, "summary": summary, "runs": rows}
-    atomic_write_text(out / "robustness.json", json.dumps(document, indent=2, allow_nan=False) + "\n")
-    atomic_write_text(out / "report.md", study.report_markdown(rows, info))
-    for controller in controllers:
-        fig = study.heatmap(rows, controller, t_final, title=f"{controller} on scenario {base.name!r}")
-        tmp = out / f".heatmap-{controller}.png.partial"
-        try:
-            fig.savefig(tmp, dpi=110, format="png")
-            tmp.replace(out / f"heatmap-{controller}.png")
-        finally:
-            plt.close(fig)
-            tmp.unlink(missing_ok=True)
+    summary = _write_files(out, rows, info, base)
     write_manifest(out, "robustness", [STORE_FILE, *files])
     if not args.quiet:
         for note in notes:
@@ -217,6 +181,31 @@ def cmd_robustness(args) -> int:
     return 1 if errors else 0
 
 
+def _write_files(out, rows: list[dict], info: dict, base) -> dict:
+    """robustness.csv, robustness.json, report.md and a heatmap per controller; the summary."""
+    from .. import robustness as study
+
+    controllers, t_final = info["controllers"], info["t_final_s"]
+    summary = study.summarize_study(rows)
+    buffer = io.StringIO(newline="")
+    writer = csv.DictWriter(buffer, fieldnames=list(study.COLUMNS))
+    writer.writeheader()
+    writer.writerows(rows)
+    atomic_write_text(out / "robustness.csv", buffer.getvalue())
+    document = {"study": info, "summary": summary, "runs": rows}
+    atomic_write_text(out / "robustness.json", json.dumps(document, indent=2, allow_nan=False) + "\n")
+    atomic_write_text(out / "report.md", study.report_markdown(rows, info))
+    for controller in controllers:
+        fig = study.heatmap(rows, controller, t_final, title=f"{controller} on scenario {base.name!r}")
+        tmp = out / f".heatmap-{controller}.png.partial"
+        try:
+            fig.savefig(tmp, dpi=110, format="png")
+            tmp.replace(out / f"heatmap-{controller}.png")
+        finally:
+            tmp.unlink(missing_ok=True)
+    return summary
+
+
 def _summary_lines(summary: dict) -> str:
     from ..comparison.compare import format_cell
     from ..robustness import SUMMARY_COLUMNS
@@ -229,8 +218,6 @@ def _summary_lines(summary: dict) -> str:
 
 
 def add_subcommands(sub) -> None:
-    from .sweep import DEFAULT_DASK_TIMEOUT_S
-
     p = sub.add_parser(
         "robustness",
         help="each controller on many plants its model does not match: report.md, CSV, JSON, heatmaps",
@@ -242,10 +229,7 @@ def add_subcommands(sub) -> None:
         "--controllers", default=None, metavar="NAME,NAME",
         help=f"comma-separated controller types (default: {','.join(DEFAULT_CONTROLLERS)}, those present)",
     )  # fmt: skip
-    p.add_argument(
-        "--out", default="out/robustness",
-        help="output folder; holds runs.jsonl, so the same command resumes (default: out/robustness)",
-    )  # fmt: skip
+    add_output_options(p, "out/robustness")
     p.add_argument("--samples", type=int, default=20, help="random plants besides the grid (default: 20)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random plants (default: 0)")
     p.add_argument(
@@ -271,14 +255,6 @@ def add_subcommands(sub) -> None:
         help="each plant with N sensor-noise seeds (a scenario with [control] rate_hz and [sensors])",
     )  # fmt: skip
     p.add_argument("--t-final", type=float, default=None, help="override simulation.t_final, s")
-    p.add_argument("--workers", type=int, default=None, help="local processes (default: usable cores)")
-    p.add_argument("--dask", metavar="ADDRESS", default=None, help="run on this Dask scheduler instead")
-    p.add_argument(
-        "--dask-timeout", type=float, default=DEFAULT_DASK_TIMEOUT_S, metavar="S",
-        help=f"give up connecting to --dask after S seconds (default: {DEFAULT_DASK_TIMEOUT_S:g})",
-    )  # fmt: skip
-    p.add_argument(
-        "--force", action="store_true", help="use a folder that holds files snakepath did not write"
-    )
+    add_parallel_options(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar, no notes")
     p.set_defaults(func=cmd_robustness)

@@ -26,6 +26,20 @@ import sys
 import tomllib
 
 from ..scenario import Scenario, ScenarioError
+from ..store import STORE_FILE, RunStore, run_key
+from ..sweep import assign_field, simulate_many
+from .common import (
+    MANIFEST,
+    UserError,
+    add_output_options,
+    add_parallel_options,
+    atomic_write_text,
+    base_scenario,
+    check_workers,
+    open_output,
+    progress_wanted,
+    write_manifest,
+)
 
 
 def parse_assignment(text: str) -> tuple[str, list]:
@@ -97,7 +111,8 @@ def variants(base: Scenario, assignments: list[tuple[str, list]]) -> list[tuple[
     out = []
     for combo in itertools.product(*(vals for _, vals in assignments)):
         data = base.to_dict()
-        for field, value in zip(fields, combo, strict=True):
+        pairs = sorted(zip(fields, combo, strict=True), key=lambda fv: fv[0] != "controller.type")
+        for field, value in pairs:  # the type first: its fields are then checked against it
             _assign(data, field, value)
         setting = dict(zip(fields, combo, strict=True))
         data["name"] = f"{base.name}[" + ", ".join(f"{k}={v}" for k, v in setting.items()) + "]"
@@ -106,68 +121,22 @@ def variants(base: Scenario, assignments: list[tuple[str, list]]) -> list[tuple[
 
 
 def _assign(data: dict, field: str, value) -> None:
-    from ..sweep import assign_field
-
     assign_field(data, field, value, option="--set")
 
 
 #: the files ``snakepath sweep`` keeps in its folder
 SWEEP_FILES = ("sweep.csv", "sweep.json")
-DEFAULT_DASK_TIMEOUT_S = 10.0
-
-
-def connect_dask(address: str, timeout: float):
-    """A Dask client for ``address``, or a one-line :class:`UserError` after ``timeout`` s."""
-    from .common import UserError
-
-    if not timeout > 0 or timeout == float("inf"):
-        raise UserError(f"--dask-timeout must be a finite number of seconds > 0 (got {timeout})")
-    try:
-        from dask.distributed import Client
-    except ImportError:
-        raise UserError("--dask needs the dask extra: pip install -e '.[dask]'") from None
-    try:
-        return Client(address, timeout=timeout)
-    except Exception as exc:  # OSError, TimeoutError, ValueError (bad address): all a user's to fix
-        reason = " ".join(str(exc).split()) or type(exc).__name__
-        if len(reason) > 160:
-            reason = reason[:157] + "..."
-        raise UserError(
-            f"--dask {address}: cannot reach the Dask scheduler within {timeout:g} s ({reason}); "
-            "check the address, or raise --dask-timeout"
-        ) from None
 
 
 def cmd_sweep(args) -> int:
     from ..comparison.compare import format_cell
-    from ..store import STORE_FILE, RunStore
-    from ..sweep import simulate_many
-    from .common import (
-        MANIFEST,
-        UserError,
-        atomic_write_text,
-        check_out,
-        load_scenario,
-        out_dir,
-        ownership_problem,
-        progress_wanted,
-        refuse,
-        with_t_final,
-        write_manifest,
-    )
 
     if not args.set:
         raise UserError("nothing to sweep: give at least one --set FIELD=V1,V2,...")
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be >= 1 (got {args.workers})")
-    base = with_t_final(load_scenario(args.scenario), args.t_final)
+    check_workers(args)
+    base = base_scenario(args)
     runs = variants(base, [parse_assignment(a) for a in args.set])
-    target = check_out(args.out)
-    problem = ownership_problem(target, "sweep", own={STORE_FILE, *SWEEP_FILES, MANIFEST})
-    if problem and not args.force:
-        refuse(target, problem, "--out")
-    client = connect_dask(args.dask, args.dask_timeout) if args.dask else None  # before making any folder
-    out = out_dir(args.out)
+    out, client = open_output(args, "sweep", {STORE_FILE, *SWEEP_FILES, MANIFEST})
     store = RunStore.in_folder(out)
     stored = sum(1 for _, sc in runs if _stored(store, sc))
     if stored:
@@ -216,8 +185,6 @@ def cmd_sweep(args) -> int:
 
 
 def _stored(store, scenario) -> bool:
-    from ..store import run_key
-
     return run_key(scenario) in store
 
 
@@ -238,20 +205,9 @@ def add_subcommands(sub) -> None:
         metavar="FIELD=V1,V2",
         help="a dotted scenario field and its values (repeatable)",
     )
-    p.add_argument(
-        "--out", default="out/sweep",
-        help="output folder; holds runs.jsonl, so the same command resumes (default: out/sweep)",
-    )  # fmt: skip
-    p.add_argument(
-        "--force", action="store_true", help="use a folder that holds files snakepath did not write"
-    )
+    add_output_options(p, "out/sweep")
     p.add_argument("--t-final", type=float, default=None, help="override simulation.t_final of every run, s")
-    p.add_argument("--workers", type=int, default=None, help="local processes (default: usable cores)")
-    p.add_argument("--dask", metavar="ADDRESS", default=None, help="run on this Dask scheduler instead")
-    p.add_argument(
-        "--dask-timeout", type=float, default=DEFAULT_DASK_TIMEOUT_S, metavar="S",
-        help=f"give up connecting to --dask after S seconds (default: {DEFAULT_DASK_TIMEOUT_S:g})",
-    )  # fmt: skip
+    add_parallel_options(p)
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_sweep)
