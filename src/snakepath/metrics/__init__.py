@@ -1,10 +1,10 @@
 """Scoring runs: every metric, the convergence band, and the one run summary the studies share.
 
 The metrics are functions of a run's arrays and the path it followed (:mod:`.run`; the
-pieces of a path for the per-segment maximum in :mod:`.segments`); :func:`summarize` adds the columns ``compare``,
-``tune`` and ``robustness`` report. This layer sits below :mod:`snakepath.sim`, so that
-:meth:`snakepath.sim.Result.metrics` and every study score a run the same way
-(definitions: docs/metrics.md).
+pieces of a path for the per-segment maximum in :mod:`.segments`); :func:`summarize` adds
+the columns ``compare``, ``tune`` and ``robustness`` report. This layer sits below
+:mod:`snakepath.sim`, so that :meth:`snakepath.sim.Result.metrics` and every study score a
+run the same way (definitions: docs/metrics.md).
 """
 
 from .run import (
