@@ -35,9 +35,12 @@ import math
 
 import numpy as np
 
+from .. import fast
 from .._jit import kernel
 from ..control.base import ControllerError
 from ..model import CoulombFriction, FrictionSum, NoFriction
+from ..model.compiled import FastModel
+from ..model.kinematics import link_angles, link_jacobians
 from .budget import check_budget
 from .envelope import first_violation
 from .result import Result, Status
@@ -155,8 +158,6 @@ def link_frame_map(x, half_length):
     ndarray, shape (2N, N+2)
         Rows: along link i (towards the head), then across it (eq. 12-13, 19).
     """
-    from ..model.kinematics import link_angles, link_jacobians
-
     jac = link_jacobians(x, half_length)
     theta = link_angles(x)
     c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
@@ -195,13 +196,7 @@ class MoreauStepper:
         self.h = float(time_step)
         mu_g_t, mu_g_n, smooth = split_friction(plant.friction)
         self._smooth = plant.replace(friction=smooth)
-        self._fast = None
-        from .. import fast
-
-        if fast.supports(self._smooth):
-            from ..model.kernels import FastModel
-
-            self._fast = FastModel(self._smooth)
+        self._fast = FastModel(self._smooth) if fast.supports(self._smooth) else None
         n = plant.n_links
         bound = np.empty(2 * n)
         bound[0::2] = plant.mass * mu_g_t * self.h
