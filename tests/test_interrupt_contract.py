@@ -35,15 +35,19 @@ def test_an_interrupted_run_keeps_its_samples_and_exits_130_or_143(tmp_path, eng
     data["simulation"].update(t_final=1.0, engine=engine)
     simulate(Scenario.from_dict(data))  # the compiled kernels in the cache the child reads
     out = tmp_path / "out"
-    child = (  # the package imported before "ready": the signal then lands while the run steps
-        "import sys; from snakepath.cli import main; print('ready', flush=True); "
-        f"sys.exit(main(['run', {_scenario_file(tmp_path, engine)!r}, '--out', {str(out)!r}, '--quiet']))"
+    scenario = _scenario_file(tmp_path, engine)
+    child = (  # warmed up (kernels loaded) before "ready": the signal then lands while the run steps
+        "import sys; from snakepath import Scenario, simulate; from snakepath.cli import build_parser, main; "
+        "build_parser(); "
+        f"s = Scenario.from_toml({scenario!r}); d = s.to_dict(); d['simulation']['t_final'] = 2.0; "
+        "simulate(Scenario.from_dict(d)); print('ready', flush=True); "
+        f"sys.exit(main(['run', {scenario!r}, '--out', {str(out)!r}, '--quiet']))"
     )
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     proc = subprocess.Popen([sys.executable, "-c", child], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, env=env)  # fmt: skip
     assert proc.stdout.readline().strip() == "ready"
-    time.sleep(10.0)  # stepping by now on a busy machine (a 1e5 s run takes minutes)
+    time.sleep(3.0)  # stepping by now (a 1e5 s run takes minutes)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == code, err

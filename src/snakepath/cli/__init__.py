@@ -51,15 +51,15 @@ def main(argv=None) -> int:
     """Run ``snakepath ARGV`` (default: ``sys.argv[1:]``; paths may be ``os.PathLike``)."""
     if argv is not None:
         argv = [os.fspath(a) if isinstance(a, os.PathLike) else a for a in argv]
-    parser = build_parser()
-    args = parser.parse_args(argv)
     previous = None
-    if threading.current_thread() is threading.main_thread():
+    if threading.current_thread() is threading.main_thread():  # before the subcommands are imported
         previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    args = None
     try:
+        args = build_parser().parse_args(argv)  # an interrupt while importing: the same contract
         return args.func(args)
     except (ScenarioError, UserError, ResultFileError) as exc:
-        print(f"snakepath {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        print(f"snakepath {getattr(args, 'command', '')}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except Terminated:
         print("snakepath: terminated", file=sys.stderr)
