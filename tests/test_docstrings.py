@@ -13,6 +13,9 @@ Checked for each public name defined in a module of the package (not starting wi
 Numba kernels (functions compiled by ``snakepath._jit.kernel``) are checked like functions,
 through the Python function they compile (``py_func``).
 
+A ``typing.Protocol`` class is an interface that is never instantiated: its constructor
+(``(*args, **kwargs)`` from ``typing``) is not checked, its methods are.
+
 Properties are documented as attributes of their class and are not checked separately. The
 ``snakepath.cli`` modules are the command line, documented by ``--help``, and are skipped.
 """
@@ -136,7 +139,8 @@ def _check_class(qualname, cls, problems):
     if not inspect.getdoc(cls):
         problems.append(f"{qualname}: no docstring")
         return
-    if not issubclass(cls, BaseException | enum.Enum):  # their constructors are the standard ones
+    protocol = getattr(cls, "_is_protocol", False)  # a typing.Protocol itself, not a class declaring it
+    if not protocol and not issubclass(cls, BaseException | enum.Enum):  # standard constructors
         init = cls.__dict__.get("__init__")
         fields = getattr(cls, "__dataclass_fields__", None) or getattr(cls, "_fields", None)
         if init is not None or fields:

@@ -44,3 +44,47 @@ def test_every_subcommand_module_is_registered():
     assert modules == set(cli.SUBCOMMANDS)
     commands = cli.build_parser()._subparsers._group_actions[0].choices
     assert {"run", "reproduce", "plot", "compare", "sweep", "validate", "export-mjcf"} <= set(commands)
+
+
+def _tool(name):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, ROOT / "tools" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_no_import_cycles_counting_function_level_imports():
+    """tools/import_cycles.py: no strongly connected component in grimp's module graph (which
+    holds the imports inside functions too)."""
+    pytest.importorskip("grimp", reason="grimp comes with import-linter (the test extra)")
+    tool = _tool("import_cycles")
+    graph = tool.module_graph()
+    assert "snakepath._version" in graph["snakepath.store"]  # the graph is the package's
+    assert tool.cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert tool.cycles(graph) == []
+
+
+def test_contract_has_no_ignore_list():
+    import tomllib
+
+    contracts = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]["contracts"]
+    assert all(not c.get("ignore_imports") for c in contracts)
+
+
+#: functions allowed over tools/sizes.py's FUNCTION_LIMIT, each with the reason at its definition
+#: (one compiled Numba function each: splitting would add calls inside the integrator's loop).
+LONG_FUNCTIONS = {
+    "snakepath/control/kernels.py:control_law",
+    "snakepath/ode/dop853.py:_chunk_template",
+}
+
+
+def test_module_and_function_sizes():
+    """tools/sizes.py: every module <= 600 lines, every function <= 120 (but LONG_FUNCTIONS)."""
+    tool = _tool("sizes")
+    modules = tool.module_sizes()
+    assert max(modules.values()) <= tool.MODULE_LIMIT, max(modules, key=modules.get)
+    long = {name for name, n in tool.function_sizes().items() if n > tool.FUNCTION_LIMIT}
+    assert long == LONG_FUNCTIONS

@@ -29,6 +29,7 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
+from ._version import __version__
 from .metrics import finite
 
 __all__ = ["STORE_FILE", "RunStore", "json_safe", "run_key"]
@@ -55,8 +56,6 @@ def run_key(scenario, engine: str | None = None) -> str:
     str
         64 hexadecimal digits.
     """
-    from ._version import __version__
-
     data = {k: v for k, v in scenario.to_dict().items() if k not in _LABELS}
     payload = {"scenario": data, "engine": engine or data["simulation"]["engine"], "version": __version__}
     text = json.dumps(payload, sort_keys=True, separators=(",", ":"), allow_nan=False)

@@ -224,7 +224,7 @@ def export_mjcf(
     if not (math.isfinite(g) and g > 0):
         raise ValueError(f"g must be finite and > 0 (got {g})")
     if contact_friction:
-        timeconst, dampratio = _check_contact_friction(mu_t, mu_n, solref, timestep)
+        solref = _check_contact_friction(mu_t, mu_n, solref, timestep)
         if contact_half_length is not None and not (
             math.isfinite(contact_half_length) and 0 < contact_half_length <= l
         ):
@@ -265,20 +265,39 @@ def export_mjcf(
             f'    <geom name="ground" type="plane" size="0 0 1" contype="{collide}" conaffinity="{collide}"/>'
         )
 
+    half = contact_half_length if contact_half_length is not None else DEFAULT_SKID_FRACTION * l
+    lines += _chain(n, m, l, J, z0, half if contact_friction else None, limits)
+    if contact_friction:
+        lines += _ground_pairs(n, mu_t, mu_n, solref)
+    lines.append("  <actuator>")
+    for i in range(1, n):
+        lines.append(f'    <motor name="tau{i}" joint="{joint_name(i)}"/>')
+    lines += ["  </actuator>", "</mujoco>", ""]
+    return "\n".join(lines)
+
+
+def _chain(n, m, l, J, z0, skid_half_length, limits) -> list[str]:
+    """The ``<worldbody>`` lines from the head body to ``</worldbody>``: the head as the planar
+    floating base, links N-1 .. 1 nested behind it; a ``skid{i}`` capsule per link when
+    ``skid_half_length`` is given (MuJoCo's own contact friction)."""
     inertial = f'<inertial pos="0 0 0" mass="{_num(m)}" diaginertia="{_num(J / 2)} {_num(J)} {_num(J)}"/>'
     geom = f'fromto="{_num(-l)} 0 0 {_num(l)} 0 0"'
-    if contact_friction:
-        h = _num(contact_half_length if contact_half_length is not None else DEFAULT_SKID_FRACTION * l)
+    if skid_half_length is not None:
+        h = _num(skid_half_length)
         skid = f'/>\n{{pad}}  <geom name="skid{{i}}" fromto="-{h} 0 0 {h} 0 0" group="1"/>'
     else:
         skid = "/>"
     indent = "    "
     # Head: the planar floating base, body frame at the head's centre.
-    lines += [
+    lines = [
         f'{indent}<body name="{link_body_name(n)}" pos="0 0 {_num(z0)}">',
         f'{indent}  <joint name="base_x" type="slide" axis="1 0 0"/>',
         f'{indent}  <joint name="base_y" type="slide" axis="0 1 0"/>',
-        *([f'{indent}  <joint name="base_z" type="slide" axis="0 0 1"/>'] if contact_friction else []),
+        *(
+            [f'{indent}  <joint name="base_z" type="slide" axis="0 0 1"/>']
+            if skid_half_length is not None
+            else []
+        ),
         f'{indent}  <joint name="base_yaw" type="hinge" axis="0 0 1"/>',
         f"{indent}  {inertial}",
         f'{indent}  <geom name="geom{n}" {geom}' + skid.format(pad=indent, i=n),
@@ -295,18 +314,19 @@ def export_mjcf(
     for depth in range(n - 1, -1, -1):
         lines.append(f"{indent}{'  ' * depth}</body>")
     lines.append("  </worldbody>")
-    if contact_friction:
-        # friction = along the capsule axis, across it, then torsion and rolling (unused at condim 3)
-        friction = f"{_num(mu_t)} {_num(mu_n)} 0.001 0.0001 0.0001"
-        lines.append("  <contact>")
-        for i in range(1, n + 1):
-            lines.append(
-                f'    <pair name="ground{i}" geom1="skid{i}" geom2="ground" condim="3" '
-                f'friction="{friction}" solref="{_num(timeconst)} {_num(dampratio)}"/>'
-            )
-        lines.append("  </contact>")
-    lines.append("  <actuator>")
-    for i in range(1, n):
-        lines.append(f'    <motor name="tau{i}" joint="{joint_name(i)}"/>')
-    lines += ["  </actuator>", "</mujoco>", ""]
-    return "\n".join(lines)
+    return lines
+
+
+def _ground_pairs(n, mu_t, mu_n, solref) -> list[str]:
+    """The ``<contact>`` block: one ``condim="3"`` pair of each link's skid with the ground."""
+    timeconst, dampratio = solref
+    # friction = along the capsule axis, across it, then torsion and rolling (unused at condim 3)
+    friction = f"{_num(mu_t)} {_num(mu_n)} 0.001 0.0001 0.0001"
+    lines = ["  <contact>"]
+    for i in range(1, n + 1):
+        lines.append(
+            f'    <pair name="ground{i}" geom1="skid{i}" geom2="ground" condim="3" '
+            f'friction="{friction}" solref="{_num(timeconst)} {_num(dampratio)}"/>'
+        )
+    lines.append("  </contact>")
+    return lines

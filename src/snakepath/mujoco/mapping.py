@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.kinematics import angle_map, centre_offsets, link_angles
+from .export import link_body_name
 
 __all__ = [
     "ctrl_to_tau",
@@ -290,8 +291,6 @@ def link_body_ids(model) -> np.ndarray:
     ndarray of int, shape (N,)
     """
     import mujoco
-
-    from .export import link_body_name
 
     n = model.nu + 1
     ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, link_body_name(i)) for i in range(1, n + 1)]

@@ -43,7 +43,10 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..control import VHCController
 from ..model import CoulombFriction, NoFriction, SnakeRobot, ViscousFriction
+from ..scenario import Scenario
+from .plant import MujocoPlant, ReferencePlant
 
 __all__ = ["CASES", "ValidationRow", "compare", "format_table", "run_case", "run_validation", "tolerances"]
 
@@ -277,8 +280,6 @@ def compare(robot, x0, xdot0, make_policy, duration, *, timestep=1e-3, sample_ev
         ``position`` (m), ``energy`` (J), ``max_energy`` (J): the largest deviations and the
         largest reference kinetic energy.
     """
-    from .plant import MujocoPlant, ReferencePlant
-
     plants = (MujocoPlant(robot, timestep=timestep), ReferencePlant(robot, timestep=timestep))
     policies = (make_policy(), make_policy())
     for plant, policy in zip(plants, policies, strict=True):
@@ -340,8 +341,6 @@ def _initial_state(robot: SnakeRobot, case: str, seed: int):
     n = robot.n_links
     rng = np.random.default_rng(seed + n)
     if case == "closed-loop":
-        from ..scenario import Scenario
-
         x0 = robot.straight_state(position=Scenario.paper().initial.p)  # the canonical start
         return x0, np.zeros(n + 2)
     x0 = robot.straight_state()
@@ -356,8 +355,6 @@ def _policy_factory(robot: SnakeRobot, case: str):
         return lambda: ZeroTorque(n)
     if case in ("viscous", "coulomb"):
         return lambda: OpenLoopTorque(n)
-    from ..control import VHCController
-
     return lambda: SampledController(VHCController(model=robot))
 
 

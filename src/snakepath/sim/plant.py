@@ -38,11 +38,6 @@ class Plant(Protocol):
     time : float
         The plant's clock, s.
 
-    Other Parameters
-    ----------------
-    *args, **kwargs
-        Not used: a protocol is not instantiated; each plant has its own constructor.
-
     Notes
     -----
     ``with plant:`` around a stepping loop lets a plant keep what it installs for stepping
