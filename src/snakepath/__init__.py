@@ -1,8 +1,6 @@
 """snakepath: planar snake robots, exact dynamics, and VHC path following.
 
-The layers, each importing only those before it: ``model`` (robot, kinematics, dynamics,
-friction) -> ``paths`` -> ``control`` (gait, guidance, VHC) -> ``sim`` (closed loop, results)
--> ``scenario`` / ``runner`` -> ``viz`` / ``cli``.
+The layers, each importing only those below it, and each folder's job: docs/architecture.md.
 """
 
 from ._version import __version__
