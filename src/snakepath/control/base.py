@@ -8,6 +8,7 @@ integrates ``z`` beside the plant and can re-evaluate every output afterwards.
 from __future__ import annotations
 
 import dataclasses
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
@@ -96,6 +97,24 @@ class Controller(ABC):
         ControllerError
             Where the control law is undefined.
         """
+
+
+def positive_floats(obj, names) -> None:
+    """Store each named field of the frozen dataclass ``obj`` as a float, refusing a value that
+    is not finite and > 0 (the gains of the joint and head loops).
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        Frozen; called from its ``__post_init__``.
+    names : iterable of str
+        The fields to check.
+    """
+    for name in names:
+        v = float(getattr(obj, name))
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be finite and > 0 (got {v})")
+        object.__setattr__(obj, name, v)
 
 
 def check_packed(obj, packed: tuple[str, ...], not_packed: tuple[str, ...] = ()) -> None:

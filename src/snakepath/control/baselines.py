@@ -33,7 +33,7 @@ import numpy as np
 
 from ..model import SnakeRobot
 from . import kernels as K
-from .base import check_packed
+from .base import check_packed, positive_floats
 from .gait import Serpenoid
 from .guidance import LOSGuidance
 from .law import KernelController, check_shape_limit, pack_parts
@@ -56,11 +56,7 @@ class JointPDGains:
     kd: float = 4.0
 
     def __post_init__(self):
-        for name in ("kp", "kd"):
-            v = float(getattr(self, name))
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be finite and > 0 (got {v})")
-            object.__setattr__(self, name, v)
+        positive_floats(self, ("kp", "kd"))
 
 
 @dataclass(frozen=True)

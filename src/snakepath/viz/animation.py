@@ -14,14 +14,13 @@ backend is never switched.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from pathlib import Path as FilePath
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .scene import Scene, body_points, path_points, target_points
+from .scene import Scene, body_points, path_points, runs_and_labels, target_points
 
 #: suffix -> default frames per second
 FORMATS = {".mp4": 20, ".gif": 10}
@@ -173,17 +172,6 @@ class _Race:
             yield np.asarray(canvas.buffer_rgba())
 
 
-def _as_list(results, labels):
-    results = [results] if not isinstance(results, Sequence) else list(results)
-    if not results:
-        raise ValueError("nothing to animate: no results")
-    if labels is None:
-        labels = [r.controller or f"run {i + 1}" for i, r in enumerate(results)]
-    if len(labels) != len(results):
-        raise ValueError(f"labels: need one per result ({len(results)}), got {len(labels)}")
-    return results, list(labels)
-
-
 def frame(results, t: float, *, labels=None, scene: Scene | None = None, speedup: float = 10.0) -> Figure:
     """One instant of the animation as a Figure (e.g. for a still in a document).
 
@@ -204,7 +192,7 @@ def frame(results, t: float, *, labels=None, scene: Scene | None = None, speedup
     -------
     matplotlib.figure.Figure
     """
-    results, labels = _as_list(results, labels)
+    results, labels = runs_and_labels(results, labels, "animate")
     return _Race(results, labels, scene or Scene.of(results[0]), speedup).render(float(t))
 
 
@@ -278,7 +266,7 @@ def animate(
     fps = FORMATS[suffix] if fps is None else float(fps)
     if not (math.isfinite(fps) and fps > 0):
         raise ValueError(f"fps must be > 0 (got {fps})")
-    results, labels = _as_list(results, labels)
+    results, labels = runs_and_labels(results, labels, "animate")
     race = _Race(results, labels, scene or Scene.of(results[0]), speedup, dpi=dpi)
     times = frame_times(results, speedup, fps)
     frames = race.frames(times)

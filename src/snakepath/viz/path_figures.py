@@ -8,7 +8,6 @@ never switched (see :mod:`snakepath.viz.figures`).
 
 from __future__ import annotations
 
-import math
 from pathlib import Path as FilePath
 
 import numpy as np
@@ -16,17 +15,7 @@ import numpy as np
 from ..metrics import CONVERGENCE_BAND_M
 from ..model import kinematics
 from .figures import FORMATS, new_figure, save_figure
-
-
-def _path_points(path, result, n=600):
-    s = result.path_s[np.isfinite(result.path_s)]
-    lo, hi = (float(s.min()), float(s.max())) if len(s) else (0.0, 1.0)
-    if math.isfinite(getattr(path, "length", math.inf)) and getattr(path, "closed", False):
-        lo, hi = 0.0, path.length
-    elif math.isfinite(getattr(path, "length", math.inf)):
-        lo, hi = min(lo, 0.0), max(hi, path.length)
-    pad = 0.05 * max(hi - lo, 1.0)
-    return np.array([path.point(v) for v in np.linspace(lo - pad, hi + pad, n)])
+from .scene import path_points
 
 
 def trajectory(result, path, robot=None, snapshots=8):
@@ -51,7 +40,7 @@ def trajectory(result, path, robot=None, snapshots=8):
     n = result.n_links
     fig = new_figure((7, 6))
     ax = fig.subplots()
-    pts = _path_points(path, result)
+    pts = path_points([result], path, margin=0.0)
     ax.plot(pts[:, 0], pts[:, 1], "k--", lw=1, label="desired path")
     ax.plot(result.x[:, n], result.x[:, n + 1], color="C0", lw=1, label="CM")
     if robot is not None and snapshots:

@@ -8,6 +8,7 @@ Nothing here draws; :mod:`snakepath.viz.animation` and :mod:`snakepath.viz.viewe
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,6 +58,32 @@ class Scene:
         return cls(scenario.path.build(), scenario.robot.half_length, scenario.controller.look_ahead)
 
 
+def runs_and_labels(results, labels, what: str) -> tuple[list, list[str]]:
+    """One result or several as a list, with one label each (the controller's name by default).
+
+    Parameters
+    ----------
+    results : Result or sequence of Result
+        The runs to draw.
+    labels : sequence of str, optional
+        One per run.
+    what : str
+        The verb of the error for no runs (``"nothing to animate: no results"``).
+
+    Returns
+    -------
+    results, labels : list
+    """
+    results = [results] if not isinstance(results, Sequence) else list(results)
+    if not results:
+        raise ValueError(f"nothing to {what}: no results")
+    if labels is None:
+        labels = [r.controller or f"run {i + 1}" for i, r in enumerate(results)]
+    if len(labels) != len(results):
+        raise ValueError(f"labels: need one per result ({len(results)}), got {len(labels)}")
+    return results, list(labels)
+
+
 def body_points(result, half_length: float) -> np.ndarray:
     """The N+1 joint and end points of the body at every sample, tail first, head last.
 
@@ -101,7 +128,7 @@ def target_points(result, path: Path, look_ahead: float) -> np.ndarray:
     return out
 
 
-def path_points(results, path: Path, n: int = 600) -> np.ndarray:
+def path_points(results, path: Path, n: int = 600, margin: float = 1.0) -> np.ndarray:
     """Points along the part of ``path`` the runs cover (the whole path when it is finite).
 
     Parameters
@@ -112,6 +139,8 @@ def path_points(results, path: Path, n: int = 600) -> np.ndarray:
         The desired path.
     n : int
         Number of points.
+    margin : float
+        Drawn past either end of the covered part, beyond 5 % of its length, m.
 
     Returns
     -------
@@ -125,5 +154,5 @@ def path_points(results, path: Path, n: int = 600) -> np.ndarray:
         lo, hi = 0.0, length
     elif math.isfinite(length):
         lo, hi = min(lo, 0.0), max(hi, length)
-    pad = 0.05 * max(hi - lo, 1.0) + 1.0
+    pad = 0.05 * max(hi - lo, 1.0) + margin
     return np.array([path.point(v) for v in np.linspace(lo - pad, hi + pad, n)])

@@ -12,14 +12,13 @@ from __future__ import annotations
 import html
 import json
 import math
-from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path as FilePath
 
 import numpy as np
 
 from .animation import CLOSE_UP_M
-from .scene import Scene, body_points, path_points, target_points
+from .scene import Scene, body_points, path_points, runs_and_labels, target_points
 
 #: at most this many samples per run go into the file (a longer run is strided)
 MAX_SAMPLES = 6000
@@ -81,13 +80,7 @@ def html_page(
     str
         The HTML document.
     """
-    results = [results] if not isinstance(results, Sequence) else list(results)
-    if not results:
-        raise ValueError("nothing to view: no results")
-    if labels is None:
-        labels = [r.controller or f"run {i + 1}" for i, r in enumerate(results)]
-    if len(labels) != len(results):
-        raise ValueError(f"labels: need one per result ({len(results)}), got {len(labels)}")
+    results, labels = runs_and_labels(results, labels, "view")
     if max_samples < 2:
         raise ValueError(f"max_samples must be >= 2 (got {max_samples})")
     scene = scene or Scene.of(results[0])
