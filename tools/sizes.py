@@ -19,24 +19,23 @@ def module_sizes(src=SRC):
     return {str(p.relative_to(src)): len(p.read_text().splitlines()) for p in sorted(src.rglob("*.py"))}
 
 
+def _functions(node, prefix, rel, sizes):
+    for child in ast.iter_child_nodes(node):
+        if isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+            name = f"{prefix}{child.name}"
+            if not isinstance(child, ast.ClassDef):
+                first = min([child.lineno] + [d.lineno for d in child.decorator_list])
+                sizes[f"{rel}:{name}"] = child.end_lineno - first + 1
+            _functions(child, name + ".", rel, sizes)
+        else:
+            _functions(child, prefix, rel, sizes)
+
+
 def function_sizes(src=SRC):
     """``{"path:qualified.name": line count}`` of every function and method below ``src``."""
     sizes = {}
     for path in sorted(src.rglob("*.py")):
-        tree = ast.parse(path.read_text())
-
-        def visit(node, prefix, rel=str(path.relative_to(src))):
-            for child in ast.iter_child_nodes(node):
-                if isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
-                    name = f"{prefix}{child.name}"
-                    if not isinstance(child, ast.ClassDef):
-                        first = min([child.lineno] + [d.lineno for d in child.decorator_list])
-                        sizes[f"{rel}:{name}"] = child.end_lineno - first + 1
-                    visit(child, name + ".")
-                else:
-                    visit(child, prefix)
-
-        visit(tree, "")
+        _functions(ast.parse(path.read_text()), "", str(path.relative_to(src)), sizes)
     return sizes
 
 
