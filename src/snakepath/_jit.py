@@ -52,7 +52,10 @@ def kernel(func=None, **options):
         if CACHE_DIR is not None:
             numba.config.CACHE_DIR = CACHE_DIR
         try:
-            return numba.njit(cache=True, **options)(f)
+            compiled = numba.njit(cache=True, **options)(f)
+            if compiled is f:  # NUMBA_DISABLE_JIT=1: njit hands back the function itself
+                f.py_func = f
+            return compiled
         finally:
             numba.config.CACHE_DIR = previous
 
