@@ -41,6 +41,7 @@ import json
 import os
 import random
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -77,12 +78,12 @@ TARGETS = {
     "metrics": Target(
         "src/snakepath/sim/result.py",
         ("metrics", "converged_at", "first_entry"),
-        ("tests/test_metrics_trajectory.py",),
+        ("tests/test_metrics_trajectory.py", "-k", "not simulated"),
     ),
     "segments": Target(
         "src/snakepath/sim/segments.py",
         None,
-        ("tests/test_metrics_trajectory.py",),
+        ("tests/test_metrics_trajectory.py", "-k", "not simulated"),
     ),
     "store": Target(
         "src/snakepath/store.py",
@@ -150,8 +151,19 @@ def run_target(name: str, target: Target, sample: int = 0, seed: int = 0, count_
     from cosmic_ray.work_item import TestOutcome, WorkerOutcome, WorkResult
 
     tmp = _scratch_copy()
-    tests = " ".join(target.tests)
-    command = f"{sys.executable} -m pytest -x -q -p no:cacheprovider -p no:xdist {tests}"
+    argv = [
+        sys.executable,
+        "-m",
+        "pytest",
+        "-x",
+        "-q",
+        "-p",
+        "no:cacheprovider",
+        "-p",
+        "no:xdist",
+        *target.tests,
+    ]
+    command = shlex.join(argv)
     (tmp / "cr.toml").write_text(
         "[cosmic-ray]\n"
         f'module-path = "{target.module}"\n'
@@ -186,7 +198,7 @@ def run_target(name: str, target: Target, sample: int = 0, seed: int = 0, count_
         print(f"[{name}] {total} mutants", flush=True)
         return {"target": name, "mutants_total": total}
     start = time.perf_counter()
-    base = subprocess.run(command.split(), cwd=tmp, env=env, capture_output=True, text=True)
+    base = subprocess.run(argv, cwd=tmp, env=env, capture_output=True, text=True)
     baseline_s = time.perf_counter() - start
     if base.returncode != 0:
         raise SystemExit(f"{name}: the unmutated tests fail:\n{base.stdout[-2000:]}")
