@@ -31,11 +31,6 @@ from numpydoc.docscrape import ClassDoc, FunctionDoc
 
 import snakepath
 
-#: Modules whose docstrings have not been brought to this standard yet. Each entry is a module
-#: (or package prefix) being rewritten elsewhere at the time this test was written; remove an
-#: entry once its module passes (the test fails for an entry that already passes, so the list
-#: only shrinks).
-PENDING: tuple[str, ...] = ()
 #: never checked: the command line (``--help`` documents it) and private modules
 SKIPPED = ("snakepath.cli", "snakepath.__main__")
 
@@ -51,10 +46,6 @@ def _modules():
     return sorted(names)
 
 
-def _pending(module: str) -> bool:
-    return any(module == p or module.startswith(p + ".") for p in PENDING)
-
-
 def _documented(doc, *sections) -> set[str]:
     names = set()
     for section in sections:
@@ -67,10 +58,7 @@ def _documented(doc, *sections) -> set[str]:
 
 def _returns_value(func) -> tuple[bool, bool]:
     """(has ``return <value>``, is a generator) for the function's own body."""
-    try:
-        source = textwrap.dedent(inspect.getsource(func))
-    except (OSError, TypeError):
-        return False, False
+    source = textwrap.dedent(inspect.getsource(func))  # a public function of ours has a source
     tree = ast.parse(source)
     node = tree.body[0]
     returns = yields = False
@@ -89,10 +77,7 @@ def _returns_value(func) -> tuple[bool, bool]:
 
 
 def _arguments(func, skip_first: bool) -> list[str]:
-    try:
-        sig = inspect.signature(func)
-    except (TypeError, ValueError):
-        return []
+    sig = inspect.signature(func)  # every public callable of the package has one
     names = []
     for k, (name, p) in enumerate(sig.parameters.items()):
         if skip_first and k == 0:
@@ -171,15 +156,52 @@ def _problems(module_name: str) -> list[str]:
     return problems
 
 
-@pytest.mark.parametrize("module_name", [m for m in _modules() if not _pending(m)])
+@pytest.mark.parametrize("module_name", _modules())
 def test_public_api_has_numpydoc_sections(module_name):
     problems = _problems(module_name)
     assert not problems, "\n".join(problems)
 
 
-@pytest.mark.parametrize("module_name", [m for m in _modules() if _pending(m)])
-def test_pending_modules_are_still_pending(module_name):
-    """An entry of PENDING whose modules all pass is stale: remove it."""
-    prefix = next(p for p in PENDING if module_name == p or module_name.startswith(p + "."))
-    if all(not _problems(m) for m in _modules() if m == prefix or m.startswith(prefix + ".")):
-        pytest.fail(f"{prefix} passes the docstring check now: remove it from PENDING")
+def _undocumented(a, b=1):
+    """No sections."""
+    return a + b
+
+
+def _documented_well(a, b=1):
+    """Sum.
+
+    Parameters
+    ----------
+    a, b : float
+        Terms.
+
+    Returns
+    -------
+    float
+    """
+    return a + b
+
+
+def _generator(n):
+    """Counts.
+
+    Parameters
+    ----------
+    n : int
+        How far.
+    """
+    yield from range(n)
+
+
+def test_the_checker_flags_what_it_should():
+    """The check itself can fail: missing Parameters, Returns and Yields are reported."""
+    problems: list[str] = []
+    _check_function("f", _undocumented, problems)
+    assert problems == ["f: argument 'a' not in Parameters", "f: argument 'b' not in Parameters",
+                        "f: returns a value but has no Returns section"]  # fmt: skip
+    problems = []
+    _check_function("g", _documented_well, problems)
+    assert problems == []
+    _check_function("h", _generator, problems)
+    assert problems == ["h: generator without a Yields section"]
+    assert len(_modules()) > 30 and "snakepath.sim.result" in _modules()

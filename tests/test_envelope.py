@@ -306,7 +306,8 @@ def test_scenario_budget_is_checked_when_the_scenario_is_built():
     assert "\n" not in message and "simulation.sample_dt" in message and "simulation.max_memory_gb" in message
     assert _scenario(simulation={"t_final": 1e6, "max_memory_gb": 16.0}).simulation.max_memory_gb == 16.0
     assert _scenario(simulation={"t_final": 1e6, "sample_dt": 10.0}).simulation.t_final == 1e6
-    assert 1e6 / 0.05 * 8 * (9 * 4 + 2 * 10 + 15) > 2 * GIB  # the arithmetic of the refusal
+    # the refused run is the one over the default 2 GiB, the accepted one under it
+    assert run_budget(1e6, 0.05, 4, 5).bytes > 2 * GIB > run_budget(1e6, 10.0, 4, 5).bytes
 
 
 # -- plausible ranges and absurd settings --------------------------------------------------------

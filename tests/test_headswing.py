@@ -139,7 +139,7 @@ def test_max_speed_swing_maximises_the_controlled_gait_speed(robot, gait):
     for factor in (0.9, 1.1):
         other = HeadSwing(cosines=(factor * best.cosines[0],), sines=(factor * best.sines[0],))
         assert manifold_gait_speed(robot, gait, other)[0] < best.speed
-    assert max_speed_head_swing(robot, gait) == best  # the search is cached per (robot, gait)
+    assert max_speed_head_swing(robot, gait) is best  # the search is cached per (robot, gait)
 
 
 def test_swing_derivatives_match_finite_differences():

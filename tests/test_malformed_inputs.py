@@ -217,7 +217,9 @@ def test_generated_malformed_scenarios(tmp_path, capsys):
         assert_one_line_error(code, err, needle=case.where.split(".")[-1] or "no_such_section", what=what)
         assert str(path) in err, f"{what}: the file is not named in {err!r}"
         rejected += 1
-    assert rejected + accepted == len(ALL_CASES)
+    # both branches ran: every must-reject case was rejected, and some legal values passed
+    must = sum(c.must_reject for c in ALL_CASES)
+    assert rejected >= must > 0 and accepted > 0, (rejected, must, accepted)
     with capsys.disabled():
         print(
             f"\ngenerated malformed-scenario cases: {len(ALL_CASES)} over "

@@ -285,3 +285,65 @@ def test_a_simulated_run_energy_is_the_actuator_work_at_a_finer_grid(circle_run)
     fine = simulate(sc)
     assert fine.metrics()["energy_J"] == pytest.approx(_recomputed(fine)["energy_J"], rel=1e-9)
     assert circle_run.metrics()["energy_J"] == pytest.approx(fine.metrics()["energy_J"], rel=0.02)
+
+
+# -- the edges: no samples, one sample, a run inside the band from its start -----------------
+
+
+def _first(res, k):
+    """``res`` cut to its first ``k`` samples."""
+    cut = {f: getattr(res, f)[:k] for f in ("t", "x", "xdot", "z", "tau", "y", "ydot", "cross_track")}
+    cut.update(los_angle=res.los_angle[:k], path_s=res.path_s[:k])
+    return Result(**cut, state_names=res.state_names, path_length=res.path_length)
+
+
+def test_a_run_without_samples_has_no_metrics_but_its_status():
+    m = _first(_built(), 0).metrics()
+    assert m.pop("status") == "completed"
+    assert set(m.values()) == {None}
+
+
+def test_a_run_of_one_sample():
+    m = _first(_built(), 1).metrics()
+    assert m["energy_J"] == 0.0
+    assert m["cross_track_final_m"] == pytest.approx(0.3)
+    assert m["mean_forward_speed_mps"] is None and m["path_fraction_completed"] is None
+    assert m["peak_torque_Nm"] == 2.0 and m["phi0_max_abs_rad"] == pytest.approx(0.0, abs=1e-15)
+    assert m["first_entry_s"] is None and m["converged_at_s"] is None
+
+
+def test_inside_the_band_from_the_start_or_after_one_sample():
+    res = _built()
+    res.cross_track = np.full(len(T), 0.01)
+    assert res.metrics()["converged_at_s"] == 0.0 and res.metrics()["first_entry_s"] == 0.0
+    res.cross_track[0] = 0.2  # one sample outside: converged (and first in) at the second
+    m = res.metrics()
+    assert m["converged_at_s"] == DT and m["first_entry_s"] == DT
+    res.cross_track[-1] = 0.2  # outside at the end: never converged
+    assert res.metrics()["converged_at_s"] is None
+
+
+def test_the_band_is_open_and_the_convergence_sample_counts():
+    res = _built()
+    res.cross_track = _cross_track(T)
+    res.cross_track[T == 5.0] = 0.05  # on the band's edge: not inside (|e| < 0.05)
+    assert res.metrics()["first_entry_s"] == 5.5
+    res.cross_track[T == 12.0] = 0.04  # the first sample of the converged stretch
+    m = res.metrics()
+    assert m["converged_at_s"] == 12.0
+    assert m["cross_track_max_after_convergence_m"] == pytest.approx(0.04)
+    assert m["cross_track_rms_after_convergence_m"] == pytest.approx(math.sqrt((0.04**2 + 56 * 0.01**2) / 57))
+
+
+def test_only_the_joints_count_as_joint_angles():
+    res = _built()
+    res.x[:, :3] = 0.2
+    res.x[T == 3.0, 1] = -0.3
+    res.x[:, 3] = 3.0  # theta_N, the head angle, is no joint
+    res.x[:, 4] = 7.0
+    assert res.metrics()["joint_max_abs_rad"] == pytest.approx(0.3)
+
+
+def test_convergence_of_a_run_without_samples():
+    empty = _first(_built(), 0)
+    assert empty.converged_at() is None and empty.first_entry() is None

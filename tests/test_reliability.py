@@ -349,11 +349,13 @@ def test_a_sweep_killed_three_times_then_completed(tmp_path, capsys):
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM, signal.SIGINT])
 def test_no_worker_outlives_its_parent(tmp_path, sig):
-    """Two long runs (about 10 s each): the workers must go within 3 s of their parent, so
-    they cannot merely be finishing their run."""
+    """Two runs far longer than the wait (1e5 simulated s on the reference engine: well over
+    an hour each): a worker still there after the generous wait below outlived its parent, it
+    cannot merely be finishing its run. No wall time is asserted."""
     cmd = [
         sys.executable, "-m", "snakepath", "sweep", "--set", "controller.look_ahead=2,3",
-        "--set", "simulation.t_final=200", "--set", "simulation.engine=reference",
+        "--set", "simulation.t_final=100000", "--set", "simulation.sample_dt=10",
+        "--set", "simulation.engine=reference",
         "--workers", "2", "--quiet", "--out", str(tmp_path / "sweep"),
     ]  # fmt: skip
     proc = subprocess.Popen(cmd, env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -370,7 +372,7 @@ def test_no_worker_outlives_its_parent(tmp_path, sig):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert _wait_gone(workers, timeout=3.0) == [], f"a worker outlived its parent ({sig.name})"
+    assert _wait_gone(workers, timeout=120.0) == [], f"a worker outlived its parent ({sig.name})"
     expected = {signal.SIGKILL: -signal.SIGKILL, signal.SIGTERM: 128 + signal.SIGTERM, signal.SIGINT: 130}
     assert code == expected[sig]
     assert _stored_lines(tmp_path / "sweep") == 0

@@ -4,6 +4,7 @@ trajectory.csv columns documented in docs/results.md, sweep.csv run id / engine 
 import csv
 import json
 import re
+import time
 from pathlib import Path
 
 import numpy as np
@@ -93,12 +94,16 @@ def test_xarray_has_units_and_netcdf_round_trip_is_lossless(speed_run, tmp_path)
 def test_sweep_csv_has_run_id_engine_and_wall_time(tmp_path):
     argv = ["sweep", "--set", "controller.look_ahead=1,3", "--set", "simulation.t_final=1",
             "--out", str(tmp_path), "--workers", "1", "--quiet"]  # fmt: skip
+    start = time.perf_counter()
     assert main(argv) == 0
+    elapsed = time.perf_counter() - start
     with (tmp_path / "sweep.csv").open() as fh:
         table = list(csv.DictReader(fh))
     assert [r["run_id"] for r in table] == ["0", "1"]
     assert {r["engine"] for r in table} == {"fast"}
-    assert all(float(r["wall_time_s"]) > 0 for r in table)
+    # each run's own time: positive, in seconds, inside the command's time (not a speed claim)
+    walls = [float(r["wall_time_s"]) for r in table]
+    assert all(0 < w for w in walls) and sum(walls) <= elapsed, (walls, elapsed)
 
 
 def test_sweep_takes_toml_values_and_t_final(tmp_path, capsys):

@@ -105,11 +105,17 @@ def test_a_python_controller_runs_the_python_tick_and_says_why():
 def test_the_scenario_runs_the_sampled_loop_and_records_it():
     data = _paper(5.0).to_dict()
     data["control"] = {"rate_hz": 50.0}
+    data["simulation"]["sample_dt"] = 0.005  # four samples per 20 ms tick
     run = simulate(Scenario.from_dict(data))
     assert run.status == "completed" and run.metadata["loop"] == "sampled" and run.metadata["rate_hz"] == 50.0
-    # the torques are held: piecewise constant over each 20 ms tick
+    # the torques are held: they change only between samples that straddle a tick boundary
+    # (multiples of 20 ms), and at (nearly) every tick
     changes = np.flatnonzero(np.any(np.diff(run.tau, axis=0) != 0, axis=1))
-    assert len(changes) <= len(run.t) and np.all(np.diff(run.t[changes + 1]) >= 0.02 - 1e-9)
+    tick_before = np.floor(run.t[changes] / 0.02 + 1e-6)
+    tick_after = np.floor(run.t[changes + 1] / 0.02 + 1e-6)
+    assert np.all(tick_after > tick_before), run.t[changes[tick_after <= tick_before]]
+    n_ticks = int(run.t[-1] / 0.02)
+    assert len(changes) >= 0.9 * n_ticks, (len(changes), n_ticks)
 
 
 def test_noise_is_seeded_and_reproducible():

@@ -132,7 +132,7 @@ def test_frequency_range_is_validated_and_a_given_speed_loop_wins():
     still = ctrl.replace(
         swing=replace(ctrl.swing, speed=0.0, design=None), reference_design="paper", frequency_range=None
     )  # a given swing without its speed: fine without the hold, refused with it
-    assert still.packed is not None
+    assert still.speed_loop_used() is None and np.isfinite(still.packed).all()
     with pytest.raises(ValueError, match="swing's speed U > 0"):
         still.replace(frequency_range=(0.2, 6.0))
     mine = SpeedRegulator(v_ref=0.03)

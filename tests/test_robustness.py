@@ -186,7 +186,9 @@ def test_the_command_writes_the_csv_json_report_and_a_heatmap_per_controller(tmp
     out = tmp_path / "rob"
     step = ["--friction-step", "10,4"] if study.terrain_supported() else []
     argv = ["robustness", "--controllers", "vhc,classic-los", *SMALL, *step, "--workers", "2", "--out", out]
+    start = time.perf_counter()
     assert main(argv) == 0
+    elapsed = time.perf_counter() - start
     printed = capsys.readouterr().out
     assert "vhc" in printed and "classic-los" in printed and "in " in printed
     files = {p.name for p in out.iterdir()}
@@ -202,7 +204,7 @@ def test_the_command_writes_the_csv_json_report_and_a_heatmap_per_controller(tmp
             assert r["status"] in study.RUNAWAY or float(r["joint_angle_max_abs_rad"]) >= study.BOUND_RAD
         if r["bounded"] == "True":
             assert float(r["joint_angle_max_abs_rad"]) < study.BOUND_RAD
-        assert float(r["wall_time_s"]) > 0 and r["engine"] == "fast"
+        assert 0 < float(r["wall_time_s"]) <= elapsed and r["engine"] == "fast"  # seconds, per run
     low_cn = [r for r in rows if r["case"] == "grid" and r["cn_scale"] == "0.5"]
     assert low_cn and all(r["outcome"] == "diverged" for r in low_cn)  # over-cancelled normal friction
     document = json.loads((out / "robustness.json").read_text())

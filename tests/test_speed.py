@@ -14,10 +14,25 @@ from snakepath.control.speed import SpeedRegulator
 ROOT = Path(__file__).resolve().parents[1]
 
 #: sha256 of the arrays of ``simulate(Scenario.paper())`` for 30 s on the compiled engine, computed
-#: on the code before the control laws moved into shared kernels (commit eba0b95), on this
-#: machine's NumPy/SciPy/Numba; the order of ``ARRAYS``. The readable engine is held to it by
-#: ``REFERENCE_TOLERANCE_M`` (its old Python law and the kernel differ by round-off: 2.4e-14 m).
+#: on the code before the control laws moved into shared kernels (commit eba0b95); the order of
+#: ``ARRAYS``. Bit identity holds only for the same machine code: the libraries below (LLVM's
+#: code generation and NumPy's/SciPy's kernels decide the last bits) on the same CPU
+#: architecture. Elsewhere the run is held to ``PAPER_30S_CHECKPOINTS`` within
+#: ``PORTABLE_TOLERANCE_M`` instead (round-off differences grow slowly on this damped run). The
+#: readable engine is held to the compiled one by ``REFERENCE_TOLERANCE_M`` (its old Python law
+#: and the kernel differ by round-off: 2.4e-14 m).
 PAPER_30S_SHA256 = "05e64c90392a39460639a12f404bee4b85d41bed5fe1ee41eafcad08f6a83611"
+PAPER_30S_RECORDED_WITH = {
+    "numpy": "2.4.6", "scipy": "1.17.1", "numba": "0.68.1", "llvmlite": "0.50.0", "machine": "x86_64",
+}  # fmt: skip
+#: ``x`` at t = 15 s and t = 30 s of the same run (the recording above), rad and m
+PAPER_30S_CHECKPOINTS = {
+    300: [0.8525283427690246, 0.1372791139112702, -0.054371339348093704, -0.3171079608101804,
+          0.31571547636202985, 0.9816893508857222],
+    600: [-0.5594686283457145, -0.36781817508634707, 0.3474310537713663, -0.2920172991797022,
+          0.7360131608443783, 0.8864467922203354],
+}  # fmt: skip
+PORTABLE_TOLERANCE_M = 1e-9
 REFERENCE_TOLERANCE_M = 1e-12
 ARRAYS = ("t", "x", "xdot", "z", "tau", "y", "ydot", "cross_track", "los_angle", "path_s")
 
@@ -29,16 +44,32 @@ def _with(sc: Scenario, **sections) -> Scenario:
     return Scenario.from_dict(d)
 
 
+def _library_versions() -> dict:
+    import platform
+
+    import llvmlite
+    import numba
+    import scipy
+
+    return {
+        "numpy": np.__version__, "scipy": scipy.__version__, "numba": numba.__version__,
+        "llvmlite": llvmlite.__version__, "machine": platform.machine(),
+    }  # fmt: skip
+
+
 def test_paper_straight_line_is_bit_identical_to_before():
     r = simulate(_with(Scenario.paper(), simulation={"t_final": 30.0}))
     assert r.metadata["engine"] == "fast"
     assert r.state_names == ("phi_0", "dphi_0", "eta", "Omega_1", "Omega_2")
     assert r.v_ref is None and r.metrics()["speed_error_rel_after_settling"] is None
     assert r.metrics()["path_fraction_completed"] is None
-    h = hashlib.sha256()
-    for k in ARRAYS:
-        h.update(np.ascontiguousarray(getattr(r, k)).tobytes())
-    assert h.hexdigest() == PAPER_30S_SHA256
+    for k, x in PAPER_30S_CHECKPOINTS.items():  # everywhere: the recorded run within round-off
+        np.testing.assert_allclose(r.x[k], x, rtol=0, atol=PORTABLE_TOLERANCE_M)
+    if _library_versions() == PAPER_30S_RECORDED_WITH:  # the recording's libraries: bit for bit
+        h = hashlib.sha256()
+        for k in ARRAYS:
+            h.update(np.ascontiguousarray(getattr(r, k)).tobytes())
+        assert h.hexdigest() == PAPER_30S_SHA256
     ref = simulate(_with(Scenario.paper(), simulation={"t_final": 30.0}), engine="reference")
     assert np.abs(ref.x - r.x).max() <= REFERENCE_TOLERANCE_M
 
