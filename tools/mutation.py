@@ -28,6 +28,7 @@ Usage (from the repository root, the venv active)::
     python tools/mutation.py --count                  # mutants per target, nothing run
     python tools/mutation.py guidance metrics --out benchmarks/mutation-results.json
     python tools/mutation.py guidance --sample 60     # a seeded random sample of the mutants
+    python tools/mutation.py --recheck before.json --out after.json  # survivors vs today's tests
 
 Needs the ``mutation`` extra (``pip install -e '.[mutation]'``). Results and their review:
 docs/testing.md.
@@ -249,6 +250,48 @@ def run_target(name: str, target: Target, sample: int = 0, seed: int = 0, count_
     return summary
 
 
+def recheck(previous: dict) -> dict:
+    """Run the survivors of an earlier run (``--out`` JSON) against the current tests.
+
+    Each survivor's diff is applied with ``patch -p1`` to a fresh scratch copy of the module,
+    the target's tests run, the module restored.
+
+    Parameters
+    ----------
+    previous : dict
+        The JSON written by ``--out``.
+
+    Returns
+    -------
+    dict
+        Per target: the survivors, each with ``"now"``: ``"killed"`` or ``"survived"``.
+    """
+    tmp = _scratch_copy()
+    env = _env()
+    out = {"targets": []}
+    for summary in previous["targets"]:
+        target = TARGETS[summary["target"]]
+        module = tmp / target.module
+        original = module.read_text()
+        argv = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "no:xdist"]
+        argv += list(target.tests)
+        checked = []
+        for s in summary["survivors"]:
+            diff = s["diff"].split("\n", 1)[1] if s["diff"].startswith("--- mutation diff") else s["diff"]
+            diff = diff if diff.endswith("\n") else diff + "\n"
+            subprocess.run(
+                ["patch", "-p1", "-s", "--no-backup-if-mismatch"], input=diff, text=True, cwd=tmp, check=True
+            )
+            proc = subprocess.run(argv, cwd=tmp, env=env, capture_output=True, text=True)
+            module.write_text(original)
+            tail = (proc.stdout + proc.stderr).strip().splitlines()[-1:] or [""]
+            checked.append({**s, "now": "survived" if proc.returncode == 0 else "killed", "output": tail[0]})
+            print(f"[{summary['target']}] line {s['line']} {s['operator']}: {checked[-1]['now']}", flush=True)
+        out["targets"].append({"target": summary["target"], "survivors": checked})
+    shutil.rmtree(tmp, ignore_errors=True)
+    return out
+
+
 def main(argv=None) -> int:
     """Run the named targets (all by default) and print their scores.
 
@@ -269,10 +312,16 @@ def main(argv=None) -> int:
     parser.add_argument("--count", action="store_true", help="count each target's mutants, run nothing")
     parser.add_argument("--sample", type=int, default=0, help="run a random sample of N mutants per target")
     parser.add_argument("--seed", type=int, default=0, help="seed of --sample")
+    parser.add_argument("--recheck", type=Path, help="rerun the survivors listed in this --out JSON")
     args = parser.parse_args(argv)
     if args.list:
         for name, t in TARGETS.items():
             print(f"{name:15s} {t.module} {t.functions or 'all'} <- {' '.join(t.tests)}")
+        return 0
+    if args.recheck:
+        result = recheck(json.loads(args.recheck.read_text()))
+        if args.out:
+            args.out.write_text(json.dumps(result, indent=1) + "\n")
         return 0
     from importlib.metadata import version
 
