@@ -73,8 +73,10 @@ TARGETS = {
     "path-kernels": Target(
         "src/snakepath/paths/kernels.py",
         ("wrap_angle", "_line", "_circle", "_circle_project", "_polyline", "_spline", "_cubic", "_quadratic"),
-        ("tests/test_path_kernels.py",),
-        timeout=300.0,
+        # tests/test_path_kernels.py (the kernels against the old Python classes) takes minutes
+        # without the JIT and checks float types the JIT gives: the closed forms and the
+        # derivative checks are the fast selection
+        ("tests/test_paths.py", "tests/test_guidance_derivatives.py"),
     ),
     "metrics": Target(
         "src/snakepath/sim/result.py",
@@ -88,7 +90,7 @@ TARGETS = {
     ),
     "store": Target(
         "src/snakepath/store.py",
-        ("run_key", "json_safe"),
+        None,
         ("tests/test_store_keys.py",),
     ),
     "model-friction": Target(

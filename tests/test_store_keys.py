@@ -1,0 +1,71 @@
+"""The run store's pieces on their own (fast; the kill/resume behaviour is in
+tests/test_reliability.py): the run key, NaN-free JSON, append/read-back, a torn last line."""
+
+import json
+import math
+
+import pytest
+
+from snakepath import Scenario
+from snakepath.store import STORE_FILE, RunStore, json_safe, run_key
+
+
+def _scenario(**simulation) -> Scenario:
+    data = Scenario.paper().to_dict()
+    data["simulation"].update(simulation)
+    return Scenario.from_dict(data)
+
+
+def test_the_key_is_what_the_run_computes():
+    base = _scenario()
+    key = run_key(base)
+    assert len(key) == 64 and int(key, 16) >= 0
+    labelled = base.model_copy(update={"name": "other name", "description": "other words"})
+    assert run_key(labelled) == key  # labels do not enter
+    assert run_key(_scenario(t_final=base.simulation.t_final + 1)) != key
+    assert run_key(base, engine=base.simulation.engine) == key  # the scenario's own engine by default
+    assert run_key(base, engine="reference") != key != run_key(base, engine="fast")
+    assert run_key(base, engine="reference") != run_key(base, engine="fast")
+
+
+def test_json_safe_replaces_nan_and_infinities_everywhere():
+    value = {"a": math.nan, 1: [1.0, math.inf, (-math.inf, 2.5)], "b": {"c": "text", "d": None, "e": 3}}
+    assert json_safe(value) == {
+        "a": None,
+        "1": [1.0, None, [None, 2.5]],
+        "b": {"c": "text", "d": None, "e": 3},
+    }
+    assert json_safe(0.5) == 0.5 and json_safe(math.nan) is None and json_safe("x") == "x"
+    assert json_safe(7) == 7 and json_safe(True) is True
+
+
+def test_records_are_appended_and_read_back(tmp_path):
+    store = RunStore.in_folder(tmp_path / "new")
+    assert store.path == tmp_path / "new" / STORE_FILE and len(store) == 0 and store.lines() == 0
+    assert "a" not in store and store.get("a") is None and store.records() == []
+    store.add({"key": "a", "value": math.nan})
+    store.add({"key": "b", "value": 1})
+    store.add({"key": "a", "value": 2})  # a newer record of a key wins, every line counts
+    assert ("a" in store, "b" in store, len(store), store.lines()) == (True, True, 2, 3)
+    assert store.get("a") == {"key": "a", "value": 2}
+    again = RunStore.in_folder(tmp_path / "new")
+    assert (len(again), again.lines()) == (2, 3)
+    assert [r["key"] for r in again.records()] == ["a", "b"] and again.get("a")["value"] == 2
+    first = json.loads(again.path.read_text().splitlines()[0])
+    assert first == {"key": "a", "value": None}  # NaN written as null
+    with pytest.raises(ValueError, match="string 'key'"):
+        store.add({"key": 3})
+    with pytest.raises(ValueError, match="string 'key'"):
+        store.add({"value": 1})
+
+
+def test_a_torn_last_line_is_skipped_and_the_next_record_starts_fresh(tmp_path):
+    path = tmp_path / STORE_FILE
+    path.write_text('{"key": "a", "v": 1}\n\n[1, 2]\n{"no": "key"}\n{"key": 5}\n{"key": "b", "v"')
+    store = RunStore(path)
+    assert (len(store), store.lines(), "b" in store) == (1, 1, False)
+    store.add({"key": "c", "v": 3})
+    lines = path.read_text().split("\n")
+    assert lines[-2] == '{"key":"c","v":3}' and lines[-1] == ""  # on its own line
+    again = RunStore(path)
+    assert [r["key"] for r in again.records()] == ["a", "c"] and again.lines() == 2
