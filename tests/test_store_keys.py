@@ -69,3 +69,25 @@ def test_a_torn_last_line_is_skipped_and_the_next_record_starts_fresh(tmp_path):
     assert lines[-2] == '{"key":"c","v":3}' and lines[-1] == ""  # on its own line
     again = RunStore(path)
     assert [r["key"] for r in again.records()] == ["a", "c"] and again.lines() == 2
+
+
+def test_the_key_is_the_digest_of_the_canonical_json():
+    """The key's formula is part of every store on disk: sorted keys, compact separators."""
+    import hashlib
+
+    from snakepath._version import __version__
+
+    sc = _scenario()
+    data = {k: v for k, v in sc.to_dict().items() if k not in ("name", "description")}
+    payload = {"scenario": data, "engine": sc.simulation.engine, "version": __version__}
+    text = json.dumps(payload, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    assert run_key(sc) == hashlib.sha256(text.encode()).hexdigest()
+
+
+def test_the_store_file_is_not_executable(tmp_path):
+    import stat
+
+    store = RunStore(tmp_path / STORE_FILE)
+    store.add({"key": "a"})
+    mode = stat.S_IMODE(store.path.stat().st_mode)
+    assert mode & 0o111 == 0 and mode & 0o600 == 0o600, oct(mode)
