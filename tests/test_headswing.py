@@ -140,7 +140,11 @@ def test_max_speed_swing_maximises_the_controlled_gait_speed(robot, gait):
     for factor in (0.9, 1.1):
         other = HeadSwing(cosines=(factor * best.cosines[0],), sines=(factor * best.sines[0],))
         assert manifold_gait_speed(robot, gait, other)[0] < best.speed
-    assert max_speed_head_swing(robot, gait) is best  # the search is cached per (robot, gait)
+    from snakepath.control.headswing import _max_speed_scale
+
+    hits = _max_speed_scale.cache_info().hits
+    assert max_speed_head_swing(robot, gait) == best
+    assert _max_speed_scale.cache_info().hits == hits + 1  # the search is cached per (robot, gait)
 
 
 def test_swing_derivatives_match_finite_differences():

@@ -1,8 +1,8 @@
 """The metrics against the trajectory they summarize (docs/metrics.md).
 
-Two kinds of check, both through the public functions only (``Result.metrics()``, the tuning
-objectives' :func:`~snakepath.tuning.run_summary` / :func:`~snakepath.tuning.evaluate`, and
-compare's :func:`~snakepath.comparison.summarize`):
+Two kinds of check, both through the public functions only (``Result.metrics()``, the
+studies' run summary :func:`~snakepath.metrics.summarize`, the objectives'
+:func:`~snakepath.tuning.evaluate` and compare's :func:`~snakepath.comparison.case_row`):
 
 * a hand-built :class:`~snakepath.sim.Result` whose every metric is known in closed form
   (piecewise-constant cross-track error, linear joint rates, a torque spike, a known
@@ -17,10 +17,11 @@ import numpy as np
 import pytest
 
 from snakepath import Scenario, simulate
-from snakepath.comparison import Case, summarize
+from snakepath.comparison import Case, case_row
+from snakepath.metrics import summarize
 from snakepath.paths import Polyline
 from snakepath.sim import Result
-from snakepath.tuning import METRICS, evaluate, run_summary
+from snakepath.tuning import METRICS, evaluate
 
 DT = 0.5
 T = np.arange(0.0, 40.0 + DT / 2, DT)  # 81 samples, 0 .. 40 s
@@ -180,7 +181,7 @@ def test_no_phi0_state_gives_no_phi0_metric():
 
 def test_compare_columns_of_the_built_run():
     res = _built()
-    row = summarize(res, Scenario.paper(), Case("vhc"))
+    row = case_row(res, Scenario.paper(), Case("vhc"))
     for key, value in EXPECTED.items():
         if isinstance(value, float):
             assert row[key] == pytest.approx(value, rel=1e-12), key
@@ -196,7 +197,7 @@ def test_compare_columns_of_the_built_run():
 def test_tuning_summary_and_objectives_of_the_built_run():
     res = _built()
     sc = Scenario.paper()
-    summary = run_summary(res, sc)
+    summary = summarize(sc, res)  # what a study keeps of a run
     assert summary["energy_J"] == pytest.approx(ENERGY)
     assert summary["energy_per_metre_J_per_m"] == pytest.approx(ENERGY / 2.0)
     assert summary["distance_along_path_m"] == pytest.approx(2.0)

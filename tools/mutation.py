@@ -66,7 +66,7 @@ class Target:
 
 TARGETS = {
     "guidance": Target(
-        "src/snakepath/control/kernels.py",
+        "src/snakepath/control/law_terms.py",
         ("guidance_terms",),
         ("tests/test_guidance_derivatives.py",),
     ),
@@ -79,12 +79,12 @@ TARGETS = {
         ("tests/test_paths.py", "tests/test_path_edges.py", "tests/test_guidance_derivatives.py"),
     ),
     "metrics": Target(
-        "src/snakepath/sim/result.py",
-        ("metrics", "converged_at", "first_entry"),
+        "src/snakepath/metrics/run.py",
+        ("run_metrics", "converged_at", "first_entry", "actuator_power", "time_past_joint_limit", "finite"),
         ("tests/test_metrics_trajectory.py", "-k", "not simulated"),
     ),
     "segments": Target(
-        "src/snakepath/sim/segments.py",
+        "src/snakepath/metrics/segments.py",
         None,
         ("tests/test_metrics_trajectory.py", "-k", "not simulated"),
     ),
