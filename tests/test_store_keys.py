@@ -91,3 +91,10 @@ def test_the_store_file_is_not_executable(tmp_path):
     store.add({"key": "a"})
     mode = stat.S_IMODE(store.path.stat().st_mode)
     assert mode & 0o111 == 0 and mode & 0o600 == 0o600, oct(mode)
+
+
+def test_records_are_one_per_line_with_no_blank_lines(tmp_path):
+    store = RunStore(tmp_path / "a" / "b" / STORE_FILE)  # folders made as needed
+    store.add({"key": "a"})
+    store.add({"key": "b"})
+    assert store.path.read_text() == '{"key":"a"}\n{"key":"b"}\n'
