@@ -107,7 +107,7 @@ def _assert_line(line, x, y):
 
 
 def test_the_summary_figure_plots_the_run(run):
-    fig = run.plot("summary")
+    fig = figures.summary(run)
     n = run.n_links
     _assert_line(_lines(fig, "cross-track error $e$")[0], run.t, run.cross_track)
     _assert_line(_lines(fig, "CM")[0], run.x[:, n], run.x[:, n + 1])
