@@ -1,0 +1,537 @@
+"""The path-following task: what a scenario and the environment's arguments make of it, and the
+per-environment state of a batch (:class:`Batch`) that :func:`snakepath.gym.kernels.step_envs`
+steps in one compiled call.
+
+:class:`Task` is everything that is the same for every environment of a batch (plant,
+controller model, path, sensors, actuators, bounds, reward weights, spaces); :class:`Batch`
+holds ``B`` environments' states as arrays whose first axis is the environment. The single
+environment (:class:`snakepath.gym.SnakePathEnv`) is a batch of one.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import kernels as GK
+
+__all__ = ["Batch", "EnvConfigError", "Task", "DEFAULT_SCENARIO", "DEFAULT_REWARD_WEIGHTS"]
+
+#: the default task: a shipped scenario (``snakepath run path_following`` runs its VHC)
+DEFAULT_SCENARIO = "path_following"
+#: reward weights: per metre of progress along the path, per metre-second of cross-track
+#: error, per second of mean squared normalised torque
+DEFAULT_REWARD_WEIGHTS = {"progress": 10.0, "cross_track": 1.0, "torque": 0.1}
+#: tick rate when the scenario has no ``[control] rate_hz``, Hz
+DEFAULT_RATE_HZ = 20.0
+#: torque limit when the scenario's actuators have none, N m (the torque action needs a scale)
+DEFAULT_TORQUE_LIMIT = 0.25
+ACTIONS = ("torque", "gait")
+
+
+class EnvConfigError(ValueError):
+    """A wrong argument of the environment: one line naming the argument and what it takes."""
+
+
+@dataclass(frozen=True)
+class StartDistribution:
+    """Random starts around the scenario's start (uniform draws from ``reset(seed=...)``).
+
+    Parameters
+    ----------
+    offset : float
+        Cross-track offset of the CM from the path point nearest the scenario's start, in
+        ``[-offset, offset]``, m.
+    heading : float
+        Mean link angle minus the path's tangent angle, in ``[-heading, heading]``, rad.
+    joints : float
+        Each joint angle in ``[-joints, joints]``, rad.
+    """
+
+    offset: float = 1.0
+    heading: float = math.pi / 6
+    joints: float | None = None
+
+
+def _positive(name, value, *, allow_zero=False, allow_none=False):
+    if value is None and allow_none:
+        return None
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise EnvConfigError(f"SnakePathEnv: {name} must be a number (got {value!r})") from None
+    if isinstance(value, bool) or not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        raise EnvConfigError(f"SnakePathEnv: {name} must be finite and {'>=' if allow_zero else '>'} 0 (got {value!r})")
+    return v
+
+
+def resolve_scenario(scenario):
+    """A :class:`~snakepath.scenario.Scenario` from a shipped name, a TOML file, a table or a Scenario.
+
+    Parameters
+    ----------
+    scenario : str, os.PathLike, dict or Scenario
+        What the environment runs.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    EnvConfigError
+        One line saying what is wrong (the scenario loader's message for a bad file).
+    """
+    from .. import scenarios
+    from ..scenario import Scenario, ScenarioError
+
+    try:
+        if isinstance(scenario, Scenario):
+            return scenario
+        if isinstance(scenario, dict):
+            return Scenario.from_dict(scenario)
+        if isinstance(scenario, str) or hasattr(scenario, "__fspath__"):
+            return scenarios.resolve(scenario)
+    except ScenarioError as exc:
+        raise EnvConfigError(f"SnakePathEnv: scenario: {exc}") from None
+    raise EnvConfigError(
+        f"SnakePathEnv: scenario must be a shipped name, a TOML file, a table or a Scenario "
+        f"(got {type(scenario).__name__})"
+    )
+
+
+class Task:
+    """Everything a batch of environments shares (see the module docstring).
+
+    Parameters
+    ----------
+    scenario : str, os.PathLike, dict or Scenario
+        The plant, path, gait, sensors, actuators, envelope and tolerances.
+    action : {"torque", "gait"}
+        The action space (docs/gym.md).
+    reward_weights : dict, optional
+        ``progress``, ``cross_track``, ``torque`` (missing keys: :data:`DEFAULT_REWARD_WEIGHTS`).
+    episode_steps : int, optional
+        Steps before truncation (default ``simulation.t_final * rate``).
+    rate_hz : float, optional
+        Ticks per second (default ``[control] rate_hz``, else 20 Hz).
+    torque_limit : float, optional
+        Torque limit when the scenario's actuators have none, N m.
+    random_start : bool
+        Random starts (else the scenario's start and sensor seed, every episode).
+    start_offset, start_heading, start_joints : float
+        The random start's ranges (:class:`StartDistribution`; ``start_joints`` default the
+        gait amplitude).
+    max_cross_track : float
+        Cross-track error that ends an episode, m (also the observation's bound).
+    curvature_ahead : int
+        Number of curvature samples ahead of the projection in the observation.
+    ahead_spacing : float, optional
+        Their spacing, m (default one body length ``2 N l``).
+    max_curvature : float
+        Bound of the curvature entries, 1/m.
+    gait_offset_limit : float
+        ``phi_0`` at action ``+-1`` of the gait action, rad.
+    frequency_ratio : float
+        The gait action's frequency range ``omega_0 * ratio^[-1, 1]``, > 1.
+    """
+
+    def __init__(self, scenario=DEFAULT_SCENARIO, action="torque", *, reward_weights=None, episode_steps=None,
+                 rate_hz=None, torque_limit=None, random_start=True, start_offset=1.0,
+                 start_heading=math.pi / 6, start_joints=None, max_cross_track=5.0, curvature_ahead=3,
+                 ahead_spacing=None, max_curvature=10.0, gait_offset_limit=math.pi / 4,
+                 frequency_ratio=3.0):  # fmt: skip
+        from .. import fast
+        from ..fast import sampled as fs
+        from ..fast.held import TAU0
+        from ..model.kernels import make_work
+        from ..ode.dop853 import N_STATS
+        from ..paths import packable
+        from ..sim.sampled import SensorModel, sensor_config
+
+        if action not in ACTIONS:
+            raise EnvConfigError(f"SnakePathEnv: action must be one of {ACTIONS} (got {action!r})")
+        self.scenario = sc = resolve_scenario(scenario)
+        if sc.plant.type != "snakepath":
+            raise EnvConfigError(
+                f"SnakePathEnv: scenario plant.type = {sc.plant.type!r} is not supported yet "
+                "(the environment steps snakepath's own plant)"
+            )
+        if sc.terrain.friction_steps:
+            raise EnvConfigError("SnakePathEnv: scenario terrain.friction_steps is not supported")
+        self.action = action
+        self.mode = GK.TORQUE if action == "torque" else GK.GAIT
+        self.plant = sc.build_plant()
+        if not fast.supports(self.plant):
+            raise EnvConfigError("SnakePathEnv: the plant needs built-in friction laws (compiled)")
+        self.controller_model = sc.build_controller_model(self.plant)
+        self.n = n = self.plant.n_links
+        self.nq = n + 2
+        rate = rate_hz if rate_hz is not None else (sc.control.rate_hz or DEFAULT_RATE_HZ)
+        self.rate_hz = _positive("rate_hz", rate)
+        self.period = 1.0 / self.rate_hz
+        self.actuators = sc.actuators.build()
+        limit = self.actuators.torque_limit
+        if not math.isfinite(limit):
+            limit = _positive("torque_limit", torque_limit if torque_limit is not None else DEFAULT_TORQUE_LIMIT)
+        elif torque_limit is not None:
+            raise EnvConfigError(
+                f"SnakePathEnv: torque_limit: the scenario sets actuators.torque_limit = {limit:g} N m already"
+            )
+        self.torque_limit = limit
+        self.lim = np.full(n - 1, limit)
+        self.sensors = sc.sensors.build() if sc.sensors is not None else SensorModel(perfect=True)
+        self.cfg = sensor_config(self.sensors, self.period)
+        e = self.sensors.estimator
+        self.bandwidths = np.array([e.joints, e.head, e.position], dtype=float)
+        self.block = fs.noise_block_ticks(self.period)
+        self.ring_depth = int(self.cfg[fs.CFG_POS_DELAY]) + 1
+        self.path = sc.path.build()
+        if not packable(self.path):
+            raise EnvConfigError("SnakePathEnv: the path must be a built-in one")
+        self.P = np.ascontiguousarray(self.path.pack(), dtype=np.float64)
+        self.tracked = bool(getattr(self.path, "tracked", False))
+        self.closed = bool(getattr(self.path, "closed", False))
+        length = float(getattr(self.path, "length", math.inf))
+        self.pp = fast.pack_robot(self.plant)
+        self.pc = fast.pack_robot(self.controller_model)
+        sim = sc.simulation
+        self.rtol, self.atol = max(sim.rtol, 1e-13), sim.atol
+        env_limits = sim.envelope().limits(self.plant)
+        self.max_cross_track = _positive("max_cross_track", max_cross_track)
+        if isinstance(curvature_ahead, bool) or not isinstance(curvature_ahead, (int, np.integer)) or curvature_ahead < 0:
+            raise EnvConfigError(f"SnakePathEnv: curvature_ahead must be an integer >= 0 (got {curvature_ahead!r})")
+        self.curvature_ahead = int(curvature_ahead)
+        self.ahead_spacing = _positive("ahead_spacing", ahead_spacing, allow_none=True) or self.plant.body_length
+        self.max_curvature = _positive("max_curvature", max_curvature)
+        if episode_steps is None:
+            episode_steps = int(round(sim.t_final * self.rate_hz))
+        if isinstance(episode_steps, bool) or not isinstance(episode_steps, (int, np.integer)) or episode_steps < 1:
+            raise EnvConfigError(f"SnakePathEnv: episode_steps must be an integer >= 1 (got {episode_steps!r})")
+        self.episode_steps = int(episode_steps)
+        self.BD = np.zeros(GK.N_BD)
+        self.BD[GK.B_JOINT] = env_limits.joint
+        self.BD[GK.B_RATE] = env_limits.angular_rate
+        self.BD[GK.B_SPEED] = env_limits.speed
+        self.BD[GK.B_CROSS] = self.max_cross_track
+        self.BD[GK.B_CURVATURE] = self.max_curvature
+        self.BD[GK.B_AHEAD] = self.ahead_spacing
+        self.BD[GK.B_LENGTH] = length
+        self.BD[GK.B_CLOSED] = 1.0 if self.closed else 0.0
+        self.BD[GK.B_TRACKED] = 1.0 if self.tracked else 0.0
+        self.BD[GK.B_STEPS] = self.episode_steps
+        weights = dict(DEFAULT_REWARD_WEIGHTS)
+        if reward_weights is not None:
+            if not isinstance(reward_weights, dict):
+                raise EnvConfigError(f"SnakePathEnv: reward_weights must be a dict (got {reward_weights!r})")
+            unknown = sorted(set(reward_weights) - set(weights))
+            if unknown:
+                raise EnvConfigError(
+                    f"SnakePathEnv: reward_weights: unknown key {unknown[0]!r} (known: {', '.join(weights)})"
+                )
+            for k, v in reward_weights.items():
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                    raise EnvConfigError(f"SnakePathEnv: reward_weights[{k!r}] must be a finite number (got {v!r})")
+                weights[k] = float(v)
+        self.reward_weights = weights
+        self.RW = np.array([weights["progress"], weights["cross_track"], weights["torque"]])
+        gait = sc.gait
+        self.gait_offset_limit = _positive("gait_offset_limit", gait_offset_limit)
+        ratio = _positive("frequency_ratio", frequency_ratio)
+        if not ratio > 1:
+            raise EnvConfigError(f"SnakePathEnv: frequency_ratio must be > 1 (got {frequency_ratio!r})")
+        self.frequency_ratio = ratio
+        self.G = np.array([gait.amplitude, gait.phase_shift, gait.frequency, sc.controller.kp, sc.controller.kd,
+                           self.gait_offset_limit, math.log(ratio)])  # fmt: skip
+        if not isinstance(random_start, bool):
+            raise EnvConfigError(f"SnakePathEnv: random_start must be True or False (got {random_start!r})")
+        self.random_start = random_start
+        joints = abs(gait.amplitude) if start_joints is None else _positive("start_joints", start_joints, allow_zero=True)
+        self.start = StartDistribution(
+            _positive("start_offset", start_offset, allow_zero=True),
+            _positive("start_heading", start_heading, allow_zero=True),
+            joints,
+        )
+        if not joints < env_limits.joint:
+            raise EnvConfigError(f"SnakePathEnv: start_joints must be < the joint limit {env_limits.joint:g} rad")
+        self.x0, self.xdot0 = sc.initial_state()
+        self.n_obs = 2 * (n - 1) + GK.N_OBS_FIXED + self.curvature_ahead
+        self.n_act = n - 1 if self.mode == GK.TORQUE else 2
+        lag = self.actuators.lag_time > 0
+        self.ny = 2 * self.nq + (n - 1 if lag else 0)
+        self.p2_header = np.array([
+            self.actuators.lag_time, self.actuators.joint_limit, self.actuators.limit_stiffness,
+            self.actuators.limit_damping,
+        ])  # fmt: skip
+        self.tau0 = TAU0
+        self.n_stats = N_STATS
+        self.work_shape = make_work(n).shape
+
+    # -- spaces -------------------------------------------------------------------------------
+    def observation_bounds(self) -> np.ndarray:
+        """Upper bounds of the observation (the lower ones are their negatives).
+
+        Returns
+        -------
+        ndarray, shape (n_obs,)
+        """
+        n, bd = self.n, self.BD
+        high = np.concatenate([
+            np.full(n - 1, bd[GK.B_JOINT]), np.full(n - 1, bd[GK.B_RATE]),
+            [math.pi, bd[GK.B_RATE], bd[GK.B_CROSS], bd[GK.B_SPEED], bd[GK.B_SPEED], 1.0, 1.0],
+            np.full(self.curvature_ahead, bd[GK.B_CURVATURE]),
+        ])  # fmt: skip
+        return high
+
+    def observation_names(self) -> list[str]:
+        """Names of the observation's entries, with their units.
+
+        Returns
+        -------
+        list of str
+        """
+        n = self.n
+        names = [f"q_{i + 1} (rad)" for i in range(n - 1)] + [f"dq_{i + 1} (rad/s)" for i in range(n - 1)]
+        names += ["head_angle_to_tangent (rad)", "dtheta_N (rad/s)", "cross_track (m)",
+                  "velocity_along_path (m/s)", "velocity_across_path (m/s)", "cos_gait_phase", "sin_gait_phase"]  # fmt: skip
+        names += [f"curvature_{j * self.ahead_spacing:g}m_ahead (1/m)" for j in range(self.curvature_ahead)]
+        return names
+
+    # -- starts -----------------------------------------------------------------------------------
+    def draw_start(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """A random start (:class:`StartDistribution`) drawn from ``rng``: the CM offset across
+        the path from the path point nearest the scenario's start, the mean link angle turned
+        from the tangent, the joints bent; at rest.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The environment's generator.
+
+        Returns
+        -------
+        x0, xdot0 : ndarray, shape (N+2,)
+        """
+        from ..paths.kernels import path_eval
+
+        n = self.n
+        proj = self.path.project(self.x0[n : n + 2])
+        cx, cy, gamma, _, _ = path_eval(self.P, proj.s)
+        offset = rng.uniform(-self.start.offset, self.start.offset)
+        heading = gamma + rng.uniform(-self.start.heading, self.start.heading)
+        q = rng.uniform(-self.start.joints, self.start.joints, n - 1)
+        # mean link angle theta_bar = theta_N + sum_j j q_j / N (theta_i = theta_N + sum_{j >= i} q_j)
+        theta_n = heading - float(np.dot(np.arange(1, n), q)) / n
+        x0 = np.concatenate([q, [theta_n], [cx - offset * math.sin(gamma), cy + offset * math.cos(gamma)]])
+        return x0, np.zeros(n + 2)
+
+
+class Batch:
+    """The states of ``size`` environments of one :class:`Task` (first axis: the environment).
+
+    Parameters
+    ----------
+    task : Task
+        What they run.
+    size : int
+        Number of environments.
+    """
+
+    def __init__(self, task: Task, size: int):
+        t, B = task, int(size)
+        self.task, self.size = t, B
+        n, nq = t.n, t.nq
+        R = t.episode_steps + 1
+        self.Y = np.zeros((B, t.ny))
+        self.F = np.zeros((B, t.ny))
+        self.STATS = np.zeros((B, t.n_stats))
+        self.P2 = np.zeros((B, t.tau0 + n - 1))
+        self.WP = np.zeros((B,) + t.work_shape)
+        self.DP = np.zeros((B, 4))
+        self.WC = np.zeros(t.work_shape)
+        self.XE = np.zeros((B, nq))
+        self.VE = np.zeros((B, nq))
+        self.TE = np.zeros((B, 3))
+        self.RING = np.zeros((B, t.ring_depth, 2))
+        self.XH = np.zeros((B, nq))
+        self.VH = np.zeros((B, nq))
+        blk = t.block if not t.sensors.perfect else 1
+        self.NQ = np.zeros((B, blk, n - 1))
+        self.NH = np.zeros((B, blk))
+        self.NP = np.zeros((B, blk, 2))
+        self.TICK = np.zeros(B, dtype=np.int64)
+        self.ETA = np.zeros(B)
+        self.S_TRUE = np.zeros(B)
+        self.S_OBS = np.zeros(B)
+        self.PROGRESS = np.zeros(B)
+        self.OBS = np.zeros((B, t.n_obs))
+        self.REWARD = np.zeros(B)
+        self.CODE = np.zeros(B, dtype=np.int64)
+        self.TRUNC = np.zeros(B, dtype=np.bool_)
+        self.CROSS = np.zeros(B)
+        self.REC_X = np.full((B, R, 2 * nq), np.nan)
+        self.REC_TAU = np.full((B, R, n - 1), np.nan)
+        self.REC_E = np.full((B, R), np.nan)
+        self.REC_S = np.full((B, R), np.nan)
+        self.noise_rng = [None] * B
+        self.all = np.ones(B, dtype=np.bool_)
+        self.noise_seed = np.zeros(B, dtype=np.int64)
+
+    # -- reset ------------------------------------------------------------------------------------
+    def reset_one(self, b: int, x0, xdot0, noise_seed: int) -> None:
+        """Start environment ``b`` at ``(x0, xdot0)`` with sensor noise seeded by ``noise_seed``.
+
+        Parameters
+        ----------
+        b : int
+            Which environment.
+        x0, xdot0 : ndarray, shape (N+2,)
+            Initial state.
+        noise_seed : int
+            Seed of the sensor noise (unused with perfect sensors).
+        """
+        from ..fast.sampled import noise_block, sense
+        from ..paths.kernels import path_project
+
+        t, n, nq = self.task, self.task.n, self.task.nq
+        x0 = np.ascontiguousarray(x0, dtype=float)
+        xdot0 = np.ascontiguousarray(xdot0, dtype=float)
+        self.Y[b] = 0.0
+        self.Y[b, :nq], self.Y[b, nq : 2 * nq] = x0, xdot0
+        self.F[b] = self.STATS[b] = self.DP[b] = 0.0
+        self.P2[b] = 0.0
+        self.P2[b, : t.tau0] = t.p2_header
+        self.TICK[b] = 0
+        self.ETA[b] = 0.0
+        self.PROGRESS[b] = 0.0
+        self.CODE[b] = GK.RUNNING
+        self.TRUNC[b] = False
+        self.noise_seed[b] = noise_seed
+        if t.sensors.perfect:
+            self.XH[b], self.VH[b] = x0, xdot0
+        else:
+            rng = np.random.default_rng(noise_seed)
+            self.noise_rng[b] = rng
+            self.NQ[b], self.NH[b], self.NP[b] = noise_block(rng, t.block, n)
+            self.RING[b] = 0.0
+            q, p = np.empty(n - 1), np.empty(2)
+            theta, _, p_time = sense(0, 0.0, t.period, x0, t.cfg, self.RING[b], self.NQ[b], self.NH[b], self.NP[b],
+                                     0, q, p)  # fmt: skip
+            self.XE[b] = np.concatenate([q, [theta], p])
+            self.VE[b] = 0.0  # the sampled loop starts its estimate at rest
+            self.TE[b] = [0.0, 0.0, p_time]
+            from ..control.sampled import predict_estimate
+
+            predict_estimate(self.XE[b], self.VE[b], self.TE[b], 0.0, self.XH[b])
+            self.VH[b] = self.VE[b]
+        s_true, e = path_project(t.P, x0[n], x0[n + 1], 0.0, False)[:2]
+        self.S_TRUE[b] = s_true
+        self.S_OBS[b] = GK.observe(self.XH[b], self.VH[b], 0.0, t.P, 0.0, False, t.BD, self.OBS[b])
+        self.REC_X[b] = np.nan
+        self.REC_TAU[b] = np.nan
+        self.REC_E[b] = np.nan
+        self.REC_S[b] = np.nan
+        self.REC_X[b, 0] = self.Y[b, : 2 * nq]
+        self.REC_E[b, 0] = e
+        self.REC_S[b, 0] = s_true
+        self.CROSS[b] = e
+
+    # -- step -------------------------------------------------------------------------------------
+    def step(self, actions, active=None) -> None:
+        """Step the ``active`` environments (default all) under ``actions`` (shape (B, A)).
+
+        Parameters
+        ----------
+        actions : ndarray, shape (B, A)
+            Normalised actions.
+        active : ndarray of bool, shape (B,), optional
+            The environments to step.
+        """
+        from ..fast.sampled import noise_block
+
+        t = self.task
+        active = self.all if active is None else active
+        if not t.sensors.perfect:  # the next tick's noise block, drawn in the sampled loop's order
+            due = active & ((self.TICK + 1) % t.block == 0)
+            for b in np.flatnonzero(due):
+                self.NQ[b], self.NH[b], self.NP[b] = noise_block(self.noise_rng[b], t.block, t.n)
+        GK.step_envs(
+            t.mode, active, actions, t.period, t.rtol, t.atol, t.pp, t.pc, t.P, t.lim, t.G, t.RW, t.BD, t.cfg,
+            t.bandwidths, self.Y, self.F, self.STATS, self.P2, self.WP, self.DP, self.WC, self.XE, self.VE,
+            self.TE, self.RING, self.XH, self.VH, self.NQ, self.NH, self.NP, t.block, self.TICK, self.ETA,
+            self.S_TRUE, self.S_OBS, self.PROGRESS, self.OBS, self.REWARD, self.CODE, self.TRUNC, self.CROSS,
+            self.REC_X, self.REC_TAU, self.REC_E, self.REC_S,
+        )  # fmt: skip
+
+    # -- the episode as a Result ----------------------------------------------------------------
+    def result(self, b: int, controller: str = "gym-agent"):
+        """Environment ``b``'s episode so far as a :class:`~snakepath.sim.Result` on the tick grid
+        (the held torques of each tick, the true cross-track error and arc length).
+
+        Parameters
+        ----------
+        b : int
+            Which environment.
+        controller : str
+            Name stored as ``Result.controller``.
+
+        Returns
+        -------
+        Result
+        """
+        from ..sim import Result
+        from ..sim.result import Status
+
+        t, n, nq = self.task, self.task.n, self.task.nq
+        k = min(int(self.TICK[b]), t.episode_steps)
+        S = self.REC_X[b, : k + 1]
+        code = int(self.CODE[b])
+        if code == GK.RUNNING or code == GK.PATH_END:
+            status = Status.COMPLETED
+            message = "reached the end of the path" if code == GK.PATH_END else "episode running or truncated"
+        elif code == GK.DIVERGED:
+            status, message = Status.DIVERGED, GK.REASONS[code]
+        else:
+            status, message = Status.LEFT_ENVELOPE, GK.REASONS[code]
+        T = k + 1
+        length = t.BD[GK.B_LENGTH]
+        meta = {"scenario": t.scenario.to_dict(), "rate_hz": t.rate_hz, "loop": "sampled", "engine": "gym",
+                "engine_reason": "snakepath.gym: one compiled tick per environment step"}  # fmt: skip
+        if math.isfinite(t.actuators.joint_limit):
+            meta["joint_limit_rad"] = float(t.actuators.joint_limit)
+        return Result(
+            t=np.arange(T) * t.period,
+            x=S[:, :nq].copy(),
+            xdot=S[:, nq : 2 * nq].copy(),
+            z=np.zeros((T, 0)),
+            tau=self.REC_TAU[b, :T].copy(),
+            y=np.full((T, n), np.nan),
+            ydot=np.full((T, n), np.nan),
+            cross_track=self.REC_E[b, :T].copy(),
+            los_angle=np.full(T, np.nan),
+            path_s=self.REC_S[b, :T].copy(),
+            status=status.value,
+            message=message,
+            controller=controller,
+            metadata=meta,
+            path_length=float(length) if math.isfinite(length) else None,
+        )
+
+    def metrics(self, b: int) -> dict:
+        """The metrics of :meth:`Result.metrics <snakepath.sim.Result.metrics>` of env ``b``'s episode.
+
+        Parameters
+        ----------
+        b : int
+            Which environment.
+
+        Returns
+        -------
+        dict
+        """
+        with warnings.catch_warnings():  # no controller outputs: their metrics are None
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return self.result(b).metrics(path=self.task.path)
