@@ -7,7 +7,7 @@ Importing this package registers ``snakepath/PathFollowing-v0``::
     import snakepath.gym
 
     env = gymnasium.make("snakepath/PathFollowing-v0", scenario="path_following", action="torque")
-    envs = gymnasium.make_vec("snakepath/PathFollowing-v0", num_envs=8, vectorization_mode="vector_entry_point")
+    envs = gymnasium.make_vec("snakepath/PathFollowing-v0", num_envs=8)  # SnakePathVectorEnv
 
 :class:`SnakePathEnv` is one environment; :class:`SnakePathVectorEnv` steps a batch of them in
 one compiled call; :mod:`snakepath.gym.policies` holds the reference controllers as policies.
@@ -18,9 +18,7 @@ from __future__ import annotations
 try:
     import gymnasium
 except ImportError as exc:  # pragma: no cover - depends on the installation
-    raise ImportError(
-        "snakepath.gym needs Gymnasium; install it with: pip install 'snakepath[gym]'"
-    ) from exc
+    raise ImportError("snakepath.gym needs Gymnasium; install it with: pip install 'snakepath[gym]'") from exc
 
 from .env import SnakePathEnv
 from .task import DEFAULT_REWARD_WEIGHTS, DEFAULT_SCENARIO, EnvConfigError

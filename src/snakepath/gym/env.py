@@ -71,7 +71,9 @@ class SnakePathEnv(gymnasium.Env):
     def __init__(self, scenario=DEFAULT_SCENARIO, action="torque", render_mode=None, **task):
         check_arguments(type(self).__name__, task)
         if render_mode not in (None, "rgb_array"):
-            raise EnvConfigError(f"SnakePathEnv: render_mode must be None or 'rgb_array' (got {render_mode!r})")
+            raise EnvConfigError(
+                f"SnakePathEnv: render_mode must be None or 'rgb_array' (got {render_mode!r})"
+            )
         self.task = Task(scenario, action, **task)
         self.batch = Batch(self.task, 1)
         self.render_mode = render_mode

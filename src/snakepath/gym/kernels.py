@@ -336,7 +336,9 @@ def step_envs(mode, active, actions, period, rtol, atol, pp, pc, P, lim, G, RW, 
         else:
             for i in range(nq):
                 x[i] = y[i] if abs(y[i]) < math.inf else 0.0
-            theta, has_p, p_time = sense(k, t1, period, x, cfg, RING[b], NQ[b], NH[b], NP[b], k % block, qm, pm)
+            theta, has_p, p_time = sense(
+                k, t1, period, x, cfg, RING[b], NQ[b], NH[b], NP[b], k % block, qm, pm
+            )
             hm[0] = theta
             xe, ve, te = XE[b], VE[b], TE[b]
             te[JOINTS] = alpha_beta_update(xe, ve, 0, n - 1, qm, te[JOINTS], t1, bandwidths[0])

@@ -64,7 +64,9 @@ def _positive(name, value, *, allow_zero=False, allow_none=False):
     except (TypeError, ValueError):
         raise EnvConfigError(f"SnakePathEnv: {name} must be a number (got {value!r})") from None
     if isinstance(value, bool) or not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        raise EnvConfigError(f"SnakePathEnv: {name} must be finite and {'>=' if allow_zero else '>'} 0 (got {value!r})")
+        raise EnvConfigError(
+            f"SnakePathEnv: {name} must be finite and {'>=' if allow_zero else '>'} 0 (got {value!r})"
+        )
     return v
 
 
@@ -176,10 +178,12 @@ class Task:
         self.actuators = sc.actuators.build()
         limit = self.actuators.torque_limit
         if not math.isfinite(limit):
-            limit = _positive("torque_limit", torque_limit if torque_limit is not None else DEFAULT_TORQUE_LIMIT)
+            limit = _positive(
+                "torque_limit", torque_limit if torque_limit is not None else DEFAULT_TORQUE_LIMIT
+            )
         elif torque_limit is not None:
             raise EnvConfigError(
-                f"SnakePathEnv: torque_limit: the scenario sets actuators.torque_limit = {limit:g} N m already"
+                f"SnakePathEnv: torque_limit: the scenario sets actuators.torque_limit = {limit:g} N m"
             )
         self.torque_limit = limit
         self.lim = np.full(n - 1, limit)
@@ -202,15 +206,29 @@ class Task:
         self.rtol, self.atol = max(sim.rtol, 1e-13), sim.atol
         env_limits = sim.envelope().limits(self.plant)
         self.max_cross_track = _positive("max_cross_track", max_cross_track)
-        if isinstance(curvature_ahead, bool) or not isinstance(curvature_ahead, (int, np.integer)) or curvature_ahead < 0:
-            raise EnvConfigError(f"SnakePathEnv: curvature_ahead must be an integer >= 0 (got {curvature_ahead!r})")
+        if (
+            isinstance(curvature_ahead, bool)
+            or not isinstance(curvature_ahead, (int, np.integer))
+            or curvature_ahead < 0
+        ):
+            raise EnvConfigError(
+                f"SnakePathEnv: curvature_ahead must be an integer >= 0 (got {curvature_ahead!r})"
+            )
         self.curvature_ahead = int(curvature_ahead)
-        self.ahead_spacing = _positive("ahead_spacing", ahead_spacing, allow_none=True) or self.plant.body_length
+        self.ahead_spacing = (
+            _positive("ahead_spacing", ahead_spacing, allow_none=True) or self.plant.body_length
+        )
         self.max_curvature = _positive("max_curvature", max_curvature)
         if episode_steps is None:
             episode_steps = int(round(sim.t_final * self.rate_hz))
-        if isinstance(episode_steps, bool) or not isinstance(episode_steps, (int, np.integer)) or episode_steps < 1:
-            raise EnvConfigError(f"SnakePathEnv: episode_steps must be an integer >= 1 (got {episode_steps!r})")
+        if (
+            isinstance(episode_steps, bool)
+            or not isinstance(episode_steps, (int, np.integer))
+            or episode_steps < 1
+        ):
+            raise EnvConfigError(
+                f"SnakePathEnv: episode_steps must be an integer >= 1 (got {episode_steps!r})"
+            )
         self.episode_steps = int(episode_steps)
         self.BD = np.zeros(GK.N_BD)
         self.BD[GK.B_JOINT] = env_limits.joint
@@ -234,7 +252,9 @@ class Task:
                 )
             for k, v in reward_weights.items():
                 if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                    raise EnvConfigError(f"SnakePathEnv: reward_weights[{k!r}] must be a finite number (got {v!r})")
+                    raise EnvConfigError(
+                        f"SnakePathEnv: reward_weights[{k!r}] must be a finite number (got {v!r})"
+                    )
                 weights[k] = float(v)
         self.reward_weights = weights
         self.RW = np.array([weights["progress"], weights["cross_track"], weights["torque"]])
@@ -244,19 +264,26 @@ class Task:
         if not ratio > 1:
             raise EnvConfigError(f"SnakePathEnv: frequency_ratio must be > 1 (got {frequency_ratio!r})")
         self.frequency_ratio = ratio
-        self.G = np.array([gait.amplitude, gait.phase_shift, gait.frequency, sc.controller.kp, sc.controller.kd,
-                           self.gait_offset_limit, math.log(ratio)])  # fmt: skip
+        gains = (sc.controller.kp, sc.controller.kd)
+        self.G = np.array([gait.amplitude, gait.phase_shift, gait.frequency, *gains, self.gait_offset_limit,
+                           math.log(ratio)])  # fmt: skip
         if not isinstance(random_start, bool):
             raise EnvConfigError(f"SnakePathEnv: random_start must be True or False (got {random_start!r})")
         self.random_start = random_start
-        joints = abs(gait.amplitude) if start_joints is None else _positive("start_joints", start_joints, allow_zero=True)
+        joints = (
+            abs(gait.amplitude)
+            if start_joints is None
+            else _positive("start_joints", start_joints, allow_zero=True)
+        )
         self.start = StartDistribution(
             _positive("start_offset", start_offset, allow_zero=True),
             _positive("start_heading", start_heading, allow_zero=True),
             joints,
         )
         if not joints < env_limits.joint:
-            raise EnvConfigError(f"SnakePathEnv: start_joints must be < the joint limit {env_limits.joint:g} rad")
+            raise EnvConfigError(
+                f"SnakePathEnv: start_joints must be < the joint limit {env_limits.joint:g} rad"
+            )
         self.x0, self.xdot0 = sc.initial_state()
         self.n_obs = 2 * (n - 1) + GK.N_OBS_FIXED + self.curvature_ahead
         self.n_act = n - 1 if self.mode == GK.TORQUE else 2
@@ -295,8 +322,13 @@ class Task:
         """
         n = self.n
         names = [f"q_{i + 1} (rad)" for i in range(n - 1)] + [f"dq_{i + 1} (rad/s)" for i in range(n - 1)]
-        names += ["head_angle_to_tangent (rad)", "dtheta_N (rad/s)", "cross_track (m)",
-                  "velocity_along_path (m/s)", "velocity_across_path (m/s)", "cos_gait_phase", "sin_gait_phase"]  # fmt: skip
+        names += ["head_angle_to_tangent (rad)", "dtheta_N (rad/s)", "cross_track (m)"]
+        names += [
+            "velocity_along_path (m/s)",
+            "velocity_across_path (m/s)",
+            "cos_gait_phase",
+            "sin_gait_phase",
+        ]
         names += [f"curvature_{j * self.ahead_spacing:g}m_ahead (1/m)" for j in range(self.curvature_ahead)]
         return names
 
@@ -418,8 +450,8 @@ class Batch:
             self.NQ[b], self.NH[b], self.NP[b] = noise_block(rng, t.block, n)
             self.RING[b] = 0.0
             q, p = np.empty(n - 1), np.empty(2)
-            theta, _, p_time = sense(0, 0.0, t.period, x0, t.cfg, self.RING[b], self.NQ[b], self.NH[b], self.NP[b],
-                                     0, q, p)  # fmt: skip
+            theta, _, p_time = sense(0, 0.0, t.period, x0, t.cfg, self.RING[b], self.NQ[b], self.NH[b],
+                                     self.NP[b], 0, q, p)  # fmt: skip
             self.XE[b] = np.concatenate([q, [theta], p])
             self.VE[b] = 0.0  # the sampled loop starts its estimate at rest
             self.TE[b] = [0.0, 0.0, p_time]

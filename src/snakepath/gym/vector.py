@@ -40,12 +40,16 @@ class SnakePathVectorEnv(VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
-    def __init__(self, num_envs: int = 8, scenario=DEFAULT_SCENARIO, action="torque", render_mode=None, **task):
+    def __init__(
+        self, num_envs: int = 8, scenario=DEFAULT_SCENARIO, action="torque", render_mode=None, **task
+    ):
         check_arguments(type(self).__name__, task)
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise EnvConfigError(f"SnakePathVectorEnv: num_envs must be an integer >= 1 (got {num_envs!r})")
         if render_mode is not None:
-            raise EnvConfigError("SnakePathVectorEnv: render_mode must be None (render a single SnakePathEnv)")
+            raise EnvConfigError(
+                "SnakePathVectorEnv: render_mode must be None (render a single SnakePathEnv)"
+            )
         self.task = Task(scenario, action, **task)
         self.num_envs = int(num_envs)
         self.batch = Batch(self.task, self.num_envs)
@@ -88,11 +92,15 @@ class SnakePathVectorEnv(VectorEnv):
         options = options or {}
         unknown = sorted(set(options) - {"random_start"})
         if unknown:
-            raise EnvConfigError(f"SnakePathVectorEnv.reset: unknown option {unknown[0]!r} (known: random_start)")
+            raise EnvConfigError(
+                f"SnakePathVectorEnv.reset: unknown option {unknown[0]!r} (known: random_start)"
+            )
         if seed is not None:
             seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed)
             if len(seeds) != self.num_envs:
-                raise EnvConfigError(f"SnakePathVectorEnv.reset: {len(seeds)} seeds for {self.num_envs} environments")
+                raise EnvConfigError(
+                    f"SnakePathVectorEnv.reset: {len(seeds)} seeds for {self.num_envs} environments"
+                )
             self._rngs = [np.random.default_rng(s) for s in seeds]
         random_start = bool(options.get("random_start", self.task.random_start))
         for b in range(self.num_envs):

@@ -1,0 +1,182 @@
+"""The Gymnasium environment: API conformance, determinism, the reference policies against
+``snakepath run``, the vector environment, clear errors for bad arguments."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+gymnasium = pytest.importorskip("gymnasium")
+
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
+import snakepath.gym  # noqa: E402
+from snakepath import Scenario, scenarios, simulate  # noqa: E402
+from snakepath.gym import ENV_ID, EnvConfigError, SnakePathEnv, SnakePathVectorEnv  # noqa: E402
+from snakepath.gym.policies import ReferencePolicy, episode_return  # noqa: E402
+
+
+def _short(name="path_following", t_final=5.0, **controller):
+    data = scenarios.load(name).to_dict()
+    data["simulation"]["t_final"] = t_final
+    data["controller"].update(controller)
+    return Scenario.from_dict(data)
+
+
+@pytest.mark.parametrize("action", ["torque", "gait"])
+def test_check_env_passes_without_a_warning(action):
+    env = gymnasium.make(ENV_ID, action=action, episode_steps=50)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env.unwrapped)
+    assert not [str(w.message) for w in caught]
+    assert isinstance(env.observation_space, gymnasium.spaces.Box)
+    assert np.isfinite(env.observation_space.high).all() and np.isfinite(env.action_space.high).all()
+    env.close()
+
+
+def test_rgb_array_render_is_a_frame():
+    env = gymnasium.make(ENV_ID, render_mode="rgb_array", episode_steps=5)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env.unwrapped)
+    assert not [str(w.message) for w in caught]
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    assert frame.std() > 0  # something is drawn
+    assert SnakePathEnv().render() is None
+
+
+@pytest.mark.parametrize("scenario", ["path_following", "robot_loop"])
+def test_the_same_seed_and_actions_give_bit_identical_episodes(scenario):
+    """Random start and sensor noise both come from reset(seed=...)."""
+    runs = []
+    for _ in range(2):
+        env = SnakePathEnv(scenario=scenario, episode_steps=120)
+        obs, _ = env.reset(seed=7)
+        rng = np.random.default_rng(3)
+        record = [obs]
+        for _ in range(120):
+            obs, reward, terminated, truncated, info = env.step(
+                rng.uniform(-0.3, 0.3, env.action_space.shape)
+            )
+            record.append(np.concatenate([obs, [reward, info["cross_track"], info["progress"]]]))
+            if terminated or truncated:
+                break
+        runs.append(record)
+    assert len(runs[0]) == len(runs[1])
+    for a, b in zip(*runs, strict=True):
+        assert np.array_equal(a, b)
+    other = SnakePathEnv(scenario=scenario).reset(seed=8)[0]
+    assert not np.array_equal(other, runs[0][0])
+
+
+@pytest.mark.parametrize(
+    ("scenario", "controller"),
+    [("robot_loop", "vhc-headswing"), ("path_following", "vhc-robust"), ("path_following", "classic-los")],
+)
+def test_a_reference_policy_episode_is_the_snakepath_run(scenario, controller):
+    """Torque action: the policy's episode from the scenario's own start is the sampled run of the
+    same scenario, controller and rate (robot_loop: noisy, late, quantized sensors, 100 Hz)."""
+    sc = _short(scenario, 5.0, type=controller)
+    run = simulate(sc)
+    env = SnakePathEnv(scenario=sc)
+    total, info = episode_return(env, ReferencePolicy(env), options={"random_start": False})
+    episode = env.episode_result()
+    every = round(sc.simulation.sample_dt * env.task.rate_hz)
+    assert len(episode.t[::every]) == len(run.t)
+    assert np.allclose(episode.t[::every], run.t, rtol=0, atol=1e-12)
+    assert np.abs(episode.x[::every] - run.x).max() < 1e-9
+    assert np.abs(episode.xdot[::every] - run.xdot).max() < 1e-9
+    assert np.abs(episode.cross_track[::every] - run.cross_track).max() < 1e-9
+    assert np.abs(episode.tau[::every][:-1] - run.tau[:-1]).max() < 1e-9
+    assert info["metrics"]["status"] == "completed"
+    assert np.isfinite(total)
+
+
+def test_vhc_headswing_reaches_the_5cm_band_on_the_default_task():
+    env = gymnasium.make(ENV_ID)
+    for seed in (0, 1):
+        _, info = episode_return(env, ReferencePolicy(env, "vhc-headswing"), seed=seed)
+        assert info["metrics"]["first_entry_s"] is not None
+        assert abs(info["cross_track"]) < 0.05
+
+
+def test_gait_action_reference_policy_follows_the_path():
+    env = gymnasium.make(ENV_ID, action="gait", episode_steps=2400)
+    total, info = episode_return(env, ReferencePolicy(env, "vhc-headswing"), seed=0)
+    assert info["metrics"]["first_entry_s"] is not None
+    assert total > 0
+
+
+def test_reward_weights_are_settable_and_documented_in_the_reward():
+    env = SnakePathEnv(episode_steps=20, reward_weights={"progress": 0.0, "cross_track": 2.0, "torque": 0.0})
+    env.reset(seed=0)
+    _, reward, _, _, info = env.step(np.zeros(env.action_space.shape))
+    assert reward == pytest.approx(-2.0 * abs(info["cross_track"]) * env.unwrapped.period, rel=1e-12)
+
+
+def test_truncation_at_episode_steps_and_termination_off_the_envelope():
+    env = SnakePathEnv(episode_steps=3)
+    env.reset(seed=0)
+    flags = [env.step(np.zeros(env.action_space.shape))[2:4] for _ in range(3)]
+    assert flags == [(False, False), (False, False), (False, True)]
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(np.zeros(env.action_space.shape))
+    env = SnakePathEnv(max_cross_track=0.2, start_offset=0.0, episode_steps=4000)
+    env.reset(seed=0)
+    for _ in range(4000):
+        _, _, terminated, truncated, info = env.step(np.ones(env.action_space.shape))
+        if terminated or truncated:
+            break
+    assert terminated and "envelope" in info["termination"] or "max_cross_track" in info["termination"]
+    assert "metrics" in info
+
+
+def test_the_vector_env_steps_its_envs_as_single_envs_do():
+    envs = gymnasium.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point", episode_steps=30)
+    assert isinstance(envs.unwrapped, SnakePathVectorEnv)
+    obs, _ = envs.reset(seed=10)
+    singles = [SnakePathEnv(episode_steps=30) for _ in range(3)]
+    for i, env in enumerate(singles):
+        assert np.array_equal(env.reset(seed=10 + i)[0], obs[i])
+    rng = np.random.default_rng(0)
+    for step in range(31):
+        actions = rng.uniform(-0.2, 0.2, envs.action_space.shape)
+        obs, rewards, terminated, truncated, _ = envs.step(actions)
+        if step < 30:
+            for i, env in enumerate(singles):
+                o, r, te, tr, _ = env.step(actions[i])
+                assert (
+                    np.array_equal(o, obs[i])
+                    and r == rewards[i]
+                    and (te, tr) == (terminated[i], truncated[i])
+                )
+    assert not truncated.any() and np.all(rewards == 0.0)  # the step after truncation reset them
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"action": "joint"}, "action must be one of"),
+        ({"scenario": "no_such_scenario"}, "scenario: no_such_scenario"),
+        ({"reward_weight": {}}, "unknown argument 'reward_weight'"),
+        ({"reward_weights": {"speed": 1.0}}, "unknown key 'speed'"),
+        ({"episode_steps": 0}, "episode_steps must be an integer >= 1"),
+        ({"rate_hz": -5}, "rate_hz must be finite and > 0"),
+        ({"render_mode": "ansi"}, "render_mode must be None or 'rgb_array'"),
+        ({"torque_limit": 1.0}, "sets actuators.torque_limit"),
+    ],
+)
+def test_bad_arguments_give_one_clear_error(kwargs, match):
+    with pytest.raises(EnvConfigError, match=match) as info:
+        gymnasium.make(ENV_ID, **kwargs)
+    assert "\n" not in str(info.value) and str(info.value).startswith("SnakePathEnv")
+
+
+def test_registered_on_import():
+    assert snakepath.gym.ENV_ID in gymnasium.registry
+    spec = gymnasium.spec(ENV_ID)
+    assert spec.vector_entry_point is not None
