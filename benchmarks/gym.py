@@ -7,7 +7,7 @@ Prints markdown tables (docs/gym.md quotes them). Needs ``gymnasium[mujoco]`` fo
 Swimmer. Every environment is made through ``gymnasium.make`` (the same wrappers: order
 enforcing, the passive checker), driven by random actions from a seeded generator; the vector
 environment is :class:`snakepath.gym.SnakePathVectorEnv` (one compiled call per step for all
-its environments). Steps per second of the vector environment count every environment's step.
+its environments), serial and with ``parallel=True`` (the environments on Numba's threads). Steps per second of the vector environment count every environment's step.
 """
 
 import argparse
@@ -72,17 +72,25 @@ def main():
             action=action,
         )  # fmt: skip
         vector = max(_vector_steps_per_second(envs, args.steps) for _ in range(args.repeats))
-        rows.append((action, single, vector))
+        threaded = gymnasium.make_vec(
+            "snakepath/PathFollowing-v0", num_envs=args.envs, vectorization_mode="vector_entry_point",
+            action=action, parallel=True,
+        )  # fmt: skip
+        threads = max(_vector_steps_per_second(threaded, args.steps) for _ in range(args.repeats))
+        rows.append((action, single, vector, threads))
     print("| environment | steps/s | vs Swimmer-v5 | vs single |")
     print("| --- | ---: | ---: | ---: |")
     if sw is not None:
         print(f"| Swimmer-v5 (MuJoCo, frame_skip 4) | {sw:,.0f} | 1.00 | |")
-    for action, single, vector in rows:
+    for action, single, vector, threads in rows:
         ratio = f"{single / sw:.2f}" if sw else "n/a"
         vratio = f"{vector / sw:.2f}" if sw else "n/a"
         print(f"| PathFollowing-v0, action={action} | {single:,.0f} | {ratio} | 1.00 |")
         vs_single = vector / single
         print(f"| vector, {args.envs} envs, action={action} | {vector:,.0f} | {vratio} | {vs_single:.2f} |")
+        tratio = f"{threads / sw:.2f}" if sw else "n/a"
+        print(f"| vector, {args.envs} envs on threads, action={action} | {threads:,.0f} | {tratio} | "
+              f"{threads / single:.2f} |")  # fmt: skip
 
     print()
     seeds = f"seeds 0..{args.episodes - 1}"

@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import prange
 
 from .._jit import kernel
 from ..control.sampled import HEAD, JOINTS, POSITION, alpha_beta_update, predict_estimate
@@ -48,6 +49,7 @@ __all__ = [
     "gait_torque",
     "observe",
     "step_envs",
+    "step_envs_parallel",
 ]
 
 #: action kinds
@@ -232,55 +234,24 @@ def _termination(y, nq, e, s_true, BD):
     return RUNNING
 
 
-@kernel
-def step_envs(mode, active, actions, period, rtol, atol, pp, pc, P, lim, G, RW, BD, cfg, bandwidths,
-              Y, F, STATS, P2, WP, DP, WC, XE, VE, TE, RING, XH, VH, NQ, NH, NP, block,
-              TICK, ETA, S_TRUE, S_OBS, PROGRESS, OBS, REWARD, CODE, TRUNC, CROSS,
-              REC_X, REC_TAU, REC_E, REC_S):  # fmt: skip
-    """One tick of every active environment (module docstring), every state in place.
+#: the shared parameters of :func:`step_envs`, in the order of its ``params`` tuple
+PARAMS = ("period", "rtol", "atol", "pp", "pc", "P", "lim", "G", "RW", "BD", "cfg", "bandwidths", "block")
+#: the per-environment arrays of :func:`step_envs`, in the order of its ``state`` tuple
+STATE = (
+    "Y", "F", "STATS", "P2", "WP", "DP", "WC", "XE", "VE", "TE", "RING", "XH", "VH", "NQ", "NH", "NP", "TICK",
+    "ETA", "S_TRUE", "S_OBS", "PROGRESS", "OBS", "REWARD", "CODE", "TRUNC", "CROSS", "REC_X", "REC_TAU",
+    "REC_E", "REC_S",
+)  # fmt: skip
 
-    Parameters
-    ----------
-    mode : int
-        ``TORQUE`` or ``GAIT``.
-    active : ndarray of bool, shape (B,)
-        The environments to step.
-    actions : ndarray, shape (B, A)
-        Actions in ``[-1, 1]`` (clipped).
-    period, rtol, atol : float
-        Tick period (s) and the integrator's tolerances.
-    pp, pc : ndarray
-        Packed plant and controller model.
-    P : ndarray
-        Packed path.
-    lim : ndarray, shape (N-1,)
-        Torque limits, N m.
-    G, RW, BD : ndarray
-        Gait parameters, reward weights, bounds (module docstring).
-    cfg : ndarray
-        Sensor configuration (:mod:`snakepath.fast.sampled`).
-    bandwidths : ndarray, shape (3,)
-        Estimator bandwidths, rad/s.
-    Y, F, STATS, P2, WP, DP : ndarray, first axis B
-        Each plant integrator's state, derivative, counters, actuator block, scratch and
-        diagnostics (:func:`snakepath.fast.held.held_torque_rhs`).
-    WC : ndarray, shape (N_WORK, N+2)
-        Scratch of the gait law.
-    XE, VE, TE, RING, XH, VH : ndarray, first axis B
-        Estimator states, position latency line and the estimate the next action sees.
-    NQ, NH, NP : ndarray, first axis B
-        The current block of sensor noise (:func:`snakepath.fast.sampled.noise_block`).
-    block : int
-        Ticks per noise block.
-    TICK, ETA, S_TRUE, S_OBS, PROGRESS : ndarray, shape (B,)
-        Tick count, gait phase (rad), arc length of the true and the estimated CM (m), the
-        progress along the path since the start (m).
-    OBS, REWARD, CODE, TRUNC, CROSS : ndarray, first axis B
-        Receive the observation, the reward, the termination code, the truncation flag and
-        the true cross-track error (m).
-    REC_X, REC_TAU, REC_E, REC_S : ndarray, shape (B, R, ...)
-        Records per tick: true ``[x, xdot]``, held torques, cross-track error, arc length.
-    """
+
+@kernel
+def _step_one(b, mode, actions, params, state):
+    """Environment ``b``'s tick (:func:`step_envs`); its own scratch, so ticks may run in parallel."""
+    period, rtol, atol, pp, pc, P, lim, G, RW, BD, cfg, bandwidths, block = params
+    Y, F, STATS, P2, WP, DP, WC, XE, VE, TE, RING, XH, VH, NQ, NH, NP = state[:16]
+    TICK, ETA, S_TRUE, S_OBS, PROGRESS, OBS, REWARD, CODE, TRUNC, CROSS, REC_X, REC_TAU, REC_E, REC_S = state[
+        16:
+    ]
     nq = XE.shape[1]
     n = nq - 2
     perfect = cfg[CFG_PERFECT] != 0.0
@@ -294,88 +265,134 @@ def step_envs(mode, active, actions, period, rtol, atol, pp, pc, P, lim, G, RW, 
     samples = np.empty((1, Y.shape[1]))
     empty = np.zeros(1)
     steps = int(BD[B_STEPS])
-    for b in range(active.shape[0]):
-        if not active[b]:
-            continue
-        k = int(TICK[b])
-        t0 = k * period
-        t1 = (k + 1) * period
-        if mode == TORQUE:
-            for i in range(n - 1):
-                a = actions[b, i]
-                a = min(1.0, max(-1.0, a)) if a == a else 0.0
-                tau[i] = a * lim[i]
-            omega = G[G_OMEGA0]
-        else:
-            a0, a1 = actions[b, 0], actions[b, 1]
-            a0 = min(1.0, max(-1.0, a0)) if a0 == a0 else 0.0
-            a1 = min(1.0, max(-1.0, a1)) if a1 == a1 else 0.0
-            omega = G[G_OMEGA0] * math.exp(a1 * G[G_LOG_RATIO])
-            gait_torque(XH[b], VH[b], ETA[b], a0 * G[G_PHI0_MAX], omega, period, G, pc, WC, lim, tau)
-        ETA[b] += omega * period
-        rec = k + 1 < REC_X.shape[1]  # past the episode's end (stepped on): nothing recorded
+    k = int(TICK[b])
+    t0 = k * period
+    t1 = (k + 1) * period
+    if mode == TORQUE:
         for i in range(n - 1):
-            P2[b, TAU0 + i] = tau[i]
-            if rec:
-                REC_TAU[b, k, i] = tau[i]
-        STATS[b, 0] = t0  # restart: the torque jumped
-        STATS[b, 2] = 0.0
-        STATS[b, K_OUT] = 0.0
-        code, _ = _held_step(pp, P2[b], empty, empty, WP[b], DP[b], Y[b], F[b], STATS[b], t1, never, samples,
-                             rtol, atol, np.inf, TICK_STEPS)  # fmt: skip
-        if code == 0 and STATS[b, 0] < t1:
-            code = TICK_STEPS_EXCEEDED
-        k += 1
-        TICK[b] = k
-        y = Y[b]
-        # the sensors and the estimate at the next tick
-        if perfect:
-            for i in range(nq):
-                XH[b, i] = y[i]
-                VH[b, i] = y[nq + i]
-        else:
-            for i in range(nq):
-                x[i] = y[i] if abs(y[i]) < math.inf else 0.0
-            theta, has_p, p_time = sense(
-                k, t1, period, x, cfg, RING[b], NQ[b], NH[b], NP[b], k % block, qm, pm
-            )
-            hm[0] = theta
-            xe, ve, te = XE[b], VE[b], TE[b]
-            te[JOINTS] = alpha_beta_update(xe, ve, 0, n - 1, qm, te[JOINTS], t1, bandwidths[0])
-            te[HEAD] = alpha_beta_update(xe, ve, n - 1, n, hm, te[HEAD], t1, bandwidths[1])
-            if has_p:
-                te[POSITION] = alpha_beta_update(xe, ve, n, n + 2, pm, te[POSITION], p_time, bandwidths[2])
-            predict_estimate(xe, ve, te, t1, XH[b])
-            for i in range(nq):
-                VH[b, i] = ve[i]
-        S_OBS[b] = observe(XH[b], VH[b], ETA[b], P, S_OBS[b], tracked, BD, OBS[b])
-        # the truth: progress, cross-track error, reward, termination
-        px, py = y[n], y[n + 1]
-        finite = abs(px) < math.inf and abs(py) < math.inf
-        if finite:
-            proj = path_project(P, px, py, S_TRUE[b], tracked)
-            ds = proj[0] - S_TRUE[b]
-            if BD[B_CLOSED] != 0.0:
-                ds -= BD[B_LENGTH] * math.floor(ds / BD[B_LENGTH] + 0.5)
-            e = proj[1]
-            S_TRUE[b] = proj[0]
-        else:
-            ds, e = 0.0, np.nan
-        PROGRESS[b] += ds
-        effort = 0.0
-        for i in range(n - 1):
-            effort += (tau[i] / lim[i]) ** 2
-        effort /= n - 1
-        r = RW[W_PROGRESS] * ds - RW[W_TORQUE] * effort * period
-        if e == e:
-            r -= RW[W_CROSS_TRACK] * abs(e) * period
-        REWARD[b] = r
-        CROSS[b] = e
-        why = DIVERGED if code != 0 else _termination(y, nq, e, S_TRUE[b], BD)
-        CODE[b] = why
-        TRUNC[b] = why == RUNNING and k >= steps
+            a = actions[b, i]
+            a = min(1.0, max(-1.0, a)) if a == a else 0.0
+            tau[i] = a * lim[i]
+        omega = G[G_OMEGA0]
+    else:
+        a0, a1 = actions[b, 0], actions[b, 1]
+        a0 = min(1.0, max(-1.0, a0)) if a0 == a0 else 0.0
+        a1 = min(1.0, max(-1.0, a1)) if a1 == a1 else 0.0
+        omega = G[G_OMEGA0] * math.exp(a1 * G[G_LOG_RATIO])
+        gait_torque(XH[b], VH[b], ETA[b], a0 * G[G_PHI0_MAX], omega, period, G, pc, WC[b], lim, tau)
+    ETA[b] += omega * period
+    rec = k + 1 < REC_X.shape[1]  # past the episode's end (stepped on): nothing recorded
+    for i in range(n - 1):
+        P2[b, TAU0 + i] = tau[i]
         if rec:
-            for i in range(2 * nq):
-                REC_X[b, k, i] = y[i]
-            REC_E[b, k] = e
-            REC_S[b, k] = S_TRUE[b]
+            REC_TAU[b, k, i] = tau[i]
+    STATS[b, 0] = t0  # restart: the torque jumped
+    STATS[b, 2] = 0.0
+    STATS[b, K_OUT] = 0.0
+    code, _ = _held_step(pp, P2[b], empty, empty, WP[b], DP[b], Y[b], F[b], STATS[b], t1, never, samples,
+                         rtol, atol, np.inf, TICK_STEPS)  # fmt: skip
+    if code == 0 and STATS[b, 0] < t1:
+        code = TICK_STEPS_EXCEEDED
+    k += 1
+    TICK[b] = k
+    y = Y[b]
+    # the sensors and the estimate at the next tick
+    if perfect:
+        for i in range(nq):
+            XH[b, i] = y[i]
+            VH[b, i] = y[nq + i]
+    else:
+        for i in range(nq):
+            x[i] = y[i] if abs(y[i]) < math.inf else 0.0
+        theta, has_p, p_time = sense(k, t1, period, x, cfg, RING[b], NQ[b], NH[b], NP[b], k % block, qm, pm)
+        hm[0] = theta
+        xe, ve, te = XE[b], VE[b], TE[b]
+        te[JOINTS] = alpha_beta_update(xe, ve, 0, n - 1, qm, te[JOINTS], t1, bandwidths[0])
+        te[HEAD] = alpha_beta_update(xe, ve, n - 1, n, hm, te[HEAD], t1, bandwidths[1])
+        if has_p:
+            te[POSITION] = alpha_beta_update(xe, ve, n, n + 2, pm, te[POSITION], p_time, bandwidths[2])
+        predict_estimate(xe, ve, te, t1, XH[b])
+        for i in range(nq):
+            VH[b, i] = ve[i]
+    S_OBS[b] = observe(XH[b], VH[b], ETA[b], P, S_OBS[b], tracked, BD, OBS[b])
+    # the truth: progress, cross-track error, reward, termination
+    px, py = y[n], y[n + 1]
+    finite = abs(px) < math.inf and abs(py) < math.inf
+    if finite:
+        proj = path_project(P, px, py, S_TRUE[b], tracked)
+        ds = proj[0] - S_TRUE[b]
+        if BD[B_CLOSED] != 0.0:
+            ds -= BD[B_LENGTH] * math.floor(ds / BD[B_LENGTH] + 0.5)
+        e = proj[1]
+        S_TRUE[b] = proj[0]
+    else:
+        ds, e = 0.0, np.nan
+    PROGRESS[b] += ds
+    effort = 0.0
+    for i in range(n - 1):
+        effort += (tau[i] / lim[i]) ** 2
+    effort /= n - 1
+    r = RW[W_PROGRESS] * ds - RW[W_TORQUE] * effort * period
+    if e == e:
+        r -= RW[W_CROSS_TRACK] * abs(e) * period
+    REWARD[b] = r
+    CROSS[b] = e
+    why = DIVERGED if code != 0 else _termination(y, nq, e, S_TRUE[b], BD)
+    CODE[b] = why
+    TRUNC[b] = why == RUNNING and k >= steps
+    if rec:
+        for i in range(2 * nq):
+            REC_X[b, k, i] = y[i]
+        REC_E[b, k] = e
+        REC_S[b, k] = S_TRUE[b]
+
+
+@kernel
+def step_envs(mode, active, actions, params, state):
+    """One tick of every active environment (module docstring), every state in place.
+
+    Parameters
+    ----------
+    mode : int
+        ``TORQUE`` or ``GAIT``.
+    active : ndarray of bool, shape (B,)
+        The environments to step.
+    actions : ndarray, shape (B, A)
+        Actions in ``[-1, 1]`` (clipped).
+    params : tuple
+        The shared parameters, in the order of :data:`PARAMS`: tick period (s), the integrator's
+        ``rtol`` and ``atol``, the packed plant ``pp`` and controller model ``pc``
+        (:func:`~snakepath.model.kernels.pack_robot`), the packed path ``P``, the torque limits
+        ``lim`` (N-1,) in N m, the gait parameters ``G``, reward weights ``RW`` and bounds ``BD``
+        (module docstring), the sensor configuration ``cfg`` (:mod:`snakepath.fast.sampled`),
+        the estimator bandwidths (3,) in rad/s, and the ticks per noise block.
+    state : tuple
+        The per-environment arrays (first axis B), in the order of :data:`STATE`: each plant
+        integrator's state, derivative, counters, actuator block, scratch and diagnostics
+        ``Y, F, STATS, P2, WP, DP`` (:func:`snakepath.fast.held.held_torque_rhs`); the gait
+        law's scratch ``WC``; the estimator ``XE, VE, TE``, the position latency line ``RING``
+        and the estimate ``XH, VH`` the next action sees; the current block of sensor noise
+        ``NQ, NH, NP`` (:func:`snakepath.fast.sampled.noise_block`); the tick count, gait phase
+        (rad), the arc length of the true and the estimated CM and the progress since the start
+        (m) ``TICK, ETA, S_TRUE, S_OBS, PROGRESS``; the outputs ``OBS, REWARD, CODE, TRUNC,
+        CROSS`` (observation, reward, termination code, truncation flag, true cross-track error
+        in m); the records per tick ``REC_X, REC_TAU, REC_E, REC_S`` (shape (B, R, ...): true
+        ``[x, xdot]``, held torques, cross-track error, arc length).
+    """
+    for b in range(active.shape[0]):
+        if active[b]:
+            _step_one(b, mode, actions, params, state)
+
+
+@kernel(parallel=True)
+def step_envs_parallel(mode, active, actions, params, state):
+    """:func:`step_envs` with the environments spread over Numba's threads (same arguments).
+
+    Parameters
+    ----------
+    mode, active, actions, params, state
+        As :func:`step_envs`'s.
+    """
+    for b in prange(active.shape[0]):
+        if active[b]:
+            _step_one(b, mode, actions, params, state)

@@ -296,6 +296,8 @@ class Task:
         self.tau0 = TAU0
         self.n_stats = N_STATS
         self.work_shape = make_work(n).shape
+        self.params = (self.period, self.rtol, self.atol, self.pp, self.pc, self.P, self.lim, self.G, self.RW,
+                       self.BD, self.cfg, self.bandwidths, self.block)  # fmt: skip
 
     # -- spaces -------------------------------------------------------------------------------
     def observation_bounds(self) -> np.ndarray:
@@ -370,9 +372,11 @@ class Batch:
         What they run.
     size : int
         Number of environments.
+    parallel : bool
+        Step them on Numba's threads (:func:`snakepath.gym.kernels.step_envs_parallel`).
     """
 
-    def __init__(self, task: Task, size: int):
+    def __init__(self, task: Task, size: int, parallel: bool = False):
         t, B = task, int(size)
         self.task, self.size = t, B
         n, nq = t.n, t.nq
@@ -383,7 +387,7 @@ class Batch:
         self.P2 = np.zeros((B, t.tau0 + n - 1))
         self.WP = np.zeros((B,) + t.work_shape)
         self.DP = np.zeros((B, 4))
-        self.WC = np.zeros(t.work_shape)
+        self.WC = np.zeros((B,) + t.work_shape)
         self.XE = np.zeros((B, nq))
         self.VE = np.zeros((B, nq))
         self.TE = np.zeros((B, 3))
@@ -411,6 +415,8 @@ class Batch:
         self.noise_rng = [None] * B
         self.all = np.ones(B, dtype=np.bool_)
         self.noise_seed = np.zeros(B, dtype=np.int64)
+        self.state = tuple(getattr(self, name) for name in GK.STATE)
+        self.parallel = bool(parallel)
 
     # -- reset ------------------------------------------------------------------------------------
     def reset_one(self, b: int, x0, xdot0, noise_seed: int) -> None:
@@ -490,13 +496,8 @@ class Batch:
             due = active & ((self.TICK + 1) % t.block == 0)
             for b in np.flatnonzero(due):
                 self.NQ[b], self.NH[b], self.NP[b] = noise_block(self.noise_rng[b], t.block, t.n)
-        GK.step_envs(
-            t.mode, active, actions, t.period, t.rtol, t.atol, t.pp, t.pc, t.P, t.lim, t.G, t.RW, t.BD, t.cfg,
-            t.bandwidths, self.Y, self.F, self.STATS, self.P2, self.WP, self.DP, self.WC, self.XE, self.VE,
-            self.TE, self.RING, self.XH, self.VH, self.NQ, self.NH, self.NP, t.block, self.TICK, self.ETA,
-            self.S_TRUE, self.S_OBS, self.PROGRESS, self.OBS, self.REWARD, self.CODE, self.TRUNC, self.CROSS,
-            self.REC_X, self.REC_TAU, self.REC_E, self.REC_S,
-        )  # fmt: skip
+        step = GK.step_envs_parallel if self.parallel else GK.step_envs
+        step(t.mode, active, actions, t.params, self.state)
 
     # -- the episode as a Result ----------------------------------------------------------------
     def result(self, b: int, controller: str = "gym-agent"):

@@ -34,6 +34,9 @@ class SnakePathVectorEnv(VectorEnv):
         As :class:`~snakepath.gym.SnakePathEnv`'s.
     render_mode : None
         No rendering (render one :class:`~snakepath.gym.SnakePathEnv` instead).
+    parallel : bool
+        Spread the environments over Numba's threads (``numba.set_num_threads`` sets how many);
+        the numbers are the same as serially.
     **task
         The task's settings, as :class:`~snakepath.gym.SnakePathEnv`'s.
     """
@@ -41,8 +44,9 @@ class SnakePathVectorEnv(VectorEnv):
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
     def __init__(
-        self, num_envs: int = 8, scenario=DEFAULT_SCENARIO, action="torque", render_mode=None, **task
-    ):
+        self, num_envs: int = 8, scenario=DEFAULT_SCENARIO, action="torque", render_mode=None, parallel=False,
+        **task,
+    ):  # fmt: skip
         check_arguments(type(self).__name__, task)
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise EnvConfigError(f"SnakePathVectorEnv: num_envs must be an integer >= 1 (got {num_envs!r})")
@@ -52,7 +56,7 @@ class SnakePathVectorEnv(VectorEnv):
             )
         self.task = Task(scenario, action, **task)
         self.num_envs = int(num_envs)
-        self.batch = Batch(self.task, self.num_envs)
+        self.batch = Batch(self.task, self.num_envs, parallel=bool(parallel))
         high = self.task.observation_bounds()
         self.single_observation_space = spaces.Box(-high, high, dtype=np.float64)
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=(self.task.n_act,), dtype=np.float64)
