@@ -7,7 +7,8 @@ Prints markdown tables (docs/gym.md quotes them). Needs ``gymnasium[mujoco]`` fo
 Swimmer. Every environment is made through ``gymnasium.make`` (the same wrappers: order
 enforcing, the passive checker), driven by random actions from a seeded generator; the vector
 environment is :class:`snakepath.gym.SnakePathVectorEnv` (one compiled call per step for all
-its environments), serial and with ``parallel=True`` (the environments on Numba's threads). Steps per second of the vector environment count every environment's step.
+its environments), serial and with ``parallel=True`` (the environments on Numba's threads).
+Steps per second of the vector environment count every environment's step.
 """
 
 import argparse
