@@ -77,7 +77,9 @@ def main():
             "snakepath/PathFollowing-v0", num_envs=args.envs, vectorization_mode="vector_entry_point",
             action=action, parallel=True,
         )  # fmt: skip
-        threads = max(_vector_steps_per_second(threaded, args.steps) for _ in range(args.repeats))
+        threads = _vector_steps_per_second(
+            threaded, args.steps // 10
+        )  # once, shorter: slow on a busy machine
         rows.append((action, single, vector, threads))
     print("| environment | steps/s | vs Swimmer-v5 | vs single |")
     print("| --- | ---: | ---: | ---: |")

@@ -39,6 +39,19 @@ def _returns(envs, params, seeds, n_obs, n_act):
     return total.reshape(k, len(seeds)).mean(axis=1)
 
 
+def _score(env, policy, seeds):
+    """Mean return, band reached, mean final |e| and mean speed of ``policy`` over ``seeds``."""
+    returns, reached, final, speed = [], 0, [], []
+    for seed in seeds:
+        total, info = episode_return(env, policy, seed=seed)
+        m = info["metrics"]
+        returns.append(total)
+        reached += m["first_entry_s"] is not None
+        final.append(abs(info["cross_track"]))
+        speed.append(m["mean_forward_speed_mps"])
+    return float(np.mean(returns)), reached, float(np.mean(final)), float(np.mean(speed))
+
+
 def main():
     import cma
 
@@ -50,6 +63,7 @@ def main():
     parser.add_argument("--sigma", type=float, default=0.3)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--out", default="docs/gym-learning.png")
+    parser.add_argument("--save", default=None, help="save the learned parameters (.npy)")
     args = parser.parse_args()
 
     probe = SnakePathEnv(action=args.action)
@@ -73,20 +87,25 @@ def main():
     wall = time.perf_counter() - start
     mean = es.result.xfavorite
     test_seeds = list(range(5))
-    test_envs = SnakePathVectorEnv(len(test_seeds), action=args.action)
-    learned = _returns(test_envs, [mean], test_seeds, n_obs, n_act)[0]
     env = SnakePathEnv(action=args.action)
-    rows = [(f"CMA-ES linear policy ({args.generations} generations, {wall:.0f} s)", learned)]
+    W, bias = mean[: n_obs * n_act].reshape(n_act, n_obs), mean[n_obs * n_act :]
+    rows = [(f"CMA-ES linear policy ({args.generations} generations, {wall:.0f} s)",
+             _score(env, lambda obs: np.tanh(W @ obs + bias), test_seeds))]  # fmt: skip
     for name in REFERENCE_CONTROLLERS:
-        policy = ReferencePolicy(env, name)
-        rows.append((name, np.mean([episode_return(env, policy, seed=s)[0] for s in test_seeds])))
+        rows.append((name, _score(env, ReferencePolicy(env, name), test_seeds)))
+    learned = rows[0][1][0]
     print()
-    print(f"Mean return over seeds 0..4, action={args.action}:")
+    print(f"Seeds 0..4, action={args.action}:")
     print()
-    print("| policy | mean return |")
-    print("| --- | ---: |")
-    for name, value in rows:
-        print(f"| {name} | {value:.2f} |")
+    print(
+        "| policy | mean return | reached 5 cm band | mean final abs(e) (m) | mean speed along path (m/s) |"
+    )
+    print("| --- | ---: | ---: | ---: | ---: |")
+    for name, (ret, reached, final, speed) in rows:
+        print(f"| {name} | {ret:.2f} | {reached}/{len(test_seeds)} | {final:.3f} | {speed:.4f} |")
+    if args.save:
+        np.save(args.save, mean)
+        print(f"\nsaved the policy's parameters to {args.save}")
 
     import matplotlib
 
@@ -98,11 +117,13 @@ def main():
     ax.plot(g, best, label="best candidate")
     ax.plot(g, avg, label="population mean")
     ax.axhline(learned, color="k", lw=1, ls=":", label=f"learned policy on seeds 0..4 ({learned:.1f})")
-    for (name, value), style in zip(rows[1:], ("--", "-.", (0, (3, 1, 1, 1))), strict=True):
+    for (name, (value, *_)), style in zip(rows[1:], ("--", "-.", (0, (3, 1, 1, 1))), strict=True):
         ax.axhline(value, color="0.4", lw=1, ls=style, label=f"{name} ({value:.1f})")
     ax.set_xlabel("generation")
     ax.set_ylabel("mean episode return")
-    ax.set_title(f"CMA-ES, linear policy, action={args.action}, {args.popsize} x {args.starts} episodes / generation")
+    ax.set_title(
+        f"CMA-ES, linear policy, action={args.action}, {args.popsize} x {args.starts} episodes / generation"
+    )
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
