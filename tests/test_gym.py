@@ -96,6 +96,27 @@ def test_a_reference_policy_episode_is_the_snakepath_run(scenario, controller):
     assert np.isfinite(total)
 
 
+def test_on_mujoco_contact_the_policy_episode_is_the_snakepath_run():
+    """[plant] type = "mujoco-contact": MuJoCo steps the plant between the compiled halves of the
+    tick. (The run's sample at t = 0 holds the state after its first tick, so it is skipped.)"""
+    pytest.importorskip("mujoco")
+    data = Scenario.paper().to_dict()
+    data["plant"] = {"type": "mujoco-contact", "mu_t": 0.06}
+    data["control"] = {"rate_hz": 100.0}
+    data["controller"]["type"] = "vhc-robust"
+    data["actuators"] = {"torque_limit": 0.5}
+    data["simulation"].update(t_final=1.0, sample_dt=0.1)
+    sc = Scenario.from_dict(data)
+    run = simulate(sc)
+    env = SnakePathEnv(scenario=sc)
+    episode_return(env, ReferencePolicy(env), options={"random_start": False})
+    episode = env.episode_result()
+    assert np.abs(episode.x[::10][1:] - run.x[1:]).max() < 1e-9
+    assert np.abs(episode.cross_track[::10][1:] - run.cross_track[1:]).max() < 1e-9
+    with pytest.raises(EnvConfigError, match="its own engine"):
+        SnakePathVectorEnv(2, scenario=sc)
+
+
 def test_vhc_headswing_reaches_the_5cm_band_on_the_default_task():
     env = gymnasium.make(ENV_ID)
     for seed in (0, 1):

@@ -50,6 +50,8 @@ __all__ = [
     "observe",
     "step_envs",
     "step_envs_parallel",
+    "act_envs",
+    "finish_envs",
 ]
 
 #: action kinds
@@ -245,29 +247,14 @@ STATE = (
 
 
 @kernel
-def _step_one(b, mode, actions, params, state):
-    """Environment ``b``'s tick (:func:`step_envs`); its own scratch, so ticks may run in parallel."""
+def _act(b, mode, actions, params, state, tau):
+    """Environment ``b``'s action as the torques to hold (into ``tau`` and the actuator block);
+    advances the gait phase and records the torques."""
     period, rtol, atol, pp, pc, P, lim, G, RW, BD, cfg, bandwidths, block = params
-    Y, F, STATS, P2, WP, DP, WC, XE, VE, TE, RING, XH, VH, NQ, NH, NP = state[:16]
-    TICK, ETA, S_TRUE, S_OBS, PROGRESS, OBS, REWARD, CODE, TRUNC, CROSS, REC_X, REC_TAU, REC_E, REC_S = state[
-        16:
-    ]
-    nq = XE.shape[1]
-    n = nq - 2
-    perfect = cfg[CFG_PERFECT] != 0.0
-    tracked = BD[B_TRACKED] != 0.0
-    tau = np.empty(n - 1)
-    qm = np.empty(n - 1)
-    hm = np.empty(1)
-    pm = np.empty(2)
-    x = np.empty(nq)
-    never = np.full(1, np.inf)
-    samples = np.empty((1, Y.shape[1]))
-    empty = np.zeros(1)
-    steps = int(BD[B_STEPS])
+    P2, WC, XH, VH = state[3], state[6], state[11], state[12]
+    TICK, ETA, REC_X, REC_TAU = state[16], state[17], state[26], state[27]
+    n = XH.shape[1] - 2
     k = int(TICK[b])
-    t0 = k * period
-    t1 = (k + 1) * period
     if mode == TORQUE:
         for i in range(n - 1):
             a = actions[b, i]
@@ -286,14 +273,48 @@ def _step_one(b, mode, actions, params, state):
         P2[b, TAU0 + i] = tau[i]
         if rec:
             REC_TAU[b, k, i] = tau[i]
-    STATS[b, 0] = t0  # restart: the torque jumped
+
+
+@kernel
+def _integrate(b, params, state):
+    """Environment ``b``'s plant over its tick under the held torques; the integrator's status."""
+    period, rtol, atol, pp = params[0], params[1], params[2], params[3]
+    Y, F, STATS, P2, WP, DP, TICK = state[0], state[1], state[2], state[3], state[4], state[5], state[16]
+    k = int(TICK[b])
+    t1 = (k + 1) * period
+    never = np.full(1, np.inf)
+    samples = np.empty((1, Y.shape[1]))
+    empty = np.zeros(1)
+    STATS[b, 0] = k * period  # restart: the torque jumped
     STATS[b, 2] = 0.0
     STATS[b, K_OUT] = 0.0
     code, _ = _held_step(pp, P2[b], empty, empty, WP[b], DP[b], Y[b], F[b], STATS[b], t1, never, samples,
                          rtol, atol, np.inf, TICK_STEPS)  # fmt: skip
     if code == 0 and STATS[b, 0] < t1:
         code = TICK_STEPS_EXCEEDED
-    k += 1
+    return code
+
+
+@kernel
+def _finish(b, code, tau, params, state):
+    """After environment ``b``'s tick (the plant's new state in ``Y[b]``): the sensors, the
+    estimate, the observation, the reward, the termination and the records."""
+    period, rtol, atol, pp, pc, P, lim, G, RW, BD, cfg, bandwidths, block = params
+    Y, F, STATS, P2, WP, DP, WC, XE, VE, TE, RING, XH, VH, NQ, NH, NP = state[:16]
+    TICK, ETA, S_TRUE, S_OBS, PROGRESS, OBS, REWARD = state[16:23]
+    CODE, TRUNC, CROSS, REC_X, REC_TAU, REC_E, REC_S = state[23:]
+    nq = XE.shape[1]
+    n = nq - 2
+    perfect = cfg[CFG_PERFECT] != 0.0
+    tracked = BD[B_TRACKED] != 0.0
+    qm = np.empty(n - 1)
+    hm = np.empty(1)
+    pm = np.empty(2)
+    x = np.empty(nq)
+    steps = int(BD[B_STEPS])
+    k = int(TICK[b]) + 1
+    t1 = k * period
+    rec = k < REC_X.shape[1]
     TICK[b] = k
     y = Y[b]
     # the sensors and the estimate at the next tick
@@ -348,6 +369,15 @@ def _step_one(b, mode, actions, params, state):
 
 
 @kernel
+def _step_one(b, mode, actions, params, state):
+    """Environment ``b``'s tick (:func:`step_envs`); its own scratch, so ticks may run in parallel."""
+    tau = np.empty(params[6].shape[0])
+    _act(b, mode, actions, params, state, tau)
+    code = _integrate(b, params, state)
+    _finish(b, code, tau, params, state)
+
+
+@kernel
 def step_envs(mode, active, actions, params, state):
     """One tick of every active environment (module docstring), every state in place.
 
@@ -396,3 +426,40 @@ def step_envs_parallel(mode, active, actions, params, state):
     for b in prange(active.shape[0]):
         if active[b]:
             _step_one(b, mode, actions, params, state)
+
+
+@kernel
+def act_envs(mode, active, actions, params, state, TAU):
+    """The first half of :func:`step_envs` for a plant stepped outside: the torques to hold.
+
+    Parameters
+    ----------
+    mode, active, actions, params, state
+        As :func:`step_envs`'s.
+    TAU : ndarray, shape (B, N-1)
+        Receives each active environment's torques, N m.
+    """
+    for b in range(active.shape[0]):
+        if active[b]:
+            _act(b, mode, actions, params, state, TAU[b])
+
+
+@kernel
+def finish_envs(active, codes, TAU, params, state):
+    """The second half of :func:`step_envs` once the caller wrote each plant's new ``[x, xdot]``
+    into ``Y[b, :2 (N+2)]``: sensors, estimate, observation, reward, termination, records.
+
+    Parameters
+    ----------
+    active : ndarray of bool, shape (B,)
+        The environments stepped.
+    codes : ndarray of int, shape (B,)
+        0, or a nonzero status when the plant failed (the episode then ends as diverged).
+    TAU : ndarray, shape (B, N-1)
+        The torques held (:func:`act_envs`), N m.
+    params, state
+        As :func:`step_envs`'s.
+    """
+    for b in range(active.shape[0]):
+        if active[b]:
+            _finish(b, codes[b], TAU[b], params, state)

@@ -157,11 +157,8 @@ class Task:
         if action not in ACTIONS:
             raise EnvConfigError(f"SnakePathEnv: action must be one of {ACTIONS} (got {action!r})")
         self.scenario = sc = resolve_scenario(scenario)
-        if sc.plant.type != "snakepath":
-            raise EnvConfigError(
-                f"SnakePathEnv: scenario plant.type = {sc.plant.type!r} is not supported yet "
-                "(the environment steps snakepath's own plant)"
-            )
+        #: "snakepath": the compiled plant; "mujoco-contact": MuJoCo's contact friction (:meth:`make_plant`)
+        self.plant_type = sc.plant.type
         if sc.terrain.friction_steps:
             raise EnvConfigError("SnakePathEnv: scenario terrain.friction_steps is not supported")
         self.action = action
@@ -296,8 +293,40 @@ class Task:
         self.tau0 = TAU0
         self.n_stats = N_STATS
         self.work_shape = make_work(n).shape
+        self.steps_per_tick = 0
+        if self.plant_type == "mujoco-contact":
+            steps = self.period / sc.plant.timestep
+            if abs(steps - round(steps)) > 1e-6 * steps or round(steps) < 1:
+                raise EnvConfigError(
+                    f"SnakePathEnv: a tick of 1/{self.rate_hz:g} s must be a whole number of "
+                    f"plant.timestep = {sc.plant.timestep:g} s"
+                )
+            self.steps_per_tick = int(round(steps))
+            self.make_plant()  # MuJoCo installed and the model builds: fail here, not at reset
         self.params = (self.period, self.rtol, self.atol, self.pp, self.pc, self.P, self.lim, self.G, self.RW,
                        self.BD, self.cfg, self.bandwidths, self.block)  # fmt: skip
+
+    def make_plant(self):
+        """A MuJoCo contact plant of the scenario (``[plant] type = "mujoco-contact"``), as
+        ``snakepath run`` builds it.
+
+        Returns
+        -------
+        MujocoContactPlant
+        """
+        try:
+            import mujoco  # noqa: F401
+        except ImportError:
+            raise EnvConfigError(
+                "SnakePathEnv: plant.type = 'mujoco-contact' needs MuJoCo; pip install 'snakepath[mujoco]'"
+            ) from None
+        from ..mujoco.contact import MujocoContactPlant
+
+        spec = self.scenario.plant
+        return MujocoContactPlant(
+            self.plant, mu_t=spec.mu_t, mu_n=spec.mu_n, timestep=spec.timestep,
+            joint_limit=self.scenario.actuators.joint_limit,
+        )  # fmt: skip
 
     # -- spaces -------------------------------------------------------------------------------
     def observation_bounds(self) -> np.ndarray:
@@ -417,6 +446,10 @@ class Batch:
         self.noise_seed = np.zeros(B, dtype=np.int64)
         self.state = tuple(getattr(self, name) for name in GK.STATE)
         self.parallel = bool(parallel)
+        #: MuJoCo contact plants, one per environment (None: the compiled plant)
+        self.external = [t.make_plant() for _ in range(B)] if t.plant_type == "mujoco-contact" else None
+        self.TAU = np.zeros((B, n - 1))
+        self.codes = np.zeros(B, dtype=np.int64)
 
     # -- reset ------------------------------------------------------------------------------------
     def reset_one(self, b: int, x0, xdot0, noise_seed: int) -> None:
@@ -448,6 +481,8 @@ class Batch:
         self.CODE[b] = GK.RUNNING
         self.TRUNC[b] = False
         self.noise_seed[b] = noise_seed
+        if self.external is not None:
+            self.external[b].set_state(x0, xdot0)
         if t.sensors.perfect:
             self.XH[b], self.VH[b] = x0, xdot0
         else:
@@ -496,8 +531,20 @@ class Batch:
             due = active & ((self.TICK + 1) % t.block == 0)
             for b in np.flatnonzero(due):
                 self.NQ[b], self.NH[b], self.NP[b] = noise_block(self.noise_rng[b], t.block, t.n)
-        step = GK.step_envs_parallel if self.parallel else GK.step_envs
-        step(t.mode, active, actions, t.params, self.state)
+        if self.external is None:
+            step = GK.step_envs_parallel if self.parallel else GK.step_envs
+            step(t.mode, active, actions, t.params, self.state)
+            return
+        # MuJoCo's contact plant: its own engine between the two compiled halves of the tick
+        GK.act_envs(t.mode, active, actions, t.params, self.state, self.TAU)
+        nq = t.nq
+        for b in np.flatnonzero(active):
+            plant = self.external[b]
+            plant.step(self.TAU[b], t.steps_per_tick)
+            x, xdot = plant.state()
+            self.Y[b, :nq], self.Y[b, nq : 2 * nq] = x, xdot
+            self.codes[b] = 0 if np.isfinite(x).all() and np.isfinite(xdot).all() else 1
+        GK.finish_envs(active, self.codes, self.TAU, t.params, self.state)
 
     # -- the episode as a Result ----------------------------------------------------------------
     def result(self, b: int, controller: str = "gym-agent"):

@@ -55,6 +55,11 @@ class SnakePathVectorEnv(VectorEnv):
                 "SnakePathVectorEnv: render_mode must be None (render a single SnakePathEnv)"
             )
         self.task = Task(scenario, action, **task)
+        if self.task.plant_type != "snakepath":
+            raise EnvConfigError(
+                f"SnakePathVectorEnv: plant.type = {self.task.plant_type!r} steps in its own engine; "
+                "use SnakePathEnv (or gymnasium's SyncVectorEnv) for it"
+            )
         self.num_envs = int(num_envs)
         self.batch = Batch(self.task, self.num_envs, parallel=bool(parallel))
         high = self.task.observation_bounds()
