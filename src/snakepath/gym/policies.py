@@ -100,6 +100,7 @@ class ReferencePolicy:
         ndarray, shape (N-1,)
             N m.
         """
+        from ..control import kernels as K
         from ..control.base import ControllerError
         from ..control.law import STATUS_MESSAGES
         from ..fast.sampled import tick
@@ -110,7 +111,9 @@ class ReferencePolicy:
         st = tick(t, self.task.period, x, xdot, self.z, self.pc, self.C, self.P, self.W, self.D,
                   self.task.lim, self.s, self.out, self.tau)  # fmt: skip
         if st != 0:
-            raise ControllerError(f"{self.name}: {STATUS_MESSAGES.get(st, 'failed')} at t = {t:.6g} s")
+            value = self.D[K.D_BETA_SUM] if st == K.BETA_VANISHED else self.D[K.D_DENOM]
+            message = STATUS_MESSAGES[st].format(value) if st in STATUS_MESSAGES else f"status {st}"
+            raise ControllerError(f"{self.name}: {message} at the tick t = {t:.6g} s")
         return self.tau.copy()
 
     def predict(self, observation=None, state=None, episode_start=None, deterministic=True):
