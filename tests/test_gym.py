@@ -197,6 +197,17 @@ def test_bad_arguments_give_one_clear_error(kwargs, match):
     assert "\n" not in str(info.value) and str(info.value).startswith("SnakePathEnv")
 
 
+def test_the_scenario_is_a_name_a_toml_file_a_table_or_a_scenario(tmp_path):
+    sc = _short("robot_loop", 2.0)
+    path = tmp_path / "loop.toml"
+    path.write_text(sc.to_toml())
+    for spec in ("robot_loop", path, str(path), sc.to_dict(), sc):
+        env = gymnasium.make(ENV_ID, scenario=spec)
+        assert env.unwrapped.task.rate_hz == 100.0 and env.unwrapped.torque_limit == 0.5
+    with pytest.raises(EnvConfigError, match="scenario must be"):
+        SnakePathEnv(scenario=42)
+
+
 def test_registered_on_import():
     assert snakepath.gym.ENV_ID in gymnasium.registry
     spec = gymnasium.spec(ENV_ID)
