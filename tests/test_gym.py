@@ -197,6 +197,30 @@ def test_bad_arguments_give_one_clear_error(kwargs, match):
     assert "\n" not in str(info.value) and str(info.value).startswith("SnakePathEnv")
 
 
+def test_the_observation_is_path_relative():
+    """The same motion relative to a line turned by 0.7 rad and moved elsewhere: the same
+    observations and rewards, though every absolute coordinate differs (to the integrator's
+    tolerance, rtol = 1e-6: its error control sees other coordinates, so takes other steps)."""
+    angle, origin = 0.7, np.array([3.0, -2.0])
+    turned = scenarios.load("path_following").to_dict()
+    turned["path"].update(origin=origin.tolist(), angle=angle)
+    offset = np.array([0.0, 1.0])
+    rot = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+    turned["initial"].update(p=(origin + rot @ offset).tolist(), theta_N=angle)
+    runs = []
+    for sc in ("path_following", Scenario.from_dict(turned)):
+        env = SnakePathEnv(scenario=sc, episode_steps=200)
+        obs, _ = env.reset(options={"random_start": False})
+        rng = np.random.default_rng(5)
+        rows = [obs]
+        for _ in range(200):
+            obs, reward, *_ = env.step(rng.uniform(-0.5, 0.5, env.action_space.shape))
+            rows.append(np.append(obs, reward))
+        runs.append((np.concatenate(rows), env.episode_result().x[-1]))
+    assert np.allclose(runs[0][0], runs[1][0], rtol=0, atol=1e-5)
+    assert np.abs(runs[0][1][-2:] - runs[1][1][-2:]).min() > 0.5  # the CM is elsewhere
+
+
 def test_the_scenario_is_a_name_a_toml_file_a_table_or_a_scenario(tmp_path):
     sc = _short("robot_loop", 2.0)
     path = tmp_path / "loop.toml"
