@@ -13,14 +13,14 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 import snakepath.gym  # noqa: E402
 from snakepath import Scenario, scenarios, simulate  # noqa: E402
 from snakepath.gym import ENV_ID, EnvConfigError, SnakePathEnv, SnakePathVectorEnv  # noqa: E402
-from snakepath.gym.policies import ReferencePolicy, episode_return  # noqa: E402
+from snakepath.gym.policies import ReferencePolicy, episode_return, with_controller  # noqa: E402
 
 
-def _short(name="path_following", t_final=5.0, **controller):
+def _short(name="path_following", t_final=5.0, controller=None):
     data = scenarios.load(name).to_dict()
     data["simulation"]["t_final"] = t_final
-    data["controller"].update(controller)
-    return Scenario.from_dict(data)
+    sc = Scenario.from_dict(data)
+    return with_controller(sc, controller) if controller else sc
 
 
 @pytest.mark.parametrize("action", ["torque", "gait"])
@@ -80,7 +80,7 @@ def test_the_same_seed_and_actions_give_bit_identical_episodes(scenario):
 def test_a_reference_policy_episode_is_the_snakepath_run(scenario, controller):
     """Torque action: the policy's episode from the scenario's own start is the sampled run of the
     same scenario, controller and rate (robot_loop: noisy, late, quantized sensors, 100 Hz)."""
-    sc = _short(scenario, 5.0, type=controller)
+    sc = _short(scenario, 5.0, controller)
     run = simulate(sc)
     env = SnakePathEnv(scenario=sc)
     total, info = episode_return(env, ReferencePolicy(env), options={"random_start": False})
@@ -103,10 +103,9 @@ def test_on_mujoco_contact_the_policy_episode_is_the_snakepath_run():
     data = Scenario.paper().to_dict()
     data["plant"] = {"type": "mujoco-contact", "mu_t": 0.06}
     data["control"] = {"rate_hz": 100.0}
-    data["controller"]["type"] = "vhc-robust"
     data["actuators"] = {"torque_limit": 0.5}
     data["simulation"].update(t_final=1.0, sample_dt=0.1)
-    sc = Scenario.from_dict(data)
+    sc = with_controller(Scenario.from_dict(data), "vhc-robust")
     run = simulate(sc)
     env = SnakePathEnv(scenario=sc)
     episode_return(env, ReferencePolicy(env), options={"random_start": False})

@@ -29,7 +29,7 @@ import numpy as np
 from . import kernels as GK
 from .task import EnvConfigError
 
-__all__ = ["REFERENCE_CONTROLLERS", "ReferencePolicy", "episode_return"]
+__all__ = ["REFERENCE_CONTROLLERS", "ReferencePolicy", "episode_return", "with_controller"]
 
 #: the controllers of the reference policies (any ``controller.type`` of a scenario works)
 REFERENCE_CONTROLLERS = ("vhc-headswing", "vhc-robust", "classic-los")
@@ -50,7 +50,7 @@ class ReferencePolicy:
     def __init__(self, env, controller: str | None = None):
         from .. import fast
         from ..fast.loop import D_MAX_STATE, N_D
-        from ..scenario import CONTROLLER_TYPES, Scenario, ScenarioError
+        from ..scenario import CONTROLLER_TYPES, ScenarioError
 
         self.env = env.unwrapped
         task = self.env.task
@@ -61,10 +61,8 @@ class ReferencePolicy:
                 raise EnvConfigError(
                     f"ReferencePolicy: controller must be one of {CONTROLLER_TYPES} (got {controller!r})"
                 )
-            data = sc.to_dict()
-            data["controller"]["type"] = controller
             try:
-                sc = Scenario.from_dict(data)
+                sc = with_controller(sc, controller)
             except ScenarioError as exc:
                 raise EnvConfigError(f"ReferencePolicy: {exc}") from None
         self.name = sc.controller.type
@@ -148,6 +146,42 @@ class ReferencePolicy:
 
     def __call__(self, observation=None):
         return self.predict(observation)[0]
+
+
+def with_controller(scenario, controller: str):
+    """``scenario`` with ``controller.type = controller``, keeping every other ``[controller]``
+    field that the new type accepts (gains, look-ahead, model, ...).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    controller : str
+        A ``controller.type``.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ScenarioError
+        When the scenario with that controller is not valid.
+    """
+    from ..scenario import Scenario, ScenarioError
+
+    data = scenario.to_dict()
+    fields = {k: v for k, v in data["controller"].items() if k != "type"}
+    kept = {"type": controller}
+    for name, value in fields.items():
+        data["controller"] = {**kept, name: value}
+        try:
+            Scenario.from_dict(data)
+        except ScenarioError:
+            continue  # a field of the old type only
+        kept[name] = value
+    data["controller"] = kept
+    return Scenario.from_dict(data)
 
 
 def episode_return(env, policy, seed=None, options=None) -> tuple[float, dict]:
