@@ -13,14 +13,14 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 import snakepath.gym  # noqa: E402
 from snakepath import Scenario, scenarios, simulate  # noqa: E402
 from snakepath.gym import ENV_ID, EnvConfigError, SnakePathEnv, SnakePathVectorEnv  # noqa: E402
-from snakepath.gym.policies import ReferencePolicy, episode_return, with_controller  # noqa: E402
+from snakepath.gym.policies import ReferencePolicy, episode_return  # noqa: E402
 
 
 def _short(name="path_following", t_final=5.0, controller=None):
     data = scenarios.load(name).to_dict()
     data["simulation"]["t_final"] = t_final
     sc = Scenario.from_dict(data)
-    return with_controller(sc, controller) if controller else sc
+    return sc.with_controller(controller) if controller else sc
 
 
 @pytest.mark.parametrize("action", ["torque", "gait"])
@@ -105,7 +105,7 @@ def test_on_mujoco_contact_the_policy_episode_is_the_snakepath_run():
     data["control"] = {"rate_hz": 100.0}
     data["actuators"] = {"torque_limit": 0.5}
     data["simulation"].update(t_final=1.0, sample_dt=0.1)
-    sc = with_controller(Scenario.from_dict(data), "vhc-robust")
+    sc = Scenario.from_dict(data).with_controller("vhc-robust")
     run = simulate(sc)
     env = SnakePathEnv(scenario=sc)
     episode_return(env, ReferencePolicy(env), options={"random_start": False})

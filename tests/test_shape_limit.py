@@ -66,8 +66,8 @@ def test_offset_saturation_is_identity_inside_and_twice_differentiable():
 
 
 def _facing_away(kind, theta=math.pi / 2, t_final=30.0, **controller):
-    d = Scenario.paper().to_dict()
-    d["controller"].update(type=kind, **controller)
+    d = Scenario.paper().with_controller(kind).to_dict()
+    d["controller"].update(**controller)
     d["initial"]["theta_N"] = theta
     d["simulation"]["t_final"] = t_final
     return Scenario.from_dict(d)
@@ -118,8 +118,7 @@ def test_no_joint_passes_the_bound_in_any_shipped_scenario(name):
     base = scenarios.load(name)
     for kind in ("vhc", "vhc-headswing", "vhc-robust", "classic-los"):
         for turn in (math.pi / 2, math.pi):
-            d = base.to_dict()
-            d["controller"]["type"] = kind
+            d = base.with_controller(kind).to_dict()
             d["initial"]["theta_N"] = base.initial.theta_N + turn
             d["simulation"]["t_final"] = 20.0
             sc = Scenario.from_dict(d)

@@ -28,7 +28,10 @@ import sys
 import tempfile
 from pathlib import Path as FilePath
 
+from .._version import __version__
 from ..scenario import Scenario
+from ..scenarios import resolve
+from ..sim import Result
 
 #: written last into every output folder; lists the folder's files
 MANIFEST = "snakepath-manifest.json"
@@ -47,7 +50,6 @@ class Parser(argparse.ArgumentParser):
 
 def load_scenario(spec) -> Scenario:
     """The paper's scenario for None, else a TOML file path or a shipped name (``circle``)."""
-    from ..scenarios import resolve
 
     return Scenario.paper() if spec is None else resolve(spec)
 
@@ -55,14 +57,12 @@ def load_scenario(spec) -> Scenario:
 def progress_wanted(quiet: bool) -> bool:
     """A progress bar only when not ``--quiet`` and stderr is a terminal (a redirected log gets
     no carriage-return updates)."""
-    import sys
 
     return not quiet and sys.stderr.isatty()
 
 
 def load_result(path):
     """A saved ``result.npz``, or a one-line :class:`UserError`."""
-    from ..sim import Result
 
     path = FilePath(path)
     if not path.is_file():
@@ -154,8 +154,6 @@ def refuse(out: FilePath, problem: str, option: str) -> None:
 
 
 def write_manifest(folder: FilePath, command: str, files, status: str = "complete") -> None:
-    from .._version import __version__
-
     data = {"snakepath": __version__, "command": command, "status": status, "files": sorted(files)}
     atomic_write_text(folder / MANIFEST, json.dumps(data, indent=2) + "\n")
 
@@ -344,6 +342,87 @@ def _exchange(a: FilePath, b: FilePath) -> bool:
 def _reason(exc: OSError) -> str:
     where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
     return f"{exc.strerror or exc}{where}"
+
+
+#: seconds ``--dask`` waits for its scheduler by default
+DEFAULT_DASK_TIMEOUT_S = 10.0
+
+
+def add_parallel_options(p) -> None:
+    """``--workers``, ``--dask`` and ``--dask-timeout``: where a subcommand's runs go."""
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: usable cores)")
+    p.add_argument("--dask", metavar="ADDRESS", default=None, help="run on this Dask scheduler instead")
+    p.add_argument(
+        "--dask-timeout", type=float, default=DEFAULT_DASK_TIMEOUT_S, metavar="S",
+        help=f"give up connecting to --dask after S seconds (default: {DEFAULT_DASK_TIMEOUT_S:g})",
+    )  # fmt: skip
+
+
+def check_workers(args) -> None:
+    """A one-line :class:`UserError` for ``--workers`` below 1."""
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers must be >= 1 (got {args.workers})")
+
+
+def connect_dask(address: str, timeout: float):
+    """A Dask client for ``address``, or a one-line :class:`UserError` after ``timeout`` s."""
+    if not timeout > 0 or timeout == float("inf"):
+        raise UserError(f"--dask-timeout must be a finite number of seconds > 0 (got {timeout})")
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise UserError("--dask needs the dask extra: pip install -e '.[dask]'") from None
+    try:
+        return Client(address, timeout=timeout)
+    except Exception as exc:  # OSError, TimeoutError, ValueError (bad address): all a user's to fix
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        if len(reason) > 160:
+            reason = reason[:157] + "..."
+        raise UserError(
+            f"--dask {address}: cannot reach the Dask scheduler within {timeout:g} s ({reason}); "
+            "check the address, or raise --dask-timeout"
+        ) from None
+
+
+def dask_client(args):
+    """The client of ``--dask`` (None without it); see :func:`connect_dask`."""
+    return connect_dask(args.dask, args.dask_timeout) if args.dask else None
+
+
+def add_output_options(p, default: str, holds: str = "runs.jsonl") -> None:
+    """``--out`` (a resumable output folder, ``default``) and ``--force``."""
+    p.add_argument(
+        "--out", default=default,
+        help=f"output folder; holds {holds}, so the same command resumes (default: {default})",
+    )  # fmt: skip
+    p.add_argument(
+        "--force", action="store_true", help="use a folder that holds files snakepath did not write"
+    )
+
+
+def open_output(args, command: str, own):
+    """``--out`` and ``--dask`` of a subcommand that resumes from its folder, before any run:
+    a :class:`UserError` when the folder holds files snakepath did not write or another
+    subcommand's output (unless ``--force``), then the Dask client (None without ``--dask``),
+    then the folder, made only once the scheduler answered.
+
+    Returns ``(folder, client)``; the caller closes the client."""
+    target = check_out(args.out)
+    problem = ownership_problem(target, command, own=set(own))
+    if problem and not args.force:
+        refuse(target, problem, "--out")
+    client = dask_client(args)
+    try:
+        return out_dir(args.out), client
+    except BaseException:
+        if client is not None:
+            client.close()
+        raise
+
+
+def base_scenario(args) -> Scenario:
+    """The scenario of ``args.scenario`` (:func:`load_scenario`) with ``--t-final`` applied."""
+    return with_t_final(load_scenario(args.scenario), args.t_final)
 
 
 def with_t_final(scenario: Scenario, t_final):

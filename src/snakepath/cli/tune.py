@@ -27,7 +27,20 @@ import shutil
 import sys
 import time
 
-from ..scenario import CONTROLLER_TYPES
+from ..scenario import CONTROLLER_TYPES, ScenarioError
+from ..store import STORE_FILE, RunStore
+from .common import (
+    MANIFEST,
+    UserError,
+    add_output_options,
+    add_parallel_options,
+    atomic_write_text,
+    base_scenario,
+    check_workers,
+    open_output,
+    progress_wanted,
+    write_manifest,
+)
 
 #: the files ``snakepath tune`` keeps in its folder (besides the storage's)
 TUNE_FILES = (
@@ -41,7 +54,6 @@ DEFAULT_TRIALS = 200
 
 def add_subcommands(sub) -> None:
     from ..tuning.study import DEFAULT_FRICTION_SCALES, SAMPLERS
-    from .sweep import DEFAULT_DASK_TIMEOUT_S
 
     p = sub.add_parser(
         "tune", help="search a controller's gait and gains for the Pareto front of objectives (Optuna)"
@@ -76,21 +88,13 @@ def add_subcommands(sub) -> None:
         "--trials", type=int, default=DEFAULT_TRIALS,
         help=f"trials per controller, the study's total (default: {DEFAULT_TRIALS})",
     )  # fmt: skip
-    p.add_argument(
-        "--out", default="out/tune",
-        help="output folder; holds the study and runs.jsonl, so the same command resumes (default: out/tune)",
-    )  # fmt: skip
+    add_output_options(p, "out/tune", holds="the study and runs.jsonl")
     p.add_argument(
         "--storage", metavar="URL", default=None,
         help="Optuna storage URL (default: sqlite:///OUT/study.db)",
     )  # fmt: skip
     p.add_argument("--t-final", type=float, default=None, help="override simulation.t_final of every run, s")
-    p.add_argument("--workers", type=int, default=None, help="local processes (default: usable cores)")
-    p.add_argument("--dask", metavar="ADDRESS", default=None, help="run on this Dask scheduler instead")
-    p.add_argument(
-        "--dask-timeout", type=float, default=DEFAULT_DASK_TIMEOUT_S, metavar="S",
-        help=f"give up connecting to --dask after S seconds (default: {DEFAULT_DASK_TIMEOUT_S:g})",
-    )  # fmt: skip
+    add_parallel_options(p)
     p.add_argument("--batch", type=int, default=None, help="trials asked at a time (default: see docs)")
     p.add_argument("--sampler", choices=SAMPLERS, default="nsga2", help="Optuna sampler (default: nsga2)")
     p.add_argument("--population", type=int, default=50, help="NSGA-II population size (default: 50)")
@@ -103,17 +107,12 @@ def add_subcommands(sub) -> None:
         "--reference", default=None, metavar="NAME=VALUE,...",
         help="hypervolume reference values (default: docs/tuning.md)",
     )  # fmt: skip
-    p.add_argument(
-        "--force", action="store_true", help="use a folder that holds files snakepath did not write"
-    )
     p.add_argument("--json", action="store_true", help="print the front rows as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress bar or progress lines")
     p.set_defaults(func=cmd_tune)
 
 
 def _names(text: str, option: str) -> list[str]:
-    from .common import UserError
-
     names = [n.strip() for n in text.split(",")]
     if not text.strip() or any(not n for n in names):
         raise UserError(f"{option}: give comma-separated names (got {text!r})")
@@ -121,8 +120,6 @@ def _names(text: str, option: str) -> list[str]:
 
 
 def _numbers(text: str, option: str) -> tuple[float, ...]:
-    from .common import UserError
-
     try:
         values = tuple(float(v) for v in _names(text, option))
     except ValueError:
@@ -134,7 +131,6 @@ def _numbers(text: str, option: str) -> tuple[float, ...]:
 
 def _reference(text: str | None) -> dict:
     from ..tuning import METRICS
-    from .common import UserError
 
     if text is None:
         return {}
@@ -156,38 +152,20 @@ def cmd_tune(args) -> int:
     try:
         import optuna  # noqa: F401
     except ImportError:
-        from .common import UserError
-
         raise UserError("snakepath tune needs the tune extra: pip install -e '.[tune]' (Optuna)") from None
     from ..tuning import TuneError
 
     try:
         return _tune(args)
     except TuneError as exc:
-        from .common import UserError
-
         raise UserError(str(exc)) from None
 
 
 def _tune(args) -> int:
-    from ..scenario import ScenarioError
-    from ..store import STORE_FILE, RunStore
     from ..tuning import Constraint, SearchSpace, TuneSpec, default_space, default_space_text, optimize
     from ..tuning.study import study_name_for
-    from .common import (
-        MANIFEST,
-        UserError,
-        check_out,
-        load_scenario,
-        out_dir,
-        ownership_problem,
-        progress_wanted,
-        refuse,
-        with_t_final,
-    )
-    from .sweep import connect_dask
 
-    base = with_t_final(load_scenario(args.scenario), args.t_final)
+    base = base_scenario(args)
     if args.compare is not None:
         controllers = list(dict.fromkeys(_names(args.compare, "--compare")))
         unknown = [c for c in controllers if c not in CONTROLLER_TYPES]
@@ -204,8 +182,7 @@ def _tune(args) -> int:
     for option, value, low in (("--trials", args.trials, 1), ("--population", args.population, 2)):
         if value < low:
             raise UserError(f"{option} must be >= {low} (got {value})")
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be >= 1 (got {args.workers})")
+    check_workers(args)
     if args.batch is not None and args.batch < 1:
         raise UserError(f"--batch must be >= 1 (got {args.batch})")
     objectives = tuple(_names(args.objectives, "--objectives"))
@@ -220,9 +197,7 @@ def _tune(args) -> int:
     reference = _reference(args.reference)
     specs = []
     for controller in controllers:
-        controlled = base.model_copy(
-            update={"controller": base.controller.model_copy(update={"type": controller})}
-        )
+        controlled = base.with_controller(controller)
         try:
             space = (
                 SearchSpace.from_toml(args.space, controlled)
@@ -237,15 +212,9 @@ def _tune(args) -> int:
             base, controller, objectives, space, tuple(constraints), scales,
             sampler=args.sampler, population=args.population, seed=args.seed,
         ))  # fmt: skip
-    target = check_out(args.out)
-    own = {STORE_FILE, MANIFEST, *TUNE_FILES, *STUDY_FILES}
-    problem = ownership_problem(target, "tune", own=own)
-    if problem and not args.force:
-        refuse(target, problem, "--out")
-    out = out_dir(args.out)
+    out, client = open_output(args, "tune", {STORE_FILE, MANIFEST, *TUNE_FILES, *STUDY_FILES})
     storage_url = args.storage or f"sqlite:///{out / 'study.db'}"
     store = RunStore.in_folder(out)
-    client = connect_dask(args.dask, args.dask_timeout) if args.dask else None
     studies, timings = {}, []
     try:
         for spec in specs:
@@ -328,9 +297,7 @@ def _finished(storage, name: str) -> int:
 
 def _write_outputs(specs, studies, args, out, base, reference, timings) -> int:
     from ..comparison.compare import format_cell
-    from ..store import STORE_FILE
     from ..tuning import front_figure, hypervolume_table, pareto_rows, trial_rows
-    from .common import atomic_write_text, write_manifest
 
     rows = {spec.controller: trial_rows(spec, studies[spec.controller]) for spec in specs}
     objectives = specs[0].objectives

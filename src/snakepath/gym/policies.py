@@ -29,7 +29,7 @@ import numpy as np
 from . import kernels as GK
 from .task import EnvConfigError
 
-__all__ = ["REFERENCE_CONTROLLERS", "ReferencePolicy", "episode_return", "with_controller"]
+__all__ = ["REFERENCE_CONTROLLERS", "ReferencePolicy", "episode_return"]
 
 #: the controllers of the reference policies (any ``controller.type`` of a scenario works)
 REFERENCE_CONTROLLERS = ("vhc-headswing", "vhc-robust", "classic-los")
@@ -62,7 +62,7 @@ class ReferencePolicy:
                     f"ReferencePolicy: controller must be one of {CONTROLLER_TYPES} (got {controller!r})"
                 )
             try:
-                sc = with_controller(sc, controller)
+                sc = sc.with_controller(controller)
             except ScenarioError as exc:
                 raise EnvConfigError(f"ReferencePolicy: {exc}") from None
         self.name = sc.controller.type
@@ -146,42 +146,6 @@ class ReferencePolicy:
 
     def __call__(self, observation=None):
         return self.predict(observation)[0]
-
-
-def with_controller(scenario, controller: str):
-    """``scenario`` with ``controller.type = controller``, keeping every other ``[controller]``
-    field that the new type accepts (gains, look-ahead, model, ...).
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The scenario.
-    controller : str
-        A ``controller.type``.
-
-    Returns
-    -------
-    Scenario
-
-    Raises
-    ------
-    ScenarioError
-        When the scenario with that controller is not valid.
-    """
-    from ..scenario import Scenario, ScenarioError
-
-    data = scenario.to_dict()
-    fields = {k: v for k, v in data["controller"].items() if k != "type"}
-    kept = {"type": controller}
-    for name, value in fields.items():
-        data["controller"] = {**kept, name: value}
-        try:
-            Scenario.from_dict(data)
-        except ScenarioError:
-            continue  # a field of the old type only
-        kept[name] = value
-    data["controller"] = kept
-    return Scenario.from_dict(data)
 
 
 def episode_return(env, policy, seed=None, options=None) -> tuple[float, dict]:

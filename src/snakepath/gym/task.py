@@ -152,7 +152,7 @@ class Task:
         from ..model.kernels import make_work
         from ..ode.dop853 import N_STATS
         from ..paths import packable
-        from ..sim.sampled import SensorModel, sensor_config
+        from ..sim.sensors import SensorModel, sensor_config
 
         if action not in ACTIONS:
             raise EnvConfigError(f"SnakePathEnv: action must be one of {ACTIONS} (got {action!r})")

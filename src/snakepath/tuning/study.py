@@ -1,43 +1,29 @@
-"""The tuning loop: Optuna proposes parameters, :func:`snakepath.sweep.simulate_many` runs them.
+"""The tuning loop: Optuna proposes parameters, :func:`snakepath.sweep.simulate_many` runs
+them in batches (one NSGA-II generation, or twice the workers for TPE), and each trial is told
+as soon as its runs are done.
 
-How a study is kept (so that a killed study resumes with the same command, losing no finished
-trial and repeating none):
-
-* **The Optuna study in its RDB storage is the record of trials** (SQLite ``study.db`` by
-  default, any SQLAlchemy URL with ``storage=``). A trial is written there when it is asked,
-  as ``RUNNING`` with its parameters, and finished there (values, constraints, metrics,
-  state) when its last run finishes.
-* The sampler works on an in-memory copy of that study, rebuilt from the storage at every
-  start: asking and telling in memory costs microseconds, where Optuna's RDB storage re-reads
-  every running trial on each ``ask``. The storage writes (a trial's creation, then its
-  result) go, in order, through one background thread, so the loop goes on running trials
-  while SQLAlchemy commits; :func:`optimize` returns once every write is done.
-* Every run is recorded in a :class:`~snakepath.store.RunStore` (``runs.jsonl``) as it
-  finishes. At a restart the trials still ``RUNNING`` in the storage (asked by the killed
-  process) are evaluated first, with their stored parameters; their runs that had finished
-  come from the run store, so none is computed twice. A trial asked but not yet written when
-  the process died is simply not in the study: no trial number is skipped or used twice.
-* The trial budget is the study's total: ``n_trials = 300`` after a kill at trial 120 asks
-  the 180 missing ones. The sampler's seed is ``seed`` plus the number of trials already in
-  the study, so a resumed study does not replay the random draws of its first part.
-
-Trials are asked in batches and each batch runs through :func:`~snakepath.sweep.simulate_many`
-on local processes or a Dask cluster, the workers reducing each run to its summary
-(:func:`~snakepath.tuning.objectives.summarize_run`); a trial is told as soon as its runs are
-done. NSGA-II asks one generation at a time (``population`` trials, topped up when some
-failed: Optuna's NSGA-II puts every trial asked before a generation is complete into that
-generation), TPE twice the workers at a time.
+The Optuna study in its RDB storage is the record of trials, written through one background
+thread; the sampler works on an in-memory copy rebuilt at every start; every run is recorded in
+a :class:`~snakepath.store.RunStore`. So a killed study resumes with the same command, losing
+no finished trial and repeating none (docs/tuning.md, "Resuming, storage, parallel runs").
 """
 
 from __future__ import annotations
 
+import functools
 import math
+import queue
+import threading
 from dataclasses import dataclass, field
 
+from .._version import __version__
+from ..metrics import summarize
+from ..runner import simulate
 from ..scenario import Scenario, ScenarioError
-from ..store import json_safe
-from .objectives import METRICS, Constraint, TrialOutcome, evaluate, run_summary, summarize_run
-from .space import SearchSpace
+from ..store import json_safe, run_key
+from ..sweep import SummarizedRun, default_workers, simulate_many
+from .objectives import TrialOutcome
+from .spec import CONFIG_ATTR, DEFAULT_FRICTION_SCALES, SAMPLERS, TuneError, TuneSpec, study_name_for
 
 __all__ = [
     "DEFAULT_FRICTION_SCALES",
@@ -48,192 +34,6 @@ __all__ = [
     "optimize",
     "study_name_for",
 ]
-
-#: plant friction scales of ``worst_case_friction`` (the controller keeps the nominal model)
-DEFAULT_FRICTION_SCALES = (0.7, 1.0, 1.4)
-SAMPLERS = ("nsga2", "tpe")
-#: the study's configuration, stored with it; a resume must match it
-CONFIG_ATTR = "snakepath_tune"
-
-
-class TuneError(ValueError):
-    """A study that cannot start or resume as asked; one line naming the option to change."""
-
-
-def study_name_for(controller: str, prefix: str = "tune") -> str:
-    """The storage name of a controller's study, ``tune-<controller>``.
-
-    Parameters
-    ----------
-    controller : str
-    prefix : str
-
-    Returns
-    -------
-    str
-    """
-    return f"{prefix}-{controller}"
-
-
-@dataclass(frozen=True)
-class TuneSpec:
-    """What one study searches and measures.
-
-    Parameters
-    ----------
-    base : Scenario
-        The scenario every trial starts from.
-    controller : str
-        ``controller.type`` of every trial.
-    objectives : tuple of str
-        Names of :data:`~snakepath.tuning.objectives.METRICS`.
-    space : SearchSpace
-    constraints : tuple of Constraint
-    friction_scales : tuple of float
-        For the ``worst_case_friction`` objective.
-    sampler : str
-        ``"nsga2"`` (default) or ``"tpe"``.
-    population : int
-        NSGA-II population size.
-    seed : int
-    """
-
-    base: Scenario
-    controller: str
-    objectives: tuple[str, ...]
-    space: SearchSpace
-    constraints: tuple[Constraint, ...] = ()
-    friction_scales: tuple[float, ...] = DEFAULT_FRICTION_SCALES
-    sampler: str = "nsga2"
-    population: int = 50
-    seed: int = 0
-
-    def __post_init__(self):
-        if not self.objectives:
-            raise TuneError("--objectives: name at least one objective")
-        unknown = [o for o in self.objectives if o not in METRICS]
-        if unknown:
-            raise TuneError(f"--objectives: unknown {', '.join(unknown)} (choose from {', '.join(METRICS)})")
-        if len(set(self.objectives)) != len(self.objectives):
-            raise TuneError(f"--objectives: each objective once (got {', '.join(self.objectives)})")
-        if self.sampler not in SAMPLERS:
-            raise TuneError(f"--sampler must be one of {', '.join(SAMPLERS)} (got {self.sampler!r})")
-        if self.population < 2:
-            raise TuneError(f"--population must be >= 2 (got {self.population})")
-        if self.uses_friction:
-            if not self.friction_scales or any(
-                not (s > 0 and math.isfinite(s)) for s in self.friction_scales
-            ):
-                raise TuneError(f"--friction-scales must be positive numbers (got {self.friction_scales})")
-            fr = self.base.robot.friction
-            if fr.viscous is None and fr.coulomb is None:
-                raise TuneError("worst_case_friction: the robot has no friction to scale (robot.friction)")
-
-    @property
-    def uses_friction(self) -> bool:
-        """Whether trials make one run per friction scale."""
-        return "worst_case_friction" in self.objectives or any(
-            c.metric == "worst_case_friction" for c in self.constraints
-        )
-
-    @property
-    def directions(self) -> list[str]:
-        """Optuna directions of the objectives."""
-        return [METRICS[o].direction for o in self.objectives]
-
-    def config(self) -> dict:
-        """The settings a resumed study must share with the one in the storage.
-
-        Returns
-        -------
-        dict
-            JSON-ready.
-        """
-        base = {k: v for k, v in self.base.to_dict().items() if k not in ("name", "description")}
-        return {
-            "controller": self.controller,
-            "objectives": list(self.objectives),
-            "constraints": [c.text for c in self.constraints],
-            "space": self.space.to_dict()["params"],
-            "scenario": base,
-            "friction_scales": list(self.friction_scales) if self.uses_friction else None,
-            "sampler": self.sampler,
-            "population": self.population if self.sampler == "nsga2" else None,
-            "seed": self.seed,
-        }
-
-    def trial_scenario(self, params: dict, number: int | None = None) -> Scenario:
-        """The scenario of a trial: the base with ``controller.type`` and the parameters set.
-
-        Parameters
-        ----------
-        params : dict
-            ``{dotted field: value}``.
-        number : int, optional
-            The trial number, for the scenario's name.
-
-        Returns
-        -------
-        Scenario
-
-        Raises
-        ------
-        ScenarioError
-            The parameters do not make a valid scenario.
-        """
-        label = "" if number is None else f" trial {number}"
-        values = {"controller.type": self.controller, **params}
-        return self.space.apply(self.base, values, name=f"{self.base.name} {self.controller}{label}")
-
-    def run_scenarios(self, scenario: Scenario) -> list[Scenario]:
-        """The runs of a trial: the scenario itself, then (``worst_case_friction``) one per
-        friction scale other than 1, with the plant's friction coefficients scaled and the
-        controller's model keeping the nominal friction.
-
-        Parameters
-        ----------
-        scenario : Scenario
-
-        Returns
-        -------
-        list of Scenario
-        """
-        runs = [scenario]
-        if not self.uses_friction:
-            return runs
-        data = scenario.to_dict()
-        nominal = data["robot"]["friction"]
-        for scale in self.friction_scales:
-            if scale == 1:
-                continue
-            d = scenario.to_dict()
-            fr = d["robot"]["friction"]
-            if fr.get("viscous"):
-                fr["viscous"] = {"ct": fr["viscous"]["ct"] * scale, "cn": fr["viscous"]["cn"] * scale}
-            if fr.get("coulomb"):
-                fr["coulomb"] = {**fr["coulomb"], "mu_t": fr["coulomb"]["mu_t"] * scale,
-                                 "mu_n": fr["coulomb"]["mu_n"] * scale}  # fmt: skip
-            model = dict(d["controller"].get("model") or {})
-            if model.get("friction") is None:
-                model["friction"] = nominal
-            d["controller"]["model"] = model
-            d["name"] = f"{scenario.name} friction x{scale:g}"
-            runs.append(Scenario.from_dict(d, source=f"friction scale {scale:g}"))
-        return runs
-
-    def outcome(self, summaries: list[dict]) -> TrialOutcome:
-        """:func:`~snakepath.tuning.objectives.evaluate` with this study's settings.
-
-        Parameters
-        ----------
-        summaries : list of dict
-
-        Returns
-        -------
-        TrialOutcome
-        """
-        scales = self.friction_scales if self.uses_friction else ()
-        return evaluate(self.objectives, self.constraints, summaries, scales)
 
 
 def open_storage(url: str):
@@ -326,6 +126,74 @@ def _short(value) -> str:
     return text if len(text) <= 80 else text[:77] + "..."
 
 
+def _open_study(spec: TuneSpec, storage, study_name: str, url: str):
+    """The study in its storage (created if new, its configuration checked) and its trials."""
+    import optuna
+
+    if isinstance(storage, str):
+        storage = open_storage(storage)
+    try:
+        study = optuna.create_study(
+            storage=storage, study_name=study_name, directions=spec.directions, load_if_exists=True
+        )
+    except Exception as exc:
+        reason = " ".join(str(exc).split())[:200] or type(exc).__name__
+        raise TuneError(f"--storage {url}: cannot open study {study_name!r} ({reason})") from None
+    _check_config(study, spec, url)
+    study_id = storage.get_study_id_from_name(study_name)
+    stored = sorted(storage.get_all_trials(study_id, deepcopy=False), key=lambda t: t.number)
+    return study, storage, study_id, stored
+
+
+def _memory_copy(spec: TuneSpec, storage, study_id, stored):
+    """The sampler's in-memory copy of the stored trials, and the trials a killed process left
+    running (evaluated first, with their stored parameters)."""
+    import optuna
+    from optuna.trial import TrialState
+
+    memory_storage = optuna.storages.InMemoryStorage()
+    memory = optuna.create_study(
+        storage=memory_storage, study_name="memory", directions=spec.directions,
+        sampler=_sampler(spec, spec.seed + len(stored)),
+    )  # fmt: skip
+    memory_id = memory_storage.get_study_id_from_name("memory")
+    pending: list[_Pending] = []
+    for t in stored:
+        if t.state == TrialState.WAITING:
+            continue
+        memory.add_trial(t)
+        memory_number = len(memory_storage.get_all_trials(memory_id, deepcopy=False)) - 1
+        if t.state == TrialState.RUNNING:  # asked by a process that was killed: evaluate it now
+            pid = storage.get_trial_id_from_study_id_trial_number(study_id, t.number)
+            pending.append(_Pending(t.number, pid, memory_number, dict(t.params)))
+    return memory, memory_storage, memory_id, pending
+
+
+def _batch_size(spec: TuneSpec, batch: int | None, workers: int | None) -> tuple[int, bool]:
+    """Trials asked at a time, and whether that is one NSGA-II generation."""
+    by_generation = batch is None and spec.sampler == "nsga2"
+    if batch is None:  # NSGA-II: a generation at a time; TPE: twice the workers (fresher posteriors)
+        batch = (
+            spec.population if by_generation else 2 * (default_workers() if workers is None else int(workers))
+        )
+    if batch < 1:
+        raise TuneError(f"--batch must be >= 1 (got {batch})")
+    return batch, by_generation
+
+
+def _write_result(storage, p: _Pending, outcome: TrialOutcome, attrs: dict) -> None:
+    """A finished trial into the study's storage (run on the writer's thread)."""
+    from optuna.trial import TrialState
+
+    storage.set_trial_user_attr(p.storage_id, "result", attrs)
+    for name, value in outcome.constraints.items():
+        storage.set_trial_system_attr(p.storage_id, f"constraints:{name}", value)
+    if outcome.values is None:
+        storage.set_trial_state_values(p.storage_id, TrialState.FAIL)
+    else:
+        storage.set_trial_state_values(p.storage_id, TrialState.COMPLETE, list(outcome.values))
+
+
 def optimize(
     spec: TuneSpec,
     n_trials: int,
@@ -371,55 +239,20 @@ def optimize(
     optuna.Study
         The study in its storage.
     """
-    import optuna
     from optuna.trial import TrialState, create_trial
-
-    from ..sweep import default_workers
 
     if n_trials < 1:
         raise TuneError(f"--trials must be >= 1 (got {n_trials})")
     url = storage if isinstance(storage, str) else getattr(storage, "url", "storage")
-    if isinstance(storage, str):
-        storage = open_storage(storage)
-    try:
-        study = optuna.create_study(
-            storage=storage, study_name=study_name, directions=spec.directions, load_if_exists=True
-        )
-    except Exception as exc:
-        reason = " ".join(str(exc).split())[:200] or type(exc).__name__
-        raise TuneError(f"--storage {url}: cannot open study {study_name!r} ({reason})") from None
-    _check_config(study, spec, url)
-    study_id = storage.get_study_id_from_name(study_name)
-    stored = sorted(storage.get_all_trials(study_id, deepcopy=False), key=lambda t: t.number)
-
-    memory_storage = optuna.storages.InMemoryStorage()
-    memory = optuna.create_study(
-        storage=memory_storage, study_name="memory", directions=spec.directions,
-        sampler=_sampler(spec, spec.seed + len(stored)),
-    )  # fmt: skip
-    memory_id = memory_storage.get_study_id_from_name("memory")
-    pending: list[_Pending] = []
-    for t in stored:
-        if t.state == TrialState.WAITING:
-            continue
-        memory.add_trial(t)
-        memory_number = len(memory_storage.get_all_trials(memory_id, deepcopy=False)) - 1
-        if t.state == TrialState.RUNNING:  # asked by a process that was killed: evaluate it now
-            pid = storage.get_trial_id_from_study_id_trial_number(study_id, t.number)
-            pending.append(_Pending(t.number, pid, memory_number, dict(t.params)))
+    study, storage, study_id, stored = _open_study(spec, storage, study_name, url)
+    memory, memory_storage, memory_id, pending = _memory_copy(spec, storage, study_id, stored)
     resumed = {p.number for p in pending}
     count = len([t for t in stored if t.state != TrialState.WAITING])
     distributions = spec.space.distributions()
-    baseline = spec.space.values_of(spec.base) if not stored else None
+    baseline = spec.space.values_of(spec.base.with_controller(spec.controller)) if not stored else None
     if baseline is not None:
         memory.enqueue_trial(baseline)
-    by_generation = batch is None and spec.sampler == "nsga2"
-    if batch is None:  # NSGA-II: a generation at a time; TPE: twice the workers (fresher posteriors)
-        batch = (
-            spec.population if by_generation else 2 * (default_workers() if workers is None else int(workers))
-        )
-    if batch < 1:
-        raise TuneError(f"--batch must be >= 1 (got {batch})")
+    batch, by_generation = _batch_size(spec, batch, workers)
     if warm_up and client is None and (count < n_trials or pending):
         _warm_up(spec)
 
@@ -463,16 +296,7 @@ def optimize(
         else:
             memory.tell(p.memory_number, list(outcome.values))
 
-        def write(p=p, outcome=outcome, attrs=attrs):
-            storage.set_trial_user_attr(p.storage_id, "result", attrs)
-            for name, value in outcome.constraints.items():
-                storage.set_trial_system_attr(p.storage_id, f"constraints:{name}", value)
-            if outcome.values is None:
-                storage.set_trial_state_values(p.storage_id, TrialState.FAIL)
-            else:
-                storage.set_trial_state_values(p.storage_id, TrialState.COMPLETE, list(outcome.values))
-
-        writer.put(write)
+        writer.put(functools.partial(_write_result, storage, p, outcome, attrs))
         if on_trial is not None:
             on_trial(p.number, outcome, p.number in resumed)
 
@@ -486,8 +310,6 @@ def optimize(
 
 def _loop(spec, n_trials, count, batch, by_generation, pending, ask, finish, memory, workers, client, store):
     """Ask trials in batches, run them through ``simulate_many`` and finish them as they end."""
-    from ..store import run_key
-    from ..sweep import SummarizedRun, simulate_many
 
     while True:
         size = min(batch, _generation_room(memory, spec.population)) if by_generation else batch
@@ -522,7 +344,7 @@ def _loop(spec, n_trials, count, batch, by_generation, pending, ask, finish, mem
         def finished(i, result, seconds, order=order, jobs=jobs, trials=trials):
             key = order[i]
             scenario, users = jobs[key]
-            summary = result.summary if isinstance(result, SummarizedRun) else run_summary(result, scenario)
+            summary = result.summary if isinstance(result, SummarizedRun) else summarize(scenario, result)
             if store is not None and not getattr(result, "retryable", False):
                 store.add(_record(key, scenario, result, summary, seconds))
             for k, j in users:
@@ -534,7 +356,7 @@ def _loop(spec, n_trials, count, batch, by_generation, pending, ask, finish, mem
 
         if order:
             simulate_many([jobs[k][0] for k in order], workers=workers, client=client, on_result=finished,
-                          summarize=summarize_run)  # fmt: skip
+                          summarize=summarize)  # fmt: skip
 
 
 def _generation_room(memory, population: int) -> int:
@@ -565,9 +387,6 @@ class _Writer:
     :meth:`close` waits for every queued write and re-raises the first error."""
 
     def __init__(self):
-        import queue
-        import threading
-
         self._queue = queue.SimpleQueue()
         self._error: BaseException | None = None
         self._thread = threading.Thread(target=self._run, name="snakepath-tune-storage", daemon=True)
@@ -599,7 +418,6 @@ class _Writer:
 
 
 def _record(key: str, scenario: Scenario, result, summary: dict, seconds: float) -> dict:
-    from .._version import __version__
 
     return {
         "key": key,
@@ -620,7 +438,6 @@ def _warm_up(spec: TuneSpec) -> None:
     kernel a trial needs instead of loading them each: the base scenario's values and the
     middle of the space (a head-swing VHC with ``swing_scale != 1`` also integrates its gait on
     the manifold), each summarised as a trial's run is."""
-    from ..runner import simulate
 
     middle = {}
     for p in spec.space.params:
@@ -632,13 +449,13 @@ def _warm_up(spec: TuneSpec) -> None:
             middle[p.field] = p.low + (p.high - p.low) / 2
         if p.kind == "int":
             middle[p.field] = int(round(middle[p.field]))
-    for values in (spec.space.values_of(spec.base) or {}, middle):
+    for values in (spec.space.values_of(spec.base.with_controller(spec.controller)) or {}, middle):
         try:
             scenario = spec.trial_scenario(values)
             data = scenario.to_dict()
             dt = scenario.simulation.sample_dt
             data["simulation"]["t_final"] = max(dt, min(1.0, scenario.simulation.t_final))
             short = Scenario.from_dict(data)
-            summarize_run(short, simulate(short))
+            summarize(short, simulate(short))
         except Exception:  # noqa: S112 - only a warm-up: the trials report their own errors
             continue
