@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 from . import fast
+from .design import stall_reason
 from .mujoco.contact import MujocoContactPlant
 from .scenario import Scenario, ScenarioError
 from .sim import ENGINES, Result, choose_engine, run_closed_loop
+from .sim.result_io import Status
 from .sim.sampled import SensorModel, run_sampled
 
 __all__ = ["ENGINES", "simulate"]
@@ -37,6 +39,20 @@ def simulate(
         The run; ``metadata`` holds the scenario, the engine used and why.
     """
     scenario = scenario or Scenario.paper()
+    return _named_stall(_simulate(scenario, progress, engine), scenario)
+
+
+def _named_stall(result: Result, scenario: Scenario) -> Result:
+    """A completed run whose robot did not advance along the path ends ``stalled``, the reason
+    in its message (:func:`snakepath.design.stall_reason`)."""
+    if result.ok:
+        reason = stall_reason(result, scenario)
+        if reason is not None:
+            result.status, result.message = Status.STALLED.value, reason
+    return result
+
+
+def _simulate(scenario: Scenario, progress: bool, engine: str | None) -> Result:
     engine = engine or scenario.simulation.engine
     plant = scenario.build_plant()
     controller = scenario.build_controller(plant)

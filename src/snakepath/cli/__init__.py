@@ -21,7 +21,7 @@ from ..sim.result import ResultFileError
 from .common import Parser, UserError
 
 #: modules of this package that register subcommands, in the order ``--help`` lists them
-SUBCOMMANDS = ("run", "compare", "sweep", "robustness", "tune", "animate", "scenarios", "mujoco")
+SUBCOMMANDS = ("run", "design", "compare", "sweep", "robustness", "tune", "animate", "scenarios", "mujoco")
 
 __all__ = ["SUBCOMMANDS", "UserError", "build_parser", "main"]
 

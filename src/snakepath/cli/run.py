@@ -83,7 +83,12 @@ def _write_run_files(result, scenario, out: FilePath, *, summary=True, fmt="png"
 def run_record(result) -> dict:
     """The metrics of ``result`` plus which engine ran it and why (``engine``, ``engine_reason``)."""
     meta = result.metadata
-    return {**result.metrics(), "engine": meta.get("engine"), "engine_reason": meta.get("engine_reason")}
+    record = {**result.metrics(), "engine": meta.get("engine"), "engine_reason": meta.get("engine_reason")}
+    if meta.get("design"):  # `run --design`: the derived values, rule and source each
+        record["design"] = meta["design"]
+    if result.status == "stalled":
+        record["stall_reason"] = result.message
+    return record
 
 
 def engine_line(result) -> str:
@@ -112,13 +117,36 @@ def _check(args, scenario: Scenario) -> int:
     return 0
 
 
+def _designed(args, scenario):
+    """``--design``: the unwritten fields derived (printed); the feasibility checks always
+    (warnings on stderr, a one-line error for a run that cannot work)."""
+    from .design import designed
+
+    if getattr(args, "design", False):
+        result, warnings = designed(scenario)
+        if not (args.quiet or args.json):
+            for d in result.derived:
+                print(f"design: {d.line()}")
+        scenario, records = result.scenario, result.records()
+    else:
+        from ..design import feasibility, refuse_infeasible
+
+        warnings, records = refuse_infeasible(feasibility(scenario)), None
+    for w in warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    return scenario, records
+
+
 def cmd_run(args) -> int:
     scenario = with_t_final(load_scenario(args.scenario), args.t_final)
+    scenario, records = _designed(args, scenario)
     folder = OutputFolder(args.out, command="run", force=args.force)  # refuses before simulating
     _check_extras(args, folder.target)
     if args.check:
         return _check(args, scenario)
     result = _simulate(scenario, args.quiet or args.json)
+    if records is not None:
+        result.metadata["design"] = records
     if _no_samples(result, "run"):
         return 1
     with folder as tmp:
@@ -308,6 +336,10 @@ def add_subcommands(sub) -> None:
     out_args(p)
     check_arg(p)
     p.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
+    p.add_argument(
+        "--design", action="store_true",
+        help="derive the unwritten gait, controller and guidance fields first (`snakepath design`)",
+    )  # fmt: skip
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("reproduce", help="the paper's Figures 2-5, trajectory.csv and report.md")

@@ -40,6 +40,9 @@ class Status(StrEnum):
     LEFT_ENVELOPE = "left_envelope"
     #: a numerical failure (singular matrix, overflow, division by zero) inside the model
     NUMERICAL_ERROR = "numerical_error"
+    #: reached t_final without advancing along the path (below 5 % of the gait's design speed
+    #: after the start-up; docs/design.md)
+    STALLED = "stalled"
 
 
 def write_npz(path: FilePath, arrays: dict) -> None:

@@ -1,0 +1,77 @@
+"""No silent no-progress: a run whose robot does not advance along the path is ``stalled``."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import rules
+
+__all__ = ["STALL_FRACTION", "stall_reason", "startup_time"]
+
+#: a run slower than this fraction of the gait's design speed after the start-up is stalled
+STALL_FRACTION = 0.05
+
+
+def startup_time(t_final: float, omega: float) -> float:
+    """The start-up left out of the progress test: the larger of 2 gait periods and 20 % of
+    the run, at most half of it.
+
+    Parameters
+    ----------
+    t_final : float
+        s.
+    omega : float
+        Gait frequency, rad/s.
+
+    Returns
+    -------
+    float
+        s.
+    """
+    periods = 4 * math.pi / abs(omega) if omega else math.inf
+    return min(max(periods, 0.2 * t_final), 0.5 * t_final)
+
+
+def stall_reason(result, scenario) -> str | None:
+    """Why ``result`` counts as stalled, or None: its mean along-path speed after
+    :func:`startup_time` is below 5 % of the design speed (``speed.v_ref`` when given, else
+    0.2 robot lengths per gait period, :func:`~snakepath.design.rules.design_speed`).
+
+    Parameters
+    ----------
+    result : Result
+        A finished run (``t``, ``path_s``).
+    scenario : Scenario
+        What it ran.
+
+    Returns
+    -------
+    str or None
+        One line with the speeds and how far the robot got.
+    """
+    t, s = np.asarray(result.t), np.asarray(result.path_s)
+    if len(t) < 3 or not np.all(np.isfinite(s)):
+        return None
+    r, g = scenario.robot, scenario.gait
+    if scenario.speed is not None:
+        v_design = (
+            scenario.speed.v_ref
+            if scenario.speed.v_ref is not None
+            else min(v for _, v in scenario.speed.steps)
+        )
+    else:
+        v_design = rules.design_speed(r.n_links, r.half_length, g.frequency)
+    t0 = startup_time(float(t[-1] - t[0]), g.frequency) + t[0]
+    k = int(np.searchsorted(t, t0))
+    if k >= len(t) - 1 or not v_design > 0:
+        return None
+    v = (s[-1] - s[k]) / (t[-1] - t[k])
+    if v >= STALL_FRACTION * v_design:
+        return None
+    return (
+        f"stalled: mean along-path speed {v:.3g} m/s after the first {t[k] - t[0]:.3g} s is below 5 % of the "
+        f"gait's design speed {v_design:.3g} m/s; the robot advanced {s[-1] - s[0]:.3g} m along the path "
+        f"in {t[-1] - t[0]:.3g} s (try `snakepath design`, docs/design.md)"
+    )
