@@ -16,7 +16,21 @@ __all__ = ["Derived", "Design", "design", "path_min_radius", "written_fields"]
 
 @dataclass(frozen=True)
 class Derived:
-    """One derived value: the field, its value and unit, the rule and the quantity it came from."""
+    """One derived value: the field, its value and unit, the rule and the quantity it came from.
+
+    Parameters
+    ----------
+    field : str
+        ``section.name``, e.g. ``controller.look_ahead``.
+    value : object
+        The value set.
+    unit : str
+        Its unit ("" when none).
+    rule : str
+        The rule that set it (docs/design.md).
+    source : str
+        The quantities it came from.
+    """
 
     field: str
     value: object
@@ -38,7 +52,15 @@ class Derived:
 
 @dataclass(frozen=True)
 class Design:
-    """The completed scenario and the values the rules set (``derived``)."""
+    """The completed scenario and the values the rules set.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Every written field kept, the others designed.
+    derived : tuple of Derived
+        One per value the rules set.
+    """
 
     scenario: Scenario
     derived: tuple[Derived, ...]

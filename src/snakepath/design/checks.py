@@ -15,7 +15,15 @@ __all__ = ["Finding", "feasibility", "refuse_infeasible"]
 
 @dataclass(frozen=True)
 class Finding:
-    """One check's outcome: ``level`` is ``"warning"`` (the run can go on) or ``"error"``."""
+    """One check's outcome.
+
+    Parameters
+    ----------
+    level : str
+        ``"warning"`` (the run can go on) or ``"error"`` (it cannot work).
+    message : str
+        One line naming the field.
+    """
 
     level: str
     message: str
