@@ -119,7 +119,8 @@ def _check(args, scenario: Scenario) -> int:
 
 def _designed(args, scenario):
     """``--design``: the unwritten fields derived (printed); the feasibility checks always
-    (warnings on stderr, a one-line error for a run that cannot work)."""
+    (warnings on stderr, a one-line error for a run that cannot work; the open-loop torque
+    estimate with ``--design`` only, as it costs a short simulation)."""
     from .design import designed
 
     if getattr(args, "design", False):
@@ -131,7 +132,7 @@ def _designed(args, scenario):
     else:
         from ..design import feasibility, refuse_infeasible
 
-        warnings, records = refuse_infeasible(feasibility(scenario)), None
+        warnings, records = refuse_infeasible(feasibility(scenario, torque=False)), None
     for w in warnings:
         print(f"warning: {w}", file=sys.stderr)
     return scenario, records
