@@ -144,3 +144,16 @@ def test_stall_reason_is_none_for_the_paper_run():
     assert stall_reason(Run(), Scenario.paper()) is None
     Run.path_s = 1e-6 * Run.t
     assert "stalled" in stall_reason(Run(), Scenario.paper())
+
+
+def test_run_design_records_the_derived_values(tmp_path):
+    import json
+
+    f = tmp_path / "s.toml"
+    f.write_text("[robot]\nn_links = 6\nhalf_length = 0.1\ninertia = 0.001\n[simulation]\nt_final = 5.0\n")
+    out = tmp_path / "out"
+    main(["run", str(f), "--design", "--out", str(out), "--quiet"])
+    record = json.loads((out / "metrics.json").read_text())
+    fields = {d["field"]: d for d in record["design"]}
+    assert fields["controller.look_ahead"]["value"] == pytest.approx(1.8)
+    assert "robot lengths" in fields["controller.look_ahead"]["rule"]
