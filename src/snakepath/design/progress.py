@@ -37,7 +37,8 @@ def startup_time(t_final: float, omega: float) -> float:
 def stall_reason(result, scenario) -> str | None:
     """Why ``result`` counts as stalled, or None: its mean along-path speed after
     :func:`startup_time` is below 5 % of the design speed (``speed.v_ref`` when given, else
-    0.2 robot lengths per gait period, :func:`~snakepath.design.rules.design_speed`).
+    0.2 robot lengths per gait period, :func:`~snakepath.design.rules.design_speed`). Runs
+    shorter than four gait periods are not judged.
 
     Parameters
     ----------
@@ -63,7 +64,10 @@ def stall_reason(result, scenario) -> str | None:
         )
     else:
         v_design = rules.design_speed(r.n_links, r.half_length, g.frequency)
-    t0 = startup_time(float(t[-1] - t[0]), g.frequency) + t[0]
+    duration = float(t[-1] - t[0])
+    if not g.frequency or duration < 4 * (2 * math.pi / abs(g.frequency)):
+        return None  # shorter than four gait periods: too short to judge
+    t0 = startup_time(duration, g.frequency) + t[0]
     k = int(np.searchsorted(t, t0))
     if k >= len(t) - 1 or not v_design > 0:
         return None
