@@ -7,7 +7,8 @@ import numpy as np
 from gymnasium import spaces
 
 from . import kernels as GK
-from .task import DEFAULT_SCENARIO, Batch, EnvConfigError, Task
+from .batch import Batch
+from .task import DEFAULT_SCENARIO, EnvConfigError, Task
 
 __all__ = ["SnakePathEnv"]
 

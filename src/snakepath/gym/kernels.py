@@ -15,7 +15,7 @@ the sampled loop of :mod:`snakepath.sim.sampled` with the action in place of the
 4. the reward, the termination and the records come from the TRUE state.
 
 The per-environment state lives in arrays whose first axis is the environment
-(:class:`snakepath.gym.task.Batch` allocates them); nothing here allocates per environment
+(:class:`snakepath.gym.batch.Batch` allocates them); nothing here allocates per environment
 beyond a few scratch vectors.
 
 Shared parameter arrays (indices are the module constants)::

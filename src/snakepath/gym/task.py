@@ -1,24 +1,27 @@
-"""The path-following task: what a scenario and the environment's arguments make of it, and the
-per-environment state of a batch (:class:`Batch`) that :func:`snakepath.gym.kernels.step_envs`
-steps in one compiled call.
+"""The path-following task: what a scenario and the environment's arguments make of it (the
+per-environment states are in :mod:`snakepath.gym.batch`).
 
 :class:`Task` is everything that is the same for every environment of a batch (plant,
-controller model, path, sensors, actuators, bounds, reward weights, spaces); :class:`Batch`
-holds ``B`` environments' states as arrays whose first axis is the environment. The single
-environment (:class:`snakepath.gym.SnakePathEnv`) is a batch of one.
+controller model, path, sensors, actuators, bounds, reward weights, spaces).
 """
 
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
+from .. import fast
+from ..fast import sampled as fs
+from ..fast.held import TAU0
+from ..model.kernels import make_work
+from ..ode.dop853 import N_STATS
+from ..paths import packable
+from ..sim.sensors import SensorModel, sensor_config
 from . import kernels as GK
 
-__all__ = ["Batch", "EnvConfigError", "Task", "DEFAULT_SCENARIO", "DEFAULT_REWARD_WEIGHTS"]
+__all__ = ["EnvConfigError", "Task", "DEFAULT_SCENARIO", "DEFAULT_REWARD_WEIGHTS"]
 
 #: the default task: a shipped scenario (``snakepath run path_following`` runs its VHC)
 DEFAULT_SCENARIO = "path_following"
@@ -146,23 +149,24 @@ class Task:
                  start_heading=math.pi / 6, start_joints=None, max_cross_track=5.0, curvature_ahead=3,
                  ahead_spacing=None, max_curvature=10.0, gait_offset_limit=math.pi / 4,
                  frequency_ratio=3.0):  # fmt: skip
-        from .. import fast
-        from ..fast import sampled as fs
-        from ..fast.held import TAU0
-        from ..model.kernels import make_work
-        from ..ode.dop853 import N_STATS
-        from ..paths import packable
-        from ..sim.sensors import SensorModel, sensor_config
-
         if action not in ACTIONS:
             raise EnvConfigError(f"SnakePathEnv: action must be one of {ACTIONS} (got {action!r})")
         self.scenario = sc = resolve_scenario(scenario)
+        self.action = action
+        self.mode = GK.TORQUE if action == "torque" else GK.GAIT
+        self._plant_and_sensors(sc, rate_hz, torque_limit)
+        self._path(sc)
+        self._bounds(sc, max_cross_track, curvature_ahead, ahead_spacing, max_curvature, episode_steps)
+        self._reward(reward_weights)
+        start = (random_start, start_offset, start_heading, start_joints)
+        self._gait_and_start(sc, gait_offset_limit, frequency_ratio, start)
+        self._sizes(sc)
+
+    def _plant_and_sensors(self, sc, rate_hz, torque_limit):
         #: "snakepath": the compiled plant; "mujoco-contact": MuJoCo's contact friction (:meth:`make_plant`)
         self.plant_type = sc.plant.type
         if sc.terrain.friction_steps:
             raise EnvConfigError("SnakePathEnv: scenario terrain.friction_steps is not supported")
-        self.action = action
-        self.mode = GK.TORQUE if action == "torque" else GK.GAIT
         self.plant = sc.build_plant()
         if not fast.supports(self.plant):
             raise EnvConfigError("SnakePathEnv: the plant needs built-in friction laws (compiled)")
@@ -190,18 +194,22 @@ class Task:
         self.bandwidths = np.array([e.joints, e.head, e.position], dtype=float)
         self.block = fs.noise_block_ticks(self.period)
         self.ring_depth = int(self.cfg[fs.CFG_POS_DELAY]) + 1
+
+    def _path(self, sc):
         self.path = sc.path.build()
         if not packable(self.path):
             raise EnvConfigError("SnakePathEnv: the path must be a built-in one")
         self.P = np.ascontiguousarray(self.path.pack(), dtype=np.float64)
         self.tracked = bool(getattr(self.path, "tracked", False))
         self.closed = bool(getattr(self.path, "closed", False))
-        length = float(getattr(self.path, "length", math.inf))
+        self.path_length = float(getattr(self.path, "length", math.inf))
         self.pp = fast.pack_robot(self.plant)
         self.pc = fast.pack_robot(self.controller_model)
+
+    def _bounds(self, sc, max_cross_track, curvature_ahead, ahead_spacing, max_curvature, episode_steps):
         sim = sc.simulation
         self.rtol, self.atol = max(sim.rtol, 1e-13), sim.atol
-        env_limits = sim.envelope().limits(self.plant)
+        self.env_limits = env_limits = sim.envelope().limits(self.plant)
         self.max_cross_track = _positive("max_cross_track", max_cross_track)
         if (
             isinstance(curvature_ahead, bool)
@@ -234,10 +242,12 @@ class Task:
         self.BD[GK.B_CROSS] = self.max_cross_track
         self.BD[GK.B_CURVATURE] = self.max_curvature
         self.BD[GK.B_AHEAD] = self.ahead_spacing
-        self.BD[GK.B_LENGTH] = length
+        self.BD[GK.B_LENGTH] = self.path_length
         self.BD[GK.B_CLOSED] = 1.0 if self.closed else 0.0
         self.BD[GK.B_TRACKED] = 1.0 if self.tracked else 0.0
         self.BD[GK.B_STEPS] = self.episode_steps
+
+    def _reward(self, reward_weights):
         weights = dict(DEFAULT_REWARD_WEIGHTS)
         if reward_weights is not None:
             if not isinstance(reward_weights, dict):
@@ -255,6 +265,10 @@ class Task:
                 weights[k] = float(v)
         self.reward_weights = weights
         self.RW = np.array([weights["progress"], weights["cross_track"], weights["torque"]])
+
+    def _gait_and_start(self, sc, gait_offset_limit, frequency_ratio, start):
+        random_start, start_offset, start_heading, start_joints = start
+        env_limits = self.env_limits
         gait = sc.gait
         self.gait_offset_limit = _positive("gait_offset_limit", gait_offset_limit)
         ratio = _positive("frequency_ratio", frequency_ratio)
@@ -281,6 +295,9 @@ class Task:
             raise EnvConfigError(
                 f"SnakePathEnv: start_joints must be < the joint limit {env_limits.joint:g} rad"
             )
+
+    def _sizes(self, sc):
+        n = self.n
         self.x0, self.xdot0 = sc.initial_state()
         self.n_obs = 2 * (n - 1) + GK.N_OBS_FIXED + self.curvature_ahead
         self.n_act = n - 1 if self.mode == GK.TORQUE else 2
@@ -390,228 +407,3 @@ class Task:
         theta_n = heading - float(np.dot(np.arange(1, n), q)) / n
         x0 = np.concatenate([q, [theta_n], [cx - offset * math.sin(gamma), cy + offset * math.cos(gamma)]])
         return x0, np.zeros(n + 2)
-
-
-class Batch:
-    """The states of ``size`` environments of one :class:`Task` (first axis: the environment).
-
-    Parameters
-    ----------
-    task : Task
-        What they run.
-    size : int
-        Number of environments.
-    parallel : bool
-        Step them on Numba's threads (:func:`snakepath.gym.kernels.step_envs_parallel`).
-    """
-
-    def __init__(self, task: Task, size: int, parallel: bool = False):
-        t, B = task, int(size)
-        self.task, self.size = t, B
-        n, nq = t.n, t.nq
-        R = t.episode_steps + 1
-        self.Y = np.zeros((B, t.ny))
-        self.F = np.zeros((B, t.ny))
-        self.STATS = np.zeros((B, t.n_stats))
-        self.P2 = np.zeros((B, t.tau0 + n - 1))
-        self.WP = np.zeros((B,) + t.work_shape)
-        self.DP = np.zeros((B, 4))
-        self.WC = np.zeros((B,) + t.work_shape)
-        self.XE = np.zeros((B, nq))
-        self.VE = np.zeros((B, nq))
-        self.TE = np.zeros((B, 3))
-        self.RING = np.zeros((B, t.ring_depth, 2))
-        self.XH = np.zeros((B, nq))
-        self.VH = np.zeros((B, nq))
-        blk = t.block if not t.sensors.perfect else 1
-        self.NQ = np.zeros((B, blk, n - 1))
-        self.NH = np.zeros((B, blk))
-        self.NP = np.zeros((B, blk, 2))
-        self.TICK = np.zeros(B, dtype=np.int64)
-        self.ETA = np.zeros(B)
-        self.S_TRUE = np.zeros(B)
-        self.S_OBS = np.zeros(B)
-        self.PROGRESS = np.zeros(B)
-        self.OBS = np.zeros((B, t.n_obs))
-        self.REWARD = np.zeros(B)
-        self.CODE = np.zeros(B, dtype=np.int64)
-        self.TRUNC = np.zeros(B, dtype=np.bool_)
-        self.CROSS = np.zeros(B)
-        self.REC_X = np.full((B, R, 2 * nq), np.nan)
-        self.REC_TAU = np.full((B, R, n - 1), np.nan)
-        self.REC_E = np.full((B, R), np.nan)
-        self.REC_S = np.full((B, R), np.nan)
-        self.noise_rng = [None] * B
-        self.all = np.ones(B, dtype=np.bool_)
-        self.noise_seed = np.zeros(B, dtype=np.int64)
-        self.state = tuple(getattr(self, name) for name in GK.STATE)
-        self.parallel = bool(parallel)
-        #: MuJoCo contact plants, one per environment (None: the compiled plant)
-        self.external = [t.make_plant() for _ in range(B)] if t.plant_type == "mujoco-contact" else None
-        self.TAU = np.zeros((B, n - 1))
-        self.codes = np.zeros(B, dtype=np.int64)
-
-    # -- reset ------------------------------------------------------------------------------------
-    def reset_one(self, b: int, x0, xdot0, noise_seed: int) -> None:
-        """Start environment ``b`` at ``(x0, xdot0)`` with sensor noise seeded by ``noise_seed``.
-
-        Parameters
-        ----------
-        b : int
-            Which environment.
-        x0, xdot0 : ndarray, shape (N+2,)
-            Initial state.
-        noise_seed : int
-            Seed of the sensor noise (unused with perfect sensors).
-        """
-        from ..fast.sampled import noise_block, sense
-        from ..paths.kernels import path_project
-
-        t, n, nq = self.task, self.task.n, self.task.nq
-        x0 = np.ascontiguousarray(x0, dtype=float)
-        xdot0 = np.ascontiguousarray(xdot0, dtype=float)
-        self.Y[b] = 0.0
-        self.Y[b, :nq], self.Y[b, nq : 2 * nq] = x0, xdot0
-        self.F[b] = self.STATS[b] = self.DP[b] = 0.0
-        self.P2[b] = 0.0
-        self.P2[b, : t.tau0] = t.p2_header
-        self.TICK[b] = 0
-        self.ETA[b] = 0.0
-        self.PROGRESS[b] = 0.0
-        self.CODE[b] = GK.RUNNING
-        self.TRUNC[b] = False
-        self.noise_seed[b] = noise_seed
-        if self.external is not None:
-            self.external[b].set_state(x0, xdot0)
-        if t.sensors.perfect:
-            self.XH[b], self.VH[b] = x0, xdot0
-        else:
-            rng = np.random.default_rng(noise_seed)
-            self.noise_rng[b] = rng
-            self.NQ[b], self.NH[b], self.NP[b] = noise_block(rng, t.block, n)
-            self.RING[b] = 0.0
-            q, p = np.empty(n - 1), np.empty(2)
-            theta, _, p_time = sense(0, 0.0, t.period, x0, t.cfg, self.RING[b], self.NQ[b], self.NH[b],
-                                     self.NP[b], 0, q, p)  # fmt: skip
-            self.XE[b] = np.concatenate([q, [theta], p])
-            self.VE[b] = 0.0  # the sampled loop starts its estimate at rest
-            self.TE[b] = [0.0, 0.0, p_time]
-            from ..control.sampled import predict_estimate
-
-            predict_estimate(self.XE[b], self.VE[b], self.TE[b], 0.0, self.XH[b])
-            self.VH[b] = self.VE[b]
-        s_true, e = path_project(t.P, x0[n], x0[n + 1], 0.0, False)[:2]
-        self.S_TRUE[b] = s_true
-        self.S_OBS[b] = GK.observe(self.XH[b], self.VH[b], 0.0, t.P, 0.0, False, t.BD, self.OBS[b])
-        self.REC_X[b] = np.nan
-        self.REC_TAU[b] = np.nan
-        self.REC_E[b] = np.nan
-        self.REC_S[b] = np.nan
-        self.REC_X[b, 0] = self.Y[b, : 2 * nq]
-        self.REC_E[b, 0] = e
-        self.REC_S[b, 0] = s_true
-        self.CROSS[b] = e
-
-    # -- step -------------------------------------------------------------------------------------
-    def step(self, actions, active=None) -> None:
-        """Step the ``active`` environments (default all) under ``actions`` (shape (B, A)).
-
-        Parameters
-        ----------
-        actions : ndarray, shape (B, A)
-            Normalised actions.
-        active : ndarray of bool, shape (B,), optional
-            The environments to step.
-        """
-        from ..fast.sampled import noise_block
-
-        t = self.task
-        active = self.all if active is None else active
-        if not t.sensors.perfect:  # the next tick's noise block, drawn in the sampled loop's order
-            due = active & ((self.TICK + 1) % t.block == 0)
-            for b in np.flatnonzero(due):
-                self.NQ[b], self.NH[b], self.NP[b] = noise_block(self.noise_rng[b], t.block, t.n)
-        if self.external is None:
-            step = GK.step_envs_parallel if self.parallel else GK.step_envs
-            step(t.mode, active, actions, t.params, self.state)
-            return
-        # MuJoCo's contact plant: its own engine between the two compiled halves of the tick
-        GK.act_envs(t.mode, active, actions, t.params, self.state, self.TAU)
-        nq = t.nq
-        for b in np.flatnonzero(active):
-            plant = self.external[b]
-            plant.step(self.TAU[b], t.steps_per_tick)
-            x, xdot = plant.state()
-            self.Y[b, :nq], self.Y[b, nq : 2 * nq] = x, xdot
-            self.codes[b] = 0 if np.isfinite(x).all() and np.isfinite(xdot).all() else 1
-        GK.finish_envs(active, self.codes, self.TAU, t.params, self.state)
-
-    # -- the episode as a Result ----------------------------------------------------------------
-    def result(self, b: int, controller: str = "gym-agent"):
-        """Environment ``b``'s episode so far as a :class:`~snakepath.sim.Result` on the tick grid
-        (the held torques of each tick, the true cross-track error and arc length).
-
-        Parameters
-        ----------
-        b : int
-            Which environment.
-        controller : str
-            Name stored as ``Result.controller``.
-
-        Returns
-        -------
-        Result
-        """
-        from ..sim import Result
-        from ..sim.result import Status
-
-        t, n, nq = self.task, self.task.n, self.task.nq
-        k = min(int(self.TICK[b]), t.episode_steps)
-        S = self.REC_X[b, : k + 1]
-        code = int(self.CODE[b])
-        if code == GK.RUNNING or code == GK.PATH_END:
-            status = Status.COMPLETED
-            message = "reached the end of the path" if code == GK.PATH_END else "episode running or truncated"
-        elif code == GK.DIVERGED:
-            status, message = Status.DIVERGED, GK.REASONS[code]
-        else:
-            status, message = Status.LEFT_ENVELOPE, GK.REASONS[code]
-        T = k + 1
-        length = t.BD[GK.B_LENGTH]
-        meta = {"scenario": t.scenario.to_dict(), "rate_hz": t.rate_hz, "loop": "sampled", "engine": "gym",
-                "engine_reason": "snakepath.gym: one compiled tick per environment step"}  # fmt: skip
-        if math.isfinite(t.actuators.joint_limit):
-            meta["joint_limit_rad"] = float(t.actuators.joint_limit)
-        return Result(
-            t=np.arange(T) * t.period,
-            x=S[:, :nq].copy(),
-            xdot=S[:, nq : 2 * nq].copy(),
-            z=np.zeros((T, 0)),
-            tau=self.REC_TAU[b, :T].copy(),
-            y=np.full((T, n), np.nan),
-            ydot=np.full((T, n), np.nan),
-            cross_track=self.REC_E[b, :T].copy(),
-            los_angle=np.full(T, np.nan),
-            path_s=self.REC_S[b, :T].copy(),
-            status=status.value,
-            message=message,
-            controller=controller,
-            metadata=meta,
-            path_length=float(length) if math.isfinite(length) else None,
-        )
-
-    def metrics(self, b: int) -> dict:
-        """The metrics of :meth:`Result.metrics <snakepath.sim.Result.metrics>` of env ``b``'s episode.
-
-        Parameters
-        ----------
-        b : int
-            Which environment.
-
-        Returns
-        -------
-        dict
-        """
-        with warnings.catch_warnings():  # no controller outputs: their metrics are None
-            warnings.simplefilter("ignore", RuntimeWarning)
-            return self.result(b).metrics(path=self.task.path)

@@ -15,8 +15,9 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import kernels as GK
+from .batch import Batch
 from .env import check_arguments
-from .task import DEFAULT_SCENARIO, Batch, EnvConfigError, Task
+from .task import DEFAULT_SCENARIO, EnvConfigError, Task
 
 __all__ = ["SnakePathVectorEnv"]
 
