@@ -308,3 +308,44 @@ def test_underwater_snake_refuses_ground_friction():
         FluidModel(added_mass_n=-1.0)
     with pytest.raises(ValueError):
         FluidModel(current=(0.0, math.nan))
+
+
+# -- the compiled form ------------------------------------------------------------------------------
+@pytest.mark.parametrize("n", [2, 4, 7, 10])
+def test_compiled_water_kernels_equal_the_readable_model(n):
+    from snakepath.model.water_kernels import FastWaterModel
+
+    robot = _robot(n, current=(0.1, -0.2))
+    fast = FastWaterModel(robot)
+    x, xdot = _state(robot, 3 * n)
+    tau = np.random.default_rng(n).normal(size=n - 1)
+    np.testing.assert_allclose(fast.mass_matrix(x), robot.mass_matrix(x), rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(fast.bias_forces(x, xdot), robot.bias_forces(x, xdot), rtol=1e-11, atol=1e-12)
+    np.testing.assert_allclose(fast.forward_dynamics(x, xdot, tau), robot.forward_dynamics(x, xdot, tau),
+                               rtol=1e-10, atol=1e-11)  # fmt: skip
+    a, b = fast.partial_linearization(x, xdot), robot.partial_linearization(x, xdot)
+    np.testing.assert_allclose([a.f_theta, a.f_x, a.f_y], [b.f_theta, b.f_x, b.f_y], rtol=1e-10, atol=1e-11)
+    np.testing.assert_allclose(a.beta, b.beta, rtol=1e-11, atol=1e-13)
+    np.testing.assert_allclose(fast.linearizing_torque(x, xdot, tau), robot.linearizing_torque(x, xdot, tau),
+                               rtol=1e-10, atol=1e-11)  # fmt: skip
+    # a ground robot packs to the same kernels (zero added mass) and gives the ground model
+    ground = SnakeRobot(n, 0.5, 0.15, 0.0016, ViscousFriction(ct=1.0, cn=10.0))
+    np.testing.assert_allclose(FastWaterModel(ground).forward_dynamics(x, xdot, tau),
+                               ground.forward_dynamics(x, xdot, tau), rtol=1e-10, atol=1e-11)  # fmt: skip
+
+
+def test_compiled_closed_loop_equals_the_readable_engine_in_a_current():
+    from snakepath.scenario import Scenario
+    from snakepath.sim.engine import run_closed_loop
+
+    sc = Scenario.paper()
+    plant = UnderwaterSnake.paper_sized(current=(0.0, 0.05))
+    controller = sc.build_controller(plant)
+    x0, v0 = sc.initial_state()
+    options = sc.simulation.solver_options()
+    fast = run_closed_loop(plant, controller, x0, v0, 3.0, options, engine="fast")
+    slow = run_closed_loop(plant, controller, x0, v0, 3.0, options, engine="reference")
+    assert fast.metadata["engine"] == "fast" and slow.metadata["engine"] == "reference"
+    assert fast.status == slow.status == "completed"
+    np.testing.assert_allclose(fast.x, slow.x, atol=1e-6)
+    np.testing.assert_allclose(fast.tau, slow.tau, rtol=1e-4, atol=1e-5)

@@ -33,12 +33,14 @@ from .loop import (
     closed_loop_rhs,
     outputs_kernel,
 )
+from .water import WaterLoop, uses_water, why_not_water
 
 __all__ = [
     "CACHE_DIR",
     "CompiledLoop",
     "FastModel",
     "closed_loop_rhs",
+    "make_loop",
     "make_integrator",
     "outputs_kernel",
     "pack_robot",
@@ -86,6 +88,8 @@ def why_not(plant, controller, options=None) -> str | None:
     method = getattr(options, "method", "DOP853")
     if method != "DOP853":
         return f"method {method!r}: the compiled engine integrates with DOP853 only"
+    if uses_water(plant, controller):  # a swimming plant or model: the water loop (fast/water.py)
+        return why_not_water(plant, controller, options)
     reason = _friction_reason(plant, "plant")
     if reason:
         return reason
@@ -107,6 +111,28 @@ def why_not(plant, controller, options=None) -> str | None:
     if not packable(path):
         return f"path {type(path).__name__} is written in Python (no packed form)"
     return None
+
+
+def make_loop(plant, controller, max_state: float = 1e6):
+    """The compiled loop for the pair: :class:`CompiledLoop`, or :class:`~.water.WaterLoop` when
+    the plant or the controller's model swims.
+
+    Parameters
+    ----------
+    plant : SnakeRobot
+        The simulated robot.
+    controller : KernelController
+        :func:`why_not` must return None for the pair.
+    max_state : float
+        Divergence guard on the joint angles and velocities.
+
+    Returns
+    -------
+    CompiledLoop or WaterLoop
+    """
+    if uses_water(plant, controller):
+        return WaterLoop(plant, controller, max_state)
+    return CompiledLoop(plant, controller, max_state)
 
 
 def supports_controller(controller) -> bool:

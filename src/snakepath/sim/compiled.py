@@ -65,7 +65,7 @@ def simulate_compiled(plant, controller, x0, xdot0, t_final, options, *, progres
     warn_if_discontinuous(plant, stacklevel=3)
     n_z = len(controller.state_names)
     check_budget(t_final, options.sample_dt, plant.n_links, n_z, options.max_memory_gb)
-    loop = fast.CompiledLoop(plant, controller, options.max_state)
+    loop = fast.make_loop(plant, controller, options.max_state)
     s0 = np.concatenate([x0, xdot0, controller.initial_state(x0, xdot0)])
     t_eval = fast.sample_grid(t_final, options.sample_dt)
     bar = progress_bar(t_final) if progress else None

@@ -1,0 +1,605 @@
+"""Compiled (Numba) underwater dynamics, equal to :mod:`snakepath.model.water` to round-off.
+
+The fluid model has no block-diagonal mass matrix (the anisotropic added mass couples the CM to
+the angles), so these kernels build ``M_w`` densely (O(N^3) work for the angular block, O(N)
+for everything else) and solve with a Cholesky factorization; at the robot sizes of the
+papers (N = 4 to 10) that is a few microseconds. The bias ``h_w`` costs O(N): every link's
+inertial and fluid force ``F_i = (m I + A_i) c_i + R_i (gyroscopic + drag)`` is generalized
+by ``l u_j . (K^T F)_j`` (the prefix sums of :mod:`snakepath.model.kernels`), since the body's
+own Coriolis terms are ``sum_i J_i^T m c_i`` too.
+
+Parameters are packed in one float array (:func:`pack_water`)::
+
+    p = [m, l, J, mu_t, mu_n, lambda_1, c_t, c_n, c_t2, c_n2, lambda_2, lambda_3, V_x, V_y, munk]
+
+A ground robot with viscous friction (or none) packs to the same layout with zero added mass
+(the reduction the tests check), so a controller may carry the ground model on a swimming plant.
+
+The work array is :func:`make_water_work`: the ``N_WORK`` rows of the ground kernels (the
+closed loop's rows keep their meaning: ``h`` in ``_H``, ``beta`` in ``_BETA``, ``vartheta`` in
+``_VAR``, torques in ``_TAU``) plus ``2 (N+2)`` rows for the dense matrices of the controller's
+model and of the plant.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._jit import kernel
+from .dynamics import PartialLinearization
+from .friction import NoFriction, ViscousFriction
+from .kernels import _BETA, _C, _DTH, _FX, _FY, _H, _S, _T1, _T2, _T3, _T4, _TAU, _VAR, N_WORK, _k, _kin, _kt
+from .water import UnderwaterSnake
+
+#: length of the packed parameters
+N_WATER_PARAMS = 15
+_M, _L, _J, _MUT, _MUN, _LAM1, _CT, _CN, _CT2, _CN2, _LAM2, _LAM3, _VX, _VY, _MUNK = range(N_WATER_PARAMS)
+#: first row of the controller model's dense matrix in the work array (the plant's follows)
+M_CONTROLLER = N_WORK
+
+
+def supports_water(robot) -> bool:
+    """True when ``robot`` packs for these kernels: an :class:`~snakepath.model.water.UnderwaterSnake`,
+    or a ground robot with viscous friction or none.
+
+    Parameters
+    ----------
+    robot : SnakeRobot
+        Any robot.
+
+    Returns
+    -------
+    bool
+    """
+    if isinstance(robot, UnderwaterSnake):
+        return True
+    return type(getattr(robot, "friction", None)) in (NoFriction, ViscousFriction)
+
+
+def pack_water(robot) -> np.ndarray:
+    """Parameters of ``robot`` as the float array of the water kernels.
+
+    Parameters
+    ----------
+    robot : UnderwaterSnake or SnakeRobot
+        A ground robot must have viscous friction or none (:func:`supports_water`).
+
+    Returns
+    -------
+    ndarray, shape (N_WATER_PARAMS,)
+        ``[m, l, J, mu_t, mu_n, lambda_1, c_t, c_n, c_t2, c_n2, lambda_2, lambda_3, V_x, V_y, munk]``.
+
+    Raises
+    ------
+    TypeError
+        For a ground robot with another friction law.
+    """
+    p = np.zeros(N_WATER_PARAMS)
+    p[_M], p[_L], p[_J] = robot.mass, robot.half_length, robot.inertia
+    if isinstance(robot, UnderwaterSnake):
+        f = robot.fluid
+        p[_MUT], p[_MUN], p[_LAM1] = f.added_mass_t, f.added_mass_n, f.added_inertia
+        p[_CT], p[_CN], p[_CT2], p[_CN2] = f.ct, f.cn, f.ct_quad, f.cn_quad
+        p[_LAM2], p[_LAM3] = f.rot_linear, f.rot_quad
+        p[_VX], p[_VY] = f.current
+        p[_MUNK] = 1.0 if f.munk_moment else 0.0
+        return p
+    friction = getattr(robot, "friction", None)
+    if type(friction) is ViscousFriction:
+        p[_CT], p[_CN] = friction.ct, friction.cn
+    elif type(friction) is not NoFriction:
+        raise TypeError(f"friction {friction!r} has no packed water form (viscous friction or none only)")
+    return p
+
+
+def make_water_work(n_links: int) -> np.ndarray:
+    """Scratch array of the water kernels, shape ``(N_WORK + 2 (N+2), N+2)``.
+
+    Parameters
+    ----------
+    n_links : int
+        Number of links N.
+
+    Returns
+    -------
+    ndarray
+        Uninitialized float64.
+    """
+    return np.empty((N_WORK + 2 * (n_links + 2), n_links + 2))
+
+
+_jit = kernel()
+
+
+@kernel(inline="always")
+def _vgram(i, j, n):
+    """``V_ij = (K^T K)_ij`` in closed form (as in :func:`~snakepath.model.kernels.mass_matrix_kernel`)."""
+    g = 4.0 * (n - 1 - max(i, j)) + 2.0 - (1.0 if i == j else 0.0)
+    return g - (2 * n - 2 * i - 1) * (2 * n - 2 * j - 1) / n
+
+
+@_jit
+def _wbuild(x, xo, xd, xdo, n, p, W, base):
+    """``M_w`` into ``W[base : base+N+2, :N+2]`` and ``h_w`` into ``W[_H]`` (module docstring)."""
+    m, l, J = p[_M], p[_L], p[_J]
+    mut, mun, lam1 = p[_MUT], p[_MUN], p[_LAM1]
+    dm = mut - mun
+    _kin(x, xo, xd, xdo, n, W)
+    nq = n + 2
+    # -- mass matrix in absolute angles and CM, y = [theta, p] -------------------------------
+    for a in range(nq):
+        for b in range(nq):
+            W[base + a, b] = 0.0
+    added = mut != 0.0 or mun != 0.0
+    for j in range(n):
+        cj, sj = W[_C, j], W[_S, j]
+        for k in range(j, n):
+            ck, sk = W[_C, k], W[_S, k]
+            val = m * l * l * _vgram(j, k, n) * (cj * ck + sj * sk)
+            if added:
+                # sum_i K_ij K_ik u_j^T A_i u_k with u = (-sin, cos): A_i = R_i diag(mut, mun) R_i^T
+                acc = 0.0
+                for i in range(n):
+                    ci, si = W[_C, i], W[_S, i]
+                    # components of u_j and u_k along and across link i
+                    ujt = -sj * ci + cj * si
+                    ujn = sj * si + cj * ci
+                    ukt = -sk * ci + ck * si
+                    ukn = sk * si + ck * ci
+                    kij = _kij(i, j, n)
+                    kik = _kij(i, k, n)
+                    acc += kij * kik * (mut * ujt * ukt + mun * ujn * ukn)
+                val += l * l * acc
+            W[base + j, k] = val
+            W[base + k, j] = val
+        W[base + j, j] += J + lam1
+    if added:
+        axx = 0.0
+        axy = 0.0
+        ayy = 0.0
+        for i in range(n):
+            ci, si = W[_C, i], W[_S, i]
+            axx += mut * ci * ci + mun * si * si
+            ayy += mut * si * si + mun * ci * ci
+            axy += dm * ci * si
+        W[base + n, n] = n * m + axx
+        W[base + n + 1, n + 1] = n * m + ayy
+        W[base + n, n + 1] = axy
+        W[base + n + 1, n] = axy
+        for j in range(n):
+            cj, sj = W[_C, j], W[_S, j]
+            bx = 0.0
+            by = 0.0
+            for i in range(n):
+                ci, si = W[_C, i], W[_S, i]
+                kij = _kij(i, j, n)
+                ut = -sj * ci + cj * si  # u_j in link i's frame
+                un = sj * si + cj * ci
+                ft, fn = mut * ut, mun * un  # A u_j in link i's frame, back to the world
+                bx += kij * (ci * ft - si * fn)
+                by += kij * (si * ft + ci * fn)
+            W[base + j, n] = l * bx
+            W[base + j, n + 1] = l * by
+            W[base + n, j] = l * bx
+            W[base + n + 1, j] = l * by
+    else:
+        W[base + n, n] = n * m
+        W[base + n + 1, n + 1] = n * m
+    # -- to x = [q, theta_N, p]: T^T (.) T on the angles (cumulative sums) -------------------
+    for a in range(1, n):
+        for b in range(nq):
+            W[base + a, b] += W[base + a - 1, b]
+    for a in range(nq):
+        for b in range(1, n):
+            W[base + a, b] += W[base + a, b - 1]
+    # -- bias: link forces F_i, generalized by l u_j . (K^T F)_j and sum F_i -----------------
+    for i in range(n):
+        w = W[_DTH, i] * W[_DTH, i]
+        W[_T1, i] = W[_C, i] * w
+        W[_T2, i] = W[_S, i] * w
+        W[_T3, i] = W[_S, i] * W[_DTH, i]
+        W[_T4, i] = W[_C, i] * W[_DTH, i]
+    _k(W, _T1, _FX, n)  # scratch: K (c w), K (s w)
+    _k(W, _T2, _FY, n)
+    for i in range(n):
+        W[_T1, i] = -l * W[_FX, i]  # centripetal c_i
+        W[_T2, i] = -l * W[_FY, i]
+    _k(W, _T3, _FX, n)
+    _k(W, _T4, _FY, n)
+    pxd, pyd = xd[xdo + n], xd[xdo + n + 1]
+    vx_c, vy_c = p[_VX], p[_VY]
+    ct, cn, ct2, cn2 = p[_CT], p[_CN], p[_CT2], p[_CN2]
+    lam2, lam3 = p[_LAM2], p[_LAM3]
+    munk = p[_MUNK] != 0.0
+    for i in range(n):
+        c, s = W[_C, i], W[_S, i]
+        wx = pxd - l * W[_FX, i] - vx_c  # velocity relative to the current (eq. 4-5)
+        wy = pyd + l * W[_FY, i] - vy_c
+        ut = c * wx + s * wy
+        un = -s * wx + c * wy
+        cx, cy = W[_T1, i], W[_T2, i]
+        cpt = c * cx + s * cy  # centripetal acceleration in the link frame
+        cpn = -s * cx + c * cy
+        dth = W[_DTH, i]
+        ft = (m + mut) * cpt + dth * dm * un + ct * ut + ct2 * ut * abs(ut)
+        fn = (m + mun) * cpn + dth * dm * ut + cn * un + cn2 * un * abs(un)
+        W[_T3, i] = c * ft - s * fn
+        W[_T4, i] = s * ft + c * fn
+        tq = lam2 * dth + lam3 * dth * abs(dth)
+        if munk:
+            tq -= dm * ut * un
+        W[_T1, i] = tq
+    _kt(W, _T3, _FX, n)
+    _kt(W, _T4, _FY, n)
+    acc = 0.0
+    sx = 0.0
+    sy = 0.0
+    for i in range(n):
+        acc += l * (-W[_S, i] * W[_FX, i] + W[_C, i] * W[_FY, i]) + W[_T1, i]
+        W[_H, i] = acc  # T^T: cumulative sum
+        sx += W[_T3, i]
+        sy += W[_T4, i]
+    W[_H, n] = sx
+    W[_H, n + 1] = sy
+
+
+@kernel(inline="always")
+def _kij(i, j, n):
+    """``K_ij`` of eq. (2)-(8): ``L_ij - c_j`` with ``L_ij = 2 (j < i), 1 (j = i)``."""
+    lij = 2.0 if j < i else (1.0 if j == i else 0.0)
+    return lij - (2 * n - 2 * j - 1) / n
+
+
+@_jit
+def _inv3(W, base, o):
+    """The inverse of the symmetric 3 x 3 block ``W[base+o : base+o+3, o : o+3]`` (m22), as 6 floats."""
+    a = W[base + o, o]
+    b = W[base + o, o + 1]
+    c = W[base + o, o + 2]
+    d = W[base + o + 1, o + 1]
+    e = W[base + o + 1, o + 2]
+    f = W[base + o + 2, o + 2]
+    A = d * f - e * e
+    B = c * e - b * f
+    C = b * e - c * d
+    det = a * A + b * B + c * C
+    return A / det, B / det, C / det, (a * f - c * c) / det, (b * c - a * e) / det, (a * d - b * b) / det
+
+
+@_jit
+def water_pl(x, xo, xd, xdo, n, p, W):
+    """Partial linearization (eq. 26-30) of the water model: returns ``f_theta, f_x, f_y``;
+    ``beta`` into ``W[_BETA]``; leaves ``M_w`` in the controller rows and ``h_w`` in ``W[_H]``.
+
+    Parameters
+    ----------
+    x, xd : ndarray
+        Arrays holding the state at ``xo`` and its derivative at ``xdo``.
+    xo, xdo : int
+        Offsets.
+    n : int
+        Number of links.
+    p : ndarray
+        :func:`pack_water`.
+    W : ndarray
+        :func:`make_water_work`.
+
+    Returns
+    -------
+    f_theta, f_x, f_y : float
+        ``-m22^{-1} h2``.
+    """
+    base = M_CONTROLLER
+    _wbuild(x, xo, xd, xdo, n, p, W, base)
+    o = n - 1
+    i00, i01, i02, i11, i12, i22 = _inv3(W, base, o)
+    for j in range(n - 1):
+        r0, r1, r2 = W[base + o, j], W[base + o + 1, j], W[base + o + 2, j]
+        W[_BETA, j] = -(i00 * r0 + i01 * r1 + i02 * r2)
+    h0, h1, h2 = W[_H, o], W[_H, o + 1], W[_H, o + 2]
+    return (
+        -(i00 * h0 + i01 * h1 + i02 * h2),
+        -(i01 * h0 + i11 * h1 + i12 * h2),
+        -(i02 * h0 + i12 * h1 + i22 * h2),
+    )
+
+
+@_jit
+def water_lt_after(W, n, p):
+    """Torques of eq. (24) for ``vartheta = W[_VAR]`` into ``W[_TAU]``, after :func:`water_pl`:
+    ``tau = m11 vartheta - m12 m22^{-1} (m21 vartheta + h2) + h1``.
+
+    Parameters
+    ----------
+    W : ndarray
+        :func:`make_water_work`, as :func:`water_pl` left it.
+    n : int
+        Number of links.
+    p : ndarray
+        :func:`pack_water` (unused; the matrices are in ``W``).
+    """
+    base = M_CONTROLLER
+    o = n - 1
+    i00, i01, i02, i11, i12, i22 = _inv3(W, base, o)
+    r0, r1, r2 = W[_H, o], W[_H, o + 1], W[_H, o + 2]
+    for j in range(n - 1):
+        v = W[_VAR, j]
+        r0 += W[base + o, j] * v
+        r1 += W[base + o + 1, j] * v
+        r2 += W[base + o + 2, j] * v
+    y0 = i00 * r0 + i01 * r1 + i02 * r2
+    y1 = i01 * r0 + i11 * r1 + i12 * r2
+    y2 = i02 * r0 + i12 * r1 + i22 * r2
+    for a in range(n - 1):
+        acc = W[_H, a] - (W[base + a, o] * y0 + W[base + a, o + 1] * y1 + W[base + a, o + 2] * y2)
+        for j in range(n - 1):
+            acc += W[base + a, j] * W[_VAR, j]
+        W[_TAU, a] = acc
+
+
+@_jit
+def water_fd(x, xo, xd, xdo, n, p, W, out, oo):
+    """``out[oo : oo+N+2] = M_w^{-1} (B tau - h_w)`` for the torques in ``W[_TAU]`` (Cholesky).
+
+    Parameters
+    ----------
+    x, xd : ndarray
+        Arrays holding the state at ``xo`` and its derivative at ``xdo``.
+    xo, xdo : int
+        Offsets.
+    n : int
+        Number of links.
+    p : ndarray
+        :func:`pack_water`.
+    W : ndarray
+        :func:`make_water_work`.
+    out : ndarray
+        Receives the accelerations.
+    oo : int
+        Offset in ``out``.
+    """
+    nq = n + 2
+    base = M_CONTROLLER + nq
+    _wbuild(x, xo, xd, xdo, n, p, W, base)
+    for a in range(nq):
+        out[oo + a] = (W[_TAU, a] if a < n - 1 else 0.0) - W[_H, a]
+    # Cholesky M = L L^T in place (lower triangle), then two triangular solves
+    for j in range(nq):
+        d = W[base + j, j]
+        for k in range(j):
+            d -= W[base + j, k] * W[base + j, k]
+        d = math.sqrt(d)
+        W[base + j, j] = d
+        for i in range(j + 1, nq):
+            v = W[base + i, j]
+            for k in range(j):
+                v -= W[base + i, k] * W[base + j, k]
+            W[base + i, j] = v / d
+    for i in range(nq):
+        v = out[oo + i]
+        for k in range(i):
+            v -= W[base + i, k] * out[oo + k]
+        out[oo + i] = v / W[base + i, i]
+    for i in range(nq - 1, -1, -1):
+        v = out[oo + i]
+        for k in range(i + 1, nq):
+            v -= W[base + k, i] * out[oo + k]
+        out[oo + i] = v / W[base + i, i]
+
+
+# ---------------------------------------------------------------------------------------
+# Kernels callable from Python, and a facade with the robot's signatures
+# ---------------------------------------------------------------------------------------
+@kernel
+def water_mass_bias_kernel(x, xdot, p, W, M, h):
+    """``M_w`` into ``M`` (N+2, N+2) and ``h_w`` into ``h`` (N+2,).
+
+    Parameters
+    ----------
+    x : ndarray, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot : ndarray, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    p : ndarray
+        :func:`pack_water`.
+    W : ndarray
+        :func:`make_water_work`; overwritten.
+    M : ndarray, shape (N+2, N+2)
+        Receives ``M_w``.
+    h : ndarray, shape (N+2,)
+        Receives ``h_w``.
+    """
+    n = x.shape[0] - 2
+    _wbuild(x, 0, xdot, 0, n, p, W, M_CONTROLLER)
+    for a in range(n + 2):
+        h[a] = W[_H, a]
+        for b in range(n + 2):
+            M[a, b] = W[M_CONTROLLER + a, b]
+
+
+@kernel
+def water_forward_dynamics_kernel(x, xdot, tau, p, W, xddot):
+    """``xddot = M_w^{-1}(B tau - h_w)`` into ``xddot`` (N+2,).
+
+    Parameters
+    ----------
+    x : ndarray, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot : ndarray, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    tau : ndarray, shape (N-1,)
+        Joint torques, N m.
+    p : ndarray
+        :func:`pack_water`.
+    W : ndarray
+        :func:`make_water_work`; overwritten.
+    xddot : ndarray, shape (N+2,)
+        Receives the accelerations.
+    """
+    n = x.shape[0] - 2
+    for i in range(n - 1):
+        W[_TAU, i] = tau[i]
+    water_fd(x, 0, xdot, 0, n, p, W, xddot, 0)
+
+
+@kernel
+def water_pl_kernel(x, xdot, vartheta, p, W, beta, tau):
+    """Partial linearization (returned, ``beta`` into ``beta``) and the torques of eq. (24) for
+    ``vartheta`` (into ``tau``) of the water model.
+
+    Parameters
+    ----------
+    x : ndarray, shape (N+2,)
+        State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+    xdot : ndarray, shape (N+2,)
+        Its time derivative, rad/s and m/s.
+    vartheta : ndarray, shape (N-1,)
+        Commanded joint accelerations, rad/s^2.
+    p : ndarray
+        :func:`pack_water`.
+    W : ndarray
+        :func:`make_water_work`; overwritten.
+    beta : ndarray, shape (N-1,)
+        Receives ``beta``.
+    tau : ndarray, shape (N-1,)
+        Receives the joint torques, N m.
+
+    Returns
+    -------
+    f_theta, f_x, f_y : float
+        The drift of eq. (26).
+    """
+    n = x.shape[0] - 2
+    ft, fx, fy = water_pl(x, 0, xdot, 0, n, p, W)
+    for i in range(n - 1):
+        beta[i] = W[_BETA, i]
+        W[_VAR, i] = vartheta[i]
+    water_lt_after(W, n, p)
+    for i in range(n - 1):
+        tau[i] = W[_TAU, i]
+    return ft, fx, fy
+
+
+class FastWaterModel:
+    """The compiled water model of ``robot`` with the signatures of the robot's methods.
+
+    Parameters
+    ----------
+    robot : UnderwaterSnake or SnakeRobot
+        :func:`supports_water` must hold.
+    """
+
+    def __init__(self, robot):
+        self.robot = robot
+        self.n_links = robot.n_links
+        self.params = pack_water(robot)
+        self._work = make_water_work(robot.n_links)
+
+    def _state(self, x, name="x"):
+        return np.ascontiguousarray(self.robot.check_state(x, name), dtype=np.float64)
+
+    def mass_matrix(self, x) -> np.ndarray:
+        """``M_w(x)``, shape (N+2, N+2).
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+
+        Returns
+        -------
+        ndarray, shape (N+2, N+2)
+        """
+        n = self.n_links
+        M, h = np.empty((n + 2, n + 2)), np.empty(n + 2)
+        x = self._state(x)
+        water_mass_bias_kernel(x, np.zeros_like(x), self.params, self._work, M, h)
+        return M
+
+    def bias_forces(self, x, xdot) -> np.ndarray:
+        """``h_w(x, xdot)``, shape (N+2,).
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+
+        Returns
+        -------
+        ndarray, shape (N+2,)
+        """
+        n = self.n_links
+        M, h = np.empty((n + 2, n + 2)), np.empty(n + 2)
+        water_mass_bias_kernel(self._state(x), self._state(xdot, "xdot"), self.params, self._work, M, h)
+        return h
+
+    def forward_dynamics(self, x, xdot, tau) -> np.ndarray:
+        """``xddot`` for joint torques ``tau``, shape (N+2,).
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+        tau : array_like, shape (N-1,)
+            Joint torques, N m.
+
+        Returns
+        -------
+        ndarray, shape (N+2,)
+        """
+        out = np.empty(self.n_links + 2)
+        tau = np.ascontiguousarray(tau, dtype=np.float64)
+        water_forward_dynamics_kernel(
+            self._state(x), self._state(xdot, "xdot"), tau, self.params, self._work, out
+        )
+        return out
+
+    def partial_linearization(self, x, xdot) -> PartialLinearization:
+        """``(f_theta, f_x, f_y, beta)`` of eq. (26)-(30) on the water model.
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+
+        Returns
+        -------
+        PartialLinearization
+        """
+        n = self.n_links
+        beta, tau = np.empty(n - 1), np.empty(n - 1)
+        ft, fx, fy = water_pl_kernel(self._state(x), self._state(xdot, "xdot"), np.zeros(n - 1), self.params,
+                                     self._work, beta, tau)  # fmt: skip
+        return PartialLinearization(float(ft), float(fx), float(fy), beta)
+
+    def linearizing_torque(self, x, xdot, vartheta) -> np.ndarray:
+        """Joint torques of eq. (24) giving ``q_a_ddot = vartheta``, shape (N-1,).
+
+        Parameters
+        ----------
+        x : array_like, shape (N+2,)
+            State ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]``, rad and m.
+        xdot : array_like, shape (N+2,)
+            Its time derivative, rad/s and m/s.
+        vartheta : array_like, shape (N-1,)
+            Commanded joint accelerations, rad/s^2.
+
+        Returns
+        -------
+        ndarray, shape (N-1,)
+        """
+        n = self.n_links
+        beta, tau = np.empty(n - 1), np.empty(n - 1)
+        vartheta = np.ascontiguousarray(vartheta, dtype=np.float64)
+        water_pl_kernel(
+            self._state(x), self._state(xdot, "xdot"), vartheta, self.params, self._work, beta, tau
+        )
+        return tau
