@@ -349,3 +349,63 @@ def test_compiled_closed_loop_equals_the_readable_engine_in_a_current():
     assert fast.status == slow.status == "completed"
     np.testing.assert_allclose(fast.x, slow.x, atol=1e-6)
     np.testing.assert_allclose(fast.tau, slow.tau, rtol=1e-4, atol=1e-5)
+
+
+# -- the scenario ------------------------------------------------------------------------------------
+def test_the_ground_is_the_default_and_unchanged():
+    from snakepath.scenario import Scenario
+
+    paper = Scenario.paper()
+    assert paper.environment is None
+    assert type(paper.build_plant()) is SnakeRobot
+    ground = Scenario.from_dict({"environment": {"type": "ground"}})
+    assert ground.build_plant() == paper.build_plant()
+    assert "environment" not in paper.to_toml()
+
+
+@pytest.mark.parametrize(
+    "data, field",
+    [
+        ({"environment": {"type": "ground", "a": 0.05}}, "environment.a"),
+        ({"environment": {"type": "water", "current": [0.0]}}, "environment.current"),
+        ({"environment": {"type": "water", "a": -1.0}}, "environment.a"),
+        ({"environment": {"type": "water"}, "plant": {"type": "mujoco-contact"}}, "plant.type"),
+        ({"environment": {"type": "water"}, "terrain": {"friction_steps": [[1.0, 2.0]]}}, "terrain"),
+        ({"environment": {"type": "water"}, "control": {"rate_hz": 100.0}}, "control.rate_hz"),
+        ({"environment": {"type": "water"}, "controller": {"type": "vhc-robust"}}, "controller.type"),
+        ({"environment": {"type": "water", "drag": "cubic"}}, "environment.drag"),
+    ],
+)
+def test_malformed_environments_name_the_field(data, field):
+    from snakepath.scenario import Scenario, ScenarioError
+
+    with pytest.raises(ScenarioError, match=field.replace(".", r"\.")):
+        Scenario.from_dict(data)
+
+
+def test_water_scenario_builds_the_fluid_model_from_the_rules():
+    from snakepath.scenario import Scenario
+
+    sc = Scenario.from_dict({"environment": {"type": "water", "a": 0.03, "b": 0.05, "current": [0.1, 0.0],
+                                             "cn_quad": 7.0}})  # fmt: skip
+    plant = sc.build_plant()
+    assert isinstance(plant, UnderwaterSnake)
+    rules = FluidModel.from_geometry(0.15, 0.03, 0.05, current=(0.1, 0.0))
+    assert plant.fluid == rules.replace(cn_quad=7.0)
+    assert (plant.n_links, plant.mass, plant.half_length, plant.inertia) == (4, 0.5, 0.15, 0.0016)
+    controller = sc.build_controller(plant)
+    assert controller.model == plant  # the PFL runs on the fluid model
+
+
+@pytest.mark.parametrize("name", ["underwater", "underwater_circle"])
+def test_underwater_scenarios_run_by_name(name):
+    from snakepath import scenarios
+    from snakepath.runner import simulate
+    from snakepath.scenario import Scenario
+
+    d = scenarios.load(name).to_dict()
+    d["simulation"]["t_final"] = 10.0
+    r = simulate(Scenario.from_dict(d))
+    assert r.status == "completed"
+    assert r.metadata["engine"] == "fast"
+    assert isinstance(Scenario.from_dict(d).build_plant(), UnderwaterSnake)

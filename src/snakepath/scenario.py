@@ -35,6 +35,7 @@ from .control import (
 )
 from .control.integral_los import IntegralLOSGuidance
 from .control.speed import SpeedRegulator
+from .environment import EnvironmentSpec, water_problem
 from .model import CoulombFriction, FrictionModel, NoFriction, SnakeRobot, ViscousFriction
 from .paths import Circle, CubicSplinePath, Path, Polyline, StraightLine
 from .sim import Envelope, SolverOptions
@@ -596,11 +597,12 @@ class Scenario(_Section):
     actuators: ActuatorsSpec = ActuatorsSpec()
     terrain: TerrainSpec = TerrainSpec()
     plant: PlantSpec = PlantSpec()
+    environment: EnvironmentSpec | None = None  # None: the ground (docs/underwater.md)
 
     @model_validator(mode="after")
     def _cross_checks(self):
         n = self.robot.n_links
-        problem = self._plant_problem()
+        problem = self._plant_problem() or water_problem(self)
         if problem:
             raise ValueError(problem)
         for name in ("q", "dq"):
@@ -782,7 +784,10 @@ class Scenario(_Section):
         Returns
         -------
         SnakeRobot
+            An :class:`~snakepath.model.water.UnderwaterSnake` with ``[environment] type = "water"``.
         """
+        if self.environment is not None:
+            return self.environment.build_plant(self.robot.build())
         return self.robot.build()
 
     def build_terrain(self) -> list[tuple[float, SnakeRobot]]:
