@@ -49,6 +49,10 @@ def simulate(
         raise ScenarioError(f"simulation.engine: {exc}; use 'auto' or 'reference'") from None
     if scenario.plant.type == "mujoco-contact":
         return _run_on_mujoco_contact(scenario, plant, controller, progress)
+    if scenario.plant.type == "mujoco-fluid":  # [environment] type = "water" (docs/underwater.md)
+        from .mujoco.fluid import run_on_mujoco_fluid
+
+        return run_on_mujoco_fluid(scenario, plant, controller, progress)
     if scenario.control.rate_hz is not None:  # the loop as it runs on a robot
         from .sim.sampled import SensorModel, run_sampled
 

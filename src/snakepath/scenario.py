@@ -553,7 +553,7 @@ class PlantSpec(_Section):
     Coulomb coefficients, else 0.05 and 0.5, unless given here), its other friction applied
     as a force; ``timestep`` is MuJoCo's step, s (docs/robot-loop.md)."""
 
-    type: Literal["snakepath", "mujoco-contact"] = "snakepath"
+    type: Literal["snakepath", "mujoco-contact", "mujoco-fluid"] = "snakepath"  # fluid: docs/underwater.md
     mu_t: Plausible(0.0, 10.0, open_low=True) | None = None
     mu_n: Plausible(0.0, 10.0, open_low=True) | None = None
     timestep: Plausible(1e-5, 0.01, "s") = 1e-3

@@ -38,6 +38,12 @@ def cmd_validate(args) -> int:
     if not args.timestep > 0:
         _user_error("validate", f"--timestep must be > 0 (got {args.timestep})")
     cases = tuple(args.cases) if args.cases else tuple(CASES)
+    fluid_ok = True
+    if "fluid" in cases:  # MuJoCo's own fluid model against snakepath's (docs/underwater.md)
+        fluid_ok = _validate_fluid(args)
+        cases = tuple(c for c in cases if c != "fluid")
+        if not cases:
+            return 0 if fluid_ok else 1
 
     def show(row):
         if not args.json:
@@ -53,7 +59,33 @@ def cmd_validate(args) -> int:
         print(json.dumps({"rows": [r.to_dict() for r in rows], "summary": summary_line(rows)}))
     else:
         print(format_table(rows))
-    return 0 if all(r.passed for r in rows) else 1
+    return 0 if all(r.passed for r in rows) and fluid_ok else 1
+
+
+#: relative difference of the open-loop forward speed allowed between snakepath and MuJoCo
+FLUID_SPEED_TOLERANCE = 0.2
+
+
+def _validate_fluid(args) -> bool:
+    """Open-loop lateral undulation of Kelasidi's robot on snakepath's fluid model and MuJoCo's."""
+    from ..model.water import UnderwaterSnake
+    from ..mujoco.fluid import fluid_geometry, open_loop_speeds
+
+    robot = UnderwaterSnake.kelasidi()
+    size, coef = fluid_geometry(robot)
+    r = open_loop_speeds(robot, t_final=40.0, timestep=args.timestep)
+    ok = abs(r["relative_difference"]) <= FLUID_SPEED_TOLERANCE
+    r.update(semi_axes_m=list(size), fluidcoef=list(coef), tolerance=FLUID_SPEED_TOLERANCE, passed=ok)
+    if args.json:
+        print(json.dumps({"fluid": r}))
+    else:
+        print(
+            f"fluid (N = {r['n_links']}, {r['t_final_s']:g} s open loop): "
+            f"snakepath {r['snakepath_mps']:.4f} m/s, "
+            f"MuJoCo {r['mujoco_mps']:.4f} m/s ({r['relative_difference']:+.1%}; tolerance "
+            f"{FLUID_SPEED_TOLERANCE:.0%}) -> {'pass' if ok else 'FAIL'}"
+        )
+    return ok
 
 
 def _scenario_from(path):
@@ -105,6 +137,8 @@ def cmd_export_mjcf(args) -> int:
     elif getattr(args, "mu_t", None) is not None or getattr(args, "mu_n", None) is not None:
         _user_error("export-mjcf", "--mu-t/--mu-n: only with --contact-friction")
     robot = _robot_from(args.scenario)
+    if getattr(args, "fluid", False):
+        return _export_fluid(args, robot)
     if friction:
         from ..mujoco.contact import split_coulomb
 
@@ -152,6 +186,31 @@ def cmd_export_mjcf(args) -> int:
     return 0
 
 
+def _export_fluid(args, robot) -> int:
+    """``export-mjcf --fluid``: MuJoCo's ellipsoid fluid model of a water scenario's robot."""
+    from ..model.water import UnderwaterSnake, is_underwater
+    from ..mujoco.fluid import export_fluid_mjcf
+
+    if args.scenario is None:
+        robot = UnderwaterSnake.kelasidi()
+    elif not is_underwater(robot):
+        _user_error("export-mjcf", "--fluid: the scenario needs [environment] type = 'water'")
+    if args.contact or getattr(args, "contact_friction", False):
+        _user_error("export-mjcf", "--fluid: not with --contact or --contact-friction")
+    xml = export_fluid_mjcf(robot, timestep=args.timestep)
+    if args.out in (None, "-"):
+        sys.stdout.write(xml)
+        return 0
+    from .common import atomic_write_text
+
+    out = FilePath(args.out)
+    if out.is_dir() or not out.name:
+        _user_error("export-mjcf", f"--out {args.out!r}: name a file, not a folder")
+    atomic_write_text(out, xml)
+    print(f"wrote {out} ({robot.n_links} links in MuJoCo's ellipsoid fluid model)")
+    return 0
+
+
 def add_subcommands(subparsers) -> None:
     """Register ``validate`` and ``export-mjcf`` on an ``argparse`` subparsers object."""
     from ..mujoco.validate import CASES
@@ -171,7 +230,11 @@ def add_subcommands(subparsers) -> None:
         help="numbers of links to check (default: 3 4 8)",
     )
     p.add_argument(
-        "--cases", nargs="+", choices=list(CASES), default=None, help="subset of the cases (default: all)"
+        "--cases",
+        nargs="+",
+        choices=[*CASES, "fluid"],
+        default=None,
+        help="subset of the cases (default: all; 'fluid': MuJoCo's fluid model, docs/underwater.md)",
     )
     p.add_argument(
         "--timestep", type=float, default=1e-3, help="MuJoCo step and torque hold, s (default 1e-3)"
@@ -209,6 +272,12 @@ def add_subcommands(subparsers) -> None:
         type=float,
         default=None,
         help="Coulomb coefficient across the links (default: the robot's, else 0.5)",
+    )
+    p.add_argument(
+        "--fluid",
+        action="store_true",
+        help="MuJoCo's ellipsoid fluid model of a water scenario's robot (default robot: Kelasidi et al.'s; "
+        "docs/underwater.md)",
     )
     p.add_argument(
         "--joint-limit",

@@ -80,6 +80,10 @@ def why_not(plant, controller) -> str | None:
     if not (hasattr(plant, "n_links") and hasattr(plant, "friction")):
         return f"plant {type(plant).__name__} is stepped by its own engine (not the snakepath model)"
     from . import why_not as continuous_why_not
+    from .water import uses_water
+
+    if uses_water(plant, controller):
+        return "the compiled sampled loop has no fluid model (the tick runs in Python)"
 
     return continuous_why_not(plant, controller)
 

@@ -321,6 +321,8 @@ def run_sampled(
 
     if engine not in ("auto", "fast", "reference"):
         raise ValueError(f"engine must be one of ('auto', 'fast', 'reference') (got {engine!r})")
+    if getattr(plant, "fluid", None) is not None:  # an UnderwaterSnake (docs/underwater.md)
+        raise TypeError("the sampled loop steps the ground model only: a swimming plant runs continuously")
     reason = "asked for (engine = 'reference')" if engine == "reference" else fs.why_not(plant, controller)
     if engine == "fast" and reason is not None:
         raise TypeError(f"engine 'fast' cannot run this sampled loop: {reason}")

@@ -1,0 +1,150 @@
+"""The underwater model: open-loop speed against MuJoCo, run time against the ground, controllers
+in a current, and a gait table.
+
+    python benchmarks/underwater.py [--skip-mujoco] [--t-final 40]
+
+Prints markdown tables (docs/underwater.md quotes them):
+
+1. open-loop lateral undulation forward speed, snakepath's fluid model vs MuJoCo's ellipsoid
+   fluid model (both coefficient mappings of :func:`snakepath.mujoco.fluid.fluid_geometry`);
+2. wall time of a compiled 300 s closed-loop run of the paper-sized robot on the ground and in
+   water (second run of each, compilation excluded);
+3. the controllers of ``underwater.toml`` in its 0.05 m/s side current: plain LOS and integral
+   LOS under the VHC and the classic LOS baseline, who converges into the 5 cm band;
+4. forward speed and mean actuator power of lateral undulation and eel-like motion (amplitude
+   growing toward the tail, Kelasidi et al. 2015: ``alpha_i = alpha (N - i) / (N + 1)``, link i
+   counted from the head) per gait parameter, computed-torque joint tracking on the fluid model.
+"""
+
+import argparse
+import math
+import time
+
+import numpy as np
+import scipy.integrate
+
+from snakepath import scenarios
+from snakepath.model.water import UnderwaterSnake
+from snakepath.model.water_kernels import FastWaterModel
+from snakepath.runner import simulate
+from snakepath.scenario import Scenario
+
+BAND = 0.05
+#: (alpha rad, omega rad/s, delta rad) of the gait table
+GAITS = ((math.pi / 6, 2.0, 1.0), (math.pi / 6, 1.2217, 0.6981), (math.pi / 6, 3.0, 1.0), (0.7, 2.0, 1.0))
+GAITS += ((math.pi / 6, 2.0, 0.5),)
+
+
+def mujoco_table(t_final):
+    from snakepath.mujoco.fluid import open_loop_speeds
+
+    print(
+        "| mapping | snakepath [m/s] | snakepath, no added mass [m/s] | MuJoCo [m/s] | MuJoCo/snakepath - 1 |"
+    )
+    print("|---|---|---|---|---|")
+    for mapping in ("fit", "axes"):
+        r = open_loop_speeds(UnderwaterSnake.kelasidi(), t_final=t_final, mapping=mapping)
+        print(f"| {mapping} | {r['snakepath_mps']:.4f} | {r['snakepath_no_added_mass_mps']:.4f} | "
+              f"{r['mujoco_mps']:.4f} | {r['relative_difference']:+.1%} |")  # fmt: skip
+
+
+def timing_table():
+    ground = Scenario.paper()
+    water = Scenario.from_dict(
+        {"environment": {"type": "water", "a": 0.03, "b": 0.03, "current": [0.0, 0.05]}}
+    )
+    print("| plant | run | wall time [s] | status |")
+    print("|---|---|---|---|")
+    for label, sc in (("ground (paper)", ground), ("water, paper-sized robot", water)):
+        simulate(sc)  # compile (or load the cache)
+        start = time.perf_counter()
+        r = simulate(sc)
+        print(f"| {label} | 300 s compiled | {time.perf_counter() - start:.3f} | {r.status} |")
+
+
+def controllers_table():
+    base = scenarios.load("underwater").to_dict()
+    print("| controller | guidance | mean e, last 100 s [m] | max abs e, last 100 s [m] | in band from [s] |")
+    print("|---|---|---|---|---|")
+    for ctype in ("vhc", "classic-los"):
+        for guide in ({"type": "los"}, {"type": "integral_los", "integral_gain": 0.1}):
+            d = {k: dict(v) if isinstance(v, dict) else v for k, v in base.items()}
+            d["controller"]["type"] = ctype
+            d["guidance"] = guide
+            r = simulate(Scenario.from_dict(d))
+            t, e = r.t, r.cross_track
+            last = t > t[-1] - 100.0
+            inside = np.abs(e) < BAND
+            since = next((t[i] for i in range(len(t)) if inside[i:].all()), None)
+            since = f"{since:.1f}" if since is not None else "never"
+            mean, worst = e[last].mean(), np.abs(e[last]).max()
+            print(f"| {ctype} | {guide['type']} | {mean:+.4f} | {worst:.4f} | {since} |")
+
+
+def _gait_run(robot, alpha, omega, delta, eel, t_final=40.0, kp=20.0, kd=10.0):
+    n = robot.n_links
+    fast = FastWaterModel(robot)
+    j = np.arange(1, n)  # joint j between links j and j+1, counted from the tail; link N is the head
+    # eel-like: amplitude growing toward the tail (largest at joint 1); the phase as in eq. (43),
+    # leading toward the head, so the wave travels from head to tail
+    amp = alpha * (n - j) / (n + 1.0) if eel else alpha * np.ones(n - 1)
+    phase = (j - 1) * delta
+
+    def rhs(t, s):
+        x, v = s[: n + 2], s[n + 2 :]
+        qr = amp * np.sin(omega * t + phase)
+        dqr = amp * omega * np.cos(omega * t + phase)
+        ddqr = -amp * omega**2 * np.sin(omega * t + phase)
+        var = ddqr - kp * (x[: n - 1] - qr) - kd * (v[: n - 1] - dqr)
+        tau = fast.linearizing_torque(x, v, var)
+        rhs.tau = tau
+        return np.concatenate([v, fast.forward_dynamics(x, v, tau)])
+
+    s0 = np.concatenate([robot.straight_state(), np.zeros(n + 2)])
+    grid = np.linspace(0.0, t_final, 401)
+    sol = scipy.integrate.solve_ivp(rhs, (0.0, t_final), s0, method="RK45", rtol=1e-7, atol=1e-9, t_eval=grid)
+    X, V = sol.y[: n + 2].T, sol.y[n + 2 :].T
+    half = len(grid) // 2
+    speed = float(np.linalg.norm(X[-1, n:] - X[half, n:]) / (grid[-1] - grid[half]))
+    power = []
+    for k in range(half, len(grid)):
+        x, v = X[k], V[k]
+        t = grid[k]
+        qr = amp * np.sin(omega * t + phase)
+        dqr = amp * omega * np.cos(omega * t + phase)
+        ddqr = -amp * omega**2 * np.sin(omega * t + phase)
+        tau = fast.linearizing_torque(x, v, ddqr - kp * (x[: n - 1] - qr) - kd * (v[: n - 1] - dqr))
+        power.append(float(np.abs(tau * v[: n - 1]).sum()))
+    return speed, float(np.mean(power))
+
+
+def gait_table():
+    robot = UnderwaterSnake.kelasidi()
+    print(
+        "| gait | alpha [rad] | omega [rad/s] | delta [rad] | speed [m/s] | mean power sum abs(tau q') [W] |"
+    )
+    print("|---|---|---|---|---|---|")
+    for eel in (False, True):
+        for alpha, omega, delta in GAITS:
+            speed, power = _gait_run(robot, alpha, omega, delta, eel)
+            name = "eel-like" if eel else "lateral undulation"
+            print(f"| {name} | {alpha:.4f} | {omega:.4f} | {delta:.4f} | {speed:.4f} | {power:.4f} |")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--skip-mujoco", action="store_true", help="no MuJoCo comparison")
+    parser.add_argument("--t-final", type=float, default=40.0, help="open-loop run length, s")
+    parser.add_argument("--only", choices=("mujoco", "timing", "controllers", "gaits"), default=None)
+    args = parser.parse_args()
+    parts = {"mujoco": lambda: mujoco_table(args.t_final), "timing": timing_table,
+             "controllers": controllers_table, "gaits": gait_table}  # fmt: skip
+    for name, part in parts.items():
+        if (args.only and name != args.only) or (name == "mujoco" and args.skip_mujoco):
+            continue
+        print(f"\n## {name}\n")
+        part()
+
+
+if __name__ == "__main__":
+    main()
