@@ -5,8 +5,8 @@ in a current, and a gait table.
 
 Prints markdown tables (docs/underwater.md quotes them):
 
-1. open-loop lateral undulation forward speed, snakepath's fluid model vs MuJoCo's ellipsoid
-   fluid model (both coefficient mappings of :func:`snakepath.mujoco.fluid.fluid_geometry`);
+1. open-loop lateral undulation forward speed of Kelasidi's robot, snakepath's fluid model vs
+   MuJoCo's inertia-based and ellipsoid fluid models (:mod:`snakepath.mujoco.fluid`);
 2. wall time of a compiled 300 s closed-loop run of the paper-sized robot on the ground and in
    water (second run of each, compilation excluded);
 3. the controllers of ``underwater.toml`` in its 0.05 m/s side current: plain LOS and integral
@@ -38,14 +38,15 @@ GAITS += ((math.pi / 6, 2.0, 0.5),)
 def mujoco_table(t_final):
     from snakepath.mujoco.fluid import open_loop_speeds
 
-    print(
-        "| mapping | snakepath [m/s] | snakepath, no added mass [m/s] | MuJoCo [m/s] | MuJoCo/snakepath - 1 |"
-    )
-    print("|---|---|---|---|---|")
-    for mapping in ("fit", "axes"):
-        r = open_loop_speeds(UnderwaterSnake.kelasidi(), t_final=t_final, mapping=mapping)
-        print(f"| {mapping} | {r['snakepath_mps']:.4f} | {r['snakepath_no_added_mass_mps']:.4f} | "
-              f"{r['mujoco_mps']:.4f} | {r['relative_difference']:+.1%} |")  # fmt: skip
+    print("| MuJoCo model | snakepath [m/s] | snakepath, no added mass [m/s] | snakepath, MuJoCo's terms [m/s] "
+          "| MuJoCo [m/s] | MuJoCo / snakepath - 1 |")  # fmt: skip
+    print("|---|---|---|---|---|---|")
+    for label, kw in (("inertia (default)", {}), ("inertia, viscosity 0", {"viscosity": 0.0}),
+                      ("ellipsoid, fitted", {"model": "ellipsoid"}),
+                      ("ellipsoid, axes", {"model": "ellipsoid", "mapping": "axes"})):  # fmt: skip
+        r = open_loop_speeds(UnderwaterSnake.kelasidi(), t_final=t_final, **kw)
+        print(f"| {label} | {r['snakepath_mps']:.4f} | {r['snakepath_no_added_mass_mps']:.4f} | "
+              f"{r['snakepath_mujoco_terms_mps']:.4f} | {r['mujoco_mps']:.4f} | {r['relative_difference']:+.1%} |")  # fmt: skip
 
 
 def timing_table():

@@ -409,3 +409,62 @@ def test_underwater_scenarios_run_by_name(name):
     assert r.status == "completed"
     assert r.metadata["engine"] == "fast"
     assert isinstance(Scenario.from_dict(d).build_plant(), UnderwaterSnake)
+
+
+# -- MuJoCo's fluid model ------------------------------------------------------------------------------
+@pytest.mark.parametrize("n", [3, 10])
+def test_mujoco_inertia_fluid_model_equals_snakepath_with_its_terms(n):
+    """MuJoCo's inertia-based fluid model (box of inertia_box, wind = current) and snakepath's
+    model with exactly MuJoCo's terms give the same accelerations, in a current."""
+    pytest.importorskip("mujoco")
+    from snakepath.mujoco.fluid import MujocoFluidPlant, mujoco_equivalent
+
+    robot = UnderwaterSnake.kelasidi(current=(0.05, -0.03)).replace(n_links=n)
+    plant = MujocoFluidPlant(robot, viscosity=0.0)
+    assert 'wind="0.05 -0.03 0"' in plant.xml and plant.model.nq == n + 2
+    same = mujoco_equivalent(robot)
+    rng = np.random.default_rng(n)
+    for _ in range(5):
+        x, xdot = rng.normal(size=n + 2) * 0.4, rng.normal(size=n + 2) * 0.4
+        tau = rng.normal(size=n - 1) * 0.1
+        np.testing.assert_allclose(plant.accelerations(x, xdot, tau), same.forward_dynamics(x, xdot, tau),
+                                   rtol=1e-8, atol=1e-9)  # fmt: skip
+
+
+def test_mujoco_fluid_trajectory_follows_snakepath_in_lockstep():
+    pytest.importorskip("mujoco")
+    from snakepath.mujoco.fluid import MujocoFluidPlant, mujoco_equivalent
+
+    robot = UnderwaterSnake.kelasidi(current=(0.0, 0.05)).replace(n_links=4)
+    same = mujoco_equivalent(robot)
+    plant = MujocoFluidPlant(robot, viscosity=0.0, integrator="RK4", timestep=1e-3)
+    x0, v0 = robot.straight_state(), np.zeros(robot.n_coordinates)
+    plant.set_state(x0, v0)
+    n = robot.n_coordinates
+    s = np.concatenate([x0, v0])
+    dt = 1e-3
+    for k in range(500):
+        tau = 0.05 * np.sin(2.0 * k * dt + np.arange(3))
+        plant.step(tau)
+
+        def f(t, y, tau=tau):
+            return np.concatenate([y[n:], same.forward_dynamics(y[:n], y[n:], tau)])
+
+        s = scipy.integrate.solve_ivp(f, (0, dt), s, method="DOP853", rtol=1e-12, atol=1e-13).y[:, -1]
+    x_mj, v_mj = plant.state()
+    np.testing.assert_allclose(x_mj, s[:n], atol=1e-9)
+    np.testing.assert_allclose(v_mj, s[n:], atol=1e-8)
+
+
+def test_fluid_export_and_the_ellipsoid_model_load():
+    mujoco = pytest.importorskip("mujoco")
+    from snakepath.mujoco.fluid import export_fluid_mjcf, fluid_geometry
+
+    robot = UnderwaterSnake.kelasidi()
+    for model in ("inertia", "ellipsoid"):
+        m = mujoco.MjModel.from_xml_string(export_fluid_mjcf(robot, model=model))
+        assert m.opt.density == 1000.0 and m.nu == robot.n_links - 1
+    size, coef = fluid_geometry(robot, mapping="axes")
+    assert size[0] == robot.half_length and coef[3] == 0.0
+    with pytest.raises(ValueError, match="model"):
+        export_fluid_mjcf(robot, model="box")

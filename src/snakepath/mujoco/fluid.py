@@ -1,32 +1,28 @@
-"""The swimming robot in MuJoCo's own fluid model: an engine nobody here wrote.
+"""The swimming robot in MuJoCo's own fluid models: an engine nobody here wrote.
 
-:func:`export_fluid_mjcf` writes the chain of :func:`~snakepath.mujoco.export.export_mjcf` with
-every link an ellipsoid geom under MuJoCo's ellipsoid fluid model (``fluidshape="ellipsoid"``,
-``option/@density``, ``@viscosity`` and ``@wind`` for the current; MuJoCo documentation,
-"Computation / Fluid forces"). :class:`MujocoFluidPlant` steps it with the stepping interface of
-:class:`~snakepath.mujoco.plant.MujocoPlant`.
+:func:`export_fluid_mjcf` writes the chain of :func:`~snakepath.mujoco.export.export_mjcf` in a
+fluid (``option/@density``, ``@viscosity``, and ``@wind`` for the current; MuJoCo documentation,
+"Computation / Fluid forces"); :class:`MujocoFluidPlant` steps it with the stepping interface of
+:class:`~snakepath.mujoco.plant.MujocoPlant`. Two of MuJoCo's models:
 
-Mapping of the coefficients (:func:`fluid_geometry`). MuJoCo's quadratic drag on an ellipsoid of
-semi-axes ``(r_x, r_y, r_z)`` moving along a body axis is ``rho C_blunt A |v| v`` with ``A`` the
-projected area (plus a slender-drag term ``C_slender (A_max - A)``, zero across the widest
-face). With ``r_x = l`` along the link, ``r_z = b`` and ``C_slender = 0``:
+``model = "inertia"`` (default): MuJoCo's inertia-based model drags each body's equivalent
+inertia box componentwise in the body frame, ``-1/2 rho (b_y b_z |v_x| v_x, b_x b_z |v_y| v_y)``
+- the anisotropic quadratic drag of Kelasidi et al. exactly, for the box of :func:`inertia_box`
+(its ``I_zz`` stays ``J``). Its yaw drag is ``rho b_z (b_x^4 + b_y^4) / 64 |w| w`` (close to strip
+theory's normal drag of a spinning link, far above the published skin-friction ``lambda_3``).
+It has no added mass at all. :func:`mujoco_equivalent` is snakepath's model with exactly these
+terms; the two engines then agree to round-off (tests/test_underwater.py).
 
-* across the link (``A = pi l b``): ``C_blunt = c_n2 / (rho pi l b)`` matches the normal drag;
-* along it (``A = pi r_y b``): ``r_y = l c_t2 / c_n2`` matches the tangential drag.
+``model = "ellipsoid"``: MuJoCo's ellipsoid model. Its drag is always along the velocity (with a
+projected area that reaches the broadside value already at small angles of attack), its added
+mass only velocity-dependent (gyroscopic) terms; the anisotropy that makes undulation swim can
+only come from its Kutta lift. :func:`fluid_geometry` fits ``C_blunt``, ``C_slender``, ``C_K`` and
+the in-plane semi-axis to snakepath's drag; the fit stays poor (docs/underwater.md).
 
-So the MuJoCo ellipsoid is flattened in the plane of motion (``r_y`` is a few millimetres for
-the published coefficients, where the real section has ``a`` = 3 cm): MuJoCo's blunt drag of a
-link moving lengthwise is a form drag, the published tangential drag a skin friction.
-
-What differs, and is not mapped:
-
-* added mass: MuJoCo derives it from the (flattened) ellipsoid by potential flow and applies
-  only its velocity-dependent (gyroscopic) part, not ``-A u_dot`` (it does not enter MuJoCo's
-  mass matrix); snakepath's ``mu_n`` enters ``M_w``;
-* rotational drag: MuJoCo's angular drag (``C_ang``, left at 0 here) against snakepath's
-  ``lambda_2, lambda_3``; MuJoCo's own linear (Stokes) drag from ``viscosity`` against the
-  linear drag ``c_t, c_n`` (zero in the published set; the viscosity of water is used);
-* MuJoCo's Kutta and Magnus lift are set to zero (snakepath has none).
+Not mapped in either: snakepath's added mass ``mu_n`` (in ``M_w``) and added inertia, its
+rotational drag ``lambda_2, lambda_3`` (MuJoCo's are fixed by the geometry), and MuJoCo's Stokes
+drag from ``viscosity`` (the viscosity of water by default; snakepath's linear drag is zero in the
+published set).
 """
 
 from __future__ import annotations
@@ -131,9 +127,40 @@ def fluid_geometry(
     return (l, r_y, size[2]), (c_blunt, c_slender, 0.0, c_kutta, 0.0)
 
 
+def inertia_box(robot, *, density: float = 1000.0) -> tuple[float, float, float]:
+    """Sides ``(b_x, b_y, b_z)`` of the equivalent inertia box that gives MuJoCo's inertia-based
+    fluid model exactly snakepath's quadratic drag, and keeps ``I_zz = J``.
+
+    MuJoCo's inertia model drags each body's box componentwise in its own frame,
+    ``-1/2 rho (b_y b_z |v_x| v_x, b_x b_z |v_y| v_y, ...)``, which is the link-frame law
+    ``(c_t2 u_t |u_t|, c_n2 u_n |u_n|)`` for ``b_y / b_x = c_t2 / c_n2`` and
+    ``b_z = 2 c_n2 / (rho b_x)``; ``m (b_x^2 + b_y^2) / 12 = J`` fixes ``b_x``. The rotations
+    about the link's own x and y axes are not degrees of freedom, so ``I_xx``, ``I_yy`` of the box
+    change nothing else.
+
+    Parameters
+    ----------
+    robot : UnderwaterSnake
+        Its ``fluid.ct_quad``, ``fluid.cn_quad`` must be > 0.
+    density : float
+        Fluid density, kg/m^3.
+
+    Returns
+    -------
+    tuple of float
+        ``(b_x, b_y, b_z)``, m.
+    """
+    f = robot.fluid
+    if not (f.ct_quad > 0 and f.cn_quad > 0):
+        raise ValueError("the MuJoCo fluid plant maps the quadratic drag: ct_quad and cn_quad must be > 0")
+    ratio = f.ct_quad / f.cn_quad
+    bx = math.sqrt(12.0 * robot.inertia / (robot.mass * (1.0 + ratio**2)))
+    return bx, ratio * bx, 2.0 * f.cn_quad / (density * bx)
+
+
 def export_fluid_mjcf(robot, *, density: float = 1000.0, viscosity: float = WATER_VISCOSITY,
                       timestep: float = 1e-3, integrator: str = "implicitfast", b: float | None = None,
-                      current=None, mapping: str = "fit") -> str:  # fmt: skip
+                      current=None, mapping: str = "fit", model: str = "inertia") -> str:  # fmt: skip
     """MJCF of ``robot`` swimming in MuJoCo's ellipsoid fluid model (module docstring).
 
     Parameters
@@ -153,18 +180,31 @@ def export_fluid_mjcf(robot, *, density: float = 1000.0, viscosity: float = WATE
     current : tuple of float, optional
         ``(V_x, V_y)``, m/s, as ``option/@wind`` (default: ``robot.fluid.current``).
     mapping : {"fit", "axes"}
-        See :func:`fluid_geometry`.
+        For ``model = "ellipsoid"``: see :func:`fluid_geometry`.
+    model : {"inertia", "ellipsoid"}
+        MuJoCo's inertia-based fluid model with the box of :func:`inertia_box` (the drag mapped
+        exactly, no added mass), or its ellipsoid model (:func:`fluid_geometry`).
 
     Returns
     -------
     str
         The MJCF text (the layout of :func:`~snakepath.mujoco.export.export_mjcf`).
     """
-    (rx, ry, rz), coef = fluid_geometry(robot, b=b, density=density, mapping=mapping)
+    if model not in ("inertia", "ellipsoid"):
+        raise ValueError(f"model must be 'inertia' or 'ellipsoid' (got {model!r})")
     vx, vy = current if current is not None else robot.fluid.current
     xml = export_mjcf(robot, timestep=timestep, integrator=integrator)
     option = f' density="{_num(density)}" viscosity="{_num(viscosity)}" wind="{_num(vx)} {_num(vy)} 0"'
     xml = xml.replace(f'integrator="{integrator}"', f'integrator="{integrator}"{option}', 1)
+    if model == "inertia":
+        bx, by, bz = inertia_box(robot, density=density)
+        m, J = robot.mass, robot.inertia
+        box = f'diaginertia="{_num(m * (by**2 + bz**2) / 12)} {_num(m * (bx**2 + bz**2) / 12)} {_num(J)}"'
+        old_inertia = f'diaginertia="{_num(J / 2)} {_num(J)} {_num(J)}"'
+        if xml.count(old_inertia) != robot.n_links:
+            raise RuntimeError("unexpected MJCF layout from export_mjcf")
+        return xml.replace(old_inertia, box)
+    (rx, ry, rz), coef = fluid_geometry(robot, b=b, density=density, mapping=mapping)
     shape = (f'type="ellipsoid" size="{_num(rx)} {_num(ry)} {_num(rz)}" fluidshape="ellipsoid" '
              f'fluidcoef="{" ".join(_num(c) for c in coef)}"')  # fmt: skip
     xml, count = re.subn(r'<geom name="(geom\d+)" fromto="[^"]*"/>', rf'<geom name="\1" {shape}/>', xml)
@@ -292,8 +332,8 @@ def open_loop_speeds(robot, gait=None, *, t_final: float = 60.0, timestep: float
     The same controller (:class:`~snakepath.control.OpenLoopGait` with the computed torque of the
     fluid model) drives both plants from a straight body at rest: snakepath's continuously (the
     compiled engine), MuJoCo's sampled every MuJoCo step (torque held, controller states by Euler).
-    Also run: snakepath's model without the added mass and added inertia, the term MuJoCo applies
-    only in part (module docstring).
+    Also run: snakepath's model without the added mass and added inertia, and with exactly
+    MuJoCo's terms (:func:`mujoco_equivalent`).
 
     Parameters
     ----------
@@ -313,7 +353,8 @@ def open_loop_speeds(robot, gait=None, *, t_final: float = 60.0, timestep: float
     Returns
     -------
     dict
-        ``snakepath_mps``, ``mujoco_mps``, ``snakepath_no_added_mass_mps``, ``relative_difference``
+        ``snakepath_mps``, ``mujoco_mps``, ``snakepath_no_added_mass_mps``,
+        ``snakepath_mujoco_terms_mps`` (:func:`mujoco_equivalent`), ``relative_difference``
         (MuJoCo against snakepath), ``t_final_s``, ``n_links``.
     """
     from ..control import JointPDGains, OpenLoopGait, Serpenoid
@@ -334,7 +375,12 @@ def open_loop_speeds(robot, gait=None, *, t_final: float = 60.0, timestep: float
     x0, v0 = robot.straight_state(), np.zeros(robot.n_coordinates)
     options = SolverOptions(sample_dt=0.1)
     out = {"n_links": n, "t_final_s": float(t_final)}
-    for key, plant in (("snakepath_mps", robot), ("snakepath_no_added_mass_mps", _without_added_mass(robot))):
+    variants = (
+        ("snakepath_mps", robot),
+        ("snakepath_no_added_mass_mps", _without_added_mass(robot)),
+        ("snakepath_mujoco_terms_mps", mujoco_equivalent(robot, density=fluid.get("density", 1000.0))),
+    )
+    for key, plant in variants:
         r = run_closed_loop(plant, controller(plant), x0, v0, t_final, options, engine="fast")
         out[key] = _speed(r.t, r.x, n)
     ctrl = controller(robot)
@@ -362,6 +408,32 @@ def open_loop_speeds(robot, gait=None, *, t_final: float = 60.0, timestep: float
 
 def _without_added_mass(robot):
     return robot.replace(fluid=robot.fluid.replace(added_mass_t=0.0, added_mass_n=0.0, added_inertia=0.0))
+
+
+def mujoco_equivalent(robot, *, density: float = 1000.0):
+    """snakepath's fluid model with exactly the terms of MuJoCo's inertia-based model of
+    :func:`export_fluid_mjcf`: the same quadratic drag and current, no added mass or inertia, no
+    linear drag, and MuJoCo's yaw drag ``rho b_z (b_x^4 + b_y^4) / 64`` as ``lambda_3``.
+
+    With ``viscosity = 0`` the two engines then integrate the same equations (the tests hold
+    their accelerations to 1e-9); the differences of the published coefficient set from MuJoCo's
+    are the added mass, the rotational drag and MuJoCo's Stokes drag.
+
+    Parameters
+    ----------
+    robot : UnderwaterSnake
+        The swimming robot.
+    density : float
+        Fluid density, kg/m^3.
+
+    Returns
+    -------
+    UnderwaterSnake
+    """
+    bx, by, bz = inertia_box(robot, density=density)
+    fluid = robot.fluid.replace(added_mass_t=0.0, added_mass_n=0.0, added_inertia=0.0, ct=0.0, cn=0.0,
+                                rot_linear=0.0, rot_quad=density * bz * (bx**4 + by**4) / 64.0)  # fmt: skip
+    return robot.replace(fluid=fluid)
 
 
 def run_on_mujoco_fluid(scenario, robot, controller, progress: bool = False):
@@ -396,7 +468,7 @@ def run_on_mujoco_fluid(scenario, robot, controller, progress: bool = False):
 
     spec, sim = scenario.plant, scenario.simulation
     env = scenario.environment
-    body = MujocoFluidPlant(robot, timestep=spec.timestep, density=env.density, b=env.b)
+    body = MujocoFluidPlant(robot, timestep=spec.timestep, density=env.density)
     rate = scenario.control.rate_hz or 1.0 / spec.timestep
     sensors = scenario.sensors.build() if scenario.sensors is not None else SensorModel(perfect=True)
     return run_sampled(
