@@ -38,15 +38,24 @@ GAITS += ((math.pi / 6, 2.0, 0.5),)
 def mujoco_table(t_final):
     from snakepath.mujoco.fluid import open_loop_speeds
 
-    print("| MuJoCo model | snakepath [m/s] | snakepath, no added mass [m/s] | snakepath, MuJoCo's terms [m/s] "
-          "| MuJoCo [m/s] | MuJoCo / snakepath - 1 |")  # fmt: skip
+    head = (
+        "| MuJoCo model | snakepath [m/s] | snakepath, no added mass [m/s] | snakepath, MuJoCo's terms [m/s] "
+    )
+    print(head + "| MuJoCo [m/s] | MuJoCo / snakepath - 1 |")
     print("|---|---|---|---|---|---|")
     for label, kw in (("inertia (default)", {}), ("inertia, viscosity 0", {"viscosity": 0.0}),
                       ("ellipsoid, fitted", {"model": "ellipsoid"}),
                       ("ellipsoid, axes", {"model": "ellipsoid", "mapping": "axes"})):  # fmt: skip
         r = open_loop_speeds(UnderwaterSnake.kelasidi(), t_final=t_final, **kw)
-        print(f"| {label} | {r['snakepath_mps']:.4f} | {r['snakepath_no_added_mass_mps']:.4f} | "
-              f"{r['snakepath_mujoco_terms_mps']:.4f} | {r['mujoco_mps']:.4f} | {r['relative_difference']:+.1%} |")  # fmt: skip
+        cells = (
+            r["snakepath_mps"],
+            r["snakepath_no_added_mass_mps"],
+            r["snakepath_mujoco_terms_mps"],
+            r["mujoco_mps"],
+        )
+        print(
+            f"| {label} | " + " | ".join(f"{c:.4f}" for c in cells) + f" | {r['relative_difference']:+.1%} |"
+        )
 
 
 def timing_table():
