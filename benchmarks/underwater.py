@@ -11,7 +11,9 @@ Prints markdown tables (docs/underwater.md quotes them):
    water (second run of each, compilation excluded);
 3. the controllers of ``underwater.toml`` in its 0.05 m/s side current: plain LOS and integral
    LOS under the VHC and the classic LOS baseline, who converges into the 5 cm band;
-4. forward speed and mean actuator power of lateral undulation and eel-like motion (amplitude
+4. the current's speed and direction, then the plant's coefficients against the controller's
+   model, against who converges (integral LOS under the VHC and the classic baseline);
+5. forward speed and mean actuator power of lateral undulation and eel-like motion (amplitude
    growing toward the tail, Kelasidi et al. 2015: ``alpha_i = alpha (N - i) / (N + 1)``, link i
    counted from the head) per gait parameter, computed-torque joint tracking on the fluid model.
 """
@@ -91,6 +93,61 @@ def controllers_table():
             print(f"| {ctype} | {guide['type']} | {mean:+.4f} | {worst:.4f} | {since} |")
 
 
+def _band_entry(r):
+    t, e = r.t, r.cross_track
+    inside = np.abs(e) < BAND
+    since = next((t[i] for i in range(len(t)) if inside[i:].all()), None)
+    return f"{since:.0f}" if since is not None and r.status == "completed" else "no"
+
+
+def currents_table():
+    """Current speed and direction (relative to the path, from +x) against who converges."""
+    base = scenarios.load("underwater").to_dict()
+    speeds, angles = (0.0, 0.025, 0.05, 0.075, 0.1), (0, 45, 90, 135, 180)
+    print("In the 5 cm band for good from [s] ('no': not within 300 s); rows: current speed [m/s], "
+          "columns: its direction [deg]\n")  # fmt: skip
+    for ctype in ("vhc", "classic-los"):
+        print(f"\n{ctype} + integral LOS\n")
+        print("| speed \\ direction | " + " | ".join(str(a) for a in angles) + " |")
+        print("|---" * (len(angles) + 1) + "|")
+        for v in speeds:
+            cells = []
+            for a in angles:
+                d = {k: dict(x) if isinstance(x, dict) else x for k, x in base.items()}
+                d["controller"]["type"] = ctype
+                c = math.radians(a)
+                d["environment"]["current"] = [v * math.cos(c), v * math.sin(c)]
+                cells.append(_band_entry(simulate(Scenario.from_dict(d))))
+            print(f"| {v:g} | " + " | ".join(cells) + " |")
+
+
+def coefficients_table():
+    """The plant's drag and added mass scaled, the controller's model at the nominal values."""
+    from snakepath.sim.engine import run_closed_loop
+
+    sc = scenarios.load("underwater")
+    nominal = sc.build_plant()
+    x0, v0 = sc.initial_state()
+    options = sc.simulation.solver_options()
+    print(
+        "| plant's c_t2, c_n2 scale | plant's mu_n scale | VHC + ILOS in band from [s] | classic + ILOS [s] |"
+    )
+    print("|---|---|---|---|")
+    for drag in (0.5, 1.0, 2.0):
+        for added in (0.0, 1.0, 2.0):
+            f = nominal.fluid
+            plant = nominal.replace(fluid=f.replace(ct_quad=drag * f.ct_quad, cn_quad=drag * f.cn_quad,
+                                                    added_mass_n=added * f.added_mass_n))  # fmt: skip
+            cells = []
+            for ctype in ("vhc", "classic-los"):
+                d = sc.to_dict()
+                d["controller"]["type"] = ctype
+                controller = Scenario.from_dict(d).build_controller(nominal)
+                r = run_closed_loop(plant, controller, x0, v0, sc.simulation.t_final, options)
+                cells.append(_band_entry(r))
+            print(f"| {drag:g} | {added:g} | {cells[0]} | {cells[1]} |")
+
+
 def _gait_run(robot, alpha, omega, delta, eel, t_final=40.0, kp=20.0, kd=10.0):
     n = robot.n_links
     fast = FastWaterModel(robot)
@@ -145,10 +202,12 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--skip-mujoco", action="store_true", help="no MuJoCo comparison")
     parser.add_argument("--t-final", type=float, default=40.0, help="open-loop run length, s")
-    parser.add_argument("--only", choices=("mujoco", "timing", "controllers", "gaits"), default=None)
+    parts = ("mujoco", "timing", "controllers", "currents", "coefficients", "gaits")
+    parser.add_argument("--only", choices=parts, default=None)
     args = parser.parse_args()
     parts = {"mujoco": lambda: mujoco_table(args.t_final), "timing": timing_table,
-             "controllers": controllers_table, "gaits": gait_table}  # fmt: skip
+             "controllers": controllers_table, "currents": currents_table,
+             "coefficients": coefficients_table, "gaits": gait_table}  # fmt: skip
     for name, part in parts.items():
         if (args.only and name != args.only) or (name == "mujoco" and args.skip_mujoco):
             continue

@@ -468,3 +468,35 @@ def test_fluid_export_and_the_ellipsoid_model_load():
     assert size[0] == robot.half_length and coef[3] == 0.0
     with pytest.raises(ValueError, match="model"):
         export_fluid_mjcf(robot, model="box")
+
+
+def test_export_mjcf_fluid_from_the_command_line(tmp_path, capsys):
+    pytest.importorskip("mujoco")
+    from snakepath.cli import main
+
+    out = tmp_path / "snake.xml"
+    assert main(["export-mjcf", "underwater", "--fluid", "--out", str(out)]) == 0
+    text = out.read_text()
+    assert 'wind="0.0 0.05 0"' in text and 'density="1000.0"' in text
+    with pytest.raises(SystemExit):
+        main(["export-mjcf", "paper", "--fluid"])
+
+
+def test_mujoco_fluid_plant_runs_the_scenario():
+    pytest.importorskip("mujoco")
+    from snakepath import scenarios
+    from snakepath.runner import simulate
+    from snakepath.scenario import Scenario
+
+    d = scenarios.load("underwater").to_dict()
+    d["robot"]["n_links"] = 4
+    d["plant"] = {"type": "mujoco-fluid", "timestep": 0.002}
+    d["simulation"]["t_final"] = 1.0
+    r = simulate(Scenario.from_dict(d))
+    assert r.status == "completed" and r.metadata["engine"] == "mujoco-fluid"
+    d["plant"] = {"type": "snakepath"}
+    ref = simulate(Scenario.from_dict(d))
+    # MuJoCo has no added mass: the same controller moves the CM differently, but alike
+    assert np.abs(r.x[-1, 4:] - ref.x[-1, 4:]).max() < 0.05
+    with pytest.raises(ValueError, match="mujoco-fluid"):
+        Scenario.from_dict({"plant": {"type": "mujoco-fluid"}})
