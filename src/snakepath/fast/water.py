@@ -18,7 +18,7 @@ from .._jit import kernel
 from ..control import kernels as K
 from ..control.base import UnsupportedByKernels
 from ..control.law import KernelController
-from ..model.kernels import _TAU
+from ..model.kernels import ROW_TAU as _TAU
 from ..model.water import is_underwater
 from ..model.water_kernels import (
     make_water_work,
@@ -213,10 +213,12 @@ class WaterLoop:
         :func:`why_not_water` must return None for the pair.
     max_state : float
         Divergence guard on the joint angles and velocities.
+    checked : bool
+        :func:`why_not_water` already returned None for the pair.
     """
 
-    def __init__(self, plant, controller, max_state: float = 1e6):
-        reason = why_not_water(plant, controller)
+    def __init__(self, plant, controller, max_state: float = 1e6, *, checked: bool = False):
+        reason = None if checked else why_not_water(plant, controller)
         if reason is not None:
             raise TypeError(f"cannot compile this closed loop: {reason}")
         from . import CompiledLoop

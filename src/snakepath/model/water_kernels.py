@@ -30,7 +30,10 @@ import numpy as np
 from .._jit import kernel
 from .dynamics import PartialLinearization
 from .friction import NoFriction, ViscousFriction
-from .kernels import _BETA, _C, _DTH, _FX, _FY, _H, _S, _T1, _T2, _T3, _T4, _TAU, _VAR, N_WORK, _k, _kin, _kt
+from .kernels import _C, _DTH, _FX, _FY, _H, _S, _T1, _T2, _T3, _T4, N_WORK, _k, _kin, _kt
+from .kernels import ROW_BETA as _BETA
+from .kernels import ROW_TAU as _TAU
+from .kernels import ROW_VARTHETA as _VAR
 from .water import UnderwaterSnake
 
 #: length of the packed parameters

@@ -1,40 +1,13 @@
-"""What a tuning study measures: objectives, constraints and the outcome of one trial.
+"""What a tuning study measures: objectives and constraints (:data:`METRICS`, the table of
+docs/tuning.md) and the outcome of one trial (:func:`evaluate`).
 
-Every objective and constraint is a name of :data:`METRICS`:
-
-============================  ==========  ======  ============================================
-name                          direction   unit    what (one trial)
-============================  ==========  ======  ============================================
-``converge_time``             minimize    s       ``converged_at_s``: first time after which
-                                                  ``|e| < 5 cm`` for good
-``speed``                     maximize    m/s     ``mean_forward_speed_mps`` along the path
-``energy_per_m``              minimize    J/m     actuator work per metre along the path
-                                                  (:func:`snakepath.comparison.energy_per_metre`)
-``energy``                    minimize    J       ``energy_J``
-``peak_torque``               minimize    N m     ``peak_torque_Nm``
-``joint_amplitude``           minimize    rad     ``max |q_i(t)|`` over joints and time
-``cross_track_rms``           minimize    m       RMS of ``e`` after convergence
-``worst_case_friction``       minimize    s       the largest ``converged_at_s`` over the plant
-                                                  friction scaled by each of ``friction_scales``
-                                                  (the controller keeps the nominal model)
-============================  ==========  ======  ============================================
-
-A trial's metrics are those of its nominal run (the scenario with the trial's parameters);
-``worst_case_friction`` adds one run per friction scale other than 1, and then every
-constraint must hold in each of the trial's runs (a torque limit holds for every plant).
-
-Constraints (``peak_torque<=0.2``, ``joint_amplitude<=1.2``, ``energy_per_m<=3``,
-``speed>=0.05``) are handed to the sampler as Optuna constraint values (a trial is feasible
-when every value is <= 0): the violation relative to the limit, ``(value - limit) / |limit|``
-for ``<=``. When an objective needs convergence (``converge_time``, ``cross_track_rms``,
-``worst_case_friction``) a trial also carries the constraint ``converged``:
-``(|e(t_final)| - 0.05 m) / 0.05 m`` over the runs that objective uses, positive exactly when
-a run ends outside the band (its ``converged_at_s`` is then None and the objective is given
-``t_final``: the trial stays complete and ranks among the infeasible ones by how far from the
-band it ends). A trial whose run
-fails (diverges, a controller or solver error) or whose objective is undefined (the robot did
-not advance along the path, so ``energy_per_m`` has no value) is a failed trial: it counts
-towards the budget and is not on any front.
+A trial's metrics are its nominal run's summary (:func:`snakepath.metrics.summarize`);
+``worst_case_friction`` adds one run per friction scale other than 1, and every constraint
+must then hold in each run. Constraints go to the sampler as Optuna constraint values, the
+violation relative to the limit (<= 0: feasible). An objective that needs convergence adds
+the constraint ``converged``, ``(|e(t_final)| - band) / band`` over the runs it uses, and is
+given ``t_final`` when a run does not converge. A trial whose run fails, or whose objective
+is undefined, is a failed trial: it counts towards the budget and is on no front.
 """
 
 from __future__ import annotations
@@ -43,9 +16,7 @@ import math
 import re
 from dataclasses import dataclass
 
-import numpy as np
-
-from ..sim.result import CONVERGENCE_BAND_M
+from ..metrics import CONVERGENCE_BAND_M
 
 __all__ = [
     "CONVERGED",
@@ -54,8 +25,6 @@ __all__ = [
     "Metric",
     "TrialOutcome",
     "evaluate",
-    "run_summary",
-    "summarize_run",
 ]
 
 #: the implicit constraint of objectives that need a converged run
@@ -71,7 +40,7 @@ class Metric:
     name : str
         Its name on the command line.
     column : str
-        Key of the run summary (:func:`run_summary`) it reads.
+        Key of the run summary (:func:`snakepath.metrics.summarize`) it reads.
     direction : str
         ``"minimize"`` or ``"maximize"``.
     unit : str
@@ -190,56 +159,6 @@ class Constraint:
         return excess / scale
 
 
-def run_summary(result, scenario) -> dict:
-    """What a study keeps of one run: :meth:`Result.metrics` plus ``energy_per_metre_J_per_m``,
-    ``distance_along_path_m``, ``joint_amplitude_rad`` and ``t_final_s``.
-
-    Parameters
-    ----------
-    result : Result or FailedRun
-        A finished run (a :class:`~snakepath.sweep.FailedRun` gives status and error only).
-    scenario : Scenario
-        Its scenario.
-
-    Returns
-    -------
-    dict
-        JSON-ready (None for undefined values).
-    """
-    from ..comparison.compare import distance_along_path, energy_per_metre
-
-    summary = {k: v for k, v in result.metrics().items()}
-    summary["t_final_s"] = float(scenario.simulation.t_final)
-    if not hasattr(result, "x"):  # a run that raised
-        return summary
-    n = result.n_links
-    joints = np.abs(result.x[:, : n - 1])
-    summary["energy_per_metre_J_per_m"] = energy_per_metre(result, summary)
-    summary["distance_along_path_m"] = _num(distance_along_path(result))
-    summary["joint_amplitude_rad"] = _num(np.nanmax(joints)) if np.isfinite(joints).any() else None
-    if not result.ok and result.message:
-        summary["error"] = result.message
-    return summary
-
-
-def summarize_run(scenario, result) -> dict:
-    """:func:`run_summary` with the argument order of ``simulate_many(summarize=...)``: a study's
-    workers reduce each run to its summary, so no run's arrays travel back to the study.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The run's scenario.
-    result : Result
-        The finished run.
-
-    Returns
-    -------
-    dict
-    """
-    return run_summary(result, scenario)
-
-
 @dataclass(frozen=True)
 class TrialOutcome:
     """The result of one trial.
@@ -277,8 +196,8 @@ def evaluate(objectives, constraints, summaries, friction_scales=()) -> TrialOut
         Names of :data:`METRICS`.
     constraints : sequence of Constraint
     summaries : sequence of dict
-        :func:`run_summary` of the nominal run, then of one run per friction scale other than 1
-        (in the order of ``friction_scales``).
+        :func:`snakepath.metrics.summarize` of the nominal run, then of one run per friction
+        scale other than 1 (in the order of ``friction_scales``).
     friction_scales : sequence of float
         The scales of ``worst_case_friction`` (1 is the nominal run).
 
@@ -326,8 +245,3 @@ def evaluate(objectives, constraints, summaries, friction_scales=()) -> TrialOut
         else:
             violations[CONVERGED] = (max(finals) - CONVERGENCE_BAND_M) / CONVERGENCE_BAND_M
     return TrialOutcome(tuple(values), violations, nominal)
-
-
-def _num(v) -> float | None:
-    v = float(v)
-    return v if math.isfinite(v) else None

@@ -20,8 +20,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from .model import NoFriction, SnakeRobot
-from .model.water import WATER_DENSITY, FluidModel, UnderwaterSnake
+from ..model import NoFriction, SnakeRobot
+from ..model.water import WATER_DENSITY, FluidModel, UnderwaterSnake
 
 #: the explicit coefficients that replace a rule's value
 COEFFICIENTS = ("added_mass_t", "added_mass_n", "added_inertia", "ct", "cn", "ct_quad", "cn_quad")
