@@ -500,3 +500,24 @@ def test_mujoco_fluid_plant_runs_the_scenario():
     assert np.abs(r.x[-1, 4:] - ref.x[-1, 4:]).max() < 0.05
     with pytest.raises(ValueError, match="mujoco-fluid"):
         Scenario.from_dict({"plant": {"type": "mujoco-fluid"}})
+
+
+def test_the_mujoco_fluid_plant_is_a_plant():
+    pytest.importorskip("mujoco")
+    from snakepath.mujoco.fluid import MujocoFluidPlant
+    from snakepath.sim.plant import Plant
+
+    robot = UnderwaterSnake.kelasidi().replace(n_links=4)
+    plant = MujocoFluidPlant(robot, timestep=0.01)
+    assert isinstance(plant, Plant) and Plant in type(plant).__mro__
+    x = robot.straight_state(heading=0.3, position=(1.0, -2.0))
+    x[:3] = [0.2, -0.1, 0.3]
+    xdot = np.linspace(-0.3, 0.3, 6)
+    plant.set_state(x, xdot, 1.25)
+    got_x, got_xdot = plant.state()
+    np.testing.assert_allclose(got_x, x, atol=1e-12)
+    np.testing.assert_allclose(got_xdot, xdot, atol=1e-12)
+    with plant as entered:
+        assert entered is plant
+        plant.step(np.full(3, 0.5), 3)
+    assert plant.time == pytest.approx(1.25 + 3 * 0.01, abs=1e-12)

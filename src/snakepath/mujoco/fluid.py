@@ -32,6 +32,7 @@ import re
 
 import numpy as np
 
+from ..sim.plant import Plant
 from . import mapping
 from .export import _num, export_mjcf
 
@@ -213,8 +214,9 @@ def export_fluid_mjcf(robot, *, density: float = 1000.0, viscosity: float = WATE
     return xml
 
 
-class MujocoFluidPlant:
-    """:func:`export_fluid_mjcf` stepped by MuJoCo, in the paper's coordinates.
+class MujocoFluidPlant(Plant):
+    """:func:`export_fluid_mjcf` stepped by MuJoCo, in the paper's coordinates (a
+    :class:`~snakepath.sim.plant.Plant`).
 
     Parameters
     ----------
