@@ -5,6 +5,7 @@ from __future__ import annotations
 from . import fast
 from .design import stall_reason
 from .mujoco.contact import MujocoContactPlant
+from .mujoco.fluid import run_on_mujoco_fluid
 from .scenario import Scenario, ScenarioError
 from .sim import ENGINES, Result, choose_engine, run_closed_loop
 from .sim.result_io import Status
@@ -72,6 +73,8 @@ def _simulate(scenario: Scenario, progress: bool, engine: str | None) -> Result:
         )  # fmt: skip
     if scenario.plant.type == "mujoco-contact":
         return _run_on_mujoco_contact(scenario, plant, controller, progress)
+    if scenario.plant.type == "mujoco-fluid":  # [environment] type = "water" (docs/underwater.md)
+        return run_on_mujoco_fluid(scenario, plant, controller, progress)
     sampled = scenario.control.rate_hz is not None  # the loop as it runs on a robot
     try:  # the one look for a reason against the compiled engine in this run, handed down
         choice = choose_engine(plant, controller, options, engine, sampled=sampled)

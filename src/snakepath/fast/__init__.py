@@ -34,12 +34,14 @@ from .loop import (
     closed_loop_rhs,
     outputs_kernel,
 )
+from .water import WaterLoop, uses_water, why_not_water
 
 __all__ = [
     "CACHE_DIR",
     "CompiledLoop",
     "FastModel",
     "closed_loop_rhs",
+    "make_loop",
     "make_integrator",
     "outputs_kernel",
     "pack_robot",
@@ -87,6 +89,8 @@ def why_not(plant, controller, options=None) -> str | None:
     method = getattr(options, "method", "DOP853")
     if method != "DOP853":
         return f"method {method!r}: the compiled engine integrates with DOP853 only"
+    if uses_water(plant, controller):  # a swimming plant or model: the water loop (fast/water.py)
+        return why_not_water(plant, controller, options)
     reason = _friction_reason(plant, "plant")
     if reason:
         return reason
@@ -108,6 +112,30 @@ def why_not(plant, controller, options=None) -> str | None:
     if not packable(path):
         return f"path {type(path).__name__} is written in Python (no packed form)"
     return None
+
+
+def make_loop(plant, controller, max_state: float = 1e6, *, checked: bool = False):
+    """The compiled loop for the pair: :class:`CompiledLoop`, or :class:`~.water.WaterLoop` when
+    the plant or the controller's model swims.
+
+    Parameters
+    ----------
+    plant : SnakeRobot
+        The simulated robot.
+    controller : KernelController
+        :func:`why_not` must return None for the pair.
+    max_state : float
+        Divergence guard on the joint angles and velocities.
+    checked : bool
+        :func:`why_not` already returned None for the pair (not asked again).
+
+    Returns
+    -------
+    CompiledLoop or WaterLoop
+    """
+    if uses_water(plant, controller):
+        return WaterLoop(plant, controller, max_state, checked=checked)
+    return CompiledLoop(plant, controller, max_state, checked=checked)
 
 
 def supports_controller(controller) -> bool:

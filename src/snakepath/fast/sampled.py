@@ -42,6 +42,7 @@ from ..paths.kernels import path_project
 from . import why_not as continuous_why_not
 from .held import TAU0, TICK_STEPS, TICK_STEPS_EXCEEDED, held_torque_rhs
 from .loop import OK, closed_loop_rhs
+from .water import uses_water
 
 __all__ = [
     "N_CFG",
@@ -80,6 +81,8 @@ def why_not(plant, controller) -> str | None:
     """
     if not (hasattr(plant, "n_links") and hasattr(plant, "friction")):
         return f"plant {type(plant).__name__} is stepped by its own engine (not the snakepath model)"
+    if uses_water(plant, controller):
+        return "the compiled sampled loop has no fluid model (the tick runs in Python)"
     return continuous_why_not(plant, controller)
 
 

@@ -23,6 +23,7 @@ from .controllers import (
     VHCSpec,
     retype_controller,
 )
+from .environment import EnvironmentSpec
 from .fields import (
     COORDINATE_M,
     FRICTION_RATE_PER_S,
@@ -43,7 +44,7 @@ from .schema import SHAPE_MARGIN, Scenario
 
 __all__ = [
     "ActuatorsSpec", "CONTROLLER_FIELDS", "CONTROLLER_SPECS", "CONTROLLER_TYPES", "COORDINATE_M",
-    "ClassicLOSSpec", "ControlSpec", "ControllerBase", "ControllerSpec", "CoulombSpec",
+    "ClassicLOSSpec", "ControlSpec", "ControllerBase", "ControllerSpec", "CoulombSpec", "EnvironmentSpec",
     "FRICTION_RATE_PER_S", "FrictionSpec", "GaitSpec", "GuidanceSpec", "HALF_LENGTH_M", "HeadSwingSpec",
     "INERTIA_RATIO", "InitialSpec", "LINK_MASS_KG", "ModelOverrideSpec", "NonNegative", "OpenLoopSpec",
     "PATH_FIELDS", "PathSpec", "PlantSpec", "Plausible", "Positive", "RobotSpec", "RobustVHCSpec",

@@ -14,6 +14,7 @@ from ..model import SnakeRobot
 from ..model.regularization import default_smoothing, describe_smoothing
 from ..sim.budget import BudgetError, check_budget
 from .controllers import ControllerSpec, VHCSpec, retype_controller, saved_table
+from .environment import EnvironmentSpec, water_problem
 from .fields import ScenarioError, Section
 from .loading import buildable_problem, describe, read_scenario_file
 from .loop import ActuatorsSpec, ControlSpec, InitialSpec, PlantSpec, SensorsSpec, SimulationSpec, TerrainSpec
@@ -42,6 +43,7 @@ class Scenario(Section):
     actuators: ActuatorsSpec = ActuatorsSpec()
     terrain: TerrainSpec = TerrainSpec()
     plant: PlantSpec = PlantSpec()
+    environment: EnvironmentSpec | None = None  # None: the ground (docs/underwater.md)
 
     @field_validator("controller", mode="before")
     @classmethod
@@ -51,7 +53,7 @@ class Scenario(Section):
     @model_validator(mode="after")
     def _cross_checks(self):
         n = self.robot.n_links
-        problem = self._plant_problem() or self._method_problem()
+        problem = self._plant_problem() or self._method_problem() or water_problem(self)
         if problem:
             raise ValueError(problem)
         for name in ("q", "dq"):
@@ -249,8 +251,12 @@ class Scenario(Section):
         Returns
         -------
         SnakeRobot
+            An :class:`~snakepath.model.water.UnderwaterSnake` with ``[environment] type = "water"``.
         """
-        return self.robot.build(self.coulomb_smoothing())
+        robot = self.robot.build(self.coulomb_smoothing())
+        if self.environment is not None:
+            return self.environment.build_plant(robot)
+        return robot
 
     def coulomb_smoothing(self) -> float:
         """The Coulomb smoothing speed where ``[robot.friction.coulomb]`` leaves ``smoothing``

@@ -97,6 +97,8 @@ def run_sampled(
     -------
     Result
     """
+    if getattr(plant, "fluid", None) is not None:  # an UnderwaterSnake (docs/underwater.md)
+        raise TypeError("the sampled loop steps the ground model only: a swimming plant runs continuously")
     if not isinstance(engine, EngineChoice):
         engine = choose_engine(plant, controller, None, engine, sampled=True)
     compiled = engine.engine == "fast"
