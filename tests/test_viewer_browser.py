@@ -79,3 +79,68 @@ def test_viewer_plays_in_chromium(page_file):
         finally:
             browser.close()
     assert errors == []
+
+
+def test_viewer_plots_read_at_a_glance(tmp_path):
+    """Two 8-link robots with a torque limit: ticks, the band, the values at the cursor, one
+    torque trace per joint or their envelope, the followed robot ringed; no plot is empty."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+    from playwright.sync_api import sync_playwright
+
+    runs = []
+    for controller in ("vhc", "classic-los"):
+        data = Scenario.paper().to_dict()
+        data["robot"]["n_links"] = 8
+        data["controller"]["type"] = controller
+        data["actuators"] = {"torque_limit": 0.5}
+        data["simulation"]["t_final"] = 10.0
+        runs.append(simulate(Scenario.from_dict(data)))
+    out = viewer.write_html(runs, tmp_path / "two.html", labels=["vhc", "classic-los"])
+
+    def colourful(png: bytes) -> float:
+        """Fraction of pixels in a data colour (grid, ticks and the band are grey or pale)."""
+        a = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+        return float(((a.max(axis=2) - a.min(axis=2)) > 80).mean())
+
+    errors = []
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        try:
+            page = browser.new_page(viewport={"width": 1200, "height": 800})
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(out.as_uri())
+            page.wait_for_selector("body[data-ready='1']", timeout=10_000)
+            page.evaluate("window.snakepathViewer.setTime(5)")
+            for plot in ("#plot-e", "#plot-phi", "#plot-tau"):
+                assert colourful(page.locator(plot).screenshot()) > 0.003, f"{plot} shows no data"
+            # the band, shaded pale green on the cross-track plot
+            e = np.asarray(
+                Image.open(io.BytesIO(page.locator("#plot-e").screenshot())).convert("RGB")
+            ).astype(int)
+            assert ((e[..., 1] - e[..., 0] > 12) & (e[..., 1] > 230)).mean() > 0.005
+            # values at the cursor, per robot, and at the mouse
+            text = page.inner_text("#plot-e-readout")
+            assert text.startswith("t = 5.00 s") and "vhc" in text and "classic-los" in text
+            box = page.locator("#plot-tau").bounding_box()
+            page.mouse.move(box["x"] + box["width"] * 0.8, box["y"] + box["height"] / 2)
+            assert page.inner_text("#plot-tau-readout").startswith("hover t = ")
+            # torques: the envelope by default, every joint, or one
+            options = page.eval_on_selector_all("#tau-mode option", "os => os.map(o => o.value)")
+            assert options == ["envelope", "all"] + [str(i) for i in range(7)]
+            assert page.input_value("#tau-mode") == "envelope"
+            envelope = page.locator("#plot-tau").screenshot()
+            page.select_option("#tau-mode", "3")
+            assert page.locator("#plot-tau").screenshot() != envelope
+            assert page.inner_text("#plot-tau-readout").count("τ4") == 2  # one trace per robot
+            # the robot followed: chosen by name, ringed, in bold in the legend
+            page.select_option("#follow-run", "1")
+            assert page.is_checked("#follow")
+            assert page.evaluate("document.body.dataset.followed") == "classic-los"
+            assert page.inner_text("#legend span.followed") == "classic-los"
+            assert colourful(page.locator("#scene").screenshot()) > 0.002
+        finally:
+            browser.close()
+    assert errors == []

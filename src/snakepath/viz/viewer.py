@@ -1,6 +1,9 @@
 """A self-contained HTML viewer of one or more runs: play, pause and scrub the run; the body,
-the path, the CM trail and the LOS target on a canvas; cross-track error, ``phi_0`` and the
-joint torques as linked plots with a time cursor (click a plot to seek).
+the path, the CM trail and the LOS target on a canvas; cross-track error (with the convergence
+band shaded), ``phi_0`` and the joint torques (their envelope, every joint or one, with the
+torque limit dashed) as linked plots with axis ticks, a time cursor (click a plot to seek) and
+the values under the cursor or the mouse. With several robots, ``follow`` centres the view on
+the one chosen and rings it.
 
 :func:`write_html` writes ONE file: the page, its script and the data, with no network
 access or CDN; it opens from disk in any current browser. Several results (e.g. the cases of
@@ -18,6 +21,7 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
+from ..sim.result import CONVERGENCE_BAND_M
 from .animation import CLOSE_UP_M
 from .scene import Scene, body_points, path_points, target_points
 
@@ -51,6 +55,16 @@ def _run_data(result, label: str, scene: Scene, max_samples: int) -> dict:
         "phi_0": _flat(phi0, VALUE_DECIMALS) if phi0 is not None else None,
         "tau": [_flat(result.tau[sl, i], VALUE_DECIMALS) for i in range(n - 1)],
     }
+
+
+def _torque_limit(results) -> float | None:
+    """The actuators' torque limit, N m, when every run has the same one (else None)."""
+    limits = set()
+    for r in results:
+        actuators = (r.metadata.get("scenario") or {}).get("actuators") or {}
+        limits.add(actuators.get("torque_limit"))
+    limit = limits.pop() if len(limits) == 1 else None
+    return float(limit) if limit is not None and math.isfinite(limit) else None
 
 
 def html_page(
@@ -97,6 +111,8 @@ def html_page(
     data = {
         "path": _flat(path_points(results, scene.path), POSITION_DECIMALS),
         "close_up_m": CLOSE_UP_M,
+        "band_m": CONVERGENCE_BAND_M,
+        "torque_limit": _torque_limit(results),
         "runs": [_run_data(r, lab, scene, max_samples) for r, lab in zip(results, labels, strict=True)],
     }
     payload = json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
