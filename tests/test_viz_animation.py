@@ -145,7 +145,7 @@ def test_animate_and_view_commands(short_run, tmp_path, capsys):
         (["animate", "missing.npz", "--out", "x.mp4"], "no result file"),
         (["animate", "{npz}", "--out", "x.avi"], ".mp4, .gif or .png"),
         (["animate", "{npz}", "--out", "x.mp4", "--speedup", "0"], "--speedup"),
-        (["animate", "{npz}", "--out", "nofolder/x.mp4"], "does not exist"),
+        (["animate", "{npz}", "--out", "{npz}/x.mp4"], "is a file"),  # a missing folder is made
         (["view", "{npz}", "--out", "x.txt"], ".html"),
         (["view", "{npz}", "{npz}", "--out", "x.html", "--labels", "one"], "--labels"),
         (["run", "no-such-scenario"], "shipped"),

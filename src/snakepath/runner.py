@@ -78,9 +78,9 @@ def _run_on_mujoco_contact(scenario: Scenario, robot, controller, progress: bool
     try:
         import mujoco  # noqa: F401
     except ImportError:
-        raise ScenarioError(
-            "plant.type = 'mujoco-contact' needs MuJoCo; install it with: pip install -e '.[mujoco]'"
-        ) from None
+        from ._extras import needs_extra
+
+        raise ScenarioError(needs_extra("plant.type = 'mujoco-contact'", "mujoco", "MuJoCo")) from None
     from .mujoco.contact import MujocoContactPlant
     from .sim.sampled import SensorModel, run_sampled
 

@@ -38,6 +38,16 @@ def check_animation_target(out, speedup: float, fps, *, folder_made_later: bool 
     return out
 
 
+def make_parent(out: FilePath) -> None:
+    """Create the folder of an output file (as ``run`` creates its output folder)."""
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise UserError(f"--out: {out.parent} is a file, so no folder can be made there") from None
+    except OSError as exc:
+        raise UserError(f"--out: cannot create the folder {out.parent} ({exc.strerror})") from None
+
+
 def write_animation(
     results, out: FilePath, labels, *, speedup=10.0, fps=None, dpi=100, at=None, quiet=False
 ) -> FilePath:
@@ -57,9 +67,10 @@ def write_animation(
 def cmd_animate(args) -> int:
     import time
 
-    out = check_animation_target(args.out, args.speedup, args.fps)
+    out = check_animation_target(args.out, args.speedup, args.fps, folder_made_later=True)
     results = [load_result(p) for p in args.results]
     labels = _labels(results, args.results, args.labels)
+    make_parent(out)  # only once the inputs are known to be good
     start = time.perf_counter()
     write_animation(
         results, out, labels, speedup=args.speedup, fps=args.fps, dpi=args.dpi, at=args.at, quiet=args.quiet
@@ -75,10 +86,10 @@ def cmd_view(args) -> int:
     out = FilePath(args.out)
     if out.suffix.lower() not in (".html", ".htm"):
         raise UserError(f"--out must end in .html (got {out.name!r})")
-    if not out.parent.is_dir():
-        raise UserError(f"--out: folder {out.parent} does not exist")
     results = [load_result(p) for p in args.results]
-    viewer.write_html(results, out, labels=_labels(results, args.results, args.labels))
+    labels = _labels(results, args.results, args.labels)
+    make_parent(out)
+    viewer.write_html(results, out, labels=labels)
     print(f"wrote {out} ({out.stat().st_size / 1e6:.2f} MB); open it in a browser")
     return 0
 

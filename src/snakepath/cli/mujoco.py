@@ -8,12 +8,11 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import sys
 from pathlib import Path as FilePath
 
 __all__ = ["add_subcommands", "cmd_export_mjcf", "cmd_validate"]
-
-MISSING_MUJOCO = "MuJoCo is not installed; install it with: pip install -e '.[mujoco]'"
 
 
 def _user_error(command: str, message: str):
@@ -25,7 +24,9 @@ def _require_mujoco(command: str) -> None:
     try:
         import mujoco  # noqa: F401
     except ImportError:
-        _user_error(command, MISSING_MUJOCO)
+        from .._extras import needs_extra
+
+        _user_error(command, needs_extra(f"snakepath {command}", "mujoco", "MuJoCo"))
 
 
 def cmd_validate(args) -> int:
@@ -134,8 +135,7 @@ def cmd_export_mjcf(args) -> int:
         import mujoco
     except ImportError:
         mujoco = None
-    if mujoco is not None:
-        mujoco.MjModel.from_xml_string(xml)
+    model = mujoco.MjModel.from_xml_string(xml) if mujoco is not None else None
     if args.out in (None, "-"):
         sys.stdout.write(xml)
         return 0
@@ -148,7 +148,12 @@ def cmd_export_mjcf(args) -> int:
         atomic_write_text(out, xml)  # the old file or the new one, never half of one
     except OSError as exc:
         _user_error("export-mjcf", f"cannot write {out}: {exc.strerror}")
-    print(f"wrote {out} ({robot.n_links} links, nq = nv = {robot.n_links + 2}, nu = {robot.n_links - 1})")
+    if model is not None:  # as MuJoCo loads it (the contact model adds a base_z slide)
+        sizes = f"nq = {model.nq}, nv = {model.nv}, nu = {model.nu}"
+    else:  # every joint of the export is a slide or a hinge: one position, one velocity each
+        joints = len(re.findall(r'<joint name="[^"]*" type="(?:slide|hinge)"', xml))
+        sizes = f"nq = nv = {joints}, nu = {xml.count('<motor name=')}"
+    print(f"wrote {out} ({robot.n_links} links, {sizes})")
     return 0
 
 

@@ -18,6 +18,9 @@ from .common import (
     with_t_final,
 )
 
+#: the output folder of ``run``, ``reproduce`` and ``plot`` without ``--out``
+DEFAULT_OUT = "out"
+
 
 def _simulate(scenario, quiet):
     from ..runner import simulate
@@ -62,22 +65,35 @@ def _write_extras(args, result, out) -> list[FilePath]:
     return written
 
 
-def _write_run_files(result, scenario, out: FilePath, *, summary=True, fmt="png", dpi=120):
+def _has_path_figures(scenario) -> bool:
+    """Curved paths and speed loops get ``path_trajectory`` and ``cross_track_speed`` too."""
+    return scenario.path.type != "line" or scenario.speed is not None
+
+
+def _write_run_files(result, scenario, out: FilePath, *, summary=True, fmt="png", dpi=120) -> list[FilePath]:
+    """Every file of a run into ``out``; returns their paths in the order written."""
     from ..viz import figures
 
-    result.save(out / "result.npz")
-    result.to_csv(out / "trajectory.csv")
-    (out / "scenario.toml").write_text(scenario.to_toml())
-    (out / "metrics.json").write_text(json.dumps(run_record(result), indent=2) + "\n")
+    written = [out / "result.npz", out / "trajectory.csv", out / "scenario.toml", out / "metrics.json"]
+    result.save(written[0])
+    result.to_csv(written[1])
+    written[2].write_text(scenario.to_toml())
+    written[3].write_text(json.dumps(run_record(result), indent=2) + "\n")
     if summary:
         fig = figures.summary(result, path=scenario.path.build(), robot=scenario.build_plant())
-        figures.save_figure(fig, out / f"summary.{fmt}", dpi=dpi)
-        if scenario.path.type != "line" or scenario.speed is not None:  # curved paths, speed loops
+        written.append(figures.save_figure(fig, out / f"summary.{fmt}", dpi=dpi))
+        if _has_path_figures(scenario):
             from ..viz import path_figures
 
-            path_figures.save_path_figures(
+            written += path_figures.save_path_figures(
                 result, out, scenario.path.build(), scenario.build_plant(), dpi=dpi, fmt=fmt
             )
+    return written
+
+
+def wrote_line(written, folder: FilePath) -> str:
+    """``wrote a, b, c to FOLDER``: every file by name, in the order written."""
+    return f"wrote {', '.join(FilePath(p).name for p in written)} to {folder}"
 
 
 def run_record(result) -> dict:
@@ -112,9 +128,21 @@ def _check(args, scenario: Scenario) -> int:
     return 0
 
 
+def _output_folder(args, command: str):
+    """The checked output folder, or None for ``--check`` without ``--out`` (nothing is written,
+    so the default ``out/`` is neither checked nor refused)."""
+    if args.out is None:
+        if args.check:
+            return None
+        args.out = DEFAULT_OUT
+    return OutputFolder(args.out, command=command, force=args.force)  # refuses before simulating
+
+
 def cmd_run(args) -> int:
     scenario = with_t_final(load_scenario(args.scenario), args.t_final)
-    folder = OutputFolder(args.out, command="run", force=args.force)  # refuses before simulating
+    folder = _output_folder(args, "run")
+    if folder is None:
+        return _check(args, scenario)
     _check_extras(args, folder.target)
     if args.check:
         return _check(args, scenario)
@@ -122,17 +150,15 @@ def cmd_run(args) -> int:
     if _no_samples(result, "run"):
         return 1
     with folder as tmp:
-        _write_run_files(result, scenario, tmp, fmt=args.format, dpi=args.dpi or 120)
-        extras = [folder.target / p.name for p in _write_extras(args, result, tmp)]
+        written = _write_run_files(result, scenario, tmp, fmt=args.format, dpi=args.dpi or 120)
+        written += _write_extras(args, result, tmp)
     out = folder.target
     if args.json:
         print(json.dumps(run_record(result)))
     else:
         print(engine_line(result))
         print(format_metrics(result.metrics()))
-        print(f"wrote {out / 'result.npz'}, {out / 'trajectory.csv'}, {out / f'summary.{args.format}'}")
-        for path in extras:
-            print(f"wrote {path}")
+        print(wrote_line(written, out))
         if not result.ok:
             print(f"run stopped early: {result.message}", file=sys.stderr)
     return 0 if result.ok else 1
@@ -142,7 +168,9 @@ def cmd_reproduce(args) -> int:
     from ..viz import figures
 
     scenario = with_t_final(load_scenario(args.scenario), args.t_final)
-    folder = OutputFolder(args.out, command="reproduce", force=args.force)
+    folder = _output_folder(args, "reproduce")
+    if folder is None:
+        return _check(args, scenario)
     _check_extras(args, folder.target)
     if args.check:
         return _check(args, scenario)
@@ -152,20 +180,21 @@ def cmd_reproduce(args) -> int:
     if _no_samples(result, "reproduce"):
         return 1
     with folder as tmp:
-        _write_run_files(result, scenario, tmp, summary=False)
         written = figures.save_paper_figures(
             result, tmp, path=scenario.path.build(), robot=scenario.build_plant(), dpi=args.dpi or 130,
             fmt=args.format,
         )  # fmt: skip
+        written += _write_run_files(result, scenario, tmp, summary=False)
         written += _write_extras(args, result, tmp)
         report = _report(scenario, result, sim_seconds, args.format)
         (tmp / "report.md").write_text(report)
+        written.append(tmp / "report.md")
     out = folder.target
     total = time.perf_counter() - start
     if not args.quiet:
         print(engine_line(result))
         print(format_metrics(result.metrics()))
-    print(f"wrote {', '.join(p.name for p in written)}, trajectory.csv, report.md to {out} in {total:.1f} s")
+    print(f"{wrote_line(written, out)} in {total:.1f} s")
     return 0 if result.ok else 1
 
 
@@ -242,6 +271,7 @@ def cmd_plot(args) -> int:
             f"{path}: has no controller state {', '.join(missing)} (states: "
             f"{', '.join(result.state_names) or 'none'}), which the figures plot"
         )
+    args.out = args.out or DEFAULT_OUT
     into_source = check_out(args.out) == FilePath(path).resolve().parent  # redraw beside the run
     folder = OutputFolder(args.out, command="plot", force=args.force, update=into_source)
     with folder as tmp:
@@ -252,9 +282,16 @@ def cmd_plot(args) -> int:
             )  # fmt: skip
             fig = figures.summary(result, path=scenario.path.build(), robot=scenario.build_plant())
             written.append(figures.save_figure(fig, tmp / f"summary.{args.format}", dpi=args.dpi or 120))
+            if _has_path_figures(scenario):  # as `run` draws them
+                from ..viz import path_figures
+
+                written += path_figures.save_path_figures(
+                    result, tmp, scenario.path.build(), scenario.build_plant(), dpi=args.dpi or 120,
+                    fmt=args.format,
+                )  # fmt: skip
         except (ValueError, OverflowError, FloatingPointError) as exc:  # values no figure can show
             raise UserError(f"{path}: cannot draw its figures ({type(exc).__name__}: {exc})") from None
-    print(f"wrote {', '.join(p.name for p in written)} to {folder.target}")
+    print(wrote_line(written, folder.target))
     return 0
 
 
@@ -291,7 +328,9 @@ def add_subcommands(sub) -> None:
         p.add_argument("--dpi", type=float, default=None, help="figure resolution (default: 120-130)")
 
     def out_args(p):
-        p.add_argument("--out", default="out", help="output folder, replaced as a whole (default: out)")
+        p.add_argument(
+            "--out", default=None, help=f"output folder, replaced as a whole (default: {DEFAULT_OUT})"
+        )
         p.add_argument(
             "--force", action="store_true",
             help="write into a folder that holds files snakepath did not write (they are kept)",

@@ -303,5 +303,7 @@ def front_figure(rows_by_controller: dict, objectives):
 
 
 def _label(name: str) -> str:
+    """``converge time [s], lower is better``: the direction in words (a bare "(min)" after
+    a unit in seconds reads like minutes)."""
     m = METRICS[name]
-    return f"{m.label} [{m.unit}] ({'max' if m.direction == 'maximize' else 'min'})"
+    return f"{m.label} [{m.unit}], {'higher' if m.direction == 'maximize' else 'lower'} is better"
