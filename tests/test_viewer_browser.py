@@ -82,7 +82,7 @@ def test_viewer_plays_in_chromium(page_file):
 
 
 def test_viewer_plots_read_at_a_glance(tmp_path):
-    """Two 8-link robots with a torque limit: ticks, the band, the values at the cursor, one
+    """Two 8-link robots: ticks, the band, the values at the cursor, one
     torque trace per joint or their envelope, the followed robot ringed; no plot is empty."""
     import io
 
@@ -95,7 +95,6 @@ def test_viewer_plots_read_at_a_glance(tmp_path):
         data = Scenario.paper().to_dict()
         data["robot"]["n_links"] = 8
         data["controller"]["type"] = controller
-        data["actuators"] = {"torque_limit": 0.5}
         data["simulation"]["t_final"] = 10.0
         runs.append(simulate(Scenario.from_dict(data)))
     out = viewer.write_html(runs, tmp_path / "two.html", labels=["vhc", "classic-los"])

@@ -16,6 +16,7 @@ def test_page_carries_band_torque_limit_and_controls():
     data = Scenario.paper().to_dict()
     data["simulation"]["t_final"] = 2.0
     data["actuators"] = {"torque_limit": 0.5}
+    data["control"] = {"rate_hz": 100.0}  # the sampled loop, which applies the limit
     result = simulate(Scenario.from_dict(data))
     page = viewer.html_page([result, result], labels=["a", "b"])
     payload = _data(page)
@@ -23,6 +24,7 @@ def test_page_carries_band_torque_limit_and_controls():
     assert payload["torque_limit"] == 0.5
     for control in ('id="tau-mode"', 'id="follow-run"', 'id="plot-e-readout"', 'id="plot-tau-readout"'):
         assert control in page
-    data.pop("actuators")
-    other = simulate(Scenario.from_dict(data))
-    assert _data(viewer.html_page([result, other]))["torque_limit"] is None  # limits differ: none drawn
+    data.pop("control")
+    continuous = simulate(Scenario.from_dict(data))  # [actuators] alone: the limit does not act
+    assert _data(viewer.html_page(continuous))["torque_limit"] is None
+    assert _data(viewer.html_page([result, continuous]))["torque_limit"] is None  # they differ

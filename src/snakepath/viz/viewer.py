@@ -58,11 +58,15 @@ def _run_data(result, label: str, scene: Scene, max_samples: int) -> dict:
 
 
 def _torque_limit(results) -> float | None:
-    """The actuators' torque limit, N m, when every run has the same one (else None)."""
+    """The actuators' torque limit, N m, when every run has the same one and ran a loop that
+    applies it (``[control] rate_hz`` or the MuJoCo contact plant); else None."""
     limits = set()
     for r in results:
-        actuators = (r.metadata.get("scenario") or {}).get("actuators") or {}
-        limits.add(actuators.get("torque_limit"))
+        scenario = r.metadata.get("scenario") or {}
+        sampled = (scenario.get("control") or {}).get("rate_hz") is not None or (
+            (scenario.get("plant") or {}).get("type") == "mujoco-contact"
+        )
+        limits.add(((scenario.get("actuators") or {}).get("torque_limit")) if sampled else None)
     limit = limits.pop() if len(limits) == 1 else None
     return float(limit) if limit is not None and math.isfinite(limit) else None
 
