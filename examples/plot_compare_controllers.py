@@ -10,6 +10,7 @@ from 0.5 m beside the path, in this process (``workers=1``).
 
 from snakepath import Scenario
 from snakepath.comparison import figure, markdown_table, run_comparison
+from snakepath.comparison.verdict import verdict_markdown
 
 data = Scenario.paper().to_dict()
 data["simulation"]["t_final"] = 90.0
@@ -22,7 +23,12 @@ for row in rows:
     print(f"{row['controller']:15s} into the band at {row['first_entry_s']} s, {energy:.1f} J/m")
 
 # %%
-# The table ``compare.md`` opens with:
+# ``compare.md`` opens with the ranking: by the time into the 5 cm band, then by the energy
+# per metre, with a sentence per controller saying why it placed where it did.
+print(verdict_markdown(rows, t_final=90.0))
+
+# %%
+# Then every metric of every case:
 print(markdown_table(rows))
 
 # %%
