@@ -19,8 +19,10 @@ Reliability (docs/reliability.md):
 
 from __future__ import annotations
 
+import json
 import multiprocessing
 import os
+import re
 import signal
 import sys
 import threading
@@ -42,6 +44,7 @@ __all__ = [
     "SummarizedRun",
     "assign_field",
     "default_workers",
+    "flat_columns",
     "simulate_many",
 ]
 
@@ -241,6 +244,39 @@ def assign_field(data: dict, field: str, value, option: str = "--set") -> None:
             raise ScenarioError(f"{option} {field}: {key!r} is a value, not a section")
         node = child
     node[keys[-1]] = value
+
+
+_PER_SEGMENT = re.compile(r"^(?P<name>.+)_per_segment(?P<unit>_[A-Za-z]+)?$")
+
+
+def flat_columns(row: dict) -> dict:
+    """``row`` with every list value spread over columns of its own, for a CSV file.
+
+    A per-segment metric ``NAME_per_segment_UNIT`` (a list, one value per segment of a
+    waypoint path) becomes ``NAME_seg1_UNIT``, ``NAME_seg2_UNIT``, ...; any other list
+    ``KEY`` becomes ``KEY_1``, ``KEY_2``, ... A metric that is None where others hold lists
+    stays one empty column (the CSV's header is the union of the rows' columns).
+
+    Parameters
+    ----------
+    row : dict
+        One run's swept values and metrics (``sweep.json``'s rows).
+
+    Returns
+    -------
+    dict
+        Scalars only, in the order of ``row`` (a list's columns where the list was).
+    """
+    out = {}
+    for key, value in row.items():
+        if not isinstance(value, list | tuple):
+            out[key] = value
+            continue
+        m = _PER_SEGMENT.match(key)
+        for k, item in enumerate(value, start=1):
+            name = f"{m['name']}_seg{k}{m['unit'] or ''}" if m else f"{key}_{k}"
+            out[name] = json.dumps(item) if isinstance(item, list | tuple | dict) else item
+    return out
 
 
 def default_workers() -> int:
