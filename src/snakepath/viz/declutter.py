@@ -1,0 +1,211 @@
+"""Legends and insets placed where no data is.
+
+:func:`declutter` is the last step of every figure snakepath draws. For each axes it
+
+1. moves each inset of the first seconds of a run (an axes inside the axes, showing the start
+   of the time range) to a corner where the parent's curve, after the inset's time range,
+   has no point; where every corner is taken (an oscillating signal fills the axes), it
+   raises the axes' upper limit so that the curve keeps to the lower part and the inset gets
+   the band above it;
+2. puts each legend at the first of Matplotlib's positions where it covers no data point (of
+   the axes or a twin sharing them) and no inset, and beside the axes, right of them, where
+   there is no such position.
+
+The check that nothing is hidden is the same geometry (``tests/figure_checks.py``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: inset rectangles tried, in axes fractions (x, y, width, height): the corners, upper first
+INSET_CORNERS = (
+    (0.56, 0.56, 0.41, 0.38),
+    (0.08, 0.56, 0.41, 0.38),
+    (0.56, 0.1, 0.41, 0.38),
+    (0.08, 0.1, 0.41, 0.38),
+)
+#: legend positions tried, in order (Matplotlib's location names)
+LEGEND_LOCATIONS = (
+    "upper right",
+    "upper left",
+    "lower right",
+    "lower left",
+    "center right",
+    "center left",
+    "upper center",
+    "lower center",
+    "center",
+)
+#: room kept free of data above the curve when an inset needs it (axes fraction)
+HEADROOM = 0.44
+
+
+def _densify(points: np.ndarray, step: float) -> np.ndarray:
+    """Points every ``step`` (at most) along the polyline ``points`` (a sparse straight line,
+    e.g. a limit drawn with two vertices, still covers what lies under it)."""
+    if len(points) < 2:
+        return points
+    seg = np.diff(points, axis=0)
+    length = np.hypot(seg[:, 0], seg[:, 1])
+    length[~np.isfinite(length)] = 0.0
+    parts = np.clip(np.ceil(length / step).astype(int), 1, 2000)
+    starts = np.repeat(points[:-1], parts, axis=0)
+    frac = np.concatenate([np.arange(k) / k for k in parts])[:, None]
+    out = np.concatenate([starts + frac * np.repeat(seg, parts, axis=0), points[-1:]])
+    return out[np.isfinite(out).all(axis=1)]
+
+
+def line_points(ax, after: float | None = None) -> np.ndarray:
+    """Every visible line of ``ax`` (data, a band edge or a limit) as points in axes
+    fractions, every 0.5 % of the axes at most; with ``after``, only the points right of that
+    time (x in data units).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    after : float, optional
+        Keep the points with x > ``after``.
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+    """
+    to_axes = ax.transAxes.inverted()
+    chunks = []
+    for line in ax.get_lines():
+        if not line.get_visible():
+            continue
+        xy = np.asarray(line.get_xydata(), dtype=float)
+        xy = xy[np.isfinite(xy).all(axis=1)]
+        if not len(xy):
+            continue
+        uv = _densify(to_axes.transform(line.get_transform().transform(xy)), 0.005)
+        chunks.append(uv)
+    uv = np.concatenate(chunks) if chunks else np.zeros((0, 2))
+    if after is not None and len(uv):
+        u_end = to_axes.transform(ax.transData.transform([[after, 0.0]]))[0, 0]
+        uv = uv[uv[:, 0] > u_end]
+    return uv
+
+
+#: what an inset's tick labels and title take beyond its rectangle, axes fractions
+_LABELS = {"left": 0.08, "bottom": 0.1, "right": 0.01, "top": 0.08}
+
+
+def _hits(rect, uv: np.ndarray) -> int:
+    x, y, w, h = rect
+    inside = (
+        (uv[:, 0] > x - _LABELS["left"])
+        & (uv[:, 0] < x + w + _LABELS["right"])
+        & (uv[:, 1] > y - _LABELS["bottom"])
+        & (uv[:, 1] < y + h + _LABELS["top"])
+    )
+    return int(inside.sum())
+
+
+def _place_inset(ax, inset) -> None:
+    ax.autoscale_view()
+    uv = line_points(ax, after=inset.get_xlim()[1])
+    for rect in INSET_CORNERS:
+        if _hits(rect, uv) == 0:
+            _locate(ax, inset, rect)
+            return
+    # every corner is taken: keep the curves in the lower part, the inset in the band above
+    lo, hi = ax.get_ylim()
+    top_fraction = float(uv[:, 1].max()) if len(uv) else 1.0
+    top = lo + (hi - lo) * max(top_fraction, 1e-3)
+    ax.set_ylim(lo, lo + (top - lo) / (1.0 - HEADROOM))
+    rect = (0.56, 1.0 - HEADROOM + _LABELS["bottom"], 0.41, HEADROOM - _LABELS["bottom"] - _LABELS["top"])
+    _locate(ax, inset, rect)
+
+
+def _locate(ax, inset, rect) -> None:
+    from matplotlib.transforms import Bbox, TransformedBbox
+
+    bounds = Bbox.from_bounds(*rect)
+
+    def locator(axes, renderer=None):
+        return TransformedBbox(bounds, ax.transAxes).transformed(ax.figure.transSubfigure.inverted())
+
+    inset.set_axes_locator(locator)
+
+
+def _twins(fig, ax) -> list:
+    pos = np.asarray(ax.get_position().bounds)
+    return [
+        a
+        for a in fig.axes
+        if a is ax
+        or (a.get_visible() and a not in ax.child_axes and np.allclose(a.get_position().bounds, pos))
+    ]
+
+
+def _obstacles(fig, ax, renderer):
+    """The points (display) of ``ax`` and its twins, and the boxes of their insets."""
+    pts = [a.transAxes.transform(line_points(a)) for a in _twins(fig, ax)]
+    pts = [p for p in pts if len(p)]
+    boxes = [c.get_tightbbox(renderer) for a in _twins(fig, ax) for c in a.child_axes]
+    return (np.concatenate(pts) if pts else np.zeros((0, 2))), boxes
+
+
+def _covers(box, pts: np.ndarray, boxes) -> bool:
+    if len(pts):
+        inside = (pts[:, 0] > box.x0) & (pts[:, 0] < box.x1) & (pts[:, 1] > box.y0) & (pts[:, 1] < box.y1)
+        if inside.any():
+            return True
+    return any(box.overlaps(b) for b in boxes)
+
+
+def _place_legend(ax, legend, pts, boxes, renderer) -> None:
+    """Move ``legend`` to the first free spot: a named position, else any position on a grid
+    of the axes, else beside the axes."""
+    for loc in LEGEND_LOCATIONS:
+        legend.set_loc(loc)
+        legend.set_bbox_to_anchor(None)
+        if not _covers(legend.get_window_extent(renderer), pts, boxes):
+            return
+    legend.set_loc("upper left")  # its upper-left corner at each grid point, top rows first
+    for v in np.linspace(0.98, 0.1, 23):
+        for u in np.linspace(0.02, 0.9, 23):
+            legend.set_bbox_to_anchor((u, v), transform=ax.transAxes)
+            box = legend.get_window_extent(renderer)
+            inside = ax.get_window_extent(renderer)
+            if box.x1 <= inside.x1 and box.y0 >= inside.y0 and not _covers(box, pts, boxes):
+                return
+    legend.set_bbox_to_anchor((1.02, 1.0), transform=ax.transAxes)
+
+
+def declutter(fig):
+    """Place the insets and legends of ``fig`` where no data is (module docstring).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        A figure whose lines are all drawn (call it last).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        ``fig`` itself.
+    """
+    insets = {id(c) for a in fig.axes for c in a.child_axes}
+    parents = [a for a in fig.axes if id(a) not in insets and a.get_visible()]
+    for ax in parents:
+        for inset in ax.child_axes:
+            _place_inset(ax, inset)
+    for _ in range(3):  # a legend moved beside its axes shrinks them: check the others again
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        moved = False
+        for ax in parents:
+            legend = ax.get_legend()
+            if legend is None or not legend.get_visible():
+                continue
+            pts, boxes = _obstacles(fig, ax, renderer)
+            if _covers(legend.get_window_extent(renderer), pts, boxes):
+                _place_legend(ax, legend, pts, boxes, renderer)
+                moved = True
+        if not moved:
+            break
+    return fig
