@@ -299,7 +299,9 @@ def front_figure(rows_by_controller: dict, objectives):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.suptitle("tuned fronts (feasible trials; circles: non-dominated)", fontsize=10)
-    return fig
+    from ..viz.declutter import declutter
+
+    return declutter(fig)  # the legends where no trial is
 
 
 def _label(name: str) -> str:
