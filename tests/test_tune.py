@@ -44,9 +44,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def short(t_final=20.0, controller="classic-los") -> Scenario:
-    data = Scenario.paper().to_dict()
+    data = Scenario.paper().with_controller(controller).to_dict()
     data["simulation"]["t_final"] = t_final
-    data["controller"]["type"] = controller
     return Scenario.from_dict(data)
 
 
@@ -123,7 +122,7 @@ def test_space_ranges_take_the_type_of_the_field():
 )
 def test_bad_space_entries_name_the_entry(params, message):
     with pytest.raises(ScenarioError) as err:
-        SearchSpace.from_dict({"params": params}, short(), source="tune.toml")
+        SearchSpace.from_dict({"params": params}, short(controller="vhc-headswing"), source="tune.toml")
     assert message in str(err.value) and str(err.value).startswith("tune.toml")
     assert "\n" not in str(err.value)
 
