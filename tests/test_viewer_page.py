@@ -4,7 +4,7 @@ import json
 import re
 
 from snakepath import Scenario, simulate
-from snakepath.sim.result import CONVERGENCE_BAND_M
+from snakepath.metrics import CONVERGENCE_BAND_M
 from snakepath.viz import viewer
 
 

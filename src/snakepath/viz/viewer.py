@@ -21,7 +21,7 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
-from ..sim.result import CONVERGENCE_BAND_M
+from ..metrics import CONVERGENCE_BAND_M
 from .animation import CLOSE_UP_M
 from .scene import Scene, body_points, path_points, target_points
 
