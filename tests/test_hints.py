@@ -17,3 +17,61 @@ def test_a_frequency_in_degrees_per_second_is_named():
     hint = unit_hint("gait.frequency", 80)
     assert "degrees per second" in hint and "1.396 rad/s" in hint
     assert unit_hint("gait.frequency", 1.4) == "" and unit_hint("gait.amplitude", 80) == ""
+
+
+def _run(argv, capsys):
+    from snakepath.cli import main
+
+    code = main([str(a) for a in argv])
+    return code, capsys.readouterr()
+
+
+def test_cli_names_the_field_a_misspelling_meant(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[controller]\nlook_ahed = 2\n")
+    code, out = _run(["run", "--check", bad], capsys)
+    assert code == 2 and "did you mean `look_ahead`?" in out.err
+    bad.write_text("[gait]\namplitud = 0.3\n")
+    code, out = _run(["run", "--check", bad], capsys)
+    assert code == 2 and "gait.amplitud: not a field of [gait]" in out.err and "`amplitude`" in out.err
+
+
+def test_cli_warns_of_degrees_per_second(tmp_path, capsys):
+    bad = tmp_path / "deg.toml"
+    bad.write_text("[gait]\nfrequency = 80\n")
+    code, out = _run(["run", "--check", bad], capsys)
+    assert code == 0 and "did you type degrees per second?" in out.err and "1.396 rad/s" in out.err
+
+
+def test_a_bad_set_names_the_assignment_not_a_dict(tmp_path, capsys):
+    code, out = _run(["sweep", "--set", "controller.look_ahed=1,2", "--out", tmp_path / "s"], capsys)
+    assert code == 2 and "--set controller.look_ahed=1:" in out.err and "{" not in out.err
+
+
+def test_a_csv_given_to_plot_says_so(tmp_path, capsys):
+    csv = tmp_path / "trajectory.csv"
+    csv.write_text("t,q_1\n0,0\n")
+    code, out = _run(["plot", csv, "--out", tmp_path / "p"], capsys)
+    assert code == 2 and "a CSV text file" in out.err
+    assert "pickle" not in out.err and "allow_pickle" not in out.err
+
+
+def test_every_install_hint_has_one_wording():
+    """Every ``pip install`` in the package is ``pip install -e '.[EXTRA]'`` of an extra that exists."""
+    import re
+    import tomllib
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    extras = set(tomllib.loads((root / "pyproject.toml").read_text())["project"]["optional-dependencies"])
+    found = []
+    for path in (root / "src" / "snakepath").rglob("*.py"):
+        if path.name == "_extras.py":  # the one place the wording is written
+            continue
+        for m in re.finditer(r"pip install[^\n`\"]*", path.read_text()):
+            found.append((path.name, m.group(0)))
+    assert found == [(n, t) for n, t in found if "needs_extra" not in t]
+    for name, text in found:
+        m = re.match(r"pip install -e '\.\[([a-z]+)\]'", text)
+        assert m and m.group(1) in extras, f"{name}: {text!r}"
+    assert not [n for n, t in found if n.endswith(".py") and "snakepath[" in t]

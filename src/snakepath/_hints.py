@@ -113,3 +113,28 @@ def unit_hint(where: str, value) -> str:
             f" (in rad/s; did you type degrees per second? {value:g} deg/s = {math.radians(value):.4g} rad/s)"
         )
     return ""
+
+
+def unit_warnings(scenario) -> list[str]:
+    """Fields of a scenario whose values look typed in another unit (:func:`unit_hint`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A validated scenario.
+
+    Returns
+    -------
+    list of str
+        ``"gait.frequency = 80 rad/s (...did you type degrees per second?...)"`` per field.
+    """
+    out = []
+    checks = [("gait.frequency", scenario.gait.frequency)]
+    speed = getattr(scenario, "speed", None)
+    if speed is not None:
+        checks += [("speed.omega_min", speed.omega_min), ("speed.omega_max", speed.omega_max)]
+    for where, value in checks:
+        hint = unit_hint(where, value)
+        if hint:
+            out.append(f"{where} = {value:g}{hint}")
+    return out

@@ -253,12 +253,12 @@ _PER_SEGMENT = re.compile(r"^(?P<name>.+)_per_segment(?P<unit>_[A-Za-z]+)?$")
 
 
 def flat_columns(row: dict) -> dict:
-    """``row`` with every list value spread over columns of its own, for a CSV file.
+    """``row`` for a CSV file: a per-segment metric spread over columns of its own, any other
+    list (a swept vector such as ``initial.p``) one cell holding its JSON.
 
     A per-segment metric ``NAME_per_segment_UNIT`` (a list, one value per segment of a
-    waypoint path) becomes ``NAME_seg1_UNIT``, ``NAME_seg2_UNIT``, ...; any other list
-    ``KEY`` becomes ``KEY_1``, ``KEY_2``, ... A metric that is None where others hold lists
-    stays one empty column (the CSV's header is the union of the rows' columns).
+    waypoint path) becomes ``NAME_seg1_UNIT``, ``NAME_seg2_UNIT``, ...; None where others hold
+    lists stays one empty column (the CSV's header is the union of the rows' columns).
 
     Parameters
     ----------
@@ -268,17 +268,18 @@ def flat_columns(row: dict) -> dict:
     Returns
     -------
     dict
-        Scalars only, in the order of ``row`` (a list's columns where the list was).
+        Scalars only, in the order of ``row`` (a metric's segment columns where it was).
     """
     out = {}
     for key, value in row.items():
-        if not isinstance(value, list | tuple):
-            out[key] = value
-            continue
         m = _PER_SEGMENT.match(key)
-        for k, item in enumerate(value, start=1):
-            name = f"{m['name']}_seg{k}{m['unit'] or ''}" if m else f"{key}_{k}"
-            out[name] = json.dumps(item) if isinstance(item, list | tuple | dict) else item
+        if m and isinstance(value, list | tuple):
+            for k, item in enumerate(value, start=1):
+                out[f"{m['name']}_seg{k}{m['unit'] or ''}"] = item
+        elif isinstance(value, list | tuple | dict):
+            out[key] = json.dumps(value)
+        else:
+            out[key] = value
     return out
 
 

@@ -51,7 +51,12 @@ class Parser(argparse.ArgumentParser):
 def load_scenario(spec) -> Scenario:
     """The paper's scenario for None, else a TOML file path or a shipped name (``circle``)."""
 
-    return Scenario.paper() if spec is None else resolve(spec)
+    scenario = Scenario.paper() if spec is None else resolve(spec)
+    from .._hints import unit_warnings
+
+    for warning in unit_warnings(scenario):  # allowed, but probably typed in another unit
+        print(f"snakepath: warning: {warning}", file=sys.stderr)
+    return scenario
 
 
 def progress_wanted(quiet: bool) -> bool:
@@ -371,7 +376,9 @@ def connect_dask(address: str, timeout: float):
     try:
         from dask.distributed import Client
     except ImportError:
-        raise UserError("--dask needs the dask extra: pip install -e '.[dask]'") from None
+        from .._extras import needs_extra
+
+        raise UserError(needs_extra("--dask", "dask", "Dask")) from None
     try:
         return Client(address, timeout=timeout)
     except Exception as exc:  # OSError, TimeoutError, ValueError (bad address): all a user's to fix

@@ -27,7 +27,7 @@ import tomllib
 
 from ..scenario import Scenario, ScenarioError
 from ..store import STORE_FILE, RunStore, run_key
-from ..sweep import assign_field, simulate_many
+from ..sweep import assign_field, flat_columns, simulate_many
 from .common import (
     MANIFEST,
     UserError,
@@ -116,7 +116,8 @@ def variants(base: Scenario, assignments: list[tuple[str, list]]) -> list[tuple[
             _assign(data, field, value)
         setting = dict(zip(fields, combo, strict=True))
         data["name"] = f"{base.name}[" + ", ".join(f"{k}={v}" for k, v in setting.items()) + "]"
-        out.append((setting, Scenario.from_dict(data, source=f"--set {setting}")))
+        shown = " ".join(f"{k}={v if isinstance(v, str) else json.dumps(v)}" for k, v in setting.items())
+        out.append((setting, Scenario.from_dict(data, source=f"--set {shown}")))
     return out
 
 
@@ -125,7 +126,7 @@ def _assign(data: dict, field: str, value) -> None:
 
 
 #: the files ``snakepath sweep`` keeps in its folder
-SWEEP_FILES = ("sweep.csv", "sweep.json")
+SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep.png")
 
 
 def cmd_sweep(args) -> int:
@@ -157,13 +158,14 @@ def cmd_sweep(args) -> int:
         for k, ((setting, _), result) in enumerate(zip(runs, results, strict=True))
     ]
     columns = list(dict.fromkeys(k for row in rows for k in row))
+    flat = [flat_columns(r) for r in rows]  # per-segment metrics: cross_track_max_seg1_m, ...
     buffer = io.StringIO(newline="")
-    writer = csv.DictWriter(buffer, fieldnames=columns)
+    writer = csv.DictWriter(buffer, fieldnames=list(dict.fromkeys(k for r in flat for k in r)))
     writer.writeheader()
-    # a list (per-segment metrics) is one cell holding its JSON, e.g. [0.14, null]
-    writer.writerows({k: json.dumps(v) if isinstance(v, list) else v for k, v in r.items()} for r in rows)
+    writer.writerows(flat)
     atomic_write_text(out / "sweep.csv", buffer.getvalue())
     atomic_write_text(out / "sweep.json", json.dumps(rows, indent=2) + "\n")
+    _write_figure(rows, [f for f, _ in map(parse_assignment, args.set)], out / "sweep.png")
     write_manifest(out, "sweep", [STORE_FILE, *SWEEP_FILES])
     if args.json:
         print(json.dumps(rows))
@@ -177,11 +179,22 @@ def cmd_sweep(args) -> int:
         print("|" + "---|" * len(shown))
         for row in rows:
             print("| " + " | ".join(format_cell(row.get(c)) for c in shown) + " |")
-        print(f"wrote {out / 'sweep.csv'} and {out / 'sweep.json'} ({len(rows)} runs)")
+        print(f"wrote sweep.csv, sweep.json, sweep.png to {out} ({len(rows)} runs)")
     failed = [row for row in rows if row.get("status") != "completed"]
     if failed:
         print(f"{len(failed)} of {len(rows)} runs did not complete", file=sys.stderr)
     return 0 if not failed else 1
+
+
+def _write_figure(rows, fields, target) -> None:
+    """``sweep.png``: each swept field against the main metrics (a heatmap for two fields)."""
+    import os
+
+    from ..viz.sweep_figure import sweep_figure
+
+    tmp = target.with_name(f".{target.stem}.{os.getpid()}.png")
+    sweep_figure(rows, fields).savefig(tmp, dpi=110)
+    os.replace(tmp, target)
 
 
 def _stored(store, scenario) -> bool:

@@ -152,7 +152,9 @@ def cmd_tune(args) -> int:
     try:
         import optuna  # noqa: F401
     except ImportError:
-        raise UserError("snakepath tune needs the tune extra: pip install -e '.[tune]' (Optuna)") from None
+        from .._extras import needs_extra
+
+        raise UserError(needs_extra("snakepath tune", "tune", "Optuna")) from None
     from ..tuning import TuneError
 
     try:

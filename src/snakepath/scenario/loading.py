@@ -11,6 +11,7 @@ from pathlib import Path as FilePath
 import numpy as np
 from pydantic import ValidationError
 
+from .._hints import did_you_mean, fields_at, unit_hint
 from .controllers import CONTROLLER_FIELDS, CONTROLLER_TYPES
 from .fields import ScenarioError
 from .path import PATH_FIELDS
@@ -154,6 +155,15 @@ def describe(exc: ValidationError, source: str) -> str:
             continue
         got = err.get("input")
         shown = "" if isinstance(got, dict) else f" (got {_shown(got)})"
+        if err["type"] == "extra_forbidden":  # a misspelt field: name the closest one
+            from .schema import Scenario
+
+            section = ".".join(str(p) for p in _without_tag(err["loc"])[:-1])
+            msg = f"not a field of [{section}]" if section else "not a section of a scenario"
+            close = did_you_mean(err["loc"][-1], fields_at(Scenario, err["loc"])).strip(" ()")
+            shown += f"; {close}" if close else ""
+        else:
+            shown += unit_hint(loc, got)
         lines.append(f"{loc}: {msg}{shown}" if loc else f"{msg}{shown}")
     head = lines[0]
     more = f" (+{len(lines) - 1} more)" if len(lines) > 1 else ""
@@ -178,5 +188,7 @@ def _controller_line(err: dict) -> str | None:
         return f"controller.type: Input should be {choices} (got {_shown(got.get('type'))})"
     if kind == "extra_forbidden" and len(loc) == 3 and loc[0] == "controller" and loc[1] in CONTROLLER_TYPES:
         fields = ", ".join(CONTROLLER_FIELDS[loc[1]])
-        return f"controller.{loc[2]}: not a field of controller type {loc[1]!r} (its fields: {fields})"
+        close = did_you_mean(loc[2], CONTROLLER_FIELDS[loc[1]]).strip(" ()")
+        close = f"; {close}" if close else ""
+        return f"controller.{loc[2]}: not a field of controller type {loc[1]!r}{close} (its fields: {fields})"
     return None

@@ -365,7 +365,9 @@ class Result:
         try:
             import pandas as pd
         except ImportError:
-            raise ImportError("Result.to_pandas needs pandas: pip install 'snakepath[pandas]'") from None
+            from .._extras import needs_extra
+
+            raise ImportError(needs_extra("Result.to_pandas", "pandas", "pandas")) from None
         names = self.column_names(half_length)
         df = pd.DataFrame(self.table(half_length)[:, 1:], columns=names[1:], index=pd.Index(self.t, name="t"))
         df.attrs["units"] = {name: column_info(name)[0] for name in names}
@@ -390,7 +392,9 @@ class Result:
         try:
             import xarray as xr
         except ImportError:
-            raise ImportError("Result.to_xarray needs xarray: pip install 'snakepath[xarray]'") from None
+            from .._extras import needs_extra
+
+            raise ImportError(needs_extra("Result.to_xarray", "xarray", "xarray")) from None
         n = self.n_links
         coords = {
             "t": ("t", self.t, {"units": "s", "long_name": "time"}),

@@ -98,10 +98,14 @@ def read_result_file(path: FilePath) -> tuple[dict, dict]:
 
     if not path.is_file():
         raise ResultFileError(f"{path}: no such result file")
+    kind = _file_kind(path)
+    if kind is not None:  # NumPy would guess a pickle and advise allow_pickle: say what it is
+        raise bad(f"not an .npz archive ({kind})")
     try:
         archive = np.load(path, allow_pickle=False)
     except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
-        raise bad(f"not a readable .npz archive ({_short(exc)})") from None
+        reason = "it holds Python objects, not arrays" if "pickle" in str(exc) else _short(exc)
+        raise bad(f"not a readable .npz archive ({reason})") from None
     if not isinstance(archive, np.lib.npyio.NpzFile):
         raise bad("holds a single array (.npy), not an .npz archive of named arrays")
     try:
@@ -173,6 +177,27 @@ def _check_shapes(arrays: dict, meta: dict, bad) -> None:
             raise bad(f"has an array {name!r} of shape {arrays[name].shape}; expected {shape}")
     for name in arrays:  # float64 as every saved array; a file of ints is not ours but readable
         arrays[name] = arrays[name].astype(float, copy=False)
+
+
+def _file_kind(path) -> str | None:
+    """What a file that is neither an .npz nor an .npy archive looks like; None for those."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(512)
+    except OSError:
+        return None
+    if head.startswith((b"PK\x03\x04", b"PK\x05\x06", b"\x93NUMPY")):
+        return None
+    if not head:
+        return "an empty file"
+    try:
+        text = head.decode("utf-8")
+    except UnicodeDecodeError:
+        return "a binary file of another format"
+    first = text.splitlines()[0] if text.splitlines() else ""
+    if "," in first:
+        return "a CSV text file, e.g. trajectory.csv; give the result.npz the run wrote"
+    return "a text file; give the result.npz the run wrote"
 
 
 def _short(exc: Exception) -> str:

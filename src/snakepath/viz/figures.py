@@ -21,6 +21,7 @@ from ..metrics import CONVERGENCE_BAND_M, actuator_power
 from ..model import kinematics
 from ..paths import StraightLine
 from ..scenario import Scenario
+from .declutter import declutter
 
 #: file formats :func:`save_paper_figures` and ``--format`` accept
 FORMATS = ("png", "pdf", "svg")
@@ -41,6 +42,64 @@ def new_figure(figsize) -> Figure:
     fig = Figure(figsize=figsize, layout="constrained")
     FigureCanvasAgg(fig)
     return fig
+
+
+def applied_limits(result) -> tuple[float | None, float | None]:
+    """``(torque_limit, joint_limit)`` of the run's ``[actuators]`` where its loop applies them
+    (the sampled loop of ``[control] rate_hz``, the MuJoCo contact plant), else None each.
+
+    Parameters
+    ----------
+    result : Result
+        A run whose metadata holds its scenario.
+
+    Returns
+    -------
+    tuple
+        N m and rad, or None.
+    """
+    scenario = result.metadata.get("scenario") or {}
+    sampled = (scenario.get("control") or {}).get("rate_hz") is not None or (
+        (scenario.get("plant") or {}).get("type") == "mujoco-contact"
+    )
+    actuators = (scenario.get("actuators") or {}) if sampled else {}
+    return actuators.get("torque_limit"), actuators.get("joint_limit")
+
+
+def _limit_lines(ax, limit, unit: str, what: str) -> None:
+    """A limit drawn as dashed lines at +-``limit`` (nothing when None)."""
+    if limit is None:
+        return
+    ax.axhline(limit, color="C3", lw=0.8, ls="--", label=f"{what} ±{limit:g} {unit}")
+    ax.axhline(-limit, color="C3", lw=0.8, ls="--")
+
+
+def desired_path_points(path, result, n: int = 400) -> np.ndarray:
+    """Points of the desired path over the part the run covers; a closed path once around
+    (sampled past its end it would draw over itself, and its dashes would look solid).
+
+    Parameters
+    ----------
+    path : Path
+        The desired path.
+    result : Result
+        The run (its ``path_s`` range).
+    n : int
+        Number of points.
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+    """
+    finite = np.isfinite(result.path_s)
+    s_min = float(np.nanmin(result.path_s)) if finite.any() else 0.0
+    s_max = float(np.nanmax(result.path_s)) if finite.any() else 1.0
+    length = getattr(path, "length", None)
+    if getattr(path, "closed", False) and length is not None and np.isfinite(length):
+        return np.array([path.point(v) for v in np.linspace(0.0, length, n)])
+    if isinstance(path, StraightLine):
+        return path.sample(n, s_max=s_max + 0.5, s_min=min(s_min, 0.0) - 0.5)
+    return path.sample(n, s_max=s_max + 0.5)
 
 
 def _serpenoid_reference(result):
@@ -106,7 +165,7 @@ def fig2_compensator(result) -> Figure:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="lower right")
     _first_seconds_inset(axes[1], result.t, [dphi], 10.0, loc=(0.6, 0.08, 0.37, 0.42))
-    return fig
+    return declutter(fig)
 
 
 def fig3_joints(result, window=(0.0, 20.0)) -> Figure:
@@ -139,6 +198,7 @@ def fig3_joints(result, window=(0.0, 20.0)) -> Figure:
             label=rf"$\Phi_{i + 1}$ (reference)",
         )
         axes[1].plot(result.t[sel], result.y[sel, i], label=f"$y_{i + 1}$")
+    _limit_lines(axes[0], applied_limits(result)[1], "rad", "joint limit")
     axes[0].set_ylabel("joint angle [rad]")
     axes[0].set_title(f"Fig. 3: joints (solid) and serpenoid references (dashed), first {window[1]:g} s")
     axes[0].legend(ncol=min(n - 1, 6), fontsize=7)
@@ -147,7 +207,7 @@ def fig3_joints(result, window=(0.0, 20.0)) -> Figure:
     axes[1].legend(ncol=min(n - 1, 6), fontsize=8)
     for ax in axes:
         ax.grid(alpha=0.3)
-    return fig
+    return declutter(fig)
 
 
 def fig4_head_angle(result, window=(0.0, 20.0)) -> Figure:
@@ -173,7 +233,7 @@ def fig4_head_angle(result, window=(0.0, 20.0)) -> Figure:
     ax.set_title("Fig. 4: head-angle tracking error")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    return fig
+    return declutter(fig)
 
 
 def fig5_path(result, path=None, robot=None, snapshots=6) -> Figure:
@@ -200,13 +260,7 @@ def fig5_path(result, path=None, robot=None, snapshots=6) -> Figure:
     fig = new_figure((8, 6))
     ax, err = fig.subplots(2, 1, height_ratios=(1.4, 1.0))
     px, py = result.x[:, n], result.x[:, n + 1]
-    finite = np.isfinite(result.path_s)
-    s_min = float(np.nanmin(result.path_s)) if finite.any() else 0.0
-    s_max = float(np.nanmax(result.path_s)) if finite.any() else 1.0
-    if isinstance(path, StraightLine):
-        pts = path.sample(200, s_max=s_max + 0.5, s_min=min(s_min, 0.0) - 0.5)
-    else:
-        pts = path.sample(400, s_max=s_max + 0.5)
+    pts = desired_path_points(path, result, 200 if isinstance(path, StraightLine) else 400)
     ax.plot(pts[:, 0], pts[:, 1], "k--", lw=1, label="desired path")
     ax.plot(px, py, color="C0", label="CM of the robot")
     if robot is not None and snapshots:
@@ -214,7 +268,8 @@ def fig5_path(result, path=None, robot=None, snapshots=6) -> Figure:
     ax.set_xlabel("$p_x$ [m]")
     ax.set_ylabel("$p_y$ [m]")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_title("Fig. 5: CM path and the desired path")
+    paper = isinstance(path, StraightLine)  # the paper's Fig. 5 is the x-axis
+    ax.set_title(("Fig. 5: " if paper else "") + "CM path and the desired path")
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     along = result.path_s
@@ -226,7 +281,7 @@ def fig5_path(result, path=None, robot=None, snapshots=6) -> Figure:
     err.set_ylabel("$e$ [m]")
     err.legend(fontsize=7)
     err.grid(alpha=0.3)
-    return fig
+    return declutter(fig)
 
 
 def phase_portrait(result) -> Figure:
@@ -272,7 +327,7 @@ def phase_portrait(result) -> Figure:
         ax.set_title(f"phase portrait: {title}")
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
-    return fig
+    return declutter(fig)
 
 
 def torque_and_power(result) -> Figure:
@@ -292,9 +347,10 @@ def torque_and_power(result) -> Figure:
     top, bottom = fig.subplots(2, 1, sharex=True)
     for i in range(result.tau.shape[1]):
         top.plot(result.t, result.tau[:, i], lw=0.7, label=rf"$\tau_{i + 1}$")
+    _limit_lines(top, applied_limits(result)[0], "N m", "torque limit")
     top.set_ylabel("joint torque [N m]")
     top.set_title("joint torques and actuator power")
-    top.legend(fontsize=7, ncol=result.tau.shape[1], loc="lower left")
+    top.legend(fontsize=7, ncol=min(result.tau.shape[1], 4), loc="lower left")
     _first_seconds_inset(top, result.t, list(result.tau.T), 5.0, labels=True)
     power = actuator_power(result.tau, result.xdot)
     bottom.plot(result.t, power, lw=0.6, color="C0", label=r"power $\sum_i |\tau_i \dot q_i|$")
@@ -308,7 +364,7 @@ def torque_and_power(result) -> Figure:
     bottom.legend(lines, [ln.get_label() for ln in lines], fontsize=7, loc="upper left")
     for ax in (top, bottom):
         ax.grid(alpha=0.3)
-    return fig
+    return declutter(fig)
 
 
 def summary(result, path=None, robot=None) -> Figure:
@@ -332,8 +388,7 @@ def summary(result, path=None, robot=None) -> Figure:
     fig = new_figure((11, 7.5))
     axes = fig.subplots(2, 2)
     ax = axes[0, 0]
-    s_max = float(np.nanmax(result.path_s)) if np.isfinite(result.path_s).any() else 1.0
-    pts = path.sample(300, s_max=s_max + 0.5)
+    pts = desired_path_points(path, result, 300)
     ax.plot(pts[:, 0], pts[:, 1], "k--", lw=1, label="desired path")
     ax.plot(result.x[:, n], result.x[:, n + 1], label="CM")
     if robot is not None:
@@ -368,13 +423,14 @@ def summary(result, path=None, robot=None) -> Figure:
     ax = axes[1, 1]
     for i in range(n - 1):
         ax.plot(result.t, result.tau[:, i], lw=0.8, label=rf"$\tau_{i + 1}$")
+    _limit_lines(ax, applied_limits(result)[0], "N m", "torque limit")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("joint torque [N m]")
-    ax.legend(fontsize=7, ncol=n - 1, loc="lower left")
+    ax.legend(fontsize=7, ncol=min(n - 1, 4), loc="lower left")
     _first_seconds_inset(ax, result.t, list(result.tau.T), 5.0, labels=True)
     for a in axes.flat:
         a.grid(alpha=0.3)
-    return fig
+    return declutter(fig)
 
 
 PAPER_FIGURES = {

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..metrics import CONVERGENCE_BAND_M
 from ..model import kinematics
+from .declutter import declutter
 from .figures import FORMATS, new_figure, save_figure
 
 
@@ -25,6 +26,8 @@ def _path_points(path, result, n=600):
         lo, hi = 0.0, path.length
     elif math.isfinite(getattr(path, "length", math.inf)):
         lo, hi = min(lo, 0.0), max(hi, path.length)
+    if getattr(path, "closed", False) and math.isfinite(getattr(path, "length", math.inf)):
+        return np.array([path.point(v) for v in np.linspace(0.0, path.length, n)])  # once around
     pad = 0.05 * max(hi - lo, 1.0)
     return np.array([path.point(v) for v in np.linspace(lo - pad, hi + pad, n)])
 
@@ -78,7 +81,7 @@ def trajectory(result, path, robot=None, snapshots=8):
     ax.set_title("path, CM trajectory and the robot at several instants")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    return fig
+    return declutter(fig)
 
 
 def cross_track_and_speed(result):
@@ -118,7 +121,7 @@ def cross_track_and_speed(result):
     ax.set_xlabel("time [s]")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    return fig
+    return declutter(fig)
 
 
 def save_path_figures(result, out_dir, path, robot=None, dpi=120, fmt="png") -> list[FilePath]:

@@ -9,6 +9,7 @@ import math
 import numpy as np
 from matplotlib.figure import Figure
 
+from .declutter import declutter
 from .figures import new_figure
 
 #: (row key, axis label) of the metrics drawn against the swept fields
@@ -83,7 +84,7 @@ def sweep_figure(rows: list[dict], fields, metrics=SWEEP_METRICS) -> Figure:
             ax.set_ylabel(label, fontsize=8)
             ax.grid(alpha=0.3)
     fig.suptitle(f"sweep of {', '.join(fields)}: {len(rows)} runs", fontsize=10)
-    return fig
+    return declutter(fig)
 
 
 def _heatmaps(rows: list[dict], fields: list[str], metrics) -> Figure:
