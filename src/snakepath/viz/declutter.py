@@ -173,7 +173,12 @@ def _place_legend(ax, legend, pts, boxes, renderer) -> None:
             inside = ax.get_window_extent(renderer)
             if box.x1 <= inside.x1 and box.y0 >= inside.y0 and not _covers(box, pts, boxes):
                 return
-    legend.set_bbox_to_anchor((1.02, 1.0), transform=ax.transAxes)
+    wide = legend.get_window_extent(renderer).width > 0.3 * ax.figure.bbox.width
+    if wide:  # a wide legend goes below the axes (beside them it would squeeze them to nothing)
+        legend.set_loc("upper center")
+        legend.set_bbox_to_anchor((0.5, -0.16), transform=ax.transAxes)
+    else:
+        legend.set_bbox_to_anchor((1.02, 1.0), transform=ax.transAxes)
 
 
 def declutter(fig):
