@@ -89,4 +89,6 @@ def test_compare_figure_hides_nothing():
     data["simulation"]["t_final"] = 60.0
     scenario = Scenario.from_dict(data)
     rows, traces = run_comparison(scenario, ("vhc", "classic-los", "open-loop"), workers=1, progress=False)
-    assert not hidden_data(compare_figure(rows, traces, scenario), "compare")
+    from snakepath.viz.declutter import declutter
+
+    assert not hidden_data(declutter(compare_figure(rows, traces, scenario)), "compare")  # as the CLI

@@ -168,4 +168,8 @@ def test_sweep_table_and_csv_show_the_new_metrics(tmp_path, capsys):
     for key in NEW_KEYS:
         assert key in header
     text = (out / "sweep.csv").read_text()
-    assert "cross_track_max_per_segment_m" in text.splitlines()[0]
+    header = text.splitlines()[0].split(",")
+    # a per-segment list is spread over cross_track_max_seg1_m ... (here never reached: one empty column)
+    assert any(h.startswith("cross_track_max_") and ("seg" in h or "per_segment" in h) for h in header)
+    assert "[" not in text  # no list written as a string
+    assert (out / "sweep.png").stat().st_size > 0

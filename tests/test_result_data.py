@@ -117,5 +117,5 @@ def test_sweep_takes_toml_values_and_t_final(tmp_path, capsys):
 @pytest.mark.parametrize("module, method", [("pandas", "to_pandas"), ("xarray", "to_xarray")])
 def test_missing_extra_names_the_install(paper_run, monkeypatch, module, method):
     monkeypatch.setitem(__import__("sys").modules, module, None)  # as if not installed
-    with pytest.raises(ImportError, match=rf"pip install 'snakepath\[{module}\]'"):
+    with pytest.raises(ImportError, match=rf"needs the {module} extra .*: pip install -e '\.\[{module}\]'"):
         getattr(paper_run, method)()

@@ -18,10 +18,10 @@ def test_per_segment_lists_become_columns():
         "run_id",
         "controller.look_ahead",
         *segments,
-        "initial.p_1",
-        "initial.p_2",
+        "initial.p",
         "status",
     ]
+    assert flat["initial.p"] == "[0.0, 0.5]"  # a swept vector stays one cell
     assert flat["cross_track_max_seg2_m"] == 0.12 and flat["cross_track_max_seg3_m"] is None
     assert flat_columns({"cross_track_max_per_segment_m": None}) == {"cross_track_max_per_segment_m": None}
 

@@ -87,7 +87,9 @@ def cmd_compare(args) -> int:
     with folder as tmp:
         (tmp / "compare.md").write_text(f"{title}\n\n{verdict}\n\n## Every metric\n\n{table}{failed}\n")
         (tmp / "compare.json").write_text(json.dumps(rows, indent=2) + "\n")
-        fig = figure(rows, traces, scenario)
+        from ..viz.declutter import declutter
+
+        fig = declutter(figure(rows, traces, scenario))  # legends where no case is
         fig.savefig(tmp / "compare.png", dpi=120)
         extras = [folder.target / p.relative_to(tmp) for p in _write_extras(args, rows, traces, tmp)]
     out = folder.target

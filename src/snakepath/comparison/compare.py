@@ -401,6 +401,4 @@ def figure(rows: list[dict], traces: list[dict], scenario: Scenario):
     axes[1].legend(fontsize=8)
     for ax in axes:
         ax.grid(alpha=0.3)
-    from ..viz.declutter import declutter
-
-    return declutter(fig)  # legends where no case is
+    return fig
