@@ -94,7 +94,7 @@ def test_viewer_plots_read_at_a_glance(tmp_path):
     for controller in ("vhc", "classic-los"):
         data = Scenario.paper().to_dict()
         data["robot"]["n_links"] = 8
-        data["controller"]["type"] = controller
+        data["controller"] = {"type": controller}  # its own defaults
         data["simulation"]["t_final"] = 10.0
         runs.append(simulate(Scenario.from_dict(data)))
     out = viewer.write_html(runs, tmp_path / "two.html", labels=["vhc", "classic-los"])

@@ -29,9 +29,9 @@ def did_you_mean(word: str, choices) -> str:
     -------
     str
         The hint with a leading space, empty when nothing is close (``difflib``'s ratio
-        below 0.6).
+        below 0.75).
     """
-    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.6)
+    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.75)
     return f" (did you mean `{close[0]}`?)" if close else ""
 
 

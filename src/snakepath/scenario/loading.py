@@ -188,7 +188,8 @@ def _controller_line(err: dict) -> str | None:
         return f"controller.type: Input should be {choices} (got {_shown(got.get('type'))})"
     if kind == "extra_forbidden" and len(loc) == 3 and loc[0] == "controller" and loc[1] in CONTROLLER_TYPES:
         fields = ", ".join(CONTROLLER_FIELDS[loc[1]])
-        close = did_you_mean(loc[2], CONTROLLER_FIELDS[loc[1]]).strip(" ()")
+        elsewhere = any(loc[2] in f for f in CONTROLLER_FIELDS.values())  # another type's field
+        close = "" if elsewhere else did_you_mean(loc[2], CONTROLLER_FIELDS[loc[1]]).strip(" ()")
         close = f"; {close}" if close else ""
         return f"controller.{loc[2]}: not a field of controller type {loc[1]!r}{close} (its fields: {fields})"
     return None
