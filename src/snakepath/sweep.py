@@ -19,8 +19,10 @@ Reliability (docs/reliability.md):
 
 from __future__ import annotations
 
+import json
 import multiprocessing
 import os
+import re
 import signal
 import sys
 import threading
@@ -43,6 +45,7 @@ __all__ = [
     "SummarizedRun",
     "assign_field",
     "default_workers",
+    "flat_columns",
     "simulate_many",
 ]
 
@@ -255,6 +258,40 @@ def assign_field(data: dict, field: str, value, option: str = "--set") -> None:
             raise ScenarioError(f"{option} {field}: {key!r} is a value, not a section")
         node = child
     node[keys[-1]] = value
+
+
+_PER_SEGMENT = re.compile(r"^(?P<name>.+)_per_segment(?P<unit>_[A-Za-z]+)?$")
+
+
+def flat_columns(row: dict) -> dict:
+    """``row`` for a CSV file: a per-segment metric spread over columns of its own, any other
+    list (a swept vector such as ``initial.p``) one cell holding its JSON.
+
+    A per-segment metric ``NAME_per_segment_UNIT`` (a list, one value per segment of a
+    waypoint path) becomes ``NAME_seg1_UNIT``, ``NAME_seg2_UNIT``, ...; None where others hold
+    lists stays one empty column (the CSV's header is the union of the rows' columns).
+
+    Parameters
+    ----------
+    row : dict
+        One run's swept values and metrics (``sweep.json``'s rows).
+
+    Returns
+    -------
+    dict
+        Scalars only, in the order of ``row`` (a metric's segment columns where it was).
+    """
+    out = {}
+    for key, value in row.items():
+        m = _PER_SEGMENT.match(key)
+        if m and isinstance(value, list | tuple):
+            for k, item in enumerate(value, start=1):
+                out[f"{m['name']}_seg{k}{m['unit'] or ''}"] = item
+        elif isinstance(value, list | tuple | dict):
+            out[key] = json.dumps(value)
+        else:
+            out[key] = value
+    return out
 
 
 def default_workers() -> int:

@@ -299,9 +299,13 @@ def front_figure(rows_by_controller: dict, objectives):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.suptitle("tuned fronts (feasible trials; circles: non-dominated)", fontsize=10)
-    return fig
+    from ..viz.declutter import declutter
+
+    return declutter(fig)  # the legends where no trial is
 
 
 def _label(name: str) -> str:
+    """``converge time [s], lower is better``: the direction in words (a bare "(min)" after
+    a unit in seconds reads like minutes)."""
     m = METRICS[name]
-    return f"{m.label} [{m.unit}] ({'max' if m.direction == 'maximize' else 'min'})"
+    return f"{m.label} [{m.unit}], {'higher' if m.direction == 'maximize' else 'lower'} is better"

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..metrics import CONVERGENCE_BAND_M
 from ..model import kinematics
+from .declutter import declutter
 from .figures import FORMATS, new_figure, save_figure
 from .scene import path_points
 
@@ -67,7 +68,7 @@ def trajectory(result, path, robot=None, snapshots=8):
     ax.set_title("path, CM trajectory and the robot at several instants")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    return fig
+    return declutter(fig)
 
 
 def cross_track_and_speed(result):
@@ -107,7 +108,7 @@ def cross_track_and_speed(result):
     ax.set_xlabel("time [s]")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    return fig
+    return declutter(fig)
 
 
 def save_path_figures(result, out_dir, path, robot=None, dpi=120, fmt="png") -> list[FilePath]:

@@ -150,9 +150,9 @@ def path_points(results, path: Path, n: int = 600, margin: float = 1.0) -> np.nd
     s = np.concatenate([r.path_s[np.isfinite(r.path_s)] for r in results])
     lo, hi = (float(s.min()), float(s.max())) if len(s) else (0.0, 1.0)
     length = getattr(path, "length", math.inf)
-    if math.isfinite(length) and getattr(path, "closed", False):
-        lo, hi = 0.0, length
-    elif math.isfinite(length):
+    if math.isfinite(length) and getattr(path, "closed", False):  # once around, not overdrawn
+        return np.array([path.point(v) for v in np.linspace(0.0, length, n)])
+    if math.isfinite(length):
         lo, hi = min(lo, 0.0), max(hi, length)
     pad = 0.05 * max(hi - lo, 1.0) + margin
     return np.array([path.point(v) for v in np.linspace(lo - pad, hi + pad, n)])
