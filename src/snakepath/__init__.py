@@ -3,32 +3,61 @@
 The layers, each importing only those before it: ``model`` (robot, kinematics, dynamics,
 friction) -> ``paths`` -> ``control`` (gait, guidance, VHC) -> ``sim`` (closed loop, results)
 -> ``scenario`` / ``runner`` -> ``viz`` / ``cli``.
+
+Lazy imports: every package ``__init__`` of snakepath names its public attributes with
+``lazy_loader.attach`` (scientific-python's SPEC 1) instead of importing them, so
+``import snakepath`` costs a few milliseconds and an attribute (``snakepath.Scenario``) loads
+its module, and only what that module needs, on first access. Numba, SciPy, Matplotlib and
+the optional extras load when a run or a figure needs them. ``EAGER_IMPORT=1`` in the
+environment imports everything at once (to find an import error early).
 """
 
+import lazy_loader as _lazy
+
 from ._version import __version__
-from .control import Controller, LOSGuidance, ReferenceFilter, Serpenoid, VHCController, VHCGains  # noqa: E402
-from .model import (  # noqa: E402
-    CoulombFriction,
-    FrictionModel,
-    FrictionSum,
-    NoFriction,
-    PartialLinearization,
-    SnakeRobot,
-    ViscousFriction,
+
+_SUBPACKAGES = [
+    "cli",
+    "comparison",
+    "control",
+    "fast",
+    "metrics",
+    "model",
+    "mujoco",
+    "ode",
+    "paths",
+    "robustness",
+    "runner",
+    "scenario",
+    "scenarios",
+    "sim",
+    "store",
+    "sweep",
+    "tuning",
+    "viz",
+]
+
+__getattr__, _lazy_dir, _ = _lazy.attach(
+    __name__,
+    submodules=_SUBPACKAGES,
+    submod_attrs={
+        "control": ["Controller", "LOSGuidance", "ReferenceFilter", "Serpenoid", "VHCController", "VHCGains"],
+        "model": [
+            "CoulombFriction",
+            "FrictionModel",
+            "FrictionSum",
+            "NoFriction",
+            "PartialLinearization",
+            "SnakeRobot",
+            "ViscousFriction",
+        ],
+        "paths": ["Path", "StraightLine"],
+        "runner": ["simulate"],
+        "scenario": ["Scenario", "ScenarioError"],
+        "sim": ["Result", "SolverOptions", "simulate_system"],
+        "mujoco.export": ["export_mjcf"],  # numpy only; `import mujoco` waits for a MuJoCo run
+    },
 )
-from .paths import Path, StraightLine  # noqa: E402
-from .runner import simulate  # noqa: E402
-from .scenario import Scenario, ScenarioError  # noqa: E402
-from .sim import Result, SolverOptions, simulate_system  # noqa: E402
-
-
-def __getattr__(name):
-    if name == "export_mjcf":  # needs the optional mujoco extra only when used
-        from .mujoco.export import export_mjcf
-
-        return export_mjcf
-    raise AttributeError(f"module 'snakepath' has no attribute {name!r}")
-
 
 __all__ = [
     "Controller",
@@ -55,3 +84,7 @@ __all__ = [
     "simulate",
     "simulate_system",
 ]
+
+
+def __dir__():
+    return sorted({*globals(), *_lazy_dir()})

@@ -1,15 +1,22 @@
 """Controllers: the serpenoid gait, LOS guidance, the paper's VHC, its head-swing variant and
 the baselines (classic LOS, open-loop gait)."""
 
-from .base import Controller, ControllerError, ControlOutput, UnsupportedByKernels
-from .baselines import ClassicLOSController, JointPDGains, OpenLoopGait
-from .gait import Serpenoid
-from .guidance import LOSGuidance, LOSReference, ReferenceFilter
-from .headswing import HeadSwing, HeadSwingVHC, RobustVHC, free_gait_head_swing
-from .integral_los import IntegralLOSGuidance
-from .law import KernelController
-from .speed import SpeedRegulator
-from .vhc import VHCController, VHCGains
+import lazy_loader as _lazy
+
+__getattr__, __dir__, _ = _lazy.attach(
+    __name__,
+    submod_attrs={
+        "base": ["ControlOutput", "Controller", "ControllerError", "UnsupportedByKernels"],
+        "baselines": ["ClassicLOSController", "JointPDGains", "OpenLoopGait"],
+        "gait": ["Serpenoid"],
+        "guidance": ["LOSGuidance", "LOSReference", "ReferenceFilter"],
+        "headswing": ["HeadSwing", "HeadSwingVHC", "RobustVHC", "free_gait_head_swing"],
+        "integral_los": ["IntegralLOSGuidance"],
+        "law": ["KernelController"],
+        "speed": ["SpeedRegulator"],
+        "vhc": ["VHCController", "VHCGains"],
+    },
+)
 
 __all__ = [
     "ClassicLOSController",

@@ -7,25 +7,39 @@ the columns ``compare``, ``tune`` and ``robustness`` report. This layer sits bel
 run the same way (definitions: docs/metrics.md).
 """
 
-from .run import (
-    CONVERGENCE_BAND_M,
-    JOINT_ERROR_AFTER_S,
-    METRIC_KEYS,
-    SPEED_SETTLING_S,
-    actuator_power,
-    converged_at,
-    finite,
-    first_entry,
-    gait_periods,
-    max_per_segment,
-    run_metrics,
-    speed_error_after_settling,
-    speed_per_period,
-    stored_path,
-    time_past_joint_limit,
+import lazy_loader as _lazy
+
+__getattr__, __dir__, _ = _lazy.attach(
+    __name__,
+    submod_attrs={
+        "run": [
+            "CONVERGENCE_BAND_M",
+            "JOINT_ERROR_AFTER_S",
+            "METRIC_KEYS",
+            "SPEED_SETTLING_S",
+            "actuator_power",
+            "converged_at",
+            "finite",
+            "first_entry",
+            "gait_periods",
+            "max_per_segment",
+            "run_metrics",
+            "speed_error_after_settling",
+            "speed_per_period",
+            "stored_path",
+            "time_past_joint_limit",
+        ],
+        "segments": ["segment_of", "segment_starts"],
+        "summary": [
+            "EXTRA_KEYS",
+            "STUDY_EXTRAS",
+            "distance_along_path",
+            "energy_per_metre",
+            "joint_offset",
+            "summarize",
+        ],
+    },
 )
-from .segments import segment_of, segment_starts
-from .summary import EXTRA_KEYS, STUDY_EXTRAS, distance_along_path, energy_per_metre, joint_offset, summarize
 
 __all__ = [
     "CONVERGENCE_BAND_M",

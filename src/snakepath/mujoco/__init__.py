@@ -6,33 +6,28 @@ steps MuJoCo (:class:`MujocoPlant`, :class:`MujocoContactPlant`, :func:`passive_
 plants are :class:`~snakepath.sim.plant.Plant` s of the sampled loop.
 """
 
-from __future__ import annotations
+import lazy_loader as _lazy
 
-from importlib import import_module
-
-from .export import export_mjcf
-from .mapping import (
-    ctrl_to_tau,
-    mujoco_to_paper,
-    qacc_to_xddot,
-    qpos_to_x,
-    qvel_to_xdot,
-    tau_to_ctrl,
-    x_to_qpos,
-    xdot_to_qvel,
+__getattr__, __dir__, _ = _lazy.attach(
+    __name__,
+    submod_attrs={
+        "export": ["export_mjcf"],
+        "mapping": [
+            "ctrl_to_tau",
+            "mujoco_to_paper",
+            "qacc_to_xddot",
+            "qpos_to_x",
+            "qvel_to_xdot",
+            "tau_to_ctrl",
+            "x_to_qpos",
+            "xdot_to_qvel",
+        ],
+        "friction": ["LinkFriction", "passive_friction"],
+        "plant": ["MujocoBody", "MujocoPlant", "ReferencePlant"],
+        "contact": ["MujocoContactPlant"],
+        "validate": ["ValidationRow", "format_table", "run_validation"],
+    },
 )
-
-_LAZY = {
-    "LinkFriction": "friction",
-    "passive_friction": "friction",
-    "MujocoBody": "plant",
-    "MujocoContactPlant": "contact",
-    "MujocoPlant": "plant",
-    "ReferencePlant": "plant",
-    "ValidationRow": "validate",
-    "format_table": "validate",
-    "run_validation": "validate",
-}
 
 __all__ = [
     "ctrl_to_tau",
@@ -44,11 +39,13 @@ __all__ = [
     "tau_to_ctrl",
     "x_to_qpos",
     "xdot_to_qvel",
-    *sorted(_LAZY),
+    "LinkFriction",
+    "MujocoBody",
+    "MujocoContactPlant",
+    "MujocoPlant",
+    "ReferencePlant",
+    "ValidationRow",
+    "format_table",
+    "passive_friction",
+    "run_validation",
 ]
-
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        return getattr(import_module(f".{_LAZY[name]}", __name__), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -7,6 +7,13 @@ the sampled loop and the head-swing design (:mod:`snakepath.control.headswing`) 
 with it.
 """
 
-from .dop853 import K_OUT, N_STATS, STEP_TOO_SMALL, make_integrator, sample_grid
+import lazy_loader as _lazy
+
+__getattr__, __dir__, _ = _lazy.attach(
+    __name__,
+    submod_attrs={
+        "dop853": ["K_OUT", "N_STATS", "STEP_TOO_SMALL", "make_integrator", "sample_grid"],
+    },
+)
 
 __all__ = ["K_OUT", "N_STATS", "STEP_TOO_SMALL", "make_integrator", "sample_grid"]

@@ -12,13 +12,20 @@ functions over ``path.pack()`` (:mod:`.kernels`). :func:`packable` tells a built
 one written in Python. :func:`build_path` makes a path from its ``[path]`` table.
 """
 
-from .base import Path, Projection, StraightLine, packable
-from .circle import Circle
-from .custom import CustomPath
-from .finite import FinitePath
-from .polyline import Polyline
-from .spec import PATH_FIELDS, build_path
-from .spline import CubicSplinePath
+import lazy_loader as _lazy
+
+__getattr__, __dir__, _ = _lazy.attach(
+    __name__,
+    submod_attrs={
+        "base": ["Path", "Projection", "StraightLine", "packable"],
+        "circle": ["Circle"],
+        "custom": ["CustomPath"],
+        "finite": ["FinitePath"],
+        "polyline": ["Polyline"],
+        "spec": ["PATH_FIELDS", "build_path"],
+        "spline": ["CubicSplinePath"],
+    },
+)
 
 __all__ = [
     "PATH_FIELDS",

@@ -9,39 +9,46 @@ summarised into robustness.json and report.md (:mod:`.report`) and drawn as a ma
 describes the study and its verdicts.
 """
 
-from .cases import (
-    COULOMB_MU,
-    COULOMB_SMOOTHING,
-    FRICTION_STEP,
-    GRID_SCALES,
-    MASS_SCALES,
-    SAMPLE_MASS_RANGE,
-    SAMPLE_SCALE_RANGE,
-    PlantCase,
-    case_scenario,
-    nominal_model,
-    study_cases,
-)
-from .heatmap import OUTCOME_COLOURS, OUTCOME_LABELS, heatmap
-from .judging import (
-    BOUND_RAD,
-    COLUMNS,
-    JUDGED,
-    OUTCOMES,
-    RECOVERY_WITHIN_S,
-    RUNAWAY,
-    friction_step_of,
-    judge,
-    row,
-)
-from .report import (
-    SUMMARY_COLUMNS,
-    cell_text,
-    outcome_grid_table,
-    per_plant,
-    report_markdown,
-    summarize_study,
-    worst,
+import lazy_loader as _lazy
+
+__getattr__, __dir__, _ = _lazy.attach(
+    __name__,
+    submod_attrs={
+        "cases": [
+            "COULOMB_MU",
+            "COULOMB_SMOOTHING",
+            "FRICTION_STEP",
+            "GRID_SCALES",
+            "MASS_SCALES",
+            "PlantCase",
+            "SAMPLE_MASS_RANGE",
+            "SAMPLE_SCALE_RANGE",
+            "case_scenario",
+            "nominal_model",
+            "study_cases",
+        ],
+        "heatmap": ["OUTCOME_COLOURS", "OUTCOME_LABELS", "heatmap"],
+        "judging": [
+            "BOUND_RAD",
+            "COLUMNS",
+            "JUDGED",
+            "OUTCOMES",
+            "RECOVERY_WITHIN_S",
+            "RUNAWAY",
+            "friction_step_of",
+            "judge",
+            "row",
+        ],
+        "report": [
+            "SUMMARY_COLUMNS",
+            "cell_text",
+            "outcome_grid_table",
+            "per_plant",
+            "report_markdown",
+            "summarize_study",
+            "worst",
+        ],
+    },
 )
 
 __all__ = [

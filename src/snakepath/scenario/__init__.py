@@ -10,36 +10,51 @@ documented plausible ranges (docs/envelope.md), and the samples of the run must 
 :mod:`.schema`, file reading and error messages in :mod:`.loading`.
 """
 
-from .controllers import (
-    CONTROLLER_FIELDS,
-    CONTROLLER_SPECS,
-    CONTROLLER_TYPES,
-    ClassicLOSSpec,
-    ControllerBase,
-    ControllerSpec,
-    HeadSwingSpec,
-    OpenLoopSpec,
-    RobustVHCSpec,
-    VHCSpec,
-    retype_controller,
+import lazy_loader as _lazy
+
+__getattr__, __dir__, _ = _lazy.attach(
+    __name__,
+    submod_attrs={
+        "controllers": [
+            "CONTROLLER_FIELDS",
+            "CONTROLLER_SPECS",
+            "CONTROLLER_TYPES",
+            "ClassicLOSSpec",
+            "ControllerBase",
+            "ControllerSpec",
+            "HeadSwingSpec",
+            "OpenLoopSpec",
+            "RobustVHCSpec",
+            "VHCSpec",
+            "retype_controller",
+        ],
+        "fields": [
+            "COORDINATE_M",
+            "FRICTION_RATE_PER_S",
+            "HALF_LENGTH_M",
+            "INERTIA_RATIO",
+            "LINK_MASS_KG",
+            "NonNegative",
+            "Plausible",
+            "Positive",
+            "ScenarioError",
+            "Section",
+        ],
+        "loading": ["buildable_problem", "read_scenario_file"],
+        "loop": [
+            "ActuatorsSpec",
+            "ControlSpec",
+            "InitialSpec",
+            "PlantSpec",
+            "SensorsSpec",
+            "SimulationSpec",
+            "TerrainSpec",
+        ],
+        "path": ["GuidanceSpec", "PATH_FIELDS", "PathSpec", "SpeedSpec"],
+        "robot": ["CoulombSpec", "FrictionSpec", "GaitSpec", "ModelOverrideSpec", "RobotSpec", "ViscousSpec"],
+        "schema": ["SHAPE_MARGIN", "Scenario"],
+    },
 )
-from .fields import (
-    COORDINATE_M,
-    FRICTION_RATE_PER_S,
-    HALF_LENGTH_M,
-    INERTIA_RATIO,
-    LINK_MASS_KG,
-    NonNegative,
-    Plausible,
-    Positive,
-    ScenarioError,
-    Section,
-)
-from .loading import buildable_problem, read_scenario_file
-from .loop import ActuatorsSpec, ControlSpec, InitialSpec, PlantSpec, SensorsSpec, SimulationSpec, TerrainSpec
-from .path import PATH_FIELDS, GuidanceSpec, PathSpec, SpeedSpec
-from .robot import CoulombSpec, FrictionSpec, GaitSpec, ModelOverrideSpec, RobotSpec, ViscousSpec
-from .schema import SHAPE_MARGIN, Scenario
 
 __all__ = [
     "ActuatorsSpec", "CONTROLLER_FIELDS", "CONTROLLER_SPECS", "CONTROLLER_TYPES", "COORDINATE_M",

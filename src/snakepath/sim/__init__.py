@@ -1,10 +1,17 @@
 """Closed-loop simulation (the readable and the compiled engine) and its results."""
 
-from .budget import BudgetError, RunBudget, check_budget, run_budget
-from .engine import ENGINES, choose_engine, run_closed_loop
-from .envelope import Envelope, Violation, divergence, first_violation
-from .result import Result, ResultFileError, Status
-from .simulate import Divergence, SolverOptions, closed_loop_rhs, integrate, simulate_system
+import lazy_loader as _lazy
+
+__getattr__, __dir__, _ = _lazy.attach(
+    __name__,
+    submod_attrs={
+        "budget": ["BudgetError", "RunBudget", "check_budget", "run_budget"],
+        "engine": ["ENGINES", "choose_engine", "run_closed_loop"],
+        "envelope": ["Envelope", "Violation", "divergence", "first_violation"],
+        "result": ["Result", "ResultFileError", "Status"],
+        "simulate": ["Divergence", "SolverOptions", "closed_loop_rhs", "integrate", "simulate_system"],
+    },
+)
 
 __all__ = [
     "BudgetError",

@@ -20,25 +20,32 @@ through :func:`snakepath.sweep.simulate_many`. The Optuna study lives in an RDB 
 Needs the ``tune`` extra (``pip install -e '.[tune]'``: Optuna).
 """
 
-from .front import (
-    front_figure,
-    hypervolume_2d,
-    hypervolume_table,
-    nondominated,
-    pareto_rows,
-    reference_point,
-    trial_rows,
-)
-from .objectives import CONVERGED, METRICS, Constraint, Metric, TrialOutcome, evaluate
-from .space import Param, SearchSpace, default_space, default_space_text
-from .study import (
-    DEFAULT_FRICTION_SCALES,
-    SAMPLERS,
-    TuneError,
-    TuneSpec,
-    open_storage,
-    optimize,
-    study_name_for,
+import lazy_loader as _lazy
+
+__getattr__, __dir__, _ = _lazy.attach(
+    __name__,
+    submod_attrs={
+        "front": [
+            "front_figure",
+            "hypervolume_2d",
+            "hypervolume_table",
+            "nondominated",
+            "pareto_rows",
+            "reference_point",
+            "trial_rows",
+        ],
+        "objectives": ["CONVERGED", "Constraint", "METRICS", "Metric", "TrialOutcome", "evaluate"],
+        "space": ["Param", "SearchSpace", "default_space", "default_space_text"],
+        "study": [
+            "DEFAULT_FRICTION_SCALES",
+            "SAMPLERS",
+            "TuneError",
+            "TuneSpec",
+            "open_storage",
+            "optimize",
+            "study_name_for",
+        ],
+    },
 )
 
 __all__ = [
