@@ -17,7 +17,7 @@ import threading
 
 from .._version import __version__
 from ..scenario import ScenarioError
-from ..sim.result import ResultFileError
+from ..sim import ResultFileError
 from .common import Parser, UserError
 
 #: modules of this package that register subcommands, in the order ``--help`` lists them

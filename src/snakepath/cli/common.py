@@ -27,11 +27,15 @@ import shutil
 import sys
 import tempfile
 from pathlib import Path as FilePath
+from typing import TYPE_CHECKING
 
+from .. import scenario as _scenario
+from .. import scenarios as _scenarios
+from .. import sim as _sim
 from .._version import __version__
-from ..scenario import Scenario
-from ..scenarios import resolve
-from ..sim import Result
+
+if TYPE_CHECKING:
+    from ..scenario import Scenario
 
 #: written last into every output folder; lists the folder's files
 MANIFEST = "snakepath-manifest.json"
@@ -51,7 +55,7 @@ class Parser(argparse.ArgumentParser):
 def load_scenario(spec) -> Scenario:
     """The paper's scenario for None, else a TOML file path or a shipped name (``circle``)."""
 
-    return Scenario.paper() if spec is None else resolve(spec)
+    return _scenario.Scenario.paper() if spec is None else _scenarios.resolve(spec)
 
 
 def progress_wanted(quiet: bool) -> bool:
@@ -68,7 +72,7 @@ def load_result(path):
     if not path.is_file():
         raise UserError(f"no result file at {path}")
     try:
-        return Result.load(path)
+        return _sim.Result.load(path)
     except (OSError, ValueError, KeyError) as exc:
         raise UserError(f"{path}: not a snakepath result file ({exc})") from None
 
@@ -431,7 +435,9 @@ def with_t_final(scenario: Scenario, t_final):
     if not t_final > 0 or t_final == float("inf"):
         raise UserError(f"--t-final must be a finite number > 0 (got {t_final})")
     sim = scenario.simulation.model_copy(update={"t_final": float(t_final)})
-    return Scenario.from_dict({**scenario.to_dict(), "simulation": sim.model_dump()}, source="--t-final")
+    return _scenario.Scenario.from_dict(
+        {**scenario.to_dict(), "simulation": sim.model_dump()}, source="--t-final"
+    )
 
 
 def format_value(value) -> str:

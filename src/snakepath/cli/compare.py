@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import math
 
-from ..comparison.compare import CONTROLLERS
+from ..comparison.names import CONTROLLERS
 
 
 def add_subcommands(subparsers) -> None:

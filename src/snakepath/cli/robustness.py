@@ -21,7 +21,6 @@ import time
 
 from ..scenario import CONTROLLER_TYPES
 from ..store import STORE_FILE, RunStore, run_key
-from ..sweep import simulate_many
 from .common import (
     MANIFEST,
     UserError,
@@ -74,6 +73,7 @@ def _optional_pair(text: str | None, option: str, default):
 
 def cmd_robustness(args) -> int:
     from .. import robustness as study
+    from ..sweep import simulate_many
 
     controllers = _controllers(args.controllers)
     if args.samples < 0:

@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path as FilePath
 
-from ..scenario import Scenario
+from .. import scenario as _scenario
 from .common import (
     OutputFolder,
     UserError,
@@ -91,7 +91,7 @@ def engine_line(result) -> str:
     return f"engine: {meta.get('engine', '?')} ({meta.get('engine_reason', 'not recorded')})"
 
 
-def _check(args, scenario: Scenario) -> int:
+def _check(args, scenario: _scenario.Scenario) -> int:
     """``--check``: the scenario and ``--out`` are valid; nothing simulated or written.
 
     Builds the robot, the path, the guidance and the controller with its initial state, as a
@@ -169,7 +169,7 @@ def cmd_reproduce(args) -> int:
     return 0 if result.ok else 1
 
 
-def _report(scenario: Scenario, result, sim_seconds: float, fmt: str = "png") -> str:
+def _report(scenario: _scenario.Scenario, result, sim_seconds: float, fmt: str = "png") -> str:
     x0, xdot0 = scenario.initial_state()
     z0 = result.z[0]
     m = result.metrics()
@@ -227,9 +227,9 @@ def cmd_plot(args) -> int:
     result = Result.load(path)
     source = f"{path} (metadata.scenario)"
     scenario = (
-        Scenario.from_dict(result.metadata["scenario"], source=source)
+        _scenario.Scenario.from_dict(result.metadata["scenario"], source=source)
         if "scenario" in result.metadata
-        else Scenario.paper()
+        else _scenario.Scenario.paper()
     )
     if scenario.robot.n_links != result.n_links:
         raise UserError(
@@ -285,7 +285,7 @@ def add_subcommands(sub) -> None:
         add_animation_options(p)
 
     def figure_args(p):
-        from ..viz.figures import FORMATS
+        from ..viz.formats import FORMATS
 
         p.add_argument("--format", choices=FORMATS, default="png", help="figure format (default: png)")
         p.add_argument("--dpi", type=float, default=None, help="figure resolution (default: 120-130)")

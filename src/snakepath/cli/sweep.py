@@ -25,9 +25,9 @@ import json
 import sys
 import tomllib
 
-from ..scenario import Scenario, ScenarioError
+from .. import scenario as _scenario
+from ..scenario import ScenarioError
 from ..store import STORE_FILE, RunStore, run_key
-from ..sweep import assign_field, simulate_many
 from .common import (
     MANIFEST,
     UserError,
@@ -105,7 +105,9 @@ def _value(text: str):
     return text
 
 
-def variants(base: Scenario, assignments: list[tuple[str, list]]) -> list[tuple[dict, Scenario]]:
+def variants(
+    base: _scenario.Scenario, assignments: list[tuple[str, list]]
+) -> list[tuple[dict, _scenario.Scenario]]:
     """Every combination of the assigned values applied to ``base`` (validated)."""
     fields = [f for f, _ in assignments]
     out = []
@@ -116,11 +118,13 @@ def variants(base: Scenario, assignments: list[tuple[str, list]]) -> list[tuple[
             _assign(data, field, value)
         setting = dict(zip(fields, combo, strict=True))
         data["name"] = f"{base.name}[" + ", ".join(f"{k}={v}" for k, v in setting.items()) + "]"
-        out.append((setting, Scenario.from_dict(data, source=f"--set {setting}")))
+        out.append((setting, _scenario.Scenario.from_dict(data, source=f"--set {setting}")))
     return out
 
 
 def _assign(data: dict, field: str, value) -> None:
+    from ..sweep import assign_field
+
     assign_field(data, field, value, option="--set")
 
 
@@ -130,6 +134,7 @@ SWEEP_FILES = ("sweep.csv", "sweep.json")
 
 def cmd_sweep(args) -> int:
     from ..comparison.compare import format_cell
+    from ..sweep import simulate_many
 
     if not args.set:
         raise UserError("nothing to sweep: give at least one --set FIELD=V1,V2,...")

@@ -53,7 +53,7 @@ DEFAULT_TRIALS = 200
 
 
 def add_subcommands(sub) -> None:
-    from ..tuning.study import DEFAULT_FRICTION_SCALES, SAMPLERS
+    from ..tuning.spec import DEFAULT_FRICTION_SCALES, SAMPLERS
 
     p = sub.add_parser(
         "tune", help="search a controller's gait and gains for the Pareto front of objectives (Optuna)"

@@ -31,9 +31,8 @@ from ..runner import simulate
 from ..scenario import Scenario, retype_controller
 from ..sim import Result
 from ..sweep import simulate_many
+from .names import CONTROLLERS
 
-#: ``controller`` column name -> ``controller.type`` of the scenario
-CONTROLLERS = ("vhc", "vhc-headswing", "vhc-robust", "classic-los", "open-loop")
 #: the summary columns a comparison adds to the metrics (:func:`snakepath.metrics.summarize`)
 EXTRA_KEYS = (
     "p_x_final_m",

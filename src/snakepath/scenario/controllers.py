@@ -10,17 +10,7 @@ from typing import Annotated, ClassVar, Literal, Union
 
 from pydantic import Discriminator, Field, Tag, model_validator
 
-from ..control import (
-    ClassicLOSController,
-    Controller,
-    HeadSwingVHC,
-    JointPDGains,
-    OpenLoopGait,
-    ReferenceFilter,
-    RobustVHC,
-    VHCController,
-    VHCGains,
-)
+from .. import control as _control
 from .fields import Gain, Pair, Plausible, Section
 from .robot import ModelOverrideSpec
 
@@ -43,7 +33,9 @@ class ControllerBase(Section):
     """The fields every controller has: the joint gains, the LOS look-ahead, its own model of
     the robot and the bound on its commanded joint angles."""
 
-    _controller: ClassVar[type[Controller]]
+    #: the class's name in :mod:`snakepath.control`, looked up when a controller is built (a
+    #: scenario is validated without importing the compiled kernels)
+    _controller: ClassVar[str]
     type: str
     kp: Gain = 5.0
     kd: Gain = 4.0
@@ -53,7 +45,7 @@ class ControllerBase(Section):
     # smaller of simulation.joint_limit and actuators.joint_limit
     shape_limit: Plausible(0.0, math.pi, "rad", open_low=True) | None = None
 
-    def build(self, **common) -> Controller:
+    def build(self, **common) -> _control.Controller:
         """The controller of this spec.
 
         Parameters
@@ -66,24 +58,24 @@ class ControllerBase(Section):
         -------
         Controller
         """
-        return self._controller(**self._arguments(common))
+        return getattr(_control, self._controller)(**self._arguments(common))
 
     def _arguments(self, common: dict) -> dict:
         """The constructor's keyword arguments: ``common`` and this type's own."""
-        return dict(gains=JointPDGains(self.kp, self.kd), **common)
+        return dict(gains=_control.JointPDGains(self.kp, self.kd), **common)
 
 
 class OpenLoopSpec(ControllerBase):
     """``"open-loop"``: the gait, no steering; ``kp``, ``kd`` drive its joints."""
 
-    _controller = OpenLoopGait
+    _controller = "OpenLoopGait"
     type: Literal["open-loop"] = "open-loop"
 
 
 class ClassicLOSSpec(ControllerBase):
     """``"classic-los"``: LOS on the mean link angle, ``phi_0 = heading_gain (theta_bar - theta_ref)``."""
 
-    _controller = ClassicLOSController
+    _controller = "ClassicLOSController"
     type: Literal["classic-los"] = "classic-los"
     heading_gain: Plausible(-100.0, 100.0) = 0.2
 
@@ -94,7 +86,7 @@ class ClassicLOSSpec(ControllerBase):
 class VHCSpec(ControllerBase):
     """``"vhc"`` (the default): the paper's virtual-holonomic-constraint controller, eqs. (24)-(42)."""
 
-    _controller = VHCController
+    _controller = "VHCController"
     type: Literal["vhc"] = "vhc"
     kp_head: Gain = 5.0
     kd_head: Gain = 5.0
@@ -104,8 +96,8 @@ class VHCSpec(ControllerBase):
 
     def _arguments(self, common: dict) -> dict:
         return dict(
-            gains=VHCGains(self.kp, self.kd, self.kp_head, self.kd_head),
-            reference_filter=ReferenceFilter(self.filter_natural_frequency, self.filter_damping),
+            gains=_control.VHCGains(self.kp, self.kd, self.kp_head, self.kd_head),
+            reference_filter=_control.ReferenceFilter(self.filter_natural_frequency, self.filter_damping),
             head_reference=self.head_reference,
             **common,
         )
@@ -114,7 +106,7 @@ class VHCSpec(ControllerBase):
 class HeadSwingSpec(VHCSpec):
     """``"vhc-headswing"``: the head constraint plus the free gait's head swing H (docs/comparison.md)."""
 
-    _controller = HeadSwingVHC
+    _controller = "HeadSwingVHC"
     type: Literal["vhc-headswing"] = "vhc-headswing"
     swing_harmonics: Annotated[int, Field(ge=1, le=20)] = 1  # harmonics of H(eta)
     swing_align_with_travel: bool = False  # constant term of H (docs/comparison.md)
@@ -148,7 +140,7 @@ class RobustVHCSpec(HeadSwingSpec):
     """``"vhc-robust"``: the head-swing VHC plus a disturbance observer, so that the ground's
     friction need not be known (docs/robust.md)."""
 
-    _controller = RobustVHC
+    _controller = "RobustVHC"
     type: Literal["vhc-robust"] = "vhc-robust"
     disturbance_bandwidth: Plausible(1e-3, 1e4, "1/s") = 20.0  # of the observer, 1/s
     # without [speed]: it holds the gait's own speed with the gait frequency between these

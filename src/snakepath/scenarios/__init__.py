@@ -13,8 +13,13 @@ from __future__ import annotations
 
 from importlib import resources
 from pathlib import Path as FilePath
+from typing import TYPE_CHECKING
 
-from ..scenario import Scenario, ScenarioError
+from .. import scenario as _scenario
+from ..scenario import ScenarioError
+
+if TYPE_CHECKING:
+    from ..scenario import Scenario
 
 __all__ = ["load", "names", "resolve", "text"]
 
@@ -72,7 +77,7 @@ def load(name: str) -> Scenario:
     """
     import tomllib
 
-    return Scenario.from_dict(tomllib.loads(text(name)), source=f"shipped scenario {name!r}")
+    return _scenario.Scenario.from_dict(tomllib.loads(text(name)), source=f"shipped scenario {name!r}")
 
 
 def resolve(spec) -> Scenario:
@@ -95,12 +100,12 @@ def resolve(spec) -> Scenario:
     """
     path = FilePath(spec)
     if path.is_file():
-        return Scenario.from_toml(path)
+        return _scenario.Scenario.from_toml(path)
     stem = path.name[: -len(".toml")] if path.name.endswith(".toml") else path.name
     if str(spec) in (stem, f"{stem}.toml") and stem in names():
         return load(stem)
     if path.suffix or len(path.parts) > 1:  # meant as a file: say why it cannot be read
-        return Scenario.from_toml(path)
+        return _scenario.Scenario.from_toml(path)
     raise ScenarioError(
         f"{spec}: no such scenario file and no shipped scenario of that name "
         f"(shipped: {', '.join(names())}; `snakepath scenarios` lists them)"

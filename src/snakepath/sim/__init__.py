@@ -8,7 +8,8 @@ __getattr__, __dir__, _ = _lazy.attach(
         "budget": ["BudgetError", "RunBudget", "check_budget", "run_budget"],
         "engine": ["ENGINES", "choose_engine", "run_closed_loop"],
         "envelope": ["Envelope", "Violation", "divergence", "first_violation"],
-        "result": ["Result", "ResultFileError", "Status"],
+        "result": ["Result", "Status"],
+        "result_io": ["ResultFileError"],
         "simulate": ["Divergence", "SolverOptions", "closed_loop_rhs", "integrate", "simulate_system"],
     },
 )

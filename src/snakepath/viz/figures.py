@@ -21,9 +21,7 @@ from ..metrics import CONVERGENCE_BAND_M, actuator_power
 from ..model import kinematics
 from ..paths import StraightLine
 from ..scenario import Scenario
-
-#: file formats :func:`save_paper_figures` and ``--format`` accept
-FORMATS = ("png", "pdf", "svg")
+from .formats import FORMATS
 
 
 def new_figure(figsize) -> Figure:
