@@ -1,27 +1,51 @@
 """The one decorator for compiled kernels, wherever they live (model, paths, control, fast).
 
-Numba checks a cached kernel against its *own* source file only, so a kernel that inlines
-code from another file (the fused closed loop compiles the path, control and plant kernels
-into itself) could load a stale cache after that other file changed. Every kernel of this
-package is therefore cached in one folder named after a digest of every source file of the
-package, ``<user cache>/snakepath/numba-<digest>`` (``$XDG_CACHE_HOME`` or ``~/.cache``): any
-change to any source starts a fresh cache. ``NUMBA_CACHE_DIR``, if set, wins.
+**Compiled on first use.** :func:`kernel` returns a :class:`Kernel`: the plain Python function
+and its Numba options, nothing compiled and Numba not imported. The first call of a kernel
+(from Python, or from compiled code being compiled) imports Numba and creates its dispatcher;
+Numba then compiles it, or loads it from the disk cache, for the argument types of that call.
+So importing a module of kernels costs what its Python does, a scenario is validated without
+Numba, and a run compiles only the kernels its path, plant, controller and loop call. Inside
+compiled code a :class:`Kernel` is typed as its dispatcher, so kernels call each other and
+``inline="always"`` works as with ``numba.njit``.
+
+**The cache.** Numba checks a cached kernel against its *own* source file only, so a kernel
+that inlines code from another file (the fused closed loop compiles the path, control and
+plant kernels into itself) could load a stale cache after that other file changed. Every
+kernel of this package is therefore cached in one folder named after a digest of every source
+file of the package and the Numba version: any change to any source starts a fresh cache.
+The folder (:func:`cache_dir`), first that applies:
+
+1. ``$SNAKEPATH_CACHE_DIR/numba-<digest>``;
+2. ``$NUMBA_CACHE_DIR`` as Numba itself uses it (no digest folder);
+3. ``<user cache>/snakepath/numba-<digest>``, ``<user cache>`` being ``$XDG_CACHE_HOME`` or
+   ``~/.cache``: outside the installed package, so a read-only install (a system
+   site-packages, a container image) caches too.
+
+``snakepath warmup`` fills it ahead of the first run.
 
 This module imports nothing else of the package, so every layer may use it.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 from pathlib import Path
 
-import numba
+__all__ = ["Kernel", "cache_dir", "kernel", "registered"]
 
 _PACKAGE = Path(__file__).resolve().parent
 
+#: every kernel decorated so far, in order (``snakepath warmup --all`` compiles them)
+_KERNELS: list[Kernel] = []
 
+
+@functools.cache
 def _source_digest() -> str:
+    import numba
+
     h = hashlib.sha256(numba.__version__.encode())
     for path in sorted(_PACKAGE.rglob("*.py")):
         h.update(str(path.relative_to(_PACKAGE)).encode() + b"\0" + path.read_bytes())
@@ -29,31 +53,123 @@ def _source_digest() -> str:
 
 
 def _cache_dir() -> str | None:
+    if os.environ.get("SNAKEPATH_CACHE_DIR"):
+        return str(Path(os.environ["SNAKEPATH_CACHE_DIR"]) / f"numba-{_source_digest()}")
     if os.environ.get("NUMBA_CACHE_DIR"):
         return None
     base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
     return str(base / "snakepath" / f"numba-{_source_digest()}")
 
 
-#: where the compiled kernels are cached (None: numba's own ``NUMBA_CACHE_DIR``)
-CACHE_DIR = _cache_dir()
+@functools.cache
+def cache_dir() -> str | None:
+    """The folder of the compiled kernels' disk cache (see the module docstring), fixed at the
+    first call in a process.
+
+    Returns
+    -------
+    str or None
+        None when ``NUMBA_CACHE_DIR`` decides (Numba's own rule).
+    """
+    return _cache_dir()
+
+
+def __getattr__(name: str):
+    if name == "CACHE_DIR":  # the folder, read once Numba is wanted (it is part of the digest)
+        return cache_dir()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+@functools.cache
+def _numba():
+    """Import Numba once and teach it to type a :class:`Kernel` as its dispatcher."""
+    import numba
+    from numba.extending import typeof_impl
+
+    @typeof_impl.register(Kernel)
+    def _typeof_kernel(value, context):
+        return typeof_impl(value.dispatcher, context)
+
+    return numba
+
+
+class Kernel:
+    """A compiled kernel, created on first use: ``numba.njit(cache=True, **options)(py_func)``.
+
+    Calling it calls the dispatcher; every other attribute (``signatures``, ``targetoptions``,
+    ...) is the dispatcher's. ``py_func`` is the plain Python function.
+
+    Parameters
+    ----------
+    py_func : callable
+        The function to compile.
+    options : dict
+        Keyword arguments of ``numba.njit`` (``cache=True`` is added).
+    """
+
+    def __init__(self, py_func, options: dict):
+        self.py_func = py_func
+        self.options = options
+        self._dispatcher = None
+        functools.update_wrapper(self, py_func)
+
+    @property
+    def dispatcher(self):
+        """The Numba dispatcher (created, not compiled, on first access)."""
+        if self._dispatcher is None:
+            numba = _numba()
+            folder = cache_dir()
+            previous = numba.config.CACHE_DIR
+            if folder is not None:  # read by numba when the dispatcher is created
+                numba.config.CACHE_DIR = folder
+            try:
+                self._dispatcher = numba.njit(cache=True, **self.options)(self.py_func)
+            finally:
+                numba.config.CACHE_DIR = previous
+        return self._dispatcher
+
+    def __call__(self, *args, **kwargs):
+        return (self._dispatcher or self.dispatcher)(*args, **kwargs)
+
+    def __getattr__(self, name):
+        if name.startswith("__") or name in ("_dispatcher", "py_func", "options"):
+            raise AttributeError(name)
+        return getattr(self.dispatcher, name)
+
+    def __repr__(self) -> str:
+        state = "created" if self._dispatcher is not None else "not yet created"
+        return f"<kernel {self.py_func.__module__}.{self.py_func.__qualname__} ({state})>"
 
 
 def kernel(func=None, **options):
-    """``numba.njit(cache=True, **options)`` with the package's digest-keyed cache folder.
+    """Decorate a compiled kernel: ``numba.njit(cache=True, **options)``, created on first use.
 
-    The cache folder is read by numba when a function is decorated, so it is set around the
-    decoration only (no side effect on other packages' caches). The plain Python function
-    stays available as ``kernel.py_func``.
+    Parameters
+    ----------
+    func : callable, optional
+        The function (``@kernel``); without it, ``@kernel(**options)``.
+    **options
+        Keyword arguments of ``numba.njit`` (``inline="always"``, ...).
+
+    Returns
+    -------
+    Kernel or callable
+        The kernel, or the decorator when ``func`` is None.
     """
 
     def wrap(f):
-        previous = numba.config.CACHE_DIR
-        if CACHE_DIR is not None:
-            numba.config.CACHE_DIR = CACHE_DIR
-        try:
-            return numba.njit(cache=True, **options)(f)
-        finally:
-            numba.config.CACHE_DIR = previous
+        k = Kernel(f, options)
+        _KERNELS.append(k)
+        return k
 
     return wrap if func is None else wrap(func)
+
+
+def registered() -> tuple[Kernel, ...]:
+    """Every kernel of the modules imported so far, in the order they were decorated.
+
+    Returns
+    -------
+    tuple of Kernel
+    """
+    return tuple(_KERNELS)

@@ -15,9 +15,9 @@ import signal
 import sys
 import threading
 
+from .. import scenario as _scenario
+from .. import sim as _sim
 from .._version import __version__
-from ..scenario import ScenarioError
-from ..sim import ResultFileError
 from .common import Parser, UserError
 
 #: modules of this package that register subcommands, in the order ``--help`` lists them
@@ -58,7 +58,9 @@ def main(argv=None) -> int:
         previous = signal.signal(signal.SIGTERM, _raise_terminated)
     try:
         return args.func(args)
-    except (ScenarioError, UserError, ResultFileError) as exc:
+    except Exception as exc:
+        if not isinstance(exc, _user_errors()):
+            raise
         print(f"snakepath {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except Terminated:
@@ -70,6 +72,11 @@ def main(argv=None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+def _user_errors() -> tuple[type[Exception], ...]:
+    """The errors printed as one line (their modules are loaded once one of them is raised)."""
+    return (_scenario.ScenarioError, UserError, _sim.ResultFileError)
 
 
 def _one_line(exc: Exception) -> str:

@@ -19,8 +19,9 @@ import math
 import sys
 import time
 
+import lazy_loader as lazy
+
 from ..scenario import CONTROLLER_TYPES
-from ..store import STORE_FILE, RunStore, run_key
 from .common import (
     MANIFEST,
     UserError,
@@ -32,6 +33,9 @@ from .common import (
     open_output,
     write_manifest,
 )
+
+#: the run store, loaded when a study runs (:mod:`snakepath.cli` on lazy imports)
+_store = lazy.load("snakepath.store", suppress_warning=True)
 
 #: the controllers of the study when --controllers is not given (those this version has)
 DEFAULT_CONTROLLERS = ("vhc", "vhc-robust", "classic-los")
@@ -117,11 +121,11 @@ def cmd_robustness(args) -> int:
             except ValueError as exc:
                 raise UserError(str(exc)) from None
     files = [*REPORT_FILES, *(f"heatmap-{c}.png" for c in controllers)]
-    out, client = open_output(args, "robustness", {STORE_FILE, MANIFEST, *files})
-    store = RunStore.in_folder(out)
-    stored = sum(1 for _, _, sc in runs if run_key(sc) in store)
+    out, client = open_output(args, "robustness", {_store.STORE_FILE, MANIFEST, *files})
+    store = _store.RunStore.in_folder(out)
+    stored = sum(1 for _, _, sc in runs if _store.run_key(sc) in store)
     if stored and not args.quiet:
-        print(f"resuming: {stored} of {len(runs)} runs already in {out / STORE_FILE}", file=sys.stderr)
+        print(f"resuming: {stored} of {len(runs)} runs already in {out / _store.STORE_FILE}", file=sys.stderr)
     seconds: dict[int, float] = {}
     start = time.perf_counter()
     try:
@@ -164,13 +168,14 @@ def cmd_robustness(args) -> int:
         "notes": notes,
     }
     summary = _write_files(out, rows, info, base)
-    write_manifest(out, "robustness", [STORE_FILE, *files])
+    write_manifest(out, "robustness", [_store.STORE_FILE, *files])
     if not args.quiet:
         for note in notes:
             print(f"note: {note}", file=sys.stderr)
     print(_summary_lines(summary))
     print(
-        f"{len(runs)} runs ({len(runs) - stored} computed, {stored} from {STORE_FILE}) in {wall:.1f} s wall; "
+        f"{len(runs)} runs ({len(runs) - stored} computed, {stored} from {_store.STORE_FILE}) "
+        f"in {wall:.1f} s wall; "
         f"wrote {out / 'report.md'}, robustness.csv, robustness.json and {len(controllers)} heatmaps"
     )
     errors = [r for r in rows if r["outcome"] == "failed" and r["bounded"] is None]

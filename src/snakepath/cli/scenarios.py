@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import tomllib
+
 
 def cmd_scenarios(args) -> int:
     from .. import scenarios
@@ -11,9 +13,9 @@ def cmd_scenarios(args) -> int:
         return 0
     names = scenarios.names()
     width = max(map(len, names))
-    for name in names:
-        sc = scenarios.load(name)
-        print(f"{name:<{width}}  {sc.description or sc.name}")
+    for name in names:  # read, not validated (`snakepath run --check NAME` validates one)
+        table = tomllib.loads(scenarios.text(name))
+        print(f"{name:<{width}}  {table.get('description') or table.get('name', 'paper')}")
     print("\nrun one with `snakepath run NAME`; copy one with `snakepath scenarios NAME > my.toml`")
     return 0
 

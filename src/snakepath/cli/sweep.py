@@ -25,9 +25,10 @@ import json
 import sys
 import tomllib
 
+import lazy_loader as lazy
+
 from .. import scenario as _scenario
 from ..scenario import ScenarioError
-from ..store import STORE_FILE, RunStore, run_key
 from .common import (
     MANIFEST,
     UserError,
@@ -40,6 +41,9 @@ from .common import (
     progress_wanted,
     write_manifest,
 )
+
+#: the run store, loaded when a study runs (:mod:`snakepath.cli` on lazy imports)
+_store = lazy.load("snakepath.store", suppress_warning=True)
 
 
 def parse_assignment(text: str) -> tuple[str, list]:
@@ -141,11 +145,11 @@ def cmd_sweep(args) -> int:
     check_workers(args)
     base = base_scenario(args)
     runs = variants(base, [parse_assignment(a) for a in args.set])
-    out, client = open_output(args, "sweep", {STORE_FILE, *SWEEP_FILES, MANIFEST})
-    store = RunStore.in_folder(out)
+    out, client = open_output(args, "sweep", {_store.STORE_FILE, *SWEEP_FILES, MANIFEST})
+    store = _store.RunStore.in_folder(out)
     stored = sum(1 for _, sc in runs if _stored(store, sc))
     if stored:
-        print(f"resuming: {stored} of {len(runs)} runs already in {out / STORE_FILE}", file=sys.stderr)
+        print(f"resuming: {stored} of {len(runs)} runs already in {out / _store.STORE_FILE}", file=sys.stderr)
     try:
         results = simulate_many(
             [sc for _, sc in runs],
@@ -169,7 +173,7 @@ def cmd_sweep(args) -> int:
     writer.writerows({k: json.dumps(v) if isinstance(v, list) else v for k, v in r.items()} for r in rows)
     atomic_write_text(out / "sweep.csv", buffer.getvalue())
     atomic_write_text(out / "sweep.json", json.dumps(rows, indent=2) + "\n")
-    write_manifest(out, "sweep", [STORE_FILE, *SWEEP_FILES])
+    write_manifest(out, "sweep", [_store.STORE_FILE, *SWEEP_FILES])
     if args.json:
         print(json.dumps(rows))
     else:
@@ -190,7 +194,7 @@ def cmd_sweep(args) -> int:
 
 
 def _stored(store, scenario) -> bool:
-    return run_key(scenario) in store
+    return _store.run_key(scenario) in store
 
 
 def _run_columns(result) -> dict:

@@ -27,8 +27,9 @@ import shutil
 import sys
 import time
 
+import lazy_loader as lazy
+
 from ..scenario import CONTROLLER_TYPES, ScenarioError
-from ..store import STORE_FILE, RunStore
 from .common import (
     MANIFEST,
     UserError,
@@ -42,6 +43,9 @@ from .common import (
     write_manifest,
 )
 
+#: the run store, loaded when a study runs (:mod:`snakepath.cli` on lazy imports)
+_store = lazy.load("snakepath.store", suppress_warning=True)
+
 #: the files ``snakepath tune`` keeps in its folder (besides the storage's)
 TUNE_FILES = (
     "trials.csv", "pareto.csv", "pareto.json", "hypervolume.csv", "hypervolume.md", "front.png", "tune.md",
@@ -53,7 +57,7 @@ DEFAULT_TRIALS = 200
 
 
 def add_subcommands(sub) -> None:
-    from ..tuning.spec import DEFAULT_FRICTION_SCALES, SAMPLERS
+    from ..tuning.defaults import DEFAULT_FRICTION_SCALES, SAMPLERS
 
     p = sub.add_parser(
         "tune", help="search a controller's gait and gains for the Pareto front of objectives (Optuna)"
@@ -212,9 +216,9 @@ def _tune(args) -> int:
             base, controller, objectives, space, tuple(constraints), scales,
             sampler=args.sampler, population=args.population, seed=args.seed,
         ))  # fmt: skip
-    out, client = open_output(args, "tune", {STORE_FILE, MANIFEST, *TUNE_FILES, *STUDY_FILES})
+    out, client = open_output(args, "tune", {_store.STORE_FILE, MANIFEST, *TUNE_FILES, *STUDY_FILES})
     storage_url = args.storage or f"sqlite:///{out / 'study.db'}"
-    store = RunStore.in_folder(out)
+    store = _store.RunStore.in_folder(out)
     studies, timings = {}, []
     try:
         for spec in specs:
@@ -334,7 +338,7 @@ def _write_outputs(specs, studies, args, out, base, reference, timings) -> int:
     os.replace(tmp_png, out / "front.png")
     summary = _summary_markdown(specs, rows, fronts, hv_md, args, timings)
     atomic_write_text(out / "tune.md", summary)
-    write_manifest(out, "tune", [STORE_FILE, *TUNE_FILES, *(f for f in _study_files(out))])
+    write_manifest(out, "tune", [_store.STORE_FILE, *TUNE_FILES, *(f for f in _study_files(out))])
     if args.json:
         print(json.dumps(front_rows))
         return 0

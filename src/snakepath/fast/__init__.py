@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from .._jit import CACHE_DIR
+from .. import _jit
 from ..control.base import UnsupportedByKernels
 from ..control.kernels import D_BETA_SUM
 from ..control.law import KernelController
@@ -325,3 +325,13 @@ class CompiledLoop:
         outputs_kernel(np.ascontiguousarray(t, dtype=np.float64), np.ascontiguousarray(S), self.pp, self.pc,
                        self.C, self.P, self.work, tau, y, ydot, e, los, path_s, v_ref)  # fmt: skip
         return tau, y, ydot, e, los, path_s, v_ref
+
+
+def __getattr__(name: str):
+    if name == "CACHE_DIR":  # the disk cache folder (:func:`snakepath._jit.cache_dir`)
+        return _jit.cache_dir()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted({*globals(), "CACHE_DIR"})

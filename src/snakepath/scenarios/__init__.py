@@ -16,7 +16,6 @@ from pathlib import Path as FilePath
 from typing import TYPE_CHECKING
 
 from .. import scenario as _scenario
-from ..scenario import ScenarioError
 
 if TYPE_CHECKING:
     from ..scenario import Scenario
@@ -59,7 +58,7 @@ def text(name: str) -> str:
     """
     stem = name[: -len(".toml")] if name.endswith(".toml") else name
     if stem not in names():
-        raise ScenarioError(f"no shipped scenario named {name!r} (shipped: {', '.join(names())})")
+        raise _scenario.ScenarioError(f"no shipped scenario named {name!r} (shipped: {', '.join(names())})")
     return _files().joinpath(f"{stem}.toml").read_text(encoding="utf-8")
 
 
@@ -106,7 +105,7 @@ def resolve(spec) -> Scenario:
         return load(stem)
     if path.suffix or len(path.parts) > 1:  # meant as a file: say why it cannot be read
         return _scenario.Scenario.from_toml(path)
-    raise ScenarioError(
+    raise _scenario.ScenarioError(
         f"{spec}: no such scenario file and no shipped scenario of that name "
         f"(shipped: {', '.join(names())}; `snakepath scenarios` lists them)"
     )

@@ -24,7 +24,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.integrate
+import scipy  # scipy.integrate loads on first use (SciPy's lazy submodules)
 from tqdm.auto import tqdm
 
 from ..control.base import Controller, ControllerError
@@ -33,10 +33,8 @@ from .budget import DEFAULT_MAX_MEMORY_GB, check_budget
 from .envelope import Envelope, divergence, first_violation
 from .result import Result, Status
 
-#: SciPy's public solver classes, by the names ``solve_ivp`` takes
-METHODS = {
-    name: getattr(scipy.integrate, name) for name in ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA")
-}
+#: the names of SciPy's public solver classes, as ``solve_ivp`` takes them
+METHODS = ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA")
 #: exceptions of a numerical failure inside the model; they end a run with ``numerical_error``
 NUMERICAL_ERRORS = (np.linalg.LinAlgError, OverflowError, ZeroDivisionError, FloatingPointError)
 
@@ -234,7 +232,7 @@ def integrate(rhs, s0, t_final, options: SolverOptions, progress=False, *, check
     bar = progress_bar(t_final) if progress else None
     solver = None
     try:
-        solver = METHODS[options.method](
+        solver = getattr(scipy.integrate, options.method)(
             rhs,
             0.0,
             np.asarray(s0, dtype=float),

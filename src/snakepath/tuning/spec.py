@@ -8,14 +8,12 @@ import math
 from dataclasses import dataclass
 
 from ..scenario import Scenario
+from .defaults import DEFAULT_FRICTION_SCALES, SAMPLERS
 from .objectives import METRICS, Constraint, TrialOutcome, evaluate
 from .space import SearchSpace
 
 __all__ = ["CONFIG_ATTR", "DEFAULT_FRICTION_SCALES", "SAMPLERS", "TuneError", "TuneSpec", "study_name_for"]
 
-#: plant friction scales of ``worst_case_friction`` (the controller keeps the nominal model)
-DEFAULT_FRICTION_SCALES = (0.7, 1.0, 1.4)
-SAMPLERS = ("nsga2", "tpe")
 #: the study's configuration, stored with it; a resume must match it
 CONFIG_ATTR = "snakepath_tune"
 
