@@ -21,7 +21,7 @@ from .._version import __version__
 from .common import Parser, UserError
 
 #: modules of this package that register subcommands, in the order ``--help`` lists them
-SUBCOMMANDS = ("run", "compare", "sweep", "robustness", "tune", "animate", "scenarios", "mujoco")
+SUBCOMMANDS = ("run", "compare", "sweep", "robustness", "tune", "animate", "scenarios", "mujoco", "warmup")
 
 __all__ = ["SUBCOMMANDS", "UserError", "build_parser", "main"]
 
