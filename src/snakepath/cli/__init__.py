@@ -5,6 +5,16 @@ Every subcommand lives in a module of this package and is listed in :data:`SUBCO
 subcommand). User errors (a bad scenario file, a damaged result file, a missing path, a bad
 option, an output folder that cannot be written) print one line and exit with code 2; no
 traceback (docs/reliability.md).
+
+Lazy imports, the one pattern of this package: parsing the arguments loads no Numba, SciPy,
+Matplotlib or optional extra (``snakepath --help`` answers at once; tests/test_startup.py).
+A subcommand module imports at its top only what its parser needs (light modules such as
+:mod:`snakepath.viz.formats`, :mod:`snakepath.comparison.names`,
+:mod:`snakepath.tuning.defaults`) and packages, whose attributes load on first access
+(every package ``__init__`` uses ``lazy_loader.attach``); a plain module it needs only to run
+is a ``lazy_loader.load`` module attribute (``_store``) or is imported by the handler. To add
+a subcommand: a module here with ``add_subcommands(sub)`` following that rule, and its name
+in :data:`SUBCOMMANDS`.
 """
 
 from __future__ import annotations
