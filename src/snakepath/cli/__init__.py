@@ -5,6 +5,16 @@ Every subcommand lives in a module of this package and is listed in :data:`SUBCO
 subcommand). User errors (a bad scenario file, a damaged result file, a missing path, a bad
 option, an output folder that cannot be written) print one line and exit with code 2; no
 traceback (docs/reliability.md).
+
+Lazy imports, the one pattern of this package: parsing the arguments loads no Numba, SciPy,
+Matplotlib or optional extra (``snakepath --help`` answers at once; tests/test_startup.py).
+A subcommand module imports at its top only what its parser needs (light modules such as
+:mod:`snakepath.viz.formats`, :mod:`snakepath.comparison.names`,
+:mod:`snakepath.tuning.defaults`) and packages, whose attributes load on first access
+(every package ``__init__`` uses ``lazy_loader.attach``); a plain module it needs only to run
+is a ``lazy_loader.load`` module attribute (``_store``) or is imported by the handler. To add
+a subcommand: a module here with ``add_subcommands(sub)`` following that rule, and its name
+in :data:`SUBCOMMANDS`.
 """
 
 from __future__ import annotations
@@ -15,13 +25,15 @@ import signal
 import sys
 import threading
 
+from .. import scenario as _scenario
+from .. import sim as _sim
 from .._version import __version__
-from ..scenario import ScenarioError
-from ..sim.result import ResultFileError
 from .common import Parser, UserError
 
 #: modules of this package that register subcommands, in the order ``--help`` lists them
-SUBCOMMANDS = ("run", "design", "compare", "sweep", "robustness", "tune", "animate", "scenarios", "mujoco")
+SUBCOMMANDS = (
+    "run", "design", "compare", "sweep", "robustness", "tune", "animate", "scenarios", "mujoco", "warmup",
+)  # fmt: skip
 
 __all__ = ["SUBCOMMANDS", "UserError", "build_parser", "main"]
 
@@ -58,7 +70,9 @@ def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(argv)  # an interrupt while importing: the same contract
         return args.func(args)
-    except (ScenarioError, UserError, ResultFileError) as exc:
+    except Exception as exc:
+        if not isinstance(exc, _user_errors()):
+            raise
         print(f"snakepath {getattr(args, 'command', '')}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except Terminated:
@@ -70,6 +84,11 @@ def main(argv=None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+def _user_errors() -> tuple[type[Exception], ...]:
+    """The errors printed as one line (their modules are loaded once one of them is raised)."""
+    return (_scenario.ScenarioError, UserError, _sim.ResultFileError)
 
 
 def _one_line(exc: Exception) -> str:

@@ -25,10 +25,10 @@ import json
 import sys
 import tomllib
 
-from ..metrics import METRIC_KEYS
-from ..scenario import Scenario, ScenarioError
-from ..store import STORE_FILE, RunStore, StoreError, run_key
-from ..sweep import assign_field, flat_columns, simulate_many
+import lazy_loader as lazy
+
+from .. import scenario as _scenario
+from ..scenario import ScenarioError
 from .common import (
     MANIFEST,
     UserError,
@@ -41,6 +41,9 @@ from .common import (
     progress_wanted,
     write_manifest,
 )
+
+#: the run store, loaded when a study runs (:mod:`snakepath.cli` on lazy imports)
+_store = lazy.load("snakepath.store", suppress_warning=True)
 
 
 def parse_assignment(text: str) -> tuple[str, list]:
@@ -106,7 +109,9 @@ def _value(text: str):
     return text
 
 
-def variants(base: Scenario, assignments: list[tuple[str, list]]) -> list[tuple[dict, Scenario]]:
+def variants(
+    base: _scenario.Scenario, assignments: list[tuple[str, list]]
+) -> list[tuple[dict, _scenario.Scenario]]:
     """Every combination of the assigned values applied to ``base`` (validated)."""
     fields = [f for f, _ in assignments]
     out = []
@@ -118,11 +123,13 @@ def variants(base: Scenario, assignments: list[tuple[str, list]]) -> list[tuple[
         setting = dict(zip(fields, combo, strict=True))
         data["name"] = f"{base.name}[" + ", ".join(f"{k}={v}" for k, v in setting.items()) + "]"
         shown = " ".join(f"{k}={v if isinstance(v, str) else json.dumps(v)}" for k, v in setting.items())
-        out.append((setting, Scenario.from_dict(data, source=f"--set {shown}")))
+        out.append((setting, _scenario.Scenario.from_dict(data, source=f"--set {shown}")))
     return out
 
 
 def _assign(data: dict, field: str, value) -> None:
+    from ..sweep import assign_field
+
     assign_field(data, field, value, option="--set")
 
 
@@ -132,22 +139,23 @@ SWEEP_FILES = ("sweep.csv", "sweep.json", "sweep.png")
 
 def cmd_sweep(args) -> int:
     from ..comparison.compare import format_cell
+    from ..sweep import flat_columns, simulate_many
 
     if not args.set:
         raise UserError("nothing to sweep: give at least one --set FIELD=V1,V2,...")
     check_workers(args)
     base = base_scenario(args)
     runs = variants(base, [parse_assignment(a) for a in args.set])
-    out, client = open_output(args, "sweep", {STORE_FILE, *SWEEP_FILES, MANIFEST})
+    out, client = open_output(args, "sweep", {_store.STORE_FILE, *SWEEP_FILES, MANIFEST})
     try:
-        store = RunStore.in_folder(out)
-    except StoreError as exc:
+        store = _store.RunStore.in_folder(out)
+    except _store.StoreError as exc:
         raise UserError(str(exc)) from None
     for problem in store.problems:  # unreadable or altered lines: named, their runs recomputed
         print(f"snakepath sweep: {problem}", file=sys.stderr)
     stored = sum(1 for _, sc in runs if _stored(store, sc))
     if stored:
-        print(f"resuming: {stored} of {len(runs)} runs already in {out / STORE_FILE}", file=sys.stderr)
+        print(f"resuming: {stored} of {len(runs)} runs already in {out / _store.STORE_FILE}", file=sys.stderr)
     try:
         results = simulate_many(
             [sc for _, sc in runs],
@@ -156,7 +164,7 @@ def cmd_sweep(args) -> int:
             progress=progress_wanted(args.quiet),
             store=store,
         )
-    except StoreError as exc:  # full disk, read-only folder: every complete record is kept
+    except _store.StoreError as exc:  # full disk, read-only folder: every complete record is kept
         raise UserError(str(exc)) from None
     finally:
         if client is not None:
@@ -175,7 +183,7 @@ def cmd_sweep(args) -> int:
     atomic_write_text(out / "sweep.csv", buffer.getvalue())
     atomic_write_text(out / "sweep.json", json.dumps(rows, indent=2) + "\n")
     _write_figure(rows, [f for f, _ in map(parse_assignment, args.set)], out / "sweep.png")
-    write_manifest(out, "sweep", [STORE_FILE, *SWEEP_FILES])
+    write_manifest(out, "sweep", [_store.STORE_FILE, *SWEEP_FILES])
     if args.json:
         print(json.dumps(rows))
     else:
@@ -198,6 +206,8 @@ def cmd_sweep(args) -> int:
 def _columns(rows: list[dict]) -> list[str]:
     """Every column in one order, fresh or resumed: run_id, the swept fields, engine, wall_time_s,
     the metrics in ``Result.metrics()`` order, then the rest (``error``)."""
+    from ..metrics import METRIC_KEYS
+
     present = list(dict.fromkeys(k for row in rows for k in row))
     head = [k for k in present if k not in METRIC_KEYS and k != "error"]
     return (
@@ -219,7 +229,7 @@ def _write_figure(rows, fields, target) -> None:
 
 
 def _stored(store, scenario) -> bool:
-    return run_key(scenario) in store
+    return _store.run_key(scenario) in store
 
 
 def _run_columns(result) -> dict:

@@ -22,10 +22,7 @@ from ..model import kinematics
 from ..paths import StraightLine
 from ..scenario import Scenario
 from .declutter import declutter
-
-#: file formats :func:`save_paper_figures` and ``--format`` accept
-FORMATS = ("png", "pdf", "svg")
-
+from .formats import FORMATS
 
 #: a legend with more entries than this is not drawn (it cannot be read, and drawing a
 #: 1000-entry legend takes most of a large robot's figure time); the axes say why instead
