@@ -211,7 +211,10 @@ def test_generated_malformed_scenarios(tmp_path, capsys):
         what = f"{case.where or 'scenario'} = {case.label} ({case.value!r})"
         code, out, err = run_cli(["run", path, "--check", "--out", tmp_path / "out"], capsys)
         if code == 0 and not case.must_reject:
-            assert "valid" in out and not err.strip(), what
+            # an accepted scenario may carry warnings (a start near another branch of the path),
+            # never an error or a traceback
+            noise = [line for line in err.splitlines() if line.strip() and not line.startswith("warning: ")]
+            assert "valid" in out and not noise, what
             accepted += 1
             continue
         assert_one_line_error(code, err, needle=case.where.split(".")[-1] or "no_such_section", what=what)

@@ -1,20 +1,11 @@
 """Many runs at once: ``simulate_many`` on local processes, or on a Dask cluster.
 
-Results come back in input order. A run that raises does not take the others down: its
-place in the list holds a :class:`FailedRun` with the error, and ``ok`` is False.
-
-Reliability (docs/reliability.md):
-
-* with a :class:`~snakepath.store.RunStore`, each run is recorded the moment it finishes and a
-  run already stored is not computed again (its place holds a :class:`StoredRun`), so a killed
-  study resumes where it stopped;
-* a local worker process that dies (killed, out of memory) costs only the run it was
-  computing; that run is retried once on a fresh worker, then reported as a
-  :class:`FailedRun` with ``error_type = "WorkerDied"``;
-* no worker outlives its parent: on Linux each worker asks the kernel for ``SIGKILL`` when
-  its parent dies (``prctl(PR_SET_PDEATHSIG)``), and everywhere it also checks every 0.5 s
-  that its parent is still the same process; Ctrl-C reaches only the parent's handling (the
-  workers ignore ``SIGINT``), which stops the workers before returning.
+Results come back in input order; a run that raises holds a :class:`FailedRun` in its place.
+With a :class:`~snakepath.store.RunStore` each run is recorded as it finishes and a stored run
+is not computed again (:class:`StoredRun`); a worker that dies costs only its run, retried
+once, then a :class:`FailedRun` (``"WorkerDied"``); no worker outlives its parent
+(``PR_SET_PDEATHSIG`` on Linux, a 0.5 s parent check everywhere); Ctrl-C stops the workers
+before returning (docs/reliability.md).
 """
 
 from __future__ import annotations

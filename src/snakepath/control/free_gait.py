@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
+import scipy  # scipy.integrate loads on first use (SciPy's lazy submodules)
 
 from .._jit import kernel
 from ..model import SnakeRobot
@@ -330,7 +330,9 @@ def simulate_free_gait(
         return np.array([s[3], s[4], s[5], f_theta + beta @ ddq, f_x, f_y])
 
     rtol, atol = FREE_GAIT_TOLERANCES
-    sol = solve_ivp(rhs, (0.0, t_eval[-1]), np.zeros(6), method="DOP853", t_eval=t_eval, rtol=rtol, atol=atol)
+    sol = scipy.integrate.solve_ivp(
+        rhs, (0.0, t_eval[-1]), np.zeros(6), method="DOP853", t_eval=t_eval, rtol=rtol, atol=atol
+    )
     if not sol.success:
         raise RuntimeError(f"free-gait simulation failed: {sol.message}")
     return FreeGait(t=sol.t, eta=omega * sol.t, theta_N=sol.y[0], p=sol.y[1:3].T)
@@ -402,7 +404,7 @@ def manifold_gait_speed(
 
     rtol, atol = MANIFOLD_TOLERANCES
     with np.errstate(all="ignore"):
-        sol = solve_ivp(
+        sol = scipy.integrate.solve_ivp(
             rhs, (0.0, periods * T), np.zeros(6), method="DOP853", t_eval=t_eval, rtol=rtol, atol=atol
         )
     if not sol.success or sol.y.shape[1] != 2 or not np.all(np.isfinite(sol.y)):

@@ -1,5 +1,5 @@
 """A Gymnasium environment: path following for learning agents, the VHC as the baseline
-(docs/gym.md). Needs the ``gym`` extra (``pip install 'snakepath[gym]'``).
+(docs/gym.md). Needs the ``gym`` extra (``pip install -e '.[gym]'``).
 
 Importing this package registers ``snakepath/PathFollowing-v0``::
 
@@ -15,10 +15,12 @@ one compiled call; :mod:`snakepath.gym.policies` holds the reference controllers
 
 from __future__ import annotations
 
+from .._extras import needs_extra
+
 try:
     import gymnasium
 except ImportError as exc:  # pragma: no cover - depends on the installation
-    raise ImportError("snakepath.gym needs Gymnasium; install it with: pip install 'snakepath[gym]'") from exc
+    raise ImportError(needs_extra("snakepath.gym", "gym", "Gymnasium")) from exc
 
 from .env import SnakePathEnv
 from .task import DEFAULT_REWARD_WEIGHTS, DEFAULT_SCENARIO, EnvConfigError

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import fast
+from .._extras import needs_extra
 from ..fast import sampled as fs
 from ..fast.held import TAU0
 from ..model.kernels import make_work
@@ -335,7 +336,7 @@ class Task:
             import mujoco  # noqa: F401
         except ImportError:
             raise EnvConfigError(
-                "SnakePathEnv: plant.type = 'mujoco-contact' needs MuJoCo; pip install 'snakepath[mujoco]'"
+                needs_extra("SnakePathEnv with plant.type = 'mujoco-contact'", "mujoco", "MuJoCo")
             ) from None
         from ..mujoco.contact import MujocoContactPlant
 

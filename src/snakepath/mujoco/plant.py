@@ -10,7 +10,7 @@ integrations of eq. (11) and nothing else.
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import solve_ivp
+import scipy  # scipy.integrate loads on first use (SciPy's lazy submodules)
 
 from ..model.dynamics import forward_dynamics
 from ..sim.plant import Plant
@@ -259,7 +259,7 @@ class ReferencePlant(Plant):
         for _ in range(n_steps):
             # Step boundaries from an integer count, so they match MuJoCo's clock without drift.
             t1 = self._t0 + (self._steps + 1) * self.timestep
-            sol = solve_ivp(
+            sol = scipy.integrate.solve_ivp(
                 rhs,
                 (self._t, t1),
                 self._y,

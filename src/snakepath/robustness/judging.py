@@ -95,6 +95,8 @@ def judge(scenario: Scenario, result) -> dict:
     converged = converged_at is not None
     if not bounded:
         outcome = "diverged"
+    elif result.status == "stalled":  # ran to the end without moving: bounded, not converged
+        outcome = "bounded"
     elif not result.ok:
         outcome = "failed"
     else:

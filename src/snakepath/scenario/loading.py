@@ -123,7 +123,7 @@ def _shown(value) -> str:
     return " ".join(_REPR.repr(value).split())
 
 
-def describe(exc: ValidationError, source: str) -> str:
+def describe(exc: ValidationError, source: str, model=None) -> str:
     """The first error of ``exc`` as one line naming ``source`` and the field.
 
     Parameters
@@ -132,6 +132,9 @@ def describe(exc: ValidationError, source: str) -> str:
         The errors of validating a scenario.
     source : str
         Where the scenario came from.
+    model : type, optional
+        The validated model (``Scenario``), whose fields a misspelt name is matched against
+        ("did you mean ...?"); without it no suggestion is made.
 
     Returns
     -------
@@ -156,11 +159,9 @@ def describe(exc: ValidationError, source: str) -> str:
         got = err.get("input")
         shown = "" if isinstance(got, dict) else f" (got {_shown(got)})"
         if err["type"] == "extra_forbidden":  # a misspelt field: name the closest one
-            from .schema import Scenario
-
             section = ".".join(str(p) for p in _without_tag(err["loc"])[:-1])
             msg = f"not a field of [{section}]" if section else "not a section of a scenario"
-            close = did_you_mean(err["loc"][-1], fields_at(Scenario, err["loc"])).strip(" ()")
+            close = did_you_mean(err["loc"][-1], fields_at(model, err["loc"])).strip(" ()") if model else ""
             shown += f"; {close}" if close else ""
         else:
             shown += unit_hint(loc, got)

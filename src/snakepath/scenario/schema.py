@@ -206,7 +206,7 @@ class Scenario(Section):
         try:
             return cls.model_validate(data)
         except ValidationError as exc:
-            raise ScenarioError(describe(exc, source)) from None
+            raise ScenarioError(describe(exc, source, cls)) from None
         except RecursionError:
             raise ScenarioError(f"{source}: values nested too deeply to be a scenario") from None
 

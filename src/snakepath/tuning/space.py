@@ -269,6 +269,8 @@ def _check_field(base: Scenario, field: str, value, source: str) -> None:
         text = str(exc)
         foreign = (
             "Extra inputs are not permitted",
+            "not a field of [",
+            "not a section of a scenario",
             "not a field of controller type",
             "is a value, not a section",
         )
