@@ -7,6 +7,7 @@ import math
 import pytest
 
 from snakepath import Scenario
+from snakepath.record_check import CHECKSUM_FIELD, checksum, seal
 from snakepath.store import STORE_FILE, RunStore, json_safe, run_key
 
 
@@ -39,20 +40,34 @@ def test_json_safe_replaces_nan_and_infinities_everywhere():
     assert json_safe(7) == 7 and json_safe(True) is True
 
 
+def _body(record: dict) -> dict:
+    """A record as the test wrote it: without the checksum the store adds."""
+    return {k: v for k, v in record.items() if k != CHECKSUM_FIELD}
+
+
+def _line(record: dict) -> str:
+    """A record's line as the store writes it (sealed with a valid checksum, compact JSON)."""
+    return json.dumps(seal(record), separators=(",", ":"))
+
+
 def test_records_are_appended_and_read_back(tmp_path):
     store = RunStore.in_folder(tmp_path / "new")
     assert store.path == tmp_path / "new" / STORE_FILE and len(store) == 0 and store.lines() == 0
     assert "a" not in store and store.get("a") is None and store.records() == []
-    store.add({"key": "a", "value": math.nan})
-    store.add({"key": "b", "value": 1})
-    store.add({"key": "a", "value": 2})  # a newer record of a key wins, every line counts
+    store.add({"key": "a", "status": "completed", "value": math.nan})
+    store.add({"key": "b", "status": "completed", "value": 1})
+    # a newer record of a key wins, every line counts
+    store.add({"key": "a", "status": "completed", "value": 2})
     assert ("a" in store, "b" in store, len(store), store.lines()) == (True, True, 2, 3)
-    assert store.get("a") == {"key": "a", "value": 2}
+    assert _body(store.get("a")) == {"key": "a", "status": "completed", "value": 2}
+    assert store.get("a")[CHECKSUM_FIELD] == checksum(store.get("a"))  # sealed as written
     again = RunStore.in_folder(tmp_path / "new")
-    assert (len(again), again.lines()) == (2, 3)
+    assert (len(again), again.lines(), again.problems) == (2, 3, [])  # every line read back and trusted
     assert [r["key"] for r in again.records()] == ["a", "b"] and again.get("a")["value"] == 2
+    assert again.get("a") == store.get("a")  # checksum included: read back as written
     first = json.loads(again.path.read_text().splitlines()[0])
-    assert first == {"key": "a", "value": None}  # NaN written as null
+    assert _body(first) == {"key": "a", "status": "completed", "value": None}  # NaN written as null
+    assert first[CHECKSUM_FIELD] == checksum(first)
     with pytest.raises(ValueError, match="string 'key'"):
         store.add({"key": 3})
     with pytest.raises(ValueError, match="string 'key'"):
@@ -61,14 +76,23 @@ def test_records_are_appended_and_read_back(tmp_path):
 
 def test_a_torn_last_line_is_skipped_and_the_next_record_starts_fresh(tmp_path):
     path = tmp_path / STORE_FILE
-    path.write_text('{"key": "a", "v": 1}\n\n[1, 2]\n{"no": "key"}\n{"key": 5}\n{"key": "b", "v"')
+    good = _line({"key": "a", "status": "completed", "v": 1})
+    torn = _line({"key": "b", "status": "completed", "v": 2})[:-7]  # a kill cut the last write short
+    path.write_text(good + "\n\n[1, 2]\n" + _line({"no": "key"}) + "\n" + _line({"key": 5}) + "\n" + torn)
     store = RunStore(path)
-    assert (len(store), store.lines(), "b" in store) == (1, 1, False)
-    store.add({"key": "c", "v": 3})
+    assert (len(store), store.lines(), "a" in store, "b" in store) == (1, 1, True, False)
+    # named: [1, 2], no key, a non-string key, the torn line (the blank line is no problem)
+    assert len(store.problems) == 4
+    assert all(f"line {n}:" in p for n, p in zip((3, 4, 5, 6), store.problems, strict=True)), store.problems
+    assert "not JSON" in store.problems[-1]
+    store.add({"key": "c", "status": "completed", "v": 3})
     lines = path.read_text().split("\n")
-    assert lines[-2] == '{"key":"c","v":3}' and lines[-1] == ""  # on its own line
+    assert lines[-3] == torn  # the torn line is left as it was ...
+    c = _line({"key": "c", "status": "completed", "v": 3})
+    assert lines[-2] == c and lines[-1] == ""  # ... and c starts on a line of its own
     again = RunStore(path)
     assert [r["key"] for r in again.records()] == ["a", "c"] and again.lines() == 2
+    assert _body(again.get("c")) == {"key": "c", "status": "completed", "v": 3}
 
 
 def test_the_key_is_the_digest_of_the_canonical_json():
@@ -95,6 +119,14 @@ def test_the_store_file_is_not_executable(tmp_path):
 
 def test_records_are_one_per_line_with_no_blank_lines(tmp_path):
     store = RunStore(tmp_path / "a" / "b" / STORE_FILE)  # folders made as needed
-    store.add({"key": "a"})
-    store.add({"key": "b"})
-    assert store.path.read_text() == '{"key":"a"}\n{"key":"b"}\n'
+    store.add({"key": "a", "status": "completed"})
+    store.add({"key": "b", "status": "error"})
+    text = store.path.read_text()
+    a, b = _line({"key": "a", "status": "completed"}), _line({"key": "b", "status": "error"})
+    assert text == a + "\n" + b + "\n"
+    lines = text.split("\n")
+    assert len(lines) == 3 and lines[-1] == "" and all(lines[:-1])  # two lines, each ended, none blank
+    assert [_body(json.loads(line)) for line in lines[:-1]] == [
+        {"key": "a", "status": "completed"},
+        {"key": "b", "status": "error"},
+    ]

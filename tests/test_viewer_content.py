@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from snakepath import Scenario, simulate
+from snakepath.metrics import CONVERGENCE_BAND_M
 from snakepath.viz import viewer
 
 CHROMIUM = next(
@@ -24,23 +25,26 @@ CHROMIUM = next(
 
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="no chromium binary (apt-get install chromium)")
 
-#: the plot margins of viewer.html (CSS pixels; the page runs at devicePixelRatio 1)
-MARGIN_L, MARGIN_R, MARGIN_T, MARGIN_B = 52, 8, 18, 18
+#: the plot margins of viewer.html's makePlot (CSS pixels; the page runs at devicePixelRatio 1)
+MARGIN_L, MARGIN_R, MARGIN_T, MARGIN_B = 54, 10, 18, 30
 
-#: per column, the weighted mean row of the pixels that are a blend of white and the line's
-#: colour (the 1-pixel line is anti-aliased): weight w with p = w C + (1 - w) white per channel
-LINE_PROFILE_JS = """(sel) => {
+#: per column inside the axes (rows MARGIN_T .. height - MARGIN_B, so no tick label, axis title
+#: or plot title counts), the weighted mean row of the pixels that hold the line's colour
+#: ``#1f77b4`` anti-aliased over whatever lies under it. Everything else drawn under or next to
+#: the line has red == blue: white, the grid (#eee), the axes (#999), the e = 0 line (#bbb), the
+#: tick labels (#444) and the shaded band (rgba(44, 160, 44, 0.15)); the time cursor (#d00) has
+#: red > blue. A blend p = w C + (1 - w) B over such a B has blue - red = w (0xb4 - 0x1f), which
+#: gives the line's coverage w whatever the background, band or not.
+LINE_PROFILE_JS = """([sel, top, bottom]) => {
   const c = document.querySelector(sel);
   const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-  const rgb = [0x1f, 0x77, 0xb4];
   const rows = [];
   for (let x = 0; x < c.width; x++) {
     let sum = 0, n = 0;
-    for (let y = 0; y < c.height; y++) {
+    for (let y = top; y < c.height - bottom; y++) {
       const k = 4 * (y * c.width + x);
-      const w = [0, 1, 2].map(i => (255 - d[k + i]) / (255 - rgb[i]));
-      const mean = (w[0] + w[1] + w[2]) / 3;
-      if (mean > 0.1 && Math.max(...w) - Math.min(...w) < 0.15) { sum += mean * y; n += mean; }
+      const w = (d[k + 2] - d[k]) / (0xb4 - 0x1f);
+      if (w > 0.1) { sum += w * y; n += w; }
     }
     rows.push(n ? sum / n : null);
   }
@@ -75,7 +79,7 @@ def drawn(runs, tmp_path_factory):
                 page = browser.new_page(viewport={"width": 1200, "height": 800})
                 page.goto(viewer.write_html(result, folder / f"{name}.html").as_uri())
                 page.wait_for_selector("body[data-ready='1']", timeout=60_000)
-                profile = page.evaluate(LINE_PROFILE_JS, "#plot-e")
+                profile = page.evaluate(LINE_PROFILE_JS, ["#plot-e", MARGIN_T, MARGIN_B])
                 pixels = {
                     p: np.array(page.evaluate(PIXELS_JS, p)) for p in ("#plot-e", "#plot-phi", "#plot-tau")
                 }
@@ -87,11 +91,11 @@ def drawn(runs, tmp_path_factory):
 
 
 def _expected_rows(result, width, height):
-    """Where viewer.html puts e(t): x from the time axis, y from the padded data range."""
+    """Where viewer.html puts e(t): x from the time axis, y from the data range widened to show
+    the whole +-5 cm band, then padded by 5 %."""
     t, e = result.t, result.cross_track
     lo, hi = float(np.nanmin(e)), float(np.nanmax(e))
-    if not hi > lo:
-        lo, hi = lo - 1.0, lo + 1.0
+    lo, hi = min(lo, -CONVERGENCE_BAND_M), max(hi, CONVERGENCE_BAND_M)  # the band always shows
     pad = 0.05 * (hi - lo)
     lo, hi = lo - pad, hi + pad
     cols = np.arange(width)
@@ -115,7 +119,10 @@ def test_the_cross_track_line_is_the_data(runs, drawn, name):
     assert seen.mean() > 0.9, "the line is missing from most columns"
     err = np.abs(got[seen] - expected[seen])
     assert np.median(err) < 1.5 and np.quantile(err, 0.95) < 4.0, (np.median(err), err.max())
-    assert np.ptp(got[seen]) > 0.5 * profile["height"]  # the line spans the plot: e goes 1 -> ~0.2
+    # not a flat line: the line rises and falls as far as e does (base: 1 -> 0.89 in 30 s, some
+    # 10 px now that the axis also holds the band; wavy: far more)
+    swing = np.ptp(expected[seen])
+    assert swing > 5.0 and abs(np.ptp(got[seen]) - swing) < 2.0, (np.ptp(got[seen]), swing)
 
 
 def test_different_data_draw_different_pixels(drawn):
