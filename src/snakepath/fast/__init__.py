@@ -18,22 +18,18 @@ import numpy as np
 
 from .. import _jit
 from ..control.base import UnsupportedByKernels
-from ..control.kernels import D_BETA_SUM
 from ..control.law import KernelController
 from ..model.compiled import FastModel
 from ..model.kernels import make_work, pack_robot, supports
-from ..ode.dop853 import N_STATS, STEP_TOO_SMALL, make_integrator, sample_grid
+from ..ode.dop853 import N_STATS, make_integrator, sample_grid
 from ..paths import packable
 from .loop import (
-    BETA_VANISHED,
     D_MAX_STATE,
     N_D,
-    NOT_FINITE,
-    OFFSET_SINGULAR,
-    TOO_LARGE,
     closed_loop_rhs,
     outputs_kernel,
 )
+from .status import STATUS_NAMES, status_message
 from .water import WaterLoop, uses_water, why_not_water
 
 __all__ = [
@@ -50,16 +46,6 @@ __all__ = [
     "supports_controller",
     "why_not",
 ]
-
-#: statuses of :class:`snakepath.sim.Status` for the loop's codes
-STATUS_NAMES = {
-    0: "completed",
-    NOT_FINITE: "diverged",
-    TOO_LARGE: "diverged",
-    BETA_VANISHED: "controller_error",
-    OFFSET_SINGULAR: "controller_error",
-    STEP_TOO_SMALL: "solver_failed",
-}
 
 
 def _friction_reason(robot, who: str) -> str | None:
@@ -306,20 +292,7 @@ class CompiledLoop:
         return t_eval[:k], samples[:k], status, message, info
 
     def _message(self, code, stats) -> str:
-        t_flag = stats[6]
-        if code == 0:
-            return "reached t_final"
-        if code == NOT_FINITE:
-            return f"state is not finite at t = {t_flag:.6g} s"
-        if code == TOO_LARGE:
-            limit = self.D[D_MAX_STATE]
-            return f"a joint angle or velocity exceeded {limit:g} at t = {t_flag:.6g} s"
-        if code == BETA_VANISHED:
-            beta_sum = self.D[D_BETA_SUM]
-            return f"sum of beta vanished ({beta_sum:.3e}): eq. (58) is undefined near t = {t_flag:.6g} s"
-        if code == OFFSET_SINGULAR:
-            return f"1 - k_theta sum(c) vanished: phi_0'' is undefined near t = {t_flag:.6g} s"
-        return f"solver failed at t = {stats[0]:.6g} s: step size too small"
+        return status_message(code, stats, self.D)
 
     def outputs(self, t, S):
         """``(tau, y, ydot, cross_track, los_angle, path_s, v_ref)`` at every sample.

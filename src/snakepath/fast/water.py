@@ -32,6 +32,7 @@ from ..ode.dop853 import N_STATS, make_integrator
 from ..paths import packable
 from ..paths.kernels import path_project
 from .loop import D_MAX_STATE, N_D, OK, guard
+from .status import STATUS_NAMES, status_message
 
 
 def why_not_water(plant, controller, options=None) -> str | None:
@@ -221,9 +222,6 @@ class WaterLoop:
         reason = None if checked else why_not_water(plant, controller)
         if reason is not None:
             raise TypeError(f"cannot compile this closed loop: {reason}")
-        from . import CompiledLoop
-
-        self._messages = CompiledLoop._message
         self.n_links = plant.n_links
         self.pp = pack_water(plant)
         self.pc = pack_water(controller.model)
@@ -289,8 +287,6 @@ class WaterLoop:
         info : dict
             ``nfev``, ``n_steps``, ``n_rejected``.
         """
-        from . import STATUS_NAMES
-
         if switches:
             raise TypeError(
                 "a change of ground ([terrain] friction_steps) has no meaning for a swimming plant"
@@ -324,7 +320,7 @@ class WaterLoop:
             status, message = "interrupted", f"interrupted (Ctrl-C) at t = {stats[0]:.6g} s"
         if status is None:
             status = STATUS_NAMES[int(code)]
-            message = self._messages(self, int(code), stats)
+            message = status_message(int(code), stats, self.D)
         info = {"nfev": int(stats[3]), "n_steps": int(stats[4]), "n_rejected": int(stats[5])}
         return t_eval[:k], samples[:k], status, message, info
 
