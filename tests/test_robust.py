@@ -111,7 +111,7 @@ def test_on_isotropic_ground_no_controller_moves_the_centre_of_mass(controller):
     sc = _ground(controller, ct=3.0, cn=0.3, t_final=60.0)  # c_t = c_n = 3
     res = simulate(sc)
     if controller == "vhc-robust":  # it runs to the end without moving the CM: named as such
-        assert res.status == "stalled" and "mean CM speed" in res.message, res.message
+        assert res.status == "stalled" and "mean speed" in res.message, res.message
     else:  # these over-cancel the friction and spin the joints up within a second: still no CM motion
         assert res.status == "left_envelope" and len(res.t) > 10
     n = res.n_links

@@ -35,8 +35,9 @@ def startup_time(t_final: float, omega: float) -> float:
 
 
 def stall_reason(result, scenario) -> str | None:
-    """Why ``result`` counts as stalled, or None: its mean CM speed after :func:`startup_time`
-    (net displacement of the centre of mass over that time) is below 5 % of the design speed
+    """Why ``result`` counts as stalled, or None: after :func:`startup_time` both its progress
+    along the path and the net displacement of its centre of mass, per second, are below 5 % of
+    the design speed
     (``speed.v_ref`` when given, else 0.2 robot lengths per gait period,
     :func:`~snakepath.design.rules.design_speed`). Runs shorter than four gait periods are not
     judged.
@@ -72,16 +73,24 @@ def stall_reason(result, scenario) -> str | None:
     k = int(np.searchsorted(t, t0))
     if k >= len(t) - 1 or not v_design > 0:
         return None
-    # the CM's net displacement, not the progress along the path: a robot turning round toward
-    # the path moves backwards along it for a while without being stuck
-    n = scenario.robot.n_links
-    x = np.asarray(result.x)
-    moved = float(np.hypot(x[-1, n] - x[k, n], x[-1, n + 1] - x[k, n + 1]))
-    if not np.isfinite(moved) or moved / (t[-1] - t[k]) >= STALL_FRACTION * v_design:
+    # moving means progress along the path OR net displacement of the CM: a robot turning round
+    # toward the path moves backwards along it, and one lapping a closed path ends near its
+    # start, and neither is stuck
+    span = t[-1] - t[k]
+    along = abs(float(s[-1] - s[k])) / span
+    v = along
+    x = getattr(result, "x", None)
+    if x is not None:
+        n = scenario.robot.n_links
+        x = np.asarray(x)
+        moved = float(np.hypot(x[-1, n] - x[k, n], x[-1, n + 1] - x[k, n + 1]))
+        if np.isfinite(moved):
+            v = max(along, moved / span)
+    if v >= STALL_FRACTION * v_design:
         return None
-    v = moved / (t[-1] - t[k])
     return (
-        f"stalled: mean CM speed {v:.3g} m/s after the first {t[k] - t[0]:.3g} s is below 5 % of the "
+        f"stalled: mean speed {v:.3g} m/s (along the path or of the CM) after the first "
+        f"{t[k] - t[0]:.3g} s is below 5 % of the "
         f"gait's design speed {v_design:.3g} m/s; the robot advanced {s[-1] - s[0]:.3g} m along the path "
         f"in {t[-1] - t[0]:.3g} s (try `snakepath design`, docs/design.md)"
     )
