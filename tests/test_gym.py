@@ -197,6 +197,33 @@ def test_the_vector_env_steps_its_envs_as_single_envs_do(scenario, integrator):
     assert not truncated.any() and np.all(rewards == 0.0)  # the step after truncation reset them
 
 
+def test_the_vector_env_ends_and_restarts_episodes_as_single_envs_do():
+    """With ``[simulation] joint_limit`` the episodes end at the envelope's joint limit many
+    times; every step, ending and next-step restart is the single environments' bit for bit."""
+    data = scenarios.load("path_following").to_dict()
+    data["simulation"]["joint_limit"] = 1.5708
+    envs = SnakePathVectorEnv(3, scenario=data)
+    singles = [SnakePathEnv(scenario=data) for _ in range(3)]
+    obs, _ = envs.reset(seed=10)
+    for i, env in enumerate(singles):
+        assert np.array_equal(env.reset(seed=10 + i)[0], obs[i])
+    phase = np.arange(3 * envs.task.n_act).reshape(3, -1)
+    restart, ended = [False] * 3, 0
+    for k in range(150):
+        actions = 0.5 * np.sin(0.3 * k + phase)
+        obs, rewards, terminated, truncated, _ = envs.step(actions)
+        for i, env in enumerate(singles):
+            if restart[i]:  # next-step autoreset: the single env's reset without a seed
+                o, r, te, tr = env.reset()[0], 0.0, False, False
+            else:
+                o, r, te, tr, _ = env.step(actions[i])
+            assert np.array_equal(o, obs[i]) and r == rewards[i]
+            assert (te, tr) == (terminated[i], truncated[i])
+            restart[i] = te or tr
+            ended += te or tr
+    assert ended >= 10  # the joint limit ended many episodes
+
+
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
