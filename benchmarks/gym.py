@@ -149,7 +149,7 @@ def main():
                 threaded = gymnasium.make_vec(
                     ENV_ID, num_envs=args.envs, vectorization_mode="vector_entry_point", parallel=True, **kw
                 )  # fmt: skip
-                threads = _vector_steps_per_second(threaded, args.steps // 10)  # once: slow when busy
+                threads = _median(lambda e=threaded: _vector_steps_per_second(e, args.steps), args.repeats)
             rows.append((integrator, action, single, vector, threads))
     print("| environment | integrator | steps/s | vs Swimmer-v5 | vs single |")
     print("| --- | --- | ---: | ---: | ---: |")
