@@ -100,7 +100,7 @@ def _cma_policy(action, generations):
 
 def _task(args):
     """The environment's arguments: the default task, with ``--joint-limit`` as the envelope's joint limit."""
-    kwargs = {"action": args.action}
+    kwargs = {"action": args.action, "body_crossing": args.body_crossing}
     if args.joint_limit is not None:
         from snakepath import scenarios
 
@@ -216,6 +216,8 @@ def main():
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--joint-limit", type=float, default=None,
                         help="end episodes at this joint angle (rad; default task: pi)")  # fmt: skip
+    parser.add_argument("--body-crossing", choices=("terminate", "allow"), default="terminate",
+                        help="the environment's body_crossing")  # fmt: skip
     parser.add_argument("--cma-generations", type=int, default=40, help="0: no CMA-ES row")
     parser.add_argument("--out", default="docs/gym-ppo.png")
     parser.add_argument(
@@ -239,6 +241,7 @@ def main():
     settings = (
         f"`python benchmarks/gym_ppo.py --timesteps {args.timesteps} --action {args.action}"
         + ("" if args.joint_limit is None else f" --joint-limit {args.joint_limit:g}")
+        + ("" if args.body_crossing == "terminate" else f" --body-crossing {args.body_crossing}")
         + "`: "
         f"{args.envs} environments, `n_steps = {args.n_steps}`, `batch_size = {args.batch_size}`, "
         f"`gamma = {args.gamma:g}`, `gae_lambda = {args.gae_lambda:g}`, "

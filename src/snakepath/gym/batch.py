@@ -23,7 +23,7 @@ __all__ = ["Batch", "start_env", "act_envs", "finish_envs"]
 
 
 #: the per-environment fields that are a matrix per environment (a 3D view (B, rows, columns))
-MATRICES = (GK.WP, GK.WC, GK.RING, GK.NQ, GK.NP, GK.REC_X, GK.REC_TAU, GK.KS, GK.GS, GK.SS)
+MATRICES = (GK.WP, GK.WC, GK.RING, GK.NQ, GK.NP, GK.REC_X, GK.REC_TAU, GK.KS, GK.GS, GK.SS, GK.BODY)
 
 
 def _layout(task: Task, size: int):
@@ -38,7 +38,7 @@ def _layout(task: Task, size: int):
         GK.TE: (1, 3), GK.RING: (t.ring_depth, 2), GK.XH: (1, nq), GK.VH: (1, nq), GK.NQ: (blk, n - 1),
         GK.NH: (1, blk), GK.NP: (blk, 2), GK.OBS: (1, t.n_obs), GK.REC_X: (R, 2 * nq),
         GK.REC_TAU: (R, n - 1), GK.REC_E: (1, R), GK.REC_S: (1, R), GK.TAU: (1, n - 1), GK.KS: (5, ny),
-        GK.GS: (4, nq), GK.SS: (3, nq),
+        GK.GS: (4, nq), GK.SS: (3, nq), GK.BODY: (2, n + 1),
     }  # fmt: skip
     shapes.update({k: (1, 1) for k in GK.SCALARS})
     const = np.zeros(GK.N_CONST)

@@ -16,7 +16,7 @@ __all__ = ["SnakePathEnv"]
 TASK_ARGUMENTS = (
     "reward_weights", "episode_steps", "rate_hz", "torque_limit", "random_start", "start_offset",
     "start_heading", "start_joints", "max_cross_track", "curvature_ahead", "ahead_spacing", "max_curvature",
-    "gait_offset_limit", "frequency_ratio", "integrator", "substeps",
+    "gait_offset_limit", "frequency_ratio", "integrator", "substeps", "body_crossing",
 )  # fmt: skip
 
 
@@ -65,8 +65,9 @@ class SnakePathEnv(gymnasium.Env):
         ``episode_steps``, ``rate_hz``, ``torque_limit``, ``random_start``, ``start_offset``,
         ``start_heading``, ``start_joints``, ``max_cross_track``, ``curvature_ahead``,
         ``ahead_spacing``, ``max_curvature``, ``gait_offset_limit``, ``frequency_ratio``,
-        ``integrator`` (``"dop853"``, the sampled loop's, or the cheaper fixed-step ``"rk4"``) and
-        ``substeps``.
+        ``integrator`` (``"dop853"``, the sampled loop's, or the cheaper fixed-step ``"rk4"``),
+        ``substeps`` and ``body_crossing`` (``"terminate"``: a body folded through itself ends the
+        episode).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}

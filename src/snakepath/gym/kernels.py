@@ -28,7 +28,8 @@ Shared parameter arrays (indices are the module constants)::
     G   [alpha, delta, omega_0, kp, kd, phi0_max, log_frequency_ratio]   gait action
     RW  [progress, cross_track, torque]                                   reward weights
     BD  [joint, angular_rate, speed, cross_track, curvature, ahead_spacing, path_length, closed,
-         tracked, episode_steps, integrator (DOP853 or RK4), substeps]    bounds and task
+         tracked, episode_steps, integrator (DOP853 or RK4), substeps,
+         crossing (1: a body crossing itself ends the episode)]           bounds and task
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ from ..control.sampled import HEAD, JOINTS, POSITION, alpha_beta_update, predict
 from ..fast.held import TAU0, TICK_STEPS, TICK_STEPS_EXCEEDED, held_torque_rhs
 from ..fast.loop import NOT_FINITE
 from ..fast.sampled import CFG_PERFECT, sense
+from ..model.crossing import body_crosses_itself
 from ..model.kernels import forward_dynamics_kernel, linearizing_torque_kernel
 from ..ode.dop853 import K_OUT, make_integrator
 from ..paths.kernels import path_eval, path_project, wrap_angle
@@ -70,14 +72,14 @@ W_PROGRESS, W_CROSS_TRACK, W_TORQUE = 0, 1, 2
 N_RW = 3
 #: layout of BD (bounds and task)
 (B_JOINT, B_RATE, B_SPEED, B_CROSS, B_CURVATURE, B_AHEAD, B_LENGTH, B_CLOSED, B_TRACKED, B_STEPS,
- B_INTEGRATOR, B_SUBSTEPS) = range(12)  # fmt: skip
-N_BD = 12
+ B_INTEGRATOR, B_SUBSTEPS, B_CROSSING) = range(13)  # fmt: skip
+N_BD = 13
 
 #: integrators of the tick (``BD[B_INTEGRATOR]``)
 DOP853, RK4 = 0, 1
 
 #: why an episode ended (``CODE``); 0 while it runs
-RUNNING, JOINT_LIMIT, ANGULAR_RATE, SPEED, LOST_PATH, DIVERGED, PATH_END = 0, 1, 2, 3, 4, 5, 6
+RUNNING, JOINT_LIMIT, ANGULAR_RATE, SPEED, LOST_PATH, DIVERGED, PATH_END, CROSSED = 0, 1, 2, 3, 4, 5, 6, 7
 REASONS = {
     JOINT_LIMIT: "a joint angle left the physical envelope",
     ANGULAR_RATE: "an angular rate left the physical envelope",
@@ -85,6 +87,7 @@ REASONS = {
     LOST_PATH: "the cross-track error exceeded max_cross_track",
     DIVERGED: "the plant's state is not finite (or the integration ran away within a tick)",
     PATH_END: "the robot reached the end of the path",
+    CROSSED: "two links of the body crossed each other (the plant has no contact between links)",
 }
 
 #: observation entries after the 2 (N-1) joint angles and rates, before the curvatures ahead
@@ -223,8 +226,9 @@ def observe(xh, vh, eta, P, hint, use_hint, BD, obs):
 
 
 @kernel
-def _termination(y, nq, e, s_true, BD):
-    """Why the true state ends the episode (a code of the module), or RUNNING."""
+def _termination(y, nq, e, s_true, BD, body):
+    """Why the true state ends the episode (a code of the module), or RUNNING; ``body`` is
+    scratch for :func:`~snakepath.model.crossing.body_crosses_itself`."""
     n = nq - 2
     for i in range(2 * nq):
         if not abs(y[i]) < math.inf:
@@ -232,6 +236,8 @@ def _termination(y, nq, e, s_true, BD):
     for i in range(n - 1):
         if abs(y[i]) >= BD[B_JOINT]:
             return JOINT_LIMIT
+    if BD[B_CROSSING] != 0.0 and body_crosses_itself(y, n, body):
+        return CROSSED
     for i in range(n):
         if abs(y[nq + i]) > BD[B_RATE]:
             return ANGULAR_RATE
@@ -246,17 +252,17 @@ def _termination(y, nq, e, s_true, BD):
 
 #: fields of the per-environment float rows ``S`` (the layout ``L``; docs in :func:`step_envs`)
 (Y, F, STATS, P2, WP, DP, WC, XE, VE, TE, RING, XH, VH, NQ, NH, NP, OBS, REC_X, REC_TAU, REC_E, REC_S,
- TAU, KS, GS, SS, ETA, S_TRUE, S_OBS, PROGRESS, REWARD, CROSS, TIME) = range(32)  # fmt: skip
+ TAU, KS, GS, SS, BODY, ETA, S_TRUE, S_OBS, PROGRESS, REWARD, CROSS, TIME) = range(33)  # fmt: skip
 #: fields of the shared parameters ``SH``
-PP, PC, PATH, LIM, GAIT_P, RW_P, BD_P, CFG, BW, CONST = range(32, 42)
-N_FIELDS = 42
+PP, PC, PATH, LIM, GAIT_P, RW_P, BD_P, CFG, BW, CONST = range(33, 43)
+N_FIELDS = 43
 #: fields 0 .. N_ENV_FIELDS - 1 are per environment, the others shared
 N_ENV_FIELDS = PP
 #: names of the fields, in the order of their indices
 FIELDS = (
     "Y", "F", "STATS", "P2", "WP", "DP", "WC", "XE", "VE", "TE", "RING", "XH", "VH", "NQ", "NH", "NP", "OBS",
-    "REC_X", "REC_TAU", "REC_E", "REC_S", "TAU", "KS", "GS", "SS", "ETA", "S_TRUE", "S_OBS", "PROGRESS",
-    "REWARD", "CROSS", "TIME", "PP", "PC", "PATH", "LIM", "G", "RW", "BD", "CFG", "BW", "CONST",
+    "REC_X", "REC_TAU", "REC_E", "REC_S", "TAU", "KS", "GS", "SS", "BODY", "ETA", "S_TRUE", "S_OBS",
+    "PROGRESS", "REWARD", "CROSS", "TIME", "PP", "PC", "PATH", "LIM", "G", "RW", "BD", "CFG", "BW", "CONST",
 )  # fmt: skip
 #: the per-environment fields that are one number (a column of ``S``)
 SCALARS = (ETA, S_TRUE, S_OBS, PROGRESS, REWARD, CROSS, TIME)
@@ -479,7 +485,7 @@ def _finish(b, code, tau, SH, L, S, I):
         r -= RW[W_CROSS_TRACK] * abs(e) * period
     S[b, L[3 * REWARD]] = r
     S[b, L[3 * CROSS]] = e
-    why = DIVERGED if code != 0 else _termination(y, nq, e, S[b, s_true], BD)
+    why = DIVERGED if code != 0 else _termination(y, nq, e, S[b, s_true], BD, _m(S, b, L, BODY))
     I[I_CODE, b] = why
     I[I_TRUNC, b] = 1 if why == RUNNING and k >= int(BD[B_STEPS]) else 0
     if k < L[3 * REC_X + 1]:  # the records of the tick reached; its torque is the next action's
@@ -533,7 +539,8 @@ def step_envs(mode, active, actions, SH, L, S, I):
         noise ``NQ, NH, NP`` (:func:`snakepath.fast.sampled.noise_block`); the observation
         ``OBS``; the records per tick ``REC_X, REC_TAU, REC_E, REC_S`` (true ``[x, xdot]``, held
         torques, cross-track error, arc length; row ``k`` is tick ``k``); scratch ``TAU, KS, GS,
-        SS``; and one number each: the gait phase (rad), the arc length of the true and the
+        SS`` and the body's joints ``BODY`` (:mod:`snakepath.model.crossing`); and one number
+        each: the gait phase (rad), the arc length of the true and the
         estimated CM and the progress since the start (m), the reward and the true cross-track
         error (m), the time (s) ``ETA, S_TRUE, S_OBS, PROGRESS, REWARD, CROSS, TIME``.
     I : ndarray of int64, shape (N_INT, B)

@@ -35,6 +35,8 @@ DEFAULT_RATE_HZ = 20.0
 DEFAULT_TORQUE_LIMIT = 0.25
 ACTIONS = ("torque", "gait")
 INTEGRATORS = ("dop853", "rk4")
+#: what a body crossing itself does to the episode (``body_crossing``)
+BODY_CROSSING = ("terminate", "allow")
 #: RK4 steps per tick by default: at 20 Hz the default task's episode under vhc-headswing is
 #: within about 1e-4 (m, rad) of a DOP853 at rtol 1e-11 over 150 s (docs/gym.md)
 RK4_SUBSTEPS = 2
@@ -159,13 +161,18 @@ class Task:
         stiff one-sided spring) and where a step is unstable (:meth:`fastest_rate`).
     substeps : int, optional
         RK4 steps per tick (default :data:`RK4_SUBSTEPS`); ``"rk4"`` only.
+    body_crossing : {"terminate", "allow"}
+        ``"terminate"``: the episode ends when two links that share no joint cross
+        (:mod:`snakepath.model.crossing`: the plant has no contact between links, so a body
+        folded through itself is outside what a robot can do); ``"allow"``: it goes on.
     """
 
     def __init__(self, scenario=DEFAULT_SCENARIO, action="torque", *, reward_weights=None, episode_steps=None,
                  rate_hz=None, torque_limit=None, random_start=True, start_offset=1.0,
                  start_heading=math.pi / 6, start_joints=None, max_cross_track=5.0, curvature_ahead=3,
                  ahead_spacing=None, max_curvature=10.0, gait_offset_limit=math.pi / 4,
-                 frequency_ratio=3.0, integrator="dop853", substeps=None):  # fmt: skip
+                 frequency_ratio=3.0, integrator="dop853", substeps=None,
+                 body_crossing="terminate"):  # fmt: skip
         if action not in ACTIONS:
             raise EnvConfigError(f"SnakePathEnv: action must be one of {ACTIONS} (got {action!r})")
         self.scenario = sc = resolve_scenario(scenario)
@@ -179,6 +186,12 @@ class Task:
         self._gait_and_start(sc, gait_offset_limit, frequency_ratio, start)
         self._sizes(sc)
         self._integrator(integrator, substeps)
+        if body_crossing not in BODY_CROSSING:
+            raise EnvConfigError(
+                f"SnakePathEnv: body_crossing must be one of {BODY_CROSSING} (got {body_crossing!r})"
+            )
+        self.body_crossing = body_crossing
+        self.BD[GK.B_CROSSING] = 1.0 if body_crossing == "terminate" else 0.0
         self._start_point = self._weights = None
 
     def _integrator(self, integrator, substeps):
