@@ -159,7 +159,7 @@ def test_truncation_at_episode_steps_and_termination_off_the_envelope():
     assert flags == [(False, False), (False, False), (False, True)]
     with pytest.raises(RuntimeError, match="reset"):
         env.step(np.zeros(env.action_space.shape))
-    env = SnakePathEnv(max_cross_track=0.2, start_offset=0.0, episode_steps=4000)
+    env = SnakePathEnv(max_cross_track=0.2, start_offset=0.0, episode_steps=4000, body_crossing="allow")
     env.reset(seed=0)
     for _ in range(4000):
         _, _, terminated, truncated, info = env.step(np.ones(env.action_space.shape))
