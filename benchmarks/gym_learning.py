@@ -64,12 +64,15 @@ def main():
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--out", default="docs/gym-learning.png")
     parser.add_argument("--save", default=None, help="save the learned parameters (.npy)")
+    parser.add_argument("--body-crossing", choices=("terminate", "allow"), default="terminate",
+                        help="the environment's body_crossing")  # fmt: skip
     args = parser.parse_args()
+    task = {"action": args.action, "body_crossing": args.body_crossing}
 
-    probe = SnakePathEnv(action=args.action)
+    probe = SnakePathEnv(**task)
     n_obs, n_act = probe.observation_space.shape[0], probe.action_space.shape[0]
     dim = n_obs * n_act + n_act
-    envs = SnakePathVectorEnv(args.popsize * args.starts, action=args.action)
+    envs = SnakePathVectorEnv(args.popsize * args.starts, **task)
     es = cma.CMAEvolutionStrategy(
         np.zeros(dim), args.sigma, {"popsize": args.popsize, "seed": args.seed, "verbose": -9}
     )  # fmt: skip
@@ -87,7 +90,7 @@ def main():
     wall = time.perf_counter() - start
     mean = es.result.xfavorite
     test_seeds = list(range(5))
-    env = SnakePathEnv(action=args.action)
+    env = SnakePathEnv(**task)
     W, bias = mean[: n_obs * n_act].reshape(n_act, n_obs), mean[n_obs * n_act :]
     rows = [(f"CMA-ES linear policy ({args.generations} generations, {wall:.0f} s)",
              _score(env, lambda obs: np.tanh(W @ obs + bias), test_seeds))]  # fmt: skip

@@ -81,13 +81,14 @@ def _score(env, policy):
             "energy": energy.mean(), "joint": joint.max()}  # fmt: skip
 
 
-def _cma_policy(action, generations):
+def _cma_policy(action, generations, body_crossing):
     """The CMA-ES linear policy of benchmarks/gym_learning.py, trained by running that script."""
     with tempfile.TemporaryDirectory() as tmp:
         params = Path(tmp) / "cma.npy"
         script = str(ROOT / "benchmarks" / "gym_learning.py")
         cmd = [sys.executable, script, "--action", action, "--generations", str(generations),
-               "--save", str(params), "--out", str(Path(tmp) / "cma.png")]  # fmt: skip
+               "--save", str(params), "--out", str(Path(tmp) / "cma.png"),
+               "--body-crossing", body_crossing]  # fmt: skip
         start = time.perf_counter()
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
         wall = time.perf_counter() - start
@@ -235,7 +236,7 @@ def main():
     rows = [(f"PPO, {args.timesteps:,} steps", final)]
     rows += [(name, _score(env, ReferencePolicy(env, name))) for name in REFERENCE_CONTROLLERS]
     if args.cma_generations > 0:
-        cma, wall = _cma_policy(args.action, args.cma_generations)
+        cma, wall = _cma_policy(args.action, args.cma_generations, args.body_crossing)
         rows.append((f"CMA-ES linear policy ({args.cma_generations} generations)", _score(env, cma)))
     best_steps, best = max(curve, key=lambda c: c[1].mean())
     settings = (
