@@ -18,11 +18,14 @@ error against DOP853 at rtol 1e-10 after ``--error-seconds``. Medians of ``--rep
 from __future__ import annotations
 
 import argparse
+import functools
+import math
 import os
 import statistics
 import time
 from pathlib import Path
 
+import numba
 import numpy as np
 import scipy.integrate
 from scipy.linalg import lu_factor, lu_solve
@@ -275,6 +278,143 @@ evaluations in the stages are a lower bound on the cost of any compiled version 
 one whose Jacobian and linear solves were free. Load average {load:.1f}."""
 
 
+# --- what Coulomb ground costs: per evaluation and against the tolerance ---------------------
+def _loop(coulomb: bool, t_final: float):
+    """``(loop, s0, grid)`` of the Coulomb (or viscous) benchmark robot."""
+    s = scenario(t_final, coulomb)
+    plant = s.build_plant()
+    controller = s.build_controller(plant)
+    x0, v0 = s.initial_state()
+    loop = fast.make_loop(plant, controller)
+    return loop, np.concatenate([x0, v0, controller.initial_state(x0, v0)]), sample_grid(t_final, 0.05)
+
+
+@numba.njit
+def _call_many(rhs, S, pp, pc, C, P, W, D, out, reps):  # pragma: no cover - compiled
+    """``rhs`` at each state of ``S`` in turn, ``reps`` calls in all (compiled: no dispatch)."""
+    acc = 0.0
+    for k in range(reps):
+        rhs(0.05 * k, S[k % S.shape[0]], pp, pc, C, P, W, D, out)
+        acc += out[0]
+    return acc
+
+
+@numba.njit
+def _tanh_many(v, eps, reps):  # pragma: no cover - compiled
+    acc = 0.0
+    for _ in range(reps):
+        for i in range(v.shape[0]):
+            acc += math.tanh(v[i] / eps)
+    return acc
+
+
+def _cpu(fn, repeat):
+    """The median CPU time of ``repeat`` calls of ``fn``, s."""
+    times = []
+    for _ in range(repeat):
+        start = time.process_time()
+        fn()
+        times.append(time.process_time() - start)
+    return statistics.median(times)
+
+
+def evaluation_cost(repeat: int, reps: int = 200_000) -> list[str]:
+    """One closed-loop evaluation, viscous and Coulomb, called from compiled code over the states
+    of a 60 s run, and the share of its ``tanh`` calls; lines of text."""
+    lines, cost = [], {}
+    for coulomb in (False, True):
+        loop, s0, grid = _loop(coulomb, 60.0)
+        S = np.ascontiguousarray(loop.integrate(s0, 60.0, grid)[1])
+        rhs = loop._rhs.dispatcher
+        args = (S, loop.pp, loop.pc, loop.C, loop.P, loop.work, loop.D, np.empty(S.shape[1]))
+        _call_many(rhs, *args, 100)  # compile
+        cost[coulomb] = _cpu(lambda rhs=rhs, args=args: _call_many(rhs, *args, reps), repeat) / reps * 1e6
+        if coulomb:
+            n = loop.n_links
+            nc = int(loop.pp[5])
+            eps = loop.pp[8]
+            v = np.linspace(-5 * eps, 5 * eps, 2 * n * nc)
+            _tanh_many(v, eps, 10)
+            tanh = _cpu(functools.partial(_tanh_many, v, eps, reps), repeat) / reps * 1e6
+    lines.append(f"one evaluation, viscous ground: {cost[False]:.3f} us; Coulomb ground: {cost[True]:.3f} us "
+                 f"({cost[True] / cost[False]:.2f}x, +{cost[True] - cost[False]:.3f} us)")  # fmt: skip
+    lines.append(f"  the {2 * n * nc} tanh(v / eps) of one evaluation alone: {tanh:.3f} us "
+                 f"({100 * tanh / cost[True]:.0f} % of the Coulomb evaluation, "
+                 f"{100 * tanh / (cost[True] - cost[False]):.0f} % of its excess)")  # fmt: skip
+    return lines
+
+
+def tolerance_rows(t_final: float, repeat: int) -> list[str]:
+    """For the viscous and the Coulomb robot at rtol 1e-8 (default), 1e-6, 1e-5, 1e-4 (atol =
+    rtol / 10): evaluations, steps, the integration's CPU time, the CM's error against DOP853 at
+    rtol 1e-11; markdown lines."""
+    rows, base = [], None
+    for coulomb in (False, True):
+        loop, s0, grid = _loop(coulomb, t_final)
+        ref = loop.integrate(s0, t_final, grid, 1e-11, 1e-12, max_steps=500)[1]
+        for rtol in (1e-8, 1e-6, 1e-5, 1e-4):
+            run = functools.partial(loop.integrate, s0, t_final, grid, rtol, rtol / 10)
+            _, S, status, _, info = run()
+            cpu = _cpu(run, repeat)
+            base = cpu if base is None else base
+            err = np.abs(S[:, -2:] - ref[: len(S), -2:]).max() if status == "success" else math.nan
+            name = "+ Coulomb, default smoothing" if coulomb else "viscous only"
+            rows.append(f"| {name} | {rtol:g}{' (default)' if rtol == 1e-8 else ''} | {info['nfev']} | "
+                        f"{info['n_steps']} | {info['n_rejected']} | {cpu:.3f} | {cpu / base:.2f} | "
+                        f"{err:.2g} |")  # fmt: skip
+            print(rows[-1], flush=True)
+    head = ["| ground | rtol | evaluations | accepted steps | rejected | CPU (s) | x viscous default | "
+            "CM error (m) |", "|---|---|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
+    return head + rows
+
+
+TOLERANCE_SECTION = (
+    "### Coulomb ground: cost per evaluation and against the tolerance "
+    "(`python benchmarks/coulomb_ground.py --only-tolerance --write`)"
+)
+
+TOLERANCE_INTRO = """\
+The robot above, {t_final:g} s, compiled DOP853, atol = rtol / 10; CPU time of the integration
+(`CompiledLoop.integrate`, no outputs), median of {repeat}; the CM error is the largest
+coordinate error of the CM over the 0.05 s samples against DOP853 at rtol 1e-11 / atol 1e-12 of
+the same law. One evaluation: the compiled closed loop called from compiled code at the states
+of a 60 s run (no dispatch), median of {repeat}. Load average {load:.1f} on 2 cores."""
+
+
+def write_section(section: str, body: str) -> None:
+    """Replace (or append) ``section`` and its text in RESULTS.md, up to the next heading of
+    the same or a higher level."""
+    results = Path(__file__).with_name("RESULTS.md")
+    old = results.read_text(encoding="utf-8")
+    level = section.split(" ", 1)[0]
+    if section not in old:
+        anchor = "\n## Coulomb ground: linearly implicit integrators"
+        head, _, rest = old.partition(anchor)
+        results.write_text(
+            f"{head.rstrip()}\n\n{section}\n\n{body}\n\n{anchor.lstrip()}{rest}", encoding="utf-8"
+        )
+        return
+    head, _, rest = old.partition(section)
+    marks = [i for i in (rest.find("\n## "), rest.find(f"\n{level} ")) if i >= 0]
+    tail = rest[min(marks) :] if marks else ""
+    results.write_text(f"{head.rstrip()}\n\n{section}\n\n{body}\n{tail}", encoding="utf-8")
+
+
+def tolerance_part(t_final: float, repeat: int, write: bool) -> None:
+    """``--only-tolerance``: the evaluation cost and the tolerance table (``write``: into RESULTS.md)."""
+    load = os.getloadavg()[0]
+    lines = evaluation_cost(repeat)
+    print("\n".join(lines), flush=True)
+    table = tolerance_rows(t_final, repeat)
+    text = "\n".join(table)
+    print(text)
+    if write:
+        intro = TOLERANCE_INTRO.format(t_final=t_final, repeat=repeat, load=max(load, os.getloadavg()[0]))
+        write_section(
+            TOLERANCE_SECTION, intro + "\n\n" + "\n".join(f"- {x.strip()}" for x in lines) + "\n\n" + text
+        )
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--repeat", type=int, default=3)
@@ -286,11 +426,17 @@ def main() -> None:
         "--only-default", action="store_true", help="the viscous and the default Coulomb runs only"
     )
     p.add_argument("--rosenbrock", action="store_true", help="only DOP853 against Rosenbrock methods")
-    p.add_argument("--write", action="store_true", help="with --rosenbrock: its table into RESULTS.md")
+    p.add_argument("--only-tolerance", action="store_true",
+                   help="only the cost of one evaluation and the runs at rtol 1e-8 ... 1e-4")  # fmt: skip
+    p.add_argument("--write", action="store_true",
+                   help="with --rosenbrock or --only-tolerance: its table into RESULTS.md")  # fmt: skip
     p.add_argument("--smoothing", type=float, nargs="*", default=[0.1, 0.03, 0.01, 0.003, 0.001])
     args = p.parse_args()
     if args.rosenbrock:
         rosenbrock_rows(args.error_seconds, args.write)
+        return
+    if args.only_tolerance:
+        tolerance_part(args.t_final, args.repeat, args.write)
         return
     simulate(scenario(1.0, True))  # compile
     simulate(scenario(1.0, False))

@@ -7,7 +7,10 @@ path needs one), takes the partial linearization of the controller's model (eq. 
 :mod:`snakepath.model.kernels`), runs :func:`snakepath.control.kernels.control_law` - the same
 function the readable engine runs - turns its ``vartheta`` into torques through eq. (24) of the
 controller's model and the torques into accelerations through the plant (eq. 11). Nothing of
-the control law is written here.
+the control law is written here. The plant's accelerations reuse the link angles of the partial
+linearization, and its friction forces too when the plant's packed parameters equal the model's
+(the default; :func:`~snakepath.model.kernels.plant_after_model_rows`): Coulomb ground's
+``tanh`` terms are evaluated once per call, not twice.
 
 Arguments: the plant's packed parameters ``pp`` and the controller model's ``pc``
 (:func:`~snakepath.model.kernels.pack_robot`), the packed controller ``C``
@@ -33,9 +36,9 @@ from ..control import kernels as K
 from ..control.kernels import guidance_projection
 from ..model.kernels import (
     ROW_TAU,
-    forward_dynamics_rows,
     linearizing_torques_rows,
     partial_linearization_rows,
+    plant_after_model_rows,
 )
 
 #: status codes of the closed loop (0 = fine; the control law's codes pass through)
@@ -125,7 +128,9 @@ def closed_loop_rhs(t, s, pp, pc, C, P, W, D, out):
     linearizing_torques_rows(W, n, pc)  # torques of eq. (24) of the controller's model into W[ROW_TAU]
     for i in range(nq):
         out[i] = s[nq + i]
-    forward_dynamics_rows(s, 0, s, nq, n, pp, W, out, nq)  # the plant, eq. (11)
+    # the plant, eq. (11), on the kinematics (and, when the plant is the model, the friction) of the
+    # partial linearization above: to the bit what forward_dynamics_rows(s, 0, s, nq, n, pp, ...) gives
+    plant_after_model_rows(s, nq, n, pp, pc, W, out, nq)
     return OK
 
 

@@ -34,6 +34,8 @@ __all__ = [
     "pack_robot",
     "partial_linearization_kernel",
     "partial_linearization_rows",
+    "plant_after_model_rows",
+    "same_model",
     "supports",
 ]
 
@@ -345,9 +347,69 @@ def forward_dynamics_rows(x, xo, xd, xdo, n, p, W, out, oo):
     oo : int
         Offset in ``out``.
     """
-    m, l, J = p[0], p[1], p[2]
     _kin(x, xo, xd, xdo, n, W)
     _fric(xd, xdo, n, p, W)
+    _chain(n, p, W, out, oo)
+
+
+@_jit
+def same_model(pp, pc):
+    """True when the packed models ``pp`` and ``pc`` are equal entry for entry (sign of zero
+    included; a NaN never equals), so that a kernel of ``pc`` gives what the same kernel of
+    ``pp`` would, to the bit.
+
+    Parameters
+    ----------
+    pp, pc : ndarray
+        Packed models (:func:`pack_robot`).
+
+    Returns
+    -------
+    bool
+    """
+    if pp.shape[0] != pc.shape[0]:
+        return False
+    for i in range(pp.shape[0]):
+        if not (pp[i] == pc[i] and math.copysign(1.0, pp[i]) == math.copysign(1.0, pc[i])):
+            return False
+    return True
+
+
+@_jit
+def plant_after_model_rows(xd, xdo, n, pp, pc, W, out, oo):
+    """:func:`forward_dynamics_rows` of the plant ``pp`` right after
+    :func:`partial_linearization_rows` of the model ``pc`` at the same state (and
+    :func:`linearizing_torques_rows`, or any kernel that leaves rows 0-7 of ``W`` alone): the
+    angles, their rates, cosines and sines are reused, and the friction vectors (eq. 12-17)
+    too when :func:`same_model` says the plant is the model. The same arithmetic in the same
+    order as :func:`forward_dynamics_rows`, so the same ``x_ddot`` to the bit.
+
+    Parameters
+    ----------
+    xd : ndarray
+        Holds the velocity from index ``xdo``.
+    xdo : int
+        Offset of the velocity in ``xd``.
+    n : int
+        Number of links N.
+    pp, pc : ndarray
+        Packed plant and packed model of the partial linearization (:func:`pack_robot`).
+    W : ndarray, shape (N_WORK, N+2)
+        Work array left by :func:`partial_linearization_rows`, torques in ``W[ROW_TAU]``.
+    out : ndarray
+        Receives ``x_ddot`` from index ``oo``, rad/s^2 and m/s^2.
+    oo : int
+        Offset in ``out``.
+    """
+    if not same_model(pp, pc):
+        _fric(xd, xdo, n, pp, W)
+    _chain(n, pp, W, out, oo)
+
+
+@_jit
+def _chain(n, p, W, out, oo):
+    """The joint-force elimination of :func:`forward_dynamics_rows` (after _kin and _fric)."""
+    m, l, J = p[0], p[1], p[2]
     for i in range(n):
         W[_Q, i] = (W[ROW_TAU, i] if i < n - 1 else 0.0) - (W[ROW_TAU, i - 1] if i > 0 else 0.0)
     nj = n - 1
