@@ -23,6 +23,7 @@ from ..model.water_kernels import (
     pack_water,
     supports_water,
     water_fd,
+    water_fd_after_kin,
     water_lt_after,
     water_pl,
 )
@@ -144,7 +145,7 @@ def water_closed_loop_rhs(t, s, pp, pc, C, P, W, D, out):
         K.observer_rates(C, s, nq, z0 + io, ax, ay, D[K.D_HEAD_REF], out, z0 + io)
     for i in range(nq):
         out[i] = s[nq + i]
-    water_fd(s, 0, s, nq, n, pp, W, out, nq)
+    water_fd_after_kin(s, nq, n, pp, W, out, nq)  # on water_pl's link angles: the same numbers
     return OK
 
 

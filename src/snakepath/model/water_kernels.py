@@ -310,11 +310,10 @@ def water_lt_after(W, n, p):
 
 
 @_jit
-def _loads(x, xo, xd, xdo, n, p, W):
-    """Per link, after :func:`_kin` (called here): ``E_i`` into rows ``FX, FY`` and ``Q_i`` into
-    row ``Q`` (:func:`water_fd`), for the joint torques in ``W[_TAU]``."""
+def _loads(xd, xdo, n, p, W):
+    """Per link, after :func:`_kin`: ``E_i`` into rows ``FX, FY`` and ``Q_i`` into row ``Q``
+    (:func:`water_fd`), for the joint torques in ``W[_TAU]``."""
     l = p[_L]
-    _kin(x, xo, xd, xdo, n, W)
     for i in range(n):
         W[_T1, i] = W[_S, i] * W[_DTH, i]
         W[_T2, i] = W[_C, i] * W[_DTH, i]
@@ -362,11 +361,37 @@ def water_fd(x, xo, xd, xdo, n, p, W, out, oo):
     oo : int
         Offset in ``out``.
     """
+    _kin(x, xo, xd, xdo, n, W)
+    water_fd_after_kin(xd, xdo, n, p, W, out, oo)
+
+
+@_jit
+def water_fd_after_kin(xd, xdo, n, p, W, out, oo):
+    """:func:`water_fd` on the link angles, rates, cosines and sines already in ``W`` (rows 0-3,
+    as :func:`water_pl` at the same state leaves them): the same accelerations to the bit.
+
+    Parameters
+    ----------
+    xd : ndarray
+        Holds the velocity from index ``xdo``.
+    xdo : int
+        Offset.
+    n : int
+        Number of links.
+    p : ndarray
+        :func:`pack_water`.
+    W : ndarray
+        :func:`make_water_work`, the torques in its row ``ROW_TAU``.
+    out : ndarray
+        Receives the accelerations from index ``oo``.
+    oo : int
+        Offset in ``out``.
+    """
     m, l = p[_M], p[_L]
     jw = p[_J] + p[_LAM1]
     it = 1.0 / (m + p[_MUT])  # inverse link mass along and across the link
     inn = 1.0 / (m + p[_MUN])
-    _loads(x, xo, xd, xdo, n, p, W)
+    _loads(xd, xdo, n, p, W)
     nj = n - 1
     b = l * l / jw
     lj = l / jw
