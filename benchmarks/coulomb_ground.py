@@ -318,53 +318,76 @@ def _cpu(fn, repeat):
     return statistics.median(times)
 
 
-def evaluation_cost(repeat: int, reps: int = 200_000) -> list[str]:
+def evaluation_cost(repeat: int, reps: int = 100_000) -> list[str]:
     """One closed-loop evaluation, viscous and Coulomb, called from compiled code over the states
-    of a 60 s run, and the share of its ``tanh`` calls; lines of text."""
-    lines, cost = [], {}
+    of a 60 s run, and the share of its ``tanh`` calls, timed in turn over ``3 repeat`` rounds
+    (medians, and the median of the rounds' Coulomb / viscous ratios); lines of text."""
+    calls = {}
     for coulomb in (False, True):
         loop, s0, grid = _loop(coulomb, 60.0)
         S = np.ascontiguousarray(loop.integrate(s0, 60.0, grid)[1])
-        rhs = loop._rhs.dispatcher
-        args = (S, loop.pp, loop.pc, loop.C, loop.P, loop.work, loop.D, np.empty(S.shape[1]))
-        _call_many(rhs, *args, 100)  # compile
-        cost[coulomb] = _cpu(lambda rhs=rhs, args=args: _call_many(rhs, *args, reps), repeat) / reps * 1e6
-        if coulomb:
-            n = loop.n_links
-            nc = int(loop.pp[5])
-            eps = loop.pp[8]
-            v = np.linspace(-5 * eps, 5 * eps, 2 * n * nc)
-            _tanh_many(v, eps, 10)
-            tanh = _cpu(functools.partial(_tanh_many, v, eps, reps), repeat) / reps * 1e6
-    lines.append(f"one evaluation, viscous ground: {cost[False]:.3f} us; Coulomb ground: {cost[True]:.3f} us "
-                 f"({cost[True] / cost[False]:.2f}x, +{cost[True] - cost[False]:.3f} us)")  # fmt: skip
-    lines.append(f"  the {2 * n * nc} tanh(v / eps) of one evaluation alone: {tanh:.3f} us "
-                 f"({100 * tanh / cost[True]:.0f} % of the Coulomb evaluation, "
-                 f"{100 * tanh / (cost[True] - cost[False]):.0f} % of its excess)")  # fmt: skip
-    return lines
+        args = (
+            loop._rhs.dispatcher,
+            S,
+            loop.pp,
+            loop.pc,
+            loop.C,
+            loop.P,
+            loop.work,
+            loop.D,
+            np.empty(S.shape[1]),
+        )
+        _call_many(*args, 100)  # compile
+        calls[coulomb] = functools.partial(_call_many, *args, reps)
+    n, nc, eps = loop.n_links, int(loop.pp[5]), loop.pp[8]
+    v = np.linspace(-5 * eps, 5 * eps, 2 * n * nc)  # the 2 N tanh of each Coulomb term
+    _tanh_many(v, eps, 10)
+    calls["tanh"] = functools.partial(_tanh_many, v, eps, reps)
+    times = {key: [] for key in calls}
+    for _ in range(3 * repeat):
+        for key, call in calls.items():
+            times[key].append(_cpu(call, 1) / reps * 1e6)
+    vis, cou, tanh = (statistics.median(times[key]) for key in (False, True, "tanh"))
+    ratio = statistics.median(c / v for v, c in zip(times[False], times[True], strict=True))
+    return [
+        f"one evaluation, viscous ground: {vis:.3f} µs; Coulomb ground: {cou:.3f} µs ({ratio:.2f}x, "
+        f"the median of the rounds' ratios)",
+        f"  the {2 * n * nc} tanh(v / eps) of one Coulomb evaluation, timed alone: {tanh:.3f} µs "
+        f"({100 * tanh / cou:.0f} % of it)",
+    ]
 
 
-def tolerance_rows(t_final: float, repeat: int) -> list[str]:
-    """For the viscous and the Coulomb robot at rtol 1e-8 (default), 1e-6, 1e-5, 1e-4 (atol =
-    rtol / 10): evaluations, steps, the integration's CPU time, the CM's error against DOP853 at
-    rtol 1e-11; markdown lines."""
-    rows, base = [], None
+def tolerance_rows(t_final: float, repeat: int, rtols=(1e-8, 1e-6, 1e-5, 1e-4, 1e-3)) -> list[str]:
+    """For the viscous and the Coulomb robot at each of ``rtols`` (atol = rtol / 10; 1e-8 is the
+    default): evaluations, steps, the integration's CPU time (``repeat`` rounds over all the runs
+    in turn, so that the machine's load falls on all alike; medians), the CM's error against
+    DOP853 at rtol 1e-11; markdown lines."""
+    runs = []
     for coulomb in (False, True):
         loop, s0, grid = _loop(coulomb, t_final)
         ref = loop.integrate(s0, t_final, grid, 1e-11, 1e-12, max_steps=500)[1]
-        for rtol in (1e-8, 1e-6, 1e-5, 1e-4):
+        moved = np.linalg.norm(ref[-1, -2:] - ref[0, -2:])
+        for rtol in rtols:
             run = functools.partial(loop.integrate, s0, t_final, grid, rtol, rtol / 10)
             _, S, status, _, info = run()
-            cpu = _cpu(run, repeat)
-            base = cpu if base is None else base
-            err = np.abs(S[:, -2:] - ref[: len(S), -2:]).max() if status == "success" else math.nan
-            name = "+ Coulomb, default smoothing" if coulomb else "viscous only"
-            rows.append(f"| {name} | {rtol:g}{' (default)' if rtol == 1e-8 else ''} | {info['nfev']} | "
-                        f"{info['n_steps']} | {info['n_rejected']} | {cpu:.3f} | {cpu / base:.2f} | "
-                        f"{err:.2g} |")  # fmt: skip
-            print(rows[-1], flush=True)
-    head = ["| ground | rtol | evaluations | accepted steps | rejected | CPU (s) | x viscous default | "
-            "CM error (m) |", "|---|---|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
+            err = np.abs(S[:, -2:] - ref[: len(S), -2:]).max() if status == "completed" else math.nan
+            runs.append((coulomb, rtol, run, info, err, err / moved, []))
+    for _ in range(repeat):
+        for *_, run, _, _, _, cpu in runs:
+            cpu.append(_cpu(run, 1))
+    cpu = {(coulomb, rtol): statistics.median(c) for coulomb, rtol, *_, c in runs}
+    nfev = {(coulomb, rtol): info["nfev"] for coulomb, rtol, _, info, *_ in runs}
+    rows = []
+    for coulomb, rtol, _, info, err, rel, _ in runs:
+        name = "+ Coulomb, default smoothing" if coulomb else "viscous only"
+        c = cpu[coulomb, rtol]
+        rows.append(f"| {name} | {rtol:g}{' (default)' if rtol == 1e-8 else ''} | {info['nfev']} | "
+                    f"{info['nfev'] / nfev[False, 1e-8]:.2f} | {info['n_steps']} | {info['n_rejected']} | "
+                    f"{c:.3f} | {c / cpu[False, 1e-8]:.2f} | {c / cpu[False, rtol]:.2f} | {err:.2g} | "
+                    f"{rel:.1e} |")  # fmt: skip
+    head = ["| ground | rtol | evaluations | x viscous default | accepted steps | rejected | CPU (s) | "
+            "x viscous default | x viscous, same rtol | CM error (m) | CM error / CM displacement |",
+            "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
     return head + rows
 
 
@@ -374,11 +397,28 @@ TOLERANCE_SECTION = (
 )
 
 TOLERANCE_INTRO = """\
-The robot above, {t_final:g} s, compiled DOP853, atol = rtol / 10; CPU time of the integration
-(`CompiledLoop.integrate`, no outputs), median of {repeat}; the CM error is the largest
-coordinate error of the CM over the 0.05 s samples against DOP853 at rtol 1e-11 / atol 1e-12 of
-the same law. One evaluation: the compiled closed loop called from compiled code at the states
-of a 60 s run (no dispatch), median of {repeat}. Load average {load:.1f} on 2 cores."""
+The robot above, {t_final:g} s, compiled DOP853, atol = rtol / 10. CPU time of the integration
+(`CompiledLoop.integrate`, no outputs), median of {repeat} rounds over all the runs in turn; the
+CM error is the largest coordinate error of the CM over the 0.05 s samples against DOP853 at
+rtol 1e-11 / atol 1e-12 of the same law (the CM moves about 60 m). One evaluation: the compiled
+closed loop called from compiled code at the states of a 60 s run (no dispatch), medians of
+3 x {repeat} rounds that time the two and the `tanh` alone in turn. The whole run: `simulate()`
+(outputs and metrics included), the two robots in turn, medians of {repeat}. Load average {load}
+on 2 cores. Evaluations and steps are exact; the CPU times move by tens of percent with the
+machine's load (the ratios less)."""
+
+
+def whole_runs(t_final: float, repeat: int) -> str:
+    """The CPU time of ``simulate()`` of the viscous and the Coulomb robot, in turn; one line."""
+    runs = {coulomb: scenario(t_final, coulomb) for coulomb in (False, True)}
+    cpu = {False: [], True: []}
+    for _ in range(repeat):
+        for coulomb, s in runs.items():
+            start = time.process_time()
+            simulate(s)
+            cpu[coulomb].append(time.process_time() - start)
+    v, c = statistics.median(cpu[False]), statistics.median(cpu[True])
+    return f"whole run, {t_final:g} s: viscous {v:.3f} s CPU, Coulomb {c:.3f} s CPU ({c / v:.2f}x)"
 
 
 def write_section(section: str, body: str) -> None:
@@ -403,13 +443,17 @@ def write_section(section: str, body: str) -> None:
 def tolerance_part(t_final: float, repeat: int, write: bool) -> None:
     """``--only-tolerance``: the evaluation cost and the tolerance table (``write``: into RESULTS.md)."""
     load = os.getloadavg()[0]
-    lines = evaluation_cost(repeat)
+    simulate(scenario(1.0, True))  # compile
+    simulate(scenario(1.0, False))
+    lines = [*evaluation_cost(repeat), whole_runs(t_final, repeat)]
     print("\n".join(lines), flush=True)
     table = tolerance_rows(t_final, repeat)
     text = "\n".join(table)
     print(text)
     if write:
-        intro = TOLERANCE_INTRO.format(t_final=t_final, repeat=repeat, load=max(load, os.getloadavg()[0]))
+        loads = sorted((load, os.getloadavg()[0]))
+        span = f"{loads[0]:.1f}-{loads[1]:.1f}"
+        intro = TOLERANCE_INTRO.format(t_final=t_final, repeat=repeat, load=span)
         write_section(
             TOLERANCE_SECTION, intro + "\n\n" + "\n".join(f"- {x.strip()}" for x in lines) + "\n\n" + text
         )
