@@ -8,7 +8,8 @@ import pytest
 from snakepath import CoulombFriction, SnakeRobot, ViscousFriction
 from snakepath.control import VHCController
 from snakepath.fast import CompiledLoop
-from snakepath.model.kernels import ROW_TAU, forward_dynamics_kernel, make_work, same_model
+from snakepath.model.kernels import ROW_TAU, forward_dynamics_kernel, make_work
+from snakepath.model.packing import same_model
 
 GROUND = ViscousFriction(0.5, 5.0) + CoulombFriction(0.05, 0.3, 0.0055)
 

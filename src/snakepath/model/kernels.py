@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from .._jit import kernel
-from .packing import pack_robot, supports
+from .packing import pack_robot, same_model, supports
 
 __all__ = [
     "N_WORK",
@@ -35,7 +35,6 @@ __all__ = [
     "partial_linearization_kernel",
     "partial_linearization_rows",
     "plant_after_model_rows",
-    "same_model",
     "supports",
 ]
 
@@ -262,14 +261,10 @@ def partial_linearization_rows(x, xo, xd, xdo, n, p, W):
 
     Parameters
     ----------
-    x : ndarray
+    x, xo : ndarray, int
         Holds the state ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]`` from index ``xo``.
-    xo : int
-        Offset of the state in ``x``.
-    xd : ndarray
+    xd, xdo : ndarray, int
         Holds its time derivative from index ``xdo``.
-    xdo : int
-        Offset of the velocity in ``xd``.
     n : int
         Number of links N.
     p : ndarray
@@ -342,10 +337,8 @@ def forward_dynamics_rows(x, xo, xd, xdo, n, p, W, out, oo):
         Packed model (:func:`pack_robot`).
     W : ndarray, shape (N_WORK, N+2)
         Work array (:func:`make_work`).
-    out : ndarray
+    out, oo : ndarray, int
         Receives ``x_ddot`` from index ``oo``, rad/s^2 and m/s^2.
-    oo : int
-        Offset in ``out``.
     """
     _kin(x, xo, xd, xdo, n, W)
     _fric(xd, xdo, n, p, W)
@@ -353,53 +346,22 @@ def forward_dynamics_rows(x, xo, xd, xdo, n, p, W, out, oo):
 
 
 @_jit
-def same_model(pp, pc):
-    """True when the packed models ``pp`` and ``pc`` are equal entry for entry (sign of zero
-    included; a NaN never equals), so that a kernel of ``pc`` gives what the same kernel of
-    ``pp`` would, to the bit.
-
-    Parameters
-    ----------
-    pp, pc : ndarray
-        Packed models (:func:`pack_robot`).
-
-    Returns
-    -------
-    bool
-    """
-    if pp.shape[0] != pc.shape[0]:
-        return False
-    for i in range(pp.shape[0]):
-        if not (pp[i] == pc[i] and math.copysign(1.0, pp[i]) == math.copysign(1.0, pc[i])):
-            return False
-    return True
-
-
-@_jit
 def plant_after_model_rows(xd, xdo, n, pp, pc, W, out, oo):
     """:func:`forward_dynamics_rows` of the plant ``pp`` right after
-    :func:`partial_linearization_rows` of the model ``pc`` at the same state (and
-    :func:`linearizing_torques_rows`, or any kernel that leaves rows 0-7 of ``W`` alone): the
-    angles, their rates, cosines and sines are reused, and the friction vectors (eq. 12-17)
-    too when :func:`same_model` says the plant is the model. The same arithmetic in the same
-    order as :func:`forward_dynamics_rows`, so the same ``x_ddot`` to the bit.
+    :func:`partial_linearization_rows` of the model ``pc`` at the same state (then any kernel
+    that leaves rows 0-7 of ``W`` alone): it reuses the angles, rates, cosines and sines, and the
+    friction vectors (eq. 12-17) too when :func:`same_model` holds. The same arithmetic in the
+    same order, so the same ``x_ddot`` to the bit.
 
     Parameters
     ----------
-    xd : ndarray
-        Holds the velocity from index ``xdo``.
-    xdo : int
-        Offset of the velocity in ``xd``.
-    n : int
-        Number of links N.
+    xd, xdo, n : ndarray, int, int
+        The velocity from index ``xdo``; the number of links N.
     pp, pc : ndarray
         Packed plant and packed model of the partial linearization (:func:`pack_robot`).
-    W : ndarray, shape (N_WORK, N+2)
-        Work array left by :func:`partial_linearization_rows`, torques in ``W[ROW_TAU]``.
-    out : ndarray
-        Receives ``x_ddot`` from index ``oo``, rad/s^2 and m/s^2.
-    oo : int
-        Offset in ``out``.
+    W, out, oo : ndarray, ndarray, int
+        The work array as :func:`partial_linearization_rows` left it, the torques in
+        ``W[ROW_TAU]``; ``x_ddot`` goes to ``out[oo:]`` (rad/s^2, m/s^2).
     """
     if not same_model(pp, pc):
         _fric(xd, xdo, n, pp, W)

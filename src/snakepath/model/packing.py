@@ -3,16 +3,20 @@
     p = [m, l, J, c_t, c_n, n_c, (mu_t, mu_n, eps, g) * n_c]
 
 a viscous part plus ``n_c`` Coulomb terms, each ``m g mu sgn(v)`` (``eps = 0``) or
-``m g mu tanh(v / eps)`` (eq. 14-17); :func:`supports` says whether a friction law packs.
+``m g mu tanh(v / eps)`` (eq. 14-17); :func:`supports` says whether a friction law packs,
+:func:`same_model` whether two packed models are the same.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from .._jit import kernel
 from .friction import CoulombFriction, FrictionSum, NoFriction, ViscousFriction
 
-__all__ = ["pack_robot", "supports"]
+__all__ = ["pack_robot", "same_model", "supports"]
 
 
 def _friction_terms(friction, viscous, coulomb) -> bool:
@@ -75,3 +79,26 @@ def pack_robot(robot) -> np.ndarray:
         )
     head = [robot.mass, robot.half_length, robot.inertia, viscous[0], viscous[1], float(len(coulomb))]
     return np.array(head + [v for term in coulomb for v in term], dtype=np.float64)
+
+
+@kernel
+def same_model(pp, pc):
+    """True when the packed models ``pp`` and ``pc`` are equal entry for entry (sign of zero
+    included; a NaN never equals), so that a kernel of ``pc`` gives what the same kernel of
+    ``pp`` would, to the bit.
+
+    Parameters
+    ----------
+    pp, pc : ndarray
+        Packed models (:func:`pack_robot`).
+
+    Returns
+    -------
+    bool
+    """
+    if pp.shape[0] != pc.shape[0]:
+        return False
+    for i in range(pp.shape[0]):
+        if not (pp[i] == pc[i] and math.copysign(1.0, pp[i]) == math.copysign(1.0, pc[i])):
+            return False
+    return True
