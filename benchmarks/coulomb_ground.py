@@ -62,9 +62,10 @@ def timed(s, repeat: int):
     return statistics.median(times), result
 
 
-def closed_loop(t_final: float):
-    """``(loop, s0, grid)``: the compiled closed loop of the Coulomb robot, its start, its samples."""
-    s = scenario(t_final, True)
+def closed_loop(t_final: float, coulomb: bool = True):
+    """``(loop, s0, grid)``: the compiled closed loop of the Coulomb (or viscous) robot, its start,
+    its samples."""
+    s = scenario(t_final, coulomb)
     plant = s.build_plant()
     controller = s.build_controller(plant)
     x0, v0 = s.initial_state()
@@ -279,16 +280,6 @@ one whose Jacobian and linear solves were free. Load average {load:.1f}."""
 
 
 # --- what Coulomb ground costs: per evaluation and against the tolerance ---------------------
-def _loop(coulomb: bool, t_final: float):
-    """``(loop, s0, grid)`` of the Coulomb (or viscous) benchmark robot."""
-    s = scenario(t_final, coulomb)
-    plant = s.build_plant()
-    controller = s.build_controller(plant)
-    x0, v0 = s.initial_state()
-    loop = fast.make_loop(plant, controller)
-    return loop, np.concatenate([x0, v0, controller.initial_state(x0, v0)]), sample_grid(t_final, 0.05)
-
-
 @numba.njit
 def _call_many(rhs, S, pp, pc, C, P, W, D, out, reps):  # pragma: no cover - compiled
     """``rhs`` at each state of ``S`` in turn, ``reps`` calls in all (compiled: no dispatch)."""
@@ -324,7 +315,7 @@ def evaluation_cost(repeat: int, reps: int = 100_000) -> list[str]:
     (medians, and the median of the rounds' Coulomb / viscous ratios); lines of text."""
     calls = {}
     for coulomb in (False, True):
-        loop, s0, grid = _loop(coulomb, 60.0)
+        loop, s0, grid = closed_loop(60.0, coulomb)
         S = np.ascontiguousarray(loop.integrate(s0, 60.0, grid)[1])
         args = (
             loop._rhs.dispatcher,
@@ -364,7 +355,7 @@ def tolerance_rows(t_final: float, repeat: int, rtols=(1e-8, 1e-6, 1e-5, 1e-4, 1
     DOP853 at rtol 1e-11; markdown lines."""
     runs = []
     for coulomb in (False, True):
-        loop, s0, grid = _loop(coulomb, t_final)
+        loop, s0, grid = closed_loop(t_final, coulomb)
         ref = loop.integrate(s0, t_final, grid, 1e-11, 1e-12, max_steps=500)[1]
         moved = np.linalg.norm(ref[-1, -2:] - ref[0, -2:])
         for rtol in rtols:
