@@ -18,11 +18,14 @@ error against DOP853 at rtol 1e-10 after ``--error-seconds``. Medians of ``--rep
 from __future__ import annotations
 
 import argparse
+import functools
+import math
 import os
 import statistics
 import time
 from pathlib import Path
 
+import numba
 import numpy as np
 import scipy.integrate
 from scipy.linalg import lu_factor, lu_solve
@@ -59,9 +62,10 @@ def timed(s, repeat: int):
     return statistics.median(times), result
 
 
-def closed_loop(t_final: float):
-    """``(loop, s0, grid)``: the compiled closed loop of the Coulomb robot, its start, its samples."""
-    s = scenario(t_final, True)
+def closed_loop(t_final: float, coulomb: bool = True):
+    """``(loop, s0, grid)``: the compiled closed loop of the Coulomb (or viscous) robot, its start,
+    its samples."""
+    s = scenario(t_final, coulomb)
     plant = s.build_plant()
     controller = s.build_controller(plant)
     x0, v0 = s.initial_state()
@@ -275,6 +279,177 @@ evaluations in the stages are a lower bound on the cost of any compiled version 
 one whose Jacobian and linear solves were free. Load average {load:.1f}."""
 
 
+# --- what Coulomb ground costs: per evaluation and against the tolerance ---------------------
+@numba.njit
+def _call_many(rhs, S, pp, pc, C, P, W, D, out, reps):  # pragma: no cover - compiled
+    """``rhs`` at each state of ``S`` in turn, ``reps`` calls in all (compiled: no dispatch)."""
+    acc = 0.0
+    for k in range(reps):
+        rhs(0.05 * k, S[k % S.shape[0]], pp, pc, C, P, W, D, out)
+        acc += out[0]
+    return acc
+
+
+@numba.njit
+def _tanh_many(v, eps, reps):  # pragma: no cover - compiled
+    acc = 0.0
+    for _ in range(reps):
+        for i in range(v.shape[0]):
+            acc += math.tanh(v[i] / eps)
+    return acc
+
+
+def _cpu(fn, repeat):
+    """The median CPU time of ``repeat`` calls of ``fn``, s."""
+    times = []
+    for _ in range(repeat):
+        start = time.process_time()
+        fn()
+        times.append(time.process_time() - start)
+    return statistics.median(times)
+
+
+def evaluation_cost(repeat: int, reps: int = 100_000) -> list[str]:
+    """One closed-loop evaluation, viscous and Coulomb, called from compiled code over the states
+    of a 60 s run, and the share of its ``tanh`` calls, timed in turn over ``3 repeat`` rounds
+    (medians, and the median of the rounds' Coulomb / viscous ratios); lines of text."""
+    calls = {}
+    for coulomb in (False, True):
+        loop, s0, grid = closed_loop(60.0, coulomb)
+        S = np.ascontiguousarray(loop.integrate(s0, 60.0, grid)[1])
+        args = (
+            loop._rhs.dispatcher,
+            S,
+            loop.pp,
+            loop.pc,
+            loop.C,
+            loop.P,
+            loop.work,
+            loop.D,
+            np.empty(S.shape[1]),
+        )
+        _call_many(*args, 100)  # compile
+        calls[coulomb] = functools.partial(_call_many, *args, reps)
+    n, nc, eps = loop.n_links, int(loop.pp[5]), loop.pp[8]
+    v = np.linspace(-5 * eps, 5 * eps, 2 * n * nc)  # the 2 N tanh of each Coulomb term
+    _tanh_many(v, eps, 10)
+    calls["tanh"] = functools.partial(_tanh_many, v, eps, reps)
+    times = {key: [] for key in calls}
+    for _ in range(3 * repeat):
+        for key, call in calls.items():
+            times[key].append(_cpu(call, 1) / reps * 1e6)
+    vis, cou, tanh = (statistics.median(times[key]) for key in (False, True, "tanh"))
+    ratio = statistics.median(c / v for v, c in zip(times[False], times[True], strict=True))
+    return [
+        f"one evaluation, viscous ground: {vis:.3f} µs; Coulomb ground: {cou:.3f} µs ({ratio:.2f}x, "
+        f"the median of the rounds' ratios)",
+        f"  the {2 * n * nc} tanh(v / eps) of one Coulomb evaluation, timed alone: {tanh:.3f} µs "
+        f"({100 * tanh / cou:.0f} % of it)",
+    ]
+
+
+def tolerance_rows(t_final: float, repeat: int, rtols=(1e-8, 1e-6, 1e-5, 1e-4, 1e-3)) -> list[str]:
+    """For the viscous and the Coulomb robot at each of ``rtols`` (atol = rtol / 10; 1e-8 is the
+    default): evaluations, steps, the integration's CPU time (``repeat`` rounds over all the runs
+    in turn, so that the machine's load falls on all alike; medians), the CM's error against
+    DOP853 at rtol 1e-11; markdown lines."""
+    runs = []
+    for coulomb in (False, True):
+        loop, s0, grid = closed_loop(t_final, coulomb)
+        ref = loop.integrate(s0, t_final, grid, 1e-11, 1e-12, max_steps=500)[1]
+        moved = np.linalg.norm(ref[-1, -2:] - ref[0, -2:])
+        for rtol in rtols:
+            run = functools.partial(loop.integrate, s0, t_final, grid, rtol, rtol / 10)
+            _, S, status, _, info = run()
+            err = np.abs(S[:, -2:] - ref[: len(S), -2:]).max() if status == "completed" else math.nan
+            runs.append((coulomb, rtol, run, info, err, err / moved, []))
+    for _ in range(repeat):
+        for *_, run, _, _, _, cpu in runs:
+            cpu.append(_cpu(run, 1))
+    cpu = {(coulomb, rtol): statistics.median(c) for coulomb, rtol, *_, c in runs}
+    nfev = {(coulomb, rtol): info["nfev"] for coulomb, rtol, _, info, *_ in runs}
+    rows = []
+    for coulomb, rtol, _, info, err, rel, _ in runs:
+        name = "+ Coulomb, default smoothing" if coulomb else "viscous only"
+        c = cpu[coulomb, rtol]
+        rows.append(f"| {name} | {rtol:g}{' (default)' if rtol == 1e-8 else ''} | {info['nfev']} | "
+                    f"{info['nfev'] / nfev[False, 1e-8]:.2f} | {info['n_steps']} | {info['n_rejected']} | "
+                    f"{c:.3f} | {c / cpu[False, 1e-8]:.2f} | {c / cpu[False, rtol]:.2f} | {err:.2g} | "
+                    f"{rel:.1e} |")  # fmt: skip
+    head = ["| ground | rtol | evaluations | x viscous default | accepted steps | rejected | CPU (s) | "
+            "x viscous default | x viscous, same rtol | CM error (m) | CM error / CM displacement |",
+            "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
+    return head + rows
+
+
+TOLERANCE_SECTION = (
+    "### Coulomb ground: cost per evaluation and against the tolerance "
+    "(`python benchmarks/coulomb_ground.py --only-tolerance --write`)"
+)
+
+TOLERANCE_INTRO = """\
+The robot above, {t_final:g} s, compiled DOP853, atol = rtol / 10. CPU time of the integration
+(`CompiledLoop.integrate`, no outputs), median of {repeat} rounds over all the runs in turn; the
+CM error is the largest coordinate error of the CM over the 0.05 s samples against DOP853 at
+rtol 1e-11 / atol 1e-12 of the same law (the CM moves about 60 m). One evaluation: the compiled
+closed loop called from compiled code at the states of a 60 s run (no dispatch), medians of
+3 x {repeat} rounds that time the two and the `tanh` alone in turn. The whole run: `simulate()`
+(outputs and metrics included), the two robots in turn, medians of {repeat}. Load average {load}
+on 2 cores. Evaluations and steps are exact; the CPU times move by tens of percent with the
+machine's load (the ratios less)."""
+
+
+def whole_runs(t_final: float, repeat: int) -> str:
+    """The CPU time of ``simulate()`` of the viscous and the Coulomb robot, in turn; one line."""
+    runs = {coulomb: scenario(t_final, coulomb) for coulomb in (False, True)}
+    cpu = {False: [], True: []}
+    for _ in range(repeat):
+        for coulomb, s in runs.items():
+            start = time.process_time()
+            simulate(s)
+            cpu[coulomb].append(time.process_time() - start)
+    v, c = statistics.median(cpu[False]), statistics.median(cpu[True])
+    return f"whole run, {t_final:g} s: viscous {v:.3f} s CPU, Coulomb {c:.3f} s CPU ({c / v:.2f}x)"
+
+
+def write_section(section: str, body: str) -> None:
+    """Replace (or append) ``section`` and its text in RESULTS.md, up to the next heading of
+    the same or a higher level."""
+    results = Path(__file__).with_name("RESULTS.md")
+    old = results.read_text(encoding="utf-8")
+    level = section.split(" ", 1)[0]
+    if section not in old:
+        anchor = "\n## Coulomb ground: linearly implicit integrators"
+        head, _, rest = old.partition(anchor)
+        results.write_text(
+            f"{head.rstrip()}\n\n{section}\n\n{body}\n\n{anchor.lstrip()}{rest}", encoding="utf-8"
+        )
+        return
+    head, _, rest = old.partition(section)
+    marks = [i for i in (rest.find("\n## "), rest.find(f"\n{level} ")) if i >= 0]
+    tail = rest[min(marks) :] if marks else ""
+    results.write_text(f"{head.rstrip()}\n\n{section}\n\n{body}\n{tail}", encoding="utf-8")
+
+
+def tolerance_part(t_final: float, repeat: int, write: bool) -> None:
+    """``--only-tolerance``: the evaluation cost and the tolerance table (``write``: into RESULTS.md)."""
+    load = os.getloadavg()[0]
+    simulate(scenario(1.0, True))  # compile
+    simulate(scenario(1.0, False))
+    lines = [*evaluation_cost(repeat), whole_runs(t_final, repeat)]
+    print("\n".join(lines), flush=True)
+    table = tolerance_rows(t_final, repeat)
+    text = "\n".join(table)
+    print(text)
+    if write:
+        loads = sorted((load, os.getloadavg()[0]))
+        span = f"{loads[0]:.1f}-{loads[1]:.1f}"
+        intro = TOLERANCE_INTRO.format(t_final=t_final, repeat=repeat, load=span)
+        write_section(
+            TOLERANCE_SECTION, intro + "\n\n" + "\n".join(f"- {x.strip()}" for x in lines) + "\n\n" + text
+        )
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--repeat", type=int, default=3)
@@ -286,11 +461,17 @@ def main() -> None:
         "--only-default", action="store_true", help="the viscous and the default Coulomb runs only"
     )
     p.add_argument("--rosenbrock", action="store_true", help="only DOP853 against Rosenbrock methods")
-    p.add_argument("--write", action="store_true", help="with --rosenbrock: its table into RESULTS.md")
+    p.add_argument("--only-tolerance", action="store_true",
+                   help="only the cost of one evaluation and the runs at rtol 1e-8 ... 1e-4")  # fmt: skip
+    p.add_argument("--write", action="store_true",
+                   help="with --rosenbrock or --only-tolerance: its table into RESULTS.md")  # fmt: skip
     p.add_argument("--smoothing", type=float, nargs="*", default=[0.1, 0.03, 0.01, 0.003, 0.001])
     args = p.parse_args()
     if args.rosenbrock:
         rosenbrock_rows(args.error_seconds, args.write)
+        return
+    if args.only_tolerance:
+        tolerance_part(args.t_final, args.repeat, args.write)
         return
     simulate(scenario(1.0, True))  # compile
     simulate(scenario(1.0, False))

@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from .._jit import kernel
-from .packing import pack_robot, supports
+from .packing import pack_robot, same_model, supports
 
 __all__ = [
     "N_WORK",
@@ -34,6 +34,7 @@ __all__ = [
     "pack_robot",
     "partial_linearization_kernel",
     "partial_linearization_rows",
+    "plant_after_model_rows",
     "supports",
 ]
 
@@ -260,14 +261,10 @@ def partial_linearization_rows(x, xo, xd, xdo, n, p, W):
 
     Parameters
     ----------
-    x : ndarray
+    x, xo : ndarray, int
         Holds the state ``[q_1 .. q_{N-1}, theta_N, p_x, p_y]`` from index ``xo``.
-    xo : int
-        Offset of the state in ``x``.
-    xd : ndarray
+    xd, xdo : ndarray, int
         Holds its time derivative from index ``xdo``.
-    xdo : int
-        Offset of the velocity in ``xd``.
     n : int
         Number of links N.
     p : ndarray
@@ -340,14 +337,41 @@ def forward_dynamics_rows(x, xo, xd, xdo, n, p, W, out, oo):
         Packed model (:func:`pack_robot`).
     W : ndarray, shape (N_WORK, N+2)
         Work array (:func:`make_work`).
-    out : ndarray
+    out, oo : ndarray, int
         Receives ``x_ddot`` from index ``oo``, rad/s^2 and m/s^2.
-    oo : int
-        Offset in ``out``.
     """
-    m, l, J = p[0], p[1], p[2]
     _kin(x, xo, xd, xdo, n, W)
     _fric(xd, xdo, n, p, W)
+    _chain(n, p, W, out, oo)
+
+
+@_jit
+def plant_after_model_rows(xd, xdo, n, pp, pc, W, out, oo):
+    """:func:`forward_dynamics_rows` of the plant ``pp`` right after
+    :func:`partial_linearization_rows` of the model ``pc`` at the same state (then any kernel
+    that leaves rows 0-7 of ``W`` alone): it reuses the angles, rates, cosines and sines, and the
+    friction vectors (eq. 12-17) too when :func:`same_model` holds. The same arithmetic in the
+    same order, so the same ``x_ddot`` to the bit.
+
+    Parameters
+    ----------
+    xd, xdo, n : ndarray, int, int
+        The velocity from index ``xdo``; the number of links N.
+    pp, pc : ndarray
+        Packed plant and packed model of the partial linearization (:func:`pack_robot`).
+    W, out, oo : ndarray, ndarray, int
+        The work array as :func:`partial_linearization_rows` left it, the torques in
+        ``W[ROW_TAU]``; ``x_ddot`` goes to ``out[oo:]`` (rad/s^2, m/s^2).
+    """
+    if not same_model(pp, pc):
+        _fric(xd, xdo, n, pp, W)
+    _chain(n, pp, W, out, oo)
+
+
+@_jit
+def _chain(n, p, W, out, oo):
+    """The joint-force elimination of :func:`forward_dynamics_rows` (after _kin and _fric)."""
+    m, l, J = p[0], p[1], p[2]
     for i in range(n):
         W[_Q, i] = (W[ROW_TAU, i] if i < n - 1 else 0.0) - (W[ROW_TAU, i - 1] if i > 0 else 0.0)
     nj = n - 1
