@@ -209,8 +209,8 @@ def test_a_line_run_compiles_no_other_path_kind():
     out = subprocess.run([sys.executable, "-c", LINE_RUN], capture_output=True, text=True, env=env)
     assert out.returncode == 0, out.stderr
     compiled = set(json.loads(out.stdout.strip().splitlines()[-1]))
-    # the line kind's loop ran (its callees may come from the disk cache inside the fused stepper)
-    assert {"_dop853_closed_loop_rhs__line", "outputs_kernel__line"} <= compiled
+    # the line kind's loop ran (the stepper and the outputs kernel call its rhs by address)
+    assert {"_dop853_native", "outputs_native", "closed_loop_rhs__line"} <= compiled
     other = {"_circle", "_polyline", "_spline", "_circle_project", "_finite_project", "_core", "_project"}
     assert not compiled & other
     assert not any(name.endswith(("__circle", "__polyline", "__spline")) for name in compiled)

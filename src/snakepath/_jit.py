@@ -54,7 +54,16 @@ import os
 import types
 from pathlib import Path
 
-__all__ = ["Kernel", "cache_dir", "interpreted", "kernel", "registered", "specialize"]
+__all__ = [
+    "Kernel",
+    "cache_dir",
+    "call_native",
+    "interpreted",
+    "kernel",
+    "native_address",
+    "registered",
+    "specialize",
+]
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -294,3 +303,77 @@ def specialize(k: Kernel, replace: dict[str, Kernel], suffix: str) -> Kernel:
     _SPECIALIZED[key] = Kernel(copy, k.options)
     _KERNELS.append(_SPECIALIZED[key])
     return _SPECIALIZED[key]
+
+
+@functools.cache
+def call_native():
+    """The intrinsic ``call(address, *args) -> int64``: a call of the compiled function at
+    ``address`` (:func:`native_address`) with Numba's own calling convention, from compiled code.
+
+    A kernel that calls another through an address taken at run time does not link the
+    callee's code into its own: it compiles (and is cached on disk) without it, and the callee
+    is compiled once however many kernels call it. The callee must have been compiled for
+    exactly the types of ``args`` and return an int64 (:func:`native_address` checks the
+    latter); an exception it raises passes to the caller as from a direct call.
+
+    Returns
+    -------
+    numba.extending.intrinsic
+    """
+    numba = _numba()
+    from numba.core import cgutils, types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def call(typingctx, address, *args):
+        if not isinstance(address, types.Integer):
+            return None
+        sig = types.int64(address, types.StarArgTuple(args))
+
+        def codegen(context, builder, signature, llargs):
+            argtypes = tuple(signature.args[1])
+            fnty = context.call_conv.get_function_type(types.int64, argtypes)
+            fn = builder.inttoptr(llargs[0], fnty.as_pointer())
+            values = cgutils.unpack_tuple(builder, llargs[1], len(argtypes))
+            status, res = context.call_conv.call_function(builder, fn, types.int64, argtypes, values)
+            with cgutils.if_unlikely(builder, status.is_error):
+                context.call_conv.return_status_propagate(builder, status)
+            return res
+
+        return sig, codegen
+
+    del numba
+    return call
+
+
+#: (kernel, argument types) -> the address of its compiled code
+_ADDRESSES: dict = {}
+
+
+def native_address(k: Kernel, *args) -> int:
+    """The address of ``k`` compiled (or loaded from the disk cache) for the types of
+    ``args``, for :func:`call_native`.
+
+    Parameters
+    ----------
+    k : Kernel
+        A kernel returning an int64.
+    *args
+        Example arguments (only their Numba types matter).
+
+    Returns
+    -------
+    int
+        The address of the compiled function (Numba's calling convention).
+    """
+    numba = _numba()
+    argtypes = tuple(numba.typeof(a) for a in args)
+    key = (id(k), argtypes)
+    if key not in _ADDRESSES:
+        dispatcher = k.dispatcher
+        dispatcher.compile(argtypes)
+        cres = dispatcher.overloads[argtypes]
+        if cres.signature.return_type != numba.types.int64:
+            raise TypeError(f"{k!r} returns {cres.signature.return_type}, not int64")
+        _ADDRESSES[key] = (k, cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name))
+    return _ADDRESSES[key][1]

@@ -1,8 +1,13 @@
 """The one driver of the compiled closed loops (ground, :mod:`.loop`; water, :mod:`.water`):
 :class:`LoopDriver`, the chunked integration with changes of ground, progress callbacks
 and Ctrl-C that :class:`snakepath.fast.CompiledLoop` and :class:`snakepath.fast.water.WaterLoop`
-share, with the outputs kernel :func:`snakepath.fast.loop.make_outputs_kernel` makes for each
-right-hand side. A loop supplies its packed arrays and its right-hand side; nothing else differs.
+share. A loop supplies its packed arrays and its right-hand side; nothing else differs.
+
+The right-hand side is compiled once, on its own: the stepper
+(:func:`snakepath.ode.dop853.make_native_integrator`) and the outputs kernel
+(:func:`snakepath.fast.loop.make_outputs_kernel` with ``rhs=None``) are one compiled kernel
+each for every loop and call it through its address (:func:`snakepath._jit.call_native`),
+instead of each compiling its whole call tree again into themselves.
 """
 
 from __future__ import annotations
@@ -11,16 +16,18 @@ import math
 
 import numpy as np
 
-from ..ode.dop853 import N_STATS, make_integrator
+from .._jit import native_address
+from ..ode.dop853 import N_STATS, make_native_integrator
 from ..paths.kernels import KIND, for_kind
-from .loop import D_MAX_STATE, N_D
+from .loop import D_MAX_STATE, N_D, make_outputs_kernel
 from .status import STATUS_NAMES, status_message
 
 
 class LoopDriver:
     """Integration and outputs of a packed closed loop; subclasses set the packed arrays
     (``pp``, ``pc``, ``C``, ``P``, ``work``, ``D``), ``n_links``, ``n_states`` and the class
-    attributes ``rhs_kernel`` and ``outputs_kernel``."""
+    attribute ``rhs_kernel`` (``outputs_kernel``, the loop's own outputs kernel with its
+    right-hand side compiled in, is there for direct use; the driver does not call it)."""
 
     rhs_kernel = None
     outputs_kernel = None
@@ -34,7 +41,6 @@ class LoopDriver:
         self.P = np.ascontiguousarray(controller.guidance.path.pack(), dtype=np.float64)
         # the loop of this path kind only: a run compiles no other kind's projection
         self._rhs = for_kind(type(self).rhs_kernel, self.P[KIND])
-        self._outputs = for_kind(type(self).outputs_kernel, self.P[KIND])
         self.work = make_work(plant.n_links)
         self.D = np.zeros(N_D)
         self.D[D_MAX_STATE] = max_state
@@ -127,7 +133,8 @@ class LoopDriver:
         y = s0.copy()
         f = np.empty_like(y)
         stats = np.zeros(N_STATS)
-        step = make_integrator(self._rhs)
+        step = make_native_integrator()
+        fn = self._address(y)
         rtol = max(float(rtol), 100 * np.finfo(float).eps)
         code, k = 0, 0
         status = message = None
@@ -141,7 +148,7 @@ class LoopDriver:
                 end = pending[0][0] if pending else float(t_final)
                 code, k = step(
                     pp, self.pc, self.C, self.P, self.work, self.D, y, f, stats, end, t_eval,
-                    samples, rtol, float(atol), float(max_step), int(max_steps),
+                    samples, rtol, float(atol), float(max_step), int(max_steps), fn,
                 )  # fmt: skip
                 if after_chunk is not None:
                     stop = after_chunk(stats[0], k, samples)
@@ -162,6 +169,11 @@ class LoopDriver:
             message = self._message(int(code), stats)
         info = {"nfev": int(stats[3]), "n_steps": int(stats[4]), "n_rejected": int(stats[5])}
         return t_eval[:k], samples[:k], status, message, info
+
+    def _address(self, s) -> int:
+        """The address of the loop's compiled right-hand side for the stepper and the outputs
+        kernel, which call it through it (:func:`snakepath._jit.call_native`)."""
+        return native_address(self._rhs, 0.0, s, self.pp, self.pc, self.C, self.P, self.work, self.D, s)
 
     def _message(self, code, stats) -> str:
         return status_message(code, stats, self.D)
@@ -198,5 +210,7 @@ class LoopDriver:
         e, los, path_s, v_ref = np.empty(T), np.empty(T), np.empty(T), np.empty(T)
         t = np.ascontiguousarray(t, dtype=np.float64)
         arrays = (self.pp, self.pc, self.C, self.P, self.work, tau, y, ydot, e, los, path_s, v_ref)
-        self._outputs(t, np.ascontiguousarray(S), *arrays)
+        S = np.ascontiguousarray(S, dtype=np.float64)
+        fn = self._address(S[0] if len(S) else np.empty(self.n_states))
+        make_outputs_kernel(None, "outputs_native")(t, S, *arrays, fn)
         return tau, y, ydot, e, los, path_s, v_ref

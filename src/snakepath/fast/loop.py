@@ -24,7 +24,6 @@ never counted (they grow or wrap legitimately).
 from __future__ import annotations
 
 import math
-import types
 
 import numpy as np
 
@@ -37,6 +36,7 @@ from ..model.kernels import (
     linearizing_torques_rows,
     partial_linearization_rows,
 )
+from ..ode.dop853 import bind_rhs
 
 #: status codes of the closed loop (0 = fine; the control law's codes pass through)
 OK, NOT_FINITE, TOO_LARGE, BETA_VANISHED, STEP_TOO_SMALL, OFFSET_SINGULAR = 0, 1, 2, 3, 4, 5
@@ -132,7 +132,7 @@ def closed_loop_rhs(t, s, pp, pc, C, P, W, D, out):
 _OUTPUTS: dict = {}
 
 
-def _outputs_template(t, S, pp, pc, C, P, W, tau, y, ydot, e, los, path_s, v_ref):  # pragma: no cover
+def _outputs_template(t, S, pp, pc, C, P, W, tau, y, ydot, e, los, path_s, v_ref, fn=0):  # pragma: no cover
     """Controller outputs at every sample ``S[k]`` (the arrays of :class:`snakepath.sim.Result`),
     NaN where the controller is undefined or the state not finite.
 
@@ -162,6 +162,8 @@ def _outputs_template(t, S, pp, pc, C, P, W, tau, y, ydot, e, los, path_s, v_ref
         Receives the arc length of the CM's projection, m.
     v_ref : ndarray, shape (T,)
         Receives the commanded speed, m/s.
+    fn : int
+        Address of the compiled right-hand side (:func:`make_outputs_kernel` with ``rhs=None``).
     """
     T, nc = S.shape
     nq = (nc - K.n_states(C)) // 2
@@ -170,7 +172,7 @@ def _outputs_template(t, S, pp, pc, C, P, W, tau, y, ydot, e, los, path_s, v_ref
     D = np.zeros(N_D)
     D[D_MAX_STATE] = np.inf
     for k in range(T):
-        st = rhs(t[k], S[k], pp, pc, C, P, W, D, out)  # noqa: F821 - bound by make_outputs_kernel
+        st = rhs(fn, t[k], S[k], pp, pc, C, P, W, D, out)  # noqa: F821 - bound by make_outputs_kernel
         if st != OK:
             tau[k, :] = np.nan
             y[k, :] = np.nan
@@ -199,8 +201,11 @@ def make_outputs_kernel(rhs, name: str):
 
     Parameters
     ----------
-    rhs : numba dispatcher
-        ``rhs(t, s, pp, pc, C, P, W, D, out) -> status`` (:func:`snakepath.fast.loop.closed_loop_rhs`).
+    rhs : numba dispatcher or None
+        ``rhs(t, s, pp, pc, C, P, W, D, out) -> status`` (:func:`snakepath.fast.loop.closed_loop_rhs`);
+        None: the kernel takes the address of the compiled right-hand side as a last argument
+        ``fn`` (:func:`snakepath._jit.native_address`), one kernel for every right-hand side
+        that does not contain its code (:func:`snakepath._jit.call_native`).
     name : str
         Name of the compiled kernel (one per ``rhs``, cached on disk).
 
@@ -209,11 +214,7 @@ def make_outputs_kernel(rhs, name: str):
     numba dispatcher
     """
     if name not in _OUTPUTS:
-        glob = dict(globals())
-        glob["rhs"] = rhs
-        fn = types.FunctionType(_outputs_template.__code__, glob, name)
-        fn.__qualname__ = name
-        _OUTPUTS[name] = kernel(fn)
+        _OUTPUTS[name] = kernel(bind_rhs(_outputs_template, globals(), rhs, name))
     return _OUTPUTS[name]
 
 

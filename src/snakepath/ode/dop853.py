@@ -48,11 +48,15 @@ N_STATS = 8
 T_REACHED, H_ABS, STARTED, NFEV, N_ACCEPTED, N_REJECTED, T_FLAGGED, K_OUT = range(N_STATS)
 
 
-def rhs(t, y, p1, p2, p3, p4, work, D, out):  # pragma: no cover - replaced by make_integrator
-    """Placeholder for the right-hand side that :func:`make_integrator` binds.
+def rhs(fn, t, y, p1, p2, p3, p4, work, D, out):  # pragma: no cover - replaced by the factories
+    """Placeholder for the right-hand side as the stepping code calls it: the compiled function
+    at the address ``fn`` (:func:`make_native_integrator`) or the one :func:`make_integrator`
+    binds (``fn`` unused).
 
     Parameters
     ----------
+    fn : int
+        Address of the compiled right-hand side (:func:`snakepath._jit.native_address`), or 0.
     t : float
         Time, s.
     y : ndarray, shape (n,)
@@ -69,7 +73,11 @@ def rhs(t, y, p1, p2, p3, p4, work, D, out):  # pragma: no cover - replaced by m
     raise NotImplementedError("bind a right-hand side with make_integrator(rhs)")
 
 
-_stages = None  # the stages of the bound right-hand side (make_integrator)
+def _bound_template(fn, t, y, p1, p2, p3, p4, work, D, out):  # pragma: no cover - compiled inline
+    return bound(t, y, p1, p2, p3, p4, work, D, out)  # noqa: F821 - bound by make_integrator
+
+
+_stages = None  # the stages of the bound right-hand side (_stepper)
 
 
 @kernel
@@ -80,7 +88,7 @@ def _rms(v):
     return math.sqrt(acc / v.shape[0])
 
 
-def _stages_template(first, stop, t, h, y, K, ytmp, p1, p2, p3, p4, work, D, stats, nfev):
+def _stages_template(first, stop, t, h, y, K, ytmp, p1, p2, p3, p4, work, D, stats, nfev, fn):
     """Runge-Kutta stages ``first .. stop-1`` of the tableau into ``K`` (the step's stages,
     ``rk_step``, and the extra stages of the dense output). Returns ``(status, nfev)``; a
     non-zero status records the failing time in ``stats[6]``."""
@@ -91,7 +99,7 @@ def _stages_template(first, stop, t, h, y, K, ytmp, p1, p2, p3, p4, work, D, sta
             for j in range(s):
                 acc += K[j, i] * _A[s, j]
             ytmp[i] = y[i] + acc * h
-        st = rhs(t + _C[s] * h, ytmp, p1, p2, p3, p4, work, D, K[s])
+        st = rhs(fn, t + _C[s] * h, ytmp, p1, p2, p3, p4, work, D, K[s])
         nfev += 1
         if st != 0:
             stats[6] = t + _C[s] * h
@@ -102,7 +110,7 @@ def _stages_template(first, stop, t, h, y, K, ytmp, p1, p2, p3, p4, work, D, sta
 # One function on purpose (176 lines): make_integrator compiles a copy of it per right-hand
 # side, and the step loop keeps its whole state in locals that Numba holds in registers.
 def _chunk_template(p1, p2, p3, p4, work, D, y, f, stats, t_final, t_eval, samples, rtol, atol, max_step,
-                    max_steps):  # fmt: skip
+                    max_steps, fn=0):  # fmt: skip
     """Advance the integration held in ``(y, f, stats)`` by at most ``max_steps`` accepted
     steps (or to ``t_final``); fill ``samples[k]`` at ``t_eval[k]`` on the way.
 
@@ -128,7 +136,7 @@ def _chunk_template(p1, p2, p3, p4, work, D, y, f, stats, t_final, t_eval, sampl
     status = 0
     if stats[2] == 0.0:  # first call: f at the start and SciPy's select_initial_step (order 7)
         stats[2] = 1.0
-        status = rhs(t, y, p1, p2, p3, p4, work, D, K[0])
+        status = rhs(fn, t, y, p1, p2, p3, p4, work, D, K[0])
         nfev += 1
         if status != 0:
             stats[6] = t
@@ -147,7 +155,7 @@ def _chunk_template(p1, p2, p3, p4, work, D, y, f, stats, t_final, t_eval, sampl
             h0 = min(h0, t_final - t)
             for i in range(n):
                 ytmp[i] = y[i] + h0 * K[0, i]
-            status = rhs(t + h0, ytmp, p1, p2, p3, p4, work, D, K[1])
+            status = rhs(fn, t + h0, ytmp, p1, p2, p3, p4, work, D, K[1])
             nfev += 1
             if status != 0:
                 stats[6] = t + h0
@@ -186,7 +194,7 @@ def _chunk_template(p1, p2, p3, p4, work, D, y, f, stats, t_final, t_eval, sampl
             # Stages (rk_step).
             for i in range(n):
                 K[0, i] = f[i]
-            status, nfev = _stages(1, _NS, t, h, y, K, ytmp, p1, p2, p3, p4, work, D, stats, nfev)
+            status, nfev = _stages(1, _NS, t, h, y, K, ytmp, p1, p2, p3, p4, work, D, stats, nfev, fn)
             if status != 0:
                 break
             for i in range(n):
@@ -194,7 +202,7 @@ def _chunk_template(p1, p2, p3, p4, work, D, y, f, stats, t_final, t_eval, sampl
                 for j in range(_NS):
                     acc += K[j, i] * _B[j]
                 y_new[i] = y[i] + h * acc
-            st = rhs(t + h, y_new, p1, p2, p3, p4, work, D, K[_NS])
+            st = rhs(fn, t + h, y_new, p1, p2, p3, p4, work, D, K[_NS])
             nfev += 1
             if st != 0:
                 status = st
@@ -240,7 +248,7 @@ def _chunk_template(p1, p2, p3, p4, work, D, y, f, stats, t_final, t_eval, sampl
         while j_new < n_eval and t_eval[j_new] <= t_new:
             j_new += 1
         if j_new > k_out:
-            status, nfev = _stages(_NS + 1, 16, t, h, y, K, ytmp, p1, p2, p3, p4, work, D, stats, nfev)
+            status, nfev = _stages(_NS + 1, 16, t, h, y, K, ytmp, p1, p2, p3, p4, work, D, stats, nfev, fn)
             if status != 0:
                 break
             for i in range(n):
@@ -282,6 +290,49 @@ def _chunk_template(p1, p2, p3, p4, work, D, y, f, stats, t_final, t_eval, sampl
 _INTEGRATORS: dict = {}
 
 
+def _copy(template, glob: dict, name: str):
+    fn = types.FunctionType(template.__code__, glob, name, template.__defaults__)
+    fn.__qualname__ = name
+    return fn
+
+
+def bind_rhs(template, glob: dict, rhs, name: str):
+    """A copy of ``template`` named ``name``, with the globals ``glob`` and ``rhs(fn, t, y, ...)``
+    bound: ``rhs`` itself (a kernel; ``fn`` unused) or, for ``rhs=None``, the compiled function
+    at the address ``fn`` (:func:`snakepath._jit.call_native`).
+
+    Parameters
+    ----------
+    template : function
+        Calls ``rhs(fn, t, y, p1, p2, p3, p4, work, D, out)``.
+    glob : dict
+        Its globals (copied).
+    rhs : Kernel or None
+        The right-hand side, or None for one given by its address.
+    name : str
+        Name of the copy (and of its disk cache entry).
+
+    Returns
+    -------
+    function
+        To be compiled (:func:`snakepath._jit.kernel`).
+    """
+    if rhs is None:
+        from .._jit import call_native
+
+        glob = {**glob, "rhs": call_native()}
+    else:
+        glob = {**glob, "bound": rhs}
+        glob["rhs"] = kernel(inline="always")(_copy(_bound_template, glob, f"_rhs_{name}"))
+    return _copy(template, glob, name)
+
+
+def _stepper(rhs, key: str):
+    """The chunk and stage templates compiled for ``rhs`` (:func:`bind_rhs`)."""
+    stages = kernel(inline="always")(bind_rhs(_stages_template, globals(), rhs, f"_stages_{key}"))
+    return kernel(bind_rhs(_chunk_template, {**globals(), "_stages": stages}, rhs, f"_dop853_{key}"))
+
+
 def make_integrator(rhs, name: str | None = None):
     """The chunked DOP853 of this module compiled for the compiled right-hand side ``rhs``
     (see the module docstring for the signatures); one per ``rhs``, cached on disk.
@@ -303,15 +354,27 @@ def make_integrator(rhs, name: str | None = None):
     """
     key = name or rhs.py_func.__name__
     if key not in _INTEGRATORS:
-        glob = dict(globals())
-        glob["rhs"] = rhs
-        stages = types.FunctionType(_stages_template.__code__, glob, f"_stages_{key}")
-        stages.__qualname__ = f"_stages_{key}"
-        glob["_stages"] = kernel(inline="always")(stages)
-        chunk = types.FunctionType(_chunk_template.__code__, glob, f"_dop853_{key}")
-        chunk.__qualname__ = f"_dop853_{key}"
-        _INTEGRATORS[key] = kernel(chunk)
+        _INTEGRATORS[key] = _stepper(rhs, key)
     return _INTEGRATORS[key]
+
+
+def make_native_integrator():
+    """The chunked DOP853 of this module for a right-hand side given by its address: one
+    compiled stepper for every right-hand side of the same argument types, which does not
+    contain the right-hand side's code (so the right-hand side is compiled once, not again into
+    the stepper; see :func:`snakepath._jit.call_native`).
+
+    Returns
+    -------
+    numba dispatcher
+        ``step(p1, p2, p3, p4, work, D, y, f, stats, t_final, t_eval, samples, rtol, atol,
+        max_step, max_steps, fn) -> (status, k_out)``, as :func:`make_integrator`'s with ``fn``
+        the address of the right-hand side compiled for ``(t, y, p1, p2, p3, p4, work, D, y)``
+        (:func:`snakepath._jit.native_address`).
+    """
+    if None not in _INTEGRATORS:
+        _INTEGRATORS[None] = _stepper(None, "native")
+    return _INTEGRATORS[None]
 
 
 def sample_grid(t_final: float, sample_dt: float) -> np.ndarray:
