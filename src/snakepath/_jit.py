@@ -55,9 +55,11 @@ import types
 from pathlib import Path
 
 __all__ = [
+    "Aside",
     "Kernel",
     "cache_dir",
     "call_native",
+    "compile_aside",
     "interpreted",
     "kernel",
     "native_address",
@@ -377,3 +379,94 @@ def native_address(k: Kernel, *args) -> int:
             raise TypeError(f"{k!r} returns {cres.signature.return_type}, not int64")
         _ADDRESSES[key] = (k, cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name))
     return _ADDRESSES[key][1]
+
+
+#: seconds the main process waits for :func:`compile_aside`'s process before compiling itself
+ASIDE_TIMEOUT = 60.0
+
+
+def _cached(k: Kernel) -> bool:
+    """``k`` has an entry in the disk cache (its index file exists): a cheap test, no loading."""
+    try:
+        return os.path.exists(k.dispatcher._cache._cache_file._index_path)
+    except AttributeError:  # another Numba: count it as cached (nothing is compiled aside)
+        return True
+
+
+class Aside:
+    """The process :func:`compile_aside` forked: :meth:`wait` for it (once, idempotent)."""
+
+    def __init__(self, pid: int):
+        self.pid = pid
+        self.ok: bool | None = None
+
+    def wait(self, timeout: float = ASIDE_TIMEOUT) -> bool:
+        """Wait for the process to exit, at most ``timeout`` seconds (then it is killed).
+
+        Parameters
+        ----------
+        timeout : float
+            Seconds.
+
+        Returns
+        -------
+        bool
+            It compiled its kernels into the disk cache.
+        """
+        import signal
+        import time
+
+        deadline = time.monotonic() + timeout
+        while self.ok is None:
+            pid, status = os.waitpid(self.pid, os.WNOHANG)
+            if pid:
+                self.ok = os.waitstatus_to_exitcode(status) == 0
+            elif time.monotonic() > deadline:
+                os.kill(self.pid, signal.SIGKILL)
+                os.waitpid(self.pid, 0)
+                self.ok = False
+            else:
+                time.sleep(0.005)
+        return self.ok
+
+
+def compile_aside(jobs) -> Aside | None:
+    """Compile kernels into the disk cache in a forked process, on another core, while this
+    process compiles others; this process then loads them from the cache on their first call
+    (wait for the returned :class:`Aside` before that call).
+
+    Nothing is done (None) when every kernel of ``jobs`` is in the disk cache already, when
+    ``SNAKEPATH_COMPILE_ASIDE=0``, in a worker process (of a sweep: the other workers use the
+    cores), with one usable core, or without ``os.fork``. Each kernel of ``jobs`` then has one
+    writer: the process aside, or this one if that failed (Numba writes a cache index by
+    renaming a complete file into place).
+
+    Parameters
+    ----------
+    jobs : iterable of (Kernel, tuple)
+        Each kernel with example arguments of its call (only their Numba types matter).
+
+    Returns
+    -------
+    Aside or None
+    """
+    import multiprocessing
+
+    if os.environ.get("SNAKEPATH_COMPILE_ASIDE", "1") == "0" or not hasattr(os, "fork"):
+        return None
+    if multiprocessing.parent_process() is not None or len(os.sched_getaffinity(0)) < 2:
+        return None
+    numba = _numba()
+    todo = [(k, tuple(numba.typeof(a) for a in args)) for k, args in jobs if not _cached(k)]
+    if not todo:
+        return None
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - the child; coverage does not follow it
+        code = 1
+        try:
+            for k, argtypes in todo:
+                k.dispatcher.compile(argtypes)
+            code = 0
+        finally:
+            os._exit(code)
+    return Aside(pid)

@@ -16,11 +16,16 @@ import math
 
 import numpy as np
 
-from .._jit import native_address
+from .._jit import compile_aside, native_address
 from ..ode.dop853 import N_STATS, make_native_integrator
 from ..paths.kernels import KIND, for_kind
 from .loop import D_MAX_STATE, N_D, make_outputs_kernel
 from .status import STATUS_NAMES, status_message
+
+
+def _outputs():
+    """The outputs kernel of every loop (its right-hand side by address)."""
+    return make_outputs_kernel(None, "outputs_native")
 
 
 class LoopDriver:
@@ -134,7 +139,13 @@ class LoopDriver:
         f = np.empty_like(y)
         stats = np.zeros(N_STATS)
         step = make_native_integrator()
-        fn = self._address(y)
+        # empty cache: another core compiles the stepper and the outputs kernel meanwhile
+        aside = compile_aside(self._kernels(step, y, f, stats, t_eval, samples))
+        try:
+            fn = self._address(y)  # compiles (or loads) the right-hand side
+        finally:
+            if aside is not None:
+                aside.wait()
         rtol = max(float(rtol), 100 * np.finfo(float).eps)
         code, k = 0, 0
         status = message = None
@@ -169,6 +180,15 @@ class LoopDriver:
             message = self._message(int(code), stats)
         info = {"nfev": int(stats[3]), "n_steps": int(stats[4]), "n_rejected": int(stats[5])}
         return t_eval[:k], samples[:k], status, message, info
+
+    def _kernels(self, step, y, f, stats, t_eval, samples):
+        """The stepper and the outputs kernel with example arguments (:func:`compile_aside`)."""
+        arrays = (self.pp, self.pc, self.C, self.P, self.work)
+        t, S = t_eval, samples  # the outputs kernel's arrays have the types of these
+        return [
+            (step, (*arrays, self.D, y, f, stats, 0.0, t, S, 0.0, 0.0, 0.0, 0, 0)),
+            (_outputs(), (t, S, *arrays, S, S, S, t, t, t, t, 0)),
+        ]
 
     def _address(self, s) -> int:
         """The address of the loop's compiled right-hand side for the stepper and the outputs
@@ -212,5 +232,5 @@ class LoopDriver:
         arrays = (self.pp, self.pc, self.C, self.P, self.work, tau, y, ydot, e, los, path_s, v_ref)
         S = np.ascontiguousarray(S, dtype=np.float64)
         fn = self._address(S[0] if len(S) else np.empty(self.n_states))
-        make_outputs_kernel(None, "outputs_native")(t, S, *arrays, fn)
+        _outputs()(t, S, *arrays, fn)
         return tau, y, ydot, e, los, path_s, v_ref
