@@ -35,6 +35,24 @@ name replaced, in it and in every kernel it reaches that calls them: a closed lo
 the path projection of one path kind only (:func:`snakepath.paths.kernels.for_kind`), so a run
 compiles the kernels of its own path kind and no other.
 
+**Called by address.** A kernel that calls another compiled kernel contains a copy of its
+whole call tree: Numba links the callee's code into the caller's and optimises and emits it
+again, so a right-hand side called from a stepper and from an outputs kernel is compiled three
+times. :func:`call_native` calls compiled code through its address instead
+(:func:`native_address`, taken at run time and passed as an integer argument): the caller
+compiles without the callee and stays disk-cacheable (the address is no constant of it), and
+the callee is compiled once. The call is the one Numba makes between its functions (the same
+calling convention and exception passing), minus inlining.
+
+**Compiled aside.** :func:`compile_aside` compiles kernels into the disk cache in a forked
+process, on the second core, while this process compiles others; this process waits for it
+before calling them and then loads them from the cache (Numba looks there before compiling).
+A run from an empty cache compiles its stepper and outputs kernel so, beside its right-hand
+side. It does nothing when the kernels are cached already (their cache index file exists),
+in a worker process, on one core, or with ``SNAKEPATH_COMPILE_ASIDE=0``; each kernel has one
+writer, and a helper that fails or hangs (killed after ``ASIDE_TIMEOUT`` seconds) only means
+that this process compiles the kernel itself.
+
 **Interpreted.** Inside ``with interpreted():`` every kernel runs its plain Python function
 (NumPy and ``math``), kernels it calls included: nothing is compiled and Numba is not imported.
 Validation uses it for its few evaluations (the start point's projection onto the path, the

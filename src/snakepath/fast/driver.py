@@ -139,13 +139,6 @@ class LoopDriver:
         f = np.empty_like(y)
         stats = np.zeros(N_STATS)
         step = make_native_integrator()
-        # empty cache: another core compiles the stepper and the outputs kernel meanwhile
-        aside = compile_aside(self._kernels(step, y, f, stats, t_eval, samples))
-        try:
-            fn = self._address(y)  # compiles (or loads) the right-hand side
-        finally:
-            if aside is not None:
-                aside.wait()
         rtol = max(float(rtol), 100 * np.finfo(float).eps)
         code, k = 0, 0
         status = message = None
@@ -155,6 +148,7 @@ class LoopDriver:
         )
         pp = self.pp
         try:
+            fn = self._compile(step, y, f, stats, t_eval, samples)
             while True:
                 end = pending[0][0] if pending else float(t_final)
                 code, k = step(
@@ -181,14 +175,20 @@ class LoopDriver:
         info = {"nfev": int(stats[3]), "n_steps": int(stats[4]), "n_rejected": int(stats[5])}
         return t_eval[:k], samples[:k], status, message, info
 
-    def _kernels(self, step, y, f, stats, t_eval, samples):
-        """The stepper and the outputs kernel with example arguments (:func:`compile_aside`)."""
+    def _compile(self, step, y, f, stats, t_eval, samples) -> int:
+        """Compile (or load) the right-hand side; with an empty cache another core compiles the
+        stepper and the outputs kernel meanwhile (:func:`compile_aside`). Returns its address."""
         arrays = (self.pp, self.pc, self.C, self.P, self.work)
         t, S = t_eval, samples  # the outputs kernel's arrays have the types of these
-        return [
+        aside = compile_aside([
             (step, (*arrays, self.D, y, f, stats, 0.0, t, S, 0.0, 0.0, 0.0, 0, 0)),
             (_outputs(), (t, S, *arrays, S, S, S, t, t, t, t, 0)),
-        ]
+        ])  # fmt: skip
+        try:
+            return self._address(y)
+        finally:
+            if aside is not None:
+                aside.wait()
 
     def _address(self, s) -> int:
         """The address of the loop's compiled right-hand side for the stepper and the outputs

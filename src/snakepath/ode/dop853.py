@@ -11,7 +11,12 @@ given compiled ``rhs(t, y, p1, p2, p3, p4, work, D, out) -> status`` (four param
 a work array, a diagnostics array, the derivative written to ``out``; a non-zero status
 stops the run). Numba caches a function that *receives* another compiled function as an
 argument only in memory, so the factory binds ``rhs`` as a global of a fresh copy of the
-stepping code, named after it, which the disk cache keeps per right-hand side.
+stepping code, named after it, which the disk cache keeps per right-hand side; Numba then
+compiles the right-hand side's whole call tree again into that copy.
+:func:`make_native_integrator` is the other way: one stepper for every right-hand side, given
+the address of the compiled right-hand side as an integer argument and calling it through it
+(:func:`snakepath._jit.call_native`), disk-cached like any kernel and without the right-hand
+side's code in it. The steps and samples are the same bit for bit.
 
 The integration runs in chunks of at most ``max_steps`` accepted steps with its whole state
 (``y``, ``f = rhs(t, y)``, step size, counters) held by the caller between chunks, so a run
