@@ -47,8 +47,10 @@ calling convention and exception passing), minus inlining.
 **Compiled aside.** :func:`compile_aside` compiles kernels into the disk cache in a forked
 process, on the second core, while this process compiles others; this process waits for it
 before calling them and then loads them from the cache (Numba looks there before compiling).
-A run from an empty cache compiles its stepper and outputs kernel so, beside its right-hand
-side. It does nothing when the kernels are cached already (their cache index file exists),
+A compiled loop made from an empty cache starts one (:meth:`snakepath.fast.driver.LoopDriver.aside_jobs`):
+the plant kernels of its right-hand side, its outputs kernel and its stepper are compiled
+aside while the run compiles the control law, the path kernels and the rest of the
+right-hand side. It does nothing when the kernels are cached already (their cache index file exists),
 in a worker process, on one core, or with ``SNAKEPATH_COMPILE_ASIDE=0``; each kernel has one
 writer, and a helper that fails or hangs (killed after ``ASIDE_TIMEOUT`` seconds) only means
 that this process compiles the kernel itself.
@@ -69,6 +71,9 @@ import contextvars
 import functools
 import hashlib
 import os
+import select
+import signal
+import time
 import types
 from pathlib import Path
 
@@ -157,6 +162,8 @@ def _numba():
 
     @typeof_impl.register(Kernel)
     def _typeof_kernel(value, context):
+        if id(value) in _WAITING:  # compiled aside: load it from the cache once it is there
+            _WAITING[id(value)].wait_for(value)
         return typeof_impl(value.dispatcher, context)
 
     return numba
@@ -202,6 +209,8 @@ class Kernel:
     def __call__(self, *args, **kwargs):
         if _INTERPRETED.get():
             return self.py_func(*args, **kwargs)
+        if _WAITING and id(self) in _WAITING:  # compiled aside: load it once it is there
+            _WAITING[id(self)].wait_for(self)
         return (self._dispatcher or self.dispatcher)(*args, **kwargs)
 
     def __getattr__(self, name):
@@ -412,57 +421,82 @@ def _cached(k: Kernel) -> bool:
 
 
 class Aside:
-    """The process :func:`compile_aside` forked: :meth:`wait` for it (once, idempotent)."""
+    """The process :func:`compile_aside` forked, compiling ``kernels`` in that order: it writes
+    one byte to a pipe after each. :meth:`wait_for` one of them, :meth:`wait` for all."""
 
-    def __init__(self, pid: int):
+    def __init__(self, pid: int, fd: int, kernels: list):
         self.pid = pid
+        self.fd = fd
+        self.kernels = kernels
+        self.done = 0  # kernels compiled (bytes read)
         self.ok: bool | None = None
+        self.deadline = time.monotonic() + ASIDE_TIMEOUT
 
-    def wait(self, timeout: float = ASIDE_TIMEOUT) -> bool:
-        """Wait for the process to exit, at most ``timeout`` seconds (then it is killed).
+    def wait_for(self, k: Kernel) -> None:
+        """Return once the process compiled ``k`` into the cache, or ended, or is killed at
+        the deadline (``ASIDE_TIMEOUT`` seconds after it started).
 
         Parameters
         ----------
-        timeout : float
-            Seconds.
+        k : Kernel
+            One of its kernels (any other: return at once).
+        """
+        if k not in self.kernels:
+            return
+        index = self.kernels.index(k)
+        while self.done <= index and self.ok is None:
+            ready, _, _ = select.select([self.fd], [], [], max(0.0, self.deadline - time.monotonic()))
+            got = os.read(self.fd, 64) if ready else b""
+            self.done += len(got)
+            if not got:  # ended (EOF) or too late
+                self.wait()
+
+    def wait(self) -> bool:
+        """Wait for the process to exit (killed at the deadline); once, idempotent.
 
         Returns
         -------
         bool
-            It compiled its kernels into the disk cache.
+            It compiled all its kernels into the disk cache.
         """
-        import signal
-        import time
-
-        deadline = time.monotonic() + timeout
         while self.ok is None:
             pid, status = os.waitpid(self.pid, os.WNOHANG)
             if pid:
                 self.ok = os.waitstatus_to_exitcode(status) == 0
-            elif time.monotonic() > deadline:
+            elif time.monotonic() > self.deadline:
                 os.kill(self.pid, signal.SIGKILL)
                 os.waitpid(self.pid, 0)
                 self.ok = False
             else:
                 time.sleep(0.005)
+        for k in self.kernels:
+            _WAITING.pop(id(k), None)
+        os.close(self.fd)
+        self.fd = -1
         return self.ok
+
+
+#: id(kernel) -> the Aside compiling it (a compile of it here waits for that one)
+_WAITING: dict = {}
 
 
 def compile_aside(jobs) -> Aside | None:
     """Compile kernels into the disk cache in a forked process, on another core, while this
-    process compiles others; this process then loads them from the cache on their first call
-    (wait for the returned :class:`Aside` before that call).
+    process compiles others; this process then loads them from the cache.
 
-    Nothing is done (None) when every kernel of ``jobs`` is in the disk cache already, when
-    ``SNAKEPATH_COMPILE_ASIDE=0``, in a worker process (of a sweep: the other workers use the
-    cores), with one usable core, or without ``os.fork``. Each kernel of ``jobs`` then has one
-    writer: the process aside, or this one if that failed (Numba writes a cache index by
-    renaming a complete file into place).
+    A kernel of ``jobs`` that this process is about to compile (called from Python, or
+    reached while compiling another kernel) waits until the process aside has compiled it;
+    wait for the returned :class:`Aside` before the process ends. Nothing is done (None) when
+    every kernel of ``jobs`` is in the disk cache already, when ``SNAKEPATH_COMPILE_ASIDE=0``,
+    in a worker process (of a sweep: the other workers use the cores), with one usable core,
+    or without ``os.fork``. Each kernel of ``jobs`` has one writer: the process aside, or this
+    one if that failed or was too slow (Numba replaces a cache file by renaming a complete one).
 
     Parameters
     ----------
     jobs : iterable of (Kernel, tuple)
-        Each kernel with example arguments of its call (only their Numba types matter).
+        Each kernel with example arguments of its call (only their Numba types matter; a Numba
+        type stands for itself, e.g. ``numba.types.literal(0)``), in the order to compile them.
 
     Returns
     -------
@@ -475,16 +509,24 @@ def compile_aside(jobs) -> Aside | None:
     if multiprocessing.parent_process() is not None or len(os.sched_getaffinity(0)) < 2:
         return None
     numba = _numba()
-    todo = [(k, tuple(numba.typeof(a) for a in args)) for k, args in jobs if not _cached(k)]
+    todo = [(k, tuple(a if isinstance(a, numba.types.Type) else numba.typeof(a) for a in args))
+            for k, args in jobs if id(k) not in _WAITING and not _cached(k)]  # fmt: skip
     if not todo:
         return None
+    r, w = os.pipe()
     pid = os.fork()
     if pid == 0:  # pragma: no cover - the child; coverage does not follow it
         code = 1
         try:
+            os.close(r)
             for k, argtypes in todo:
                 k.dispatcher.compile(argtypes)
+                os.write(w, b"+")
             code = 0
         finally:
             os._exit(code)
-    return Aside(pid)
+    os.close(w)
+    aside = Aside(pid, r, [k for k, _ in todo])
+    for k in aside.kernels:
+        _WAITING[id(k)] = aside
+    return aside

@@ -16,10 +16,12 @@ import math
 
 import numpy as np
 
+from .. import _jit
 from .._jit import compile_aside, native_address
+from ..model.kernels import forward_dynamics_rows, linearizing_torques_rows, partial_linearization_rows
 from ..ode.dop853 import N_STATS, make_native_integrator
 from ..paths.kernels import KIND, for_kind
-from .loop import D_MAX_STATE, N_D, make_outputs_kernel
+from .loop import D_MAX_STATE, N_D, closed_loop_rhs, make_outputs_kernel
 from .status import STATUS_NAMES, status_message
 
 
@@ -50,6 +52,7 @@ class LoopDriver:
         self.D = np.zeros(N_D)
         self.D[D_MAX_STATE] = max_state
         self.n_states = 2 * (plant.n_links + 2) + len(controller.state_names)
+        self._aside = compile_aside(self.aside_jobs())  # from an empty cache only
 
     def rhs_into(self, t, s, out) -> int:
         """``out = s'``; returns the status code (0 = fine).
@@ -148,7 +151,11 @@ class LoopDriver:
         )
         pp = self.pp
         try:
-            fn = self._compile(step, y, f, stats, t_eval, samples)
+            try:
+                fn = self._address(y)  # compiles (or loads) the right-hand side
+            finally:
+                if self._aside is not None:  # the stepper: compiled aside from an empty cache
+                    self._aside.wait()
             while True:
                 end = pending[0][0] if pending else float(t_final)
                 code, k = step(
@@ -175,20 +182,34 @@ class LoopDriver:
         info = {"nfev": int(stats[3]), "n_steps": int(stats[4]), "n_rejected": int(stats[5])}
         return t_eval[:k], samples[:k], status, message, info
 
-    def _compile(self, step, y, f, stats, t_eval, samples) -> int:
-        """Compile (or load) the right-hand side; with an empty cache another core compiles the
-        stepper and the outputs kernel meanwhile (:func:`compile_aside`). Returns its address."""
+    def aside_jobs(self) -> list:
+        """What another core compiles from an empty cache while this process compiles the
+        rest of the run (:func:`compile_aside`, started when the loop is made): for the ground
+        loop the plant kernels its right-hand side calls (this process compiles the control law
+        and the path kernels meanwhile, which the controller's initial state needs first), then
+        the outputs kernel and the stepper.
+
+        Returns
+        -------
+        list of (Kernel, tuple)
+            Each kernel with example arguments (or Numba types) of its call.
+        """
         arrays = (self.pp, self.pc, self.C, self.P, self.work)
-        t, S = t_eval, samples  # the outputs kernel's arrays have the types of these
-        aside = compile_aside([
-            (step, (*arrays, self.D, y, f, stats, 0.0, t, S, 0.0, 0.0, 0.0, 0, 0)),
-            (_outputs(), (t, S, *arrays, S, S, S, t, t, t, t, 0)),
-        ])  # fmt: skip
-        try:
-            return self._address(y)
-        finally:
-            if aside is not None:
-                aside.wait()
+        y, t = np.empty(self.n_states), np.empty(2)
+        S, stats = np.empty((2, self.n_states)), np.zeros(N_STATS)
+        jobs = []
+        if type(self).rhs_kernel is closed_loop_rhs:  # its calls, as closed_loop_rhs makes them
+            zero = _jit._numba().types.literal(0)
+            jobs = [
+                (partial_linearization_rows, (y, zero, y, 0, 0, self.pc, self.work)),
+                (linearizing_torques_rows, (self.work, 0, self.pc)),
+                (forward_dynamics_rows, (y, zero, y, 0, 0, self.pp, self.work, y, 0)),
+            ]
+        return [
+            *jobs,
+            (_outputs(), (t, S, *arrays, S, S, S, t, t, t, t, 0)),  # before the stepper: Moreau's too
+            (make_native_integrator(), (*arrays, self.D, y, y, stats, 0.0, t, S, 0.0, 0.0, 0.0, 0, 0)),
+        ]
 
     def _address(self, s) -> int:
         """The address of the loop's compiled right-hand side for the stepper and the outputs
