@@ -92,3 +92,22 @@ def test_compile_aside_fills_the_cache_that_this_process_loads(tmp_path):
 def test_compile_aside_is_off_with_the_environment_variable(tmp_path):
     got = _aside(tmp_path, SNAKEPATH_COMPILE_ASIDE="0")
     assert got["forked"] is False and got["misses"] == 1 and got["value"] == 4.0
+
+
+def test_the_loop_compiles_aside_what_its_run_calls(monkeypatch):
+    """Every kernel of ``aside_jobs`` has, after a run, a compiled version of exactly the types
+    the job gives (else the process aside would compile a version the run does not use)."""
+    from numba import typeof, types
+
+    from snakepath import Scenario, simulate
+    from snakepath.fast.driver import LoopDriver
+
+    loops = []
+    original = LoopDriver.aside_jobs
+    monkeypatch.setattr(LoopDriver, "aside_jobs", lambda self: loops.append(self) or original(self))
+    data = Scenario.paper().to_dict()
+    simulate(Scenario.from_dict({**data, "simulation": {**data["simulation"], "t_final": 0.5}}))
+    assert loops
+    for k, args in original(loops[0]):
+        sig = tuple(a if isinstance(a, types.Type) else typeof(a) for a in args)
+        assert sig in k.signatures, k
