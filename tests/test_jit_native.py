@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from numba import typeof
 
 from snakepath._jit import kernel, native_address
 from snakepath.ode.dop853 import N_STATS, make_native_integrator, sample_grid
@@ -94,10 +95,32 @@ def test_compile_aside_is_off_with_the_environment_variable(tmp_path):
     assert got["forked"] is False and got["misses"] == 1 and got["value"] == 4.0
 
 
+def _rhs_calls(loop):
+    """``py_func -> argument types`` of the kernels the loop's right-hand side calls (its type
+    inference only: what a compile of it would ask of them)."""
+    from numba.core import compiler, ir, typed_passes, types
+    from numba.core.registry import cpu_target
+
+    y = np.zeros(loop.n_states)
+    argtypes = [typeof(a) for a in (0.0, y, loop.pp, loop.pc, loop.C, loop.P, loop.work, loop.D, y)]
+    interp = compiler.run_frontend(loop._rhs.py_func)
+    typed = typed_passes.type_inference_stage(
+        cpu_target.typing_context, cpu_target.target_context, interp, argtypes, None
+    )
+    calls = {}
+    for expr, sig in typed.calltypes.items():
+        if isinstance(expr, ir.Expr) and expr.op == "call":
+            fnty = typed.typemap[expr.func.name]
+            if isinstance(fnty, types.Dispatcher):
+                calls[fnty.dispatcher.py_func] = tuple(sig.args)
+    return calls
+
+
 def test_the_loop_compiles_aside_what_its_run_calls(monkeypatch):
-    """Every kernel of ``aside_jobs`` has, after a run, a compiled version of exactly the types
-    the job gives (else the process aside would compile a version the run does not use)."""
-    from numba import typeof, types
+    """Every kernel of ``aside_jobs`` is asked for exactly the types the job gives, by the
+    right-hand side's typing or the run's calls (else the process aside compiles a version the
+    run does not use)."""
+    from numba import types
 
     from snakepath import Scenario, simulate
     from snakepath.fast.driver import LoopDriver
@@ -107,7 +130,9 @@ def test_the_loop_compiles_aside_what_its_run_calls(monkeypatch):
     monkeypatch.setattr(LoopDriver, "aside_jobs", lambda self: loops.append(self) or original(self))
     data = Scenario.paper().to_dict()
     simulate(Scenario.from_dict({**data, "simulation": {**data["simulation"], "t_final": 0.5}}))
-    assert loops
-    for k, args in original(loops[0]):
+    calls = _rhs_calls(loops[0])
+    jobs = original(loops[0])
+    assert len(jobs) == 5 and sum(k.py_func in calls for k, _ in jobs) == 3  # plant kernels: typed
+    for k, args in jobs:
         sig = tuple(a if isinstance(a, types.Type) else typeof(a) for a in args)
-        assert sig in k.signatures, k
+        assert sig == calls[k.py_func] if k.py_func in calls else sig in k.signatures, k
