@@ -10,10 +10,13 @@ with its signature count and its compile CPU time (Numba's ``numba:compile`` eve
 ``numba.core.event``), inclusive of the functions its compile compiled, and exclusive (its own
 typing, lowering and LLVM work, which includes optimising and emitting again the code of every
 function linked into it), and the CPU time spent holding the LLVM lock (Numba is then imported
-before the clocks start).
+before the clocks start). From an empty cache a forked process compiles some kernels aside
+(``snakepath._jit.compile_aside``): they are not listed, and ``children_cpu`` is its CPU time;
+``SNAKEPATH_COMPILE_ASIDE=0`` compiles (and lists) every kernel in this process.
 """
 
 import json
+import os
 import sys
 import time
 from collections import defaultdict
@@ -64,7 +67,9 @@ for _ in range(2):
     assert result.ok and result.metadata["engine"] == "fast"
 total = time.perf_counter() - t0
 record = {"import": t_import, "first_run": times[0], "second_run": times[1], "total": total}
+children = os.times()
 record |= {"first_run_cpu": cpu[0], "total_cpu": time.process_time() - c0}
+record["children_cpu"] = children.children_user + children.children_system
 if "--kernels" in sys.argv:
     rows = sorted(_compiled.items(), key=lambda item: -item[1][2])
     record["compiled_functions"] = len(rows)
