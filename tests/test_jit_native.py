@@ -132,7 +132,7 @@ def test_the_loop_compiles_aside_what_its_run_calls(monkeypatch):
     simulate(Scenario.from_dict({**data, "simulation": {**data["simulation"], "t_final": 0.5}}))
     calls = _rhs_calls(loops[0])
     jobs = original(loops[0])
-    assert len(jobs) == 5 and sum(k.py_func in calls for k, _ in jobs) == 3  # plant kernels: typed
+    assert len(jobs) == 4 and sum(k.py_func in calls for k, _ in jobs) == 2  # plant kernels: typed
     for k, args in jobs:
         sig = tuple(a if isinstance(a, types.Type) else typeof(a) for a in args)
         assert sig == calls[k.py_func] if k.py_func in calls else sig in k.signatures, k

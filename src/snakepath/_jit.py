@@ -48,7 +48,7 @@ calling convention and exception passing), minus inlining.
 process, on the second core, while this process compiles others; this process waits for it
 before calling them and then loads them from the cache (Numba looks there before compiling).
 A compiled loop made from an empty cache starts one (:meth:`snakepath.fast.driver.LoopDriver.aside_jobs`):
-the plant kernels of its right-hand side, its outputs kernel and its stepper are compiled
+two plant kernels of its right-hand side, its outputs kernel and its stepper are compiled
 aside while the run compiles the control law, the path kernels and the rest of the
 right-hand side. It does nothing when the kernels are cached already (their cache index file exists),
 in a worker process, on one core, or with ``SNAKEPATH_COMPILE_ASIDE=0``; each kernel has one

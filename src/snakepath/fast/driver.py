@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import _jit
 from .._jit import compile_aside, native_address
-from ..model.kernels import forward_dynamics_rows, linearizing_torques_rows, partial_linearization_rows
+from ..model.kernels import linearizing_torques_rows, partial_linearization_rows
 from ..ode.dop853 import N_STATS, make_native_integrator
 from ..paths.kernels import KIND, for_kind
 from .loop import D_MAX_STATE, N_D, closed_loop_rhs, make_outputs_kernel
@@ -185,9 +185,11 @@ class LoopDriver:
     def aside_jobs(self) -> list:
         """What another core compiles from an empty cache while this process compiles the
         rest of the run (:func:`compile_aside`, started when the loop is made): for the ground
-        loop the plant kernels its right-hand side calls (this process compiles the control law
-        and the path kernels meanwhile, which the controller's initial state needs first), then
-        the outputs kernel and the stepper.
+        loop the partial linearization and the linearizing torques its right-hand side calls
+        (this process compiles the control law and the path kernels meanwhile, which the
+        controller's initial state needs first, then the forward dynamics and the right-hand
+        side itself), then the outputs kernel and the stepper. The split is the fastest of
+        those measured (``benchmarks/cold_start.py``: the wall time of the first run).
 
         Returns
         -------
@@ -203,7 +205,6 @@ class LoopDriver:
             jobs = [
                 (partial_linearization_rows, (y, zero, y, 0, 0, self.pc, self.work)),
                 (linearizing_torques_rows, (self.work, 0, self.pc)),
-                (forward_dynamics_rows, (y, zero, y, 0, 0, self.pp, self.work, y, 0)),
             ]
         return [
             *jobs,
