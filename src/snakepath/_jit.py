@@ -35,6 +35,26 @@ name replaced, in it and in every kernel it reaches that calls them: a closed lo
 the path projection of one path kind only (:func:`snakepath.paths.kernels.for_kind`), so a run
 compiles the kernels of its own path kind and no other.
 
+**Called by address.** A kernel that calls another compiled kernel contains a copy of its
+whole call tree: Numba links the callee's code into the caller's and optimises and emits it
+again, so a right-hand side called from a stepper and from an outputs kernel is compiled three
+times. :func:`call_native` calls compiled code through its address instead
+(:func:`native_address`, taken at run time and passed as an integer argument): the caller
+compiles without the callee and stays disk-cacheable (the address is no constant of it), and
+the callee is compiled once. The call is the one Numba makes between its functions (the same
+calling convention and exception passing), minus inlining.
+
+**Compiled aside.** :func:`compile_aside` compiles kernels into the disk cache in a forked
+process, on the second core, while this process compiles others; this process waits for it
+before calling them and then loads them from the cache (Numba looks there before compiling).
+A compiled loop made from an empty cache starts one (:meth:`snakepath.fast.driver.LoopDriver.aside_jobs`):
+two plant kernels of its right-hand side, its outputs kernel and its stepper are compiled
+aside while the run compiles the control law, the path kernels and the rest of the
+right-hand side. It does nothing when the kernels are cached already (their cache index file exists),
+in a worker process, on one core, or with ``SNAKEPATH_COMPILE_ASIDE=0``; each kernel has one
+writer, and a helper that fails or hangs (killed after ``ASIDE_TIMEOUT`` seconds) only means
+that this process compiles the kernel itself.
+
 **Interpreted.** Inside ``with interpreted():`` every kernel runs its plain Python function
 (NumPy and ``math``), kernels it calls included: nothing is compiled and Numba is not imported.
 Validation uses it for its few evaluations (the start point's projection onto the path, the
@@ -51,10 +71,24 @@ import contextvars
 import functools
 import hashlib
 import os
+import select
+import signal
+import time
 import types
 from pathlib import Path
 
-__all__ = ["Kernel", "cache_dir", "interpreted", "kernel", "registered", "specialize"]
+__all__ = [
+    "Aside",
+    "Kernel",
+    "cache_dir",
+    "call_native",
+    "compile_aside",
+    "interpreted",
+    "kernel",
+    "native_address",
+    "registered",
+    "specialize",
+]
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -128,6 +162,8 @@ def _numba():
 
     @typeof_impl.register(Kernel)
     def _typeof_kernel(value, context):
+        if id(value) in _WAITING:  # compiled aside: load it from the cache once it is there
+            _WAITING[id(value)].wait_for(value)
         return typeof_impl(value.dispatcher, context)
 
     return numba
@@ -173,6 +209,8 @@ class Kernel:
     def __call__(self, *args, **kwargs):
         if _INTERPRETED.get():
             return self.py_func(*args, **kwargs)
+        if _WAITING and id(self) in _WAITING:  # compiled aside: load it once it is there
+            _WAITING[id(self)].wait_for(self)
         return (self._dispatcher or self.dispatcher)(*args, **kwargs)
 
     def __getattr__(self, name):
@@ -294,3 +332,201 @@ def specialize(k: Kernel, replace: dict[str, Kernel], suffix: str) -> Kernel:
     _SPECIALIZED[key] = Kernel(copy, k.options)
     _KERNELS.append(_SPECIALIZED[key])
     return _SPECIALIZED[key]
+
+
+@functools.cache
+def call_native():
+    """The intrinsic ``call(address, *args) -> int64``: a call of the compiled function at
+    ``address`` (:func:`native_address`) with Numba's own calling convention, from compiled code.
+
+    A kernel that calls another through an address taken at run time does not link the
+    callee's code into its own: it compiles (and is cached on disk) without it, and the callee
+    is compiled once however many kernels call it. The callee must have been compiled for
+    exactly the types of ``args`` and return an int64 (:func:`native_address` checks the
+    latter); an exception it raises passes to the caller as from a direct call.
+
+    Returns
+    -------
+    numba.extending.intrinsic
+    """
+    numba = _numba()
+    from numba.core import cgutils, types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def call(typingctx, address, *args):
+        if not isinstance(address, types.Integer):
+            return None
+        sig = types.int64(address, types.StarArgTuple(args))
+
+        def codegen(context, builder, signature, llargs):
+            argtypes = tuple(signature.args[1])
+            fnty = context.call_conv.get_function_type(types.int64, argtypes)
+            fn = builder.inttoptr(llargs[0], fnty.as_pointer())
+            values = cgutils.unpack_tuple(builder, llargs[1], len(argtypes))
+            status, res = context.call_conv.call_function(builder, fn, types.int64, argtypes, values)
+            with cgutils.if_unlikely(builder, status.is_error):
+                context.call_conv.return_status_propagate(builder, status)
+            return res
+
+        return sig, codegen
+
+    del numba
+    return call
+
+
+#: (kernel, argument types) -> the address of its compiled code
+_ADDRESSES: dict = {}
+
+
+def native_address(k: Kernel, *args) -> int:
+    """The address of ``k`` compiled (or loaded from the disk cache) for the types of
+    ``args``, for :func:`call_native`.
+
+    Parameters
+    ----------
+    k : Kernel
+        A kernel returning an int64.
+    *args
+        Example arguments (only their Numba types matter).
+
+    Returns
+    -------
+    int
+        The address of the compiled function (Numba's calling convention).
+    """
+    numba = _numba()
+    argtypes = tuple(numba.typeof(a) for a in args)
+    key = (id(k), argtypes)
+    if key not in _ADDRESSES:
+        dispatcher = k.dispatcher
+        dispatcher.compile(argtypes)
+        cres = dispatcher.overloads[argtypes]
+        if cres.signature.return_type != numba.types.int64:
+            raise TypeError(f"{k!r} returns {cres.signature.return_type}, not int64")
+        _ADDRESSES[key] = (k, cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name))
+    return _ADDRESSES[key][1]
+
+
+#: seconds the main process waits for :func:`compile_aside`'s process before compiling itself
+ASIDE_TIMEOUT = 60.0
+
+
+def _cached(k: Kernel) -> bool:
+    """``k`` has an entry in the disk cache (its index file exists): a cheap test, no loading."""
+    try:
+        return os.path.exists(k.dispatcher._cache._cache_file._index_path)
+    except AttributeError:  # another Numba: count it as cached (nothing is compiled aside)
+        return True
+
+
+class Aside:
+    """The process :func:`compile_aside` forked, compiling ``kernels`` in that order: it writes
+    one byte to a pipe after each. :meth:`wait_for` one of them, :meth:`wait` for all."""
+
+    def __init__(self, pid: int, fd: int, kernels: list):
+        self.pid = pid
+        self.fd = fd
+        self.kernels = kernels
+        self.done = 0  # kernels compiled (bytes read)
+        self.ok: bool | None = None
+        self.deadline = time.monotonic() + ASIDE_TIMEOUT
+
+    def wait_for(self, k: Kernel) -> None:
+        """Return once the process compiled ``k`` into the cache, or ended, or is killed at
+        the deadline (``ASIDE_TIMEOUT`` seconds after it started).
+
+        Parameters
+        ----------
+        k : Kernel
+            One of its kernels (any other: return at once).
+        """
+        if k not in self.kernels:
+            return
+        index = self.kernels.index(k)
+        while self.done <= index and self.ok is None:
+            ready, _, _ = select.select([self.fd], [], [], max(0.0, self.deadline - time.monotonic()))
+            got = os.read(self.fd, 64) if ready else b""
+            self.done += len(got)
+            if not got:  # ended (EOF) or too late
+                self.wait()
+
+    def wait(self) -> bool:
+        """Wait for the process to exit (killed at the deadline); once, idempotent.
+
+        Returns
+        -------
+        bool
+            It compiled all its kernels into the disk cache.
+        """
+        while self.ok is None:
+            pid, status = os.waitpid(self.pid, os.WNOHANG)
+            if pid:
+                self.ok = os.waitstatus_to_exitcode(status) == 0
+            elif time.monotonic() > self.deadline:
+                os.kill(self.pid, signal.SIGKILL)
+                os.waitpid(self.pid, 0)
+                self.ok = False
+            else:
+                time.sleep(0.005)
+        for k in self.kernels:
+            _WAITING.pop(id(k), None)
+        os.close(self.fd)
+        self.fd = -1
+        return self.ok
+
+
+#: id(kernel) -> the Aside compiling it (a compile of it here waits for that one)
+_WAITING: dict = {}
+
+
+def compile_aside(jobs) -> Aside | None:
+    """Compile kernels into the disk cache in a forked process, on another core, while this
+    process compiles others; this process then loads them from the cache.
+
+    A kernel of ``jobs`` that this process is about to compile (called from Python, or
+    reached while compiling another kernel) waits until the process aside has compiled it;
+    wait for the returned :class:`Aside` before the process ends. Nothing is done (None) when
+    every kernel of ``jobs`` is in the disk cache already, when ``SNAKEPATH_COMPILE_ASIDE=0``,
+    in a worker process (of a sweep: the other workers use the cores), with one usable core,
+    or without ``os.fork``. Each kernel of ``jobs`` has one writer: the process aside, or this
+    one if that failed or was too slow (Numba replaces a cache file by renaming a complete one).
+
+    Parameters
+    ----------
+    jobs : iterable of (Kernel, tuple)
+        Each kernel with example arguments of its call (only their Numba types matter; a Numba
+        type stands for itself, e.g. ``numba.types.literal(0)``), in the order to compile them.
+
+    Returns
+    -------
+    Aside or None
+    """
+    import multiprocessing
+
+    if os.environ.get("SNAKEPATH_COMPILE_ASIDE", "1") == "0" or not hasattr(os, "fork"):
+        return None
+    if multiprocessing.parent_process() is not None or len(os.sched_getaffinity(0)) < 2:
+        return None
+    numba = _numba()
+    todo = [(k, tuple(a if isinstance(a, numba.types.Type) else numba.typeof(a) for a in args))
+            for k, args in jobs if id(k) not in _WAITING and not _cached(k)]  # fmt: skip
+    if not todo:
+        return None
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - the child; coverage does not follow it
+        code = 1
+        try:
+            os.close(r)
+            for k, argtypes in todo:
+                k.dispatcher.compile(argtypes)
+                os.write(w, b"+")
+            code = 0
+        finally:
+            os._exit(code)
+    os.close(w)
+    aside = Aside(pid, r, [k for k, _ in todo])
+    for k in aside.kernels:
+        _WAITING[id(k)] = aside
+    return aside

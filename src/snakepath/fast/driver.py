@@ -1,8 +1,13 @@
 """The one driver of the compiled closed loops (ground, :mod:`.loop`; water, :mod:`.water`):
 :class:`LoopDriver`, the chunked integration with changes of ground, progress callbacks
 and Ctrl-C that :class:`snakepath.fast.CompiledLoop` and :class:`snakepath.fast.water.WaterLoop`
-share, with the outputs kernel :func:`snakepath.fast.loop.make_outputs_kernel` makes for each
-right-hand side. A loop supplies its packed arrays and its right-hand side; nothing else differs.
+share. A loop supplies its packed arrays and its right-hand side; nothing else differs.
+
+The right-hand side is compiled once, on its own: the stepper
+(:func:`snakepath.ode.dop853.make_native_integrator`) and the outputs kernel
+(:func:`snakepath.fast.loop.make_outputs_kernel` with ``rhs=None``) are one compiled kernel
+each for every loop and call it through its address (:func:`snakepath._jit.call_native`),
+instead of each compiling its whole call tree again into themselves.
 """
 
 from __future__ import annotations
@@ -11,16 +16,25 @@ import math
 
 import numpy as np
 
-from ..ode.dop853 import N_STATS, make_integrator
+from .. import _jit
+from .._jit import compile_aside, native_address
+from ..model.kernels import linearizing_torques_rows, partial_linearization_rows
+from ..ode.dop853 import N_STATS, make_native_integrator
 from ..paths.kernels import KIND, for_kind
-from .loop import D_MAX_STATE, N_D
+from .loop import D_MAX_STATE, N_D, closed_loop_rhs, make_outputs_kernel
 from .status import STATUS_NAMES, status_message
+
+
+def _outputs():
+    """The outputs kernel of every loop (its right-hand side by address)."""
+    return make_outputs_kernel(None, "outputs_native")
 
 
 class LoopDriver:
     """Integration and outputs of a packed closed loop; subclasses set the packed arrays
     (``pp``, ``pc``, ``C``, ``P``, ``work``, ``D``), ``n_links``, ``n_states`` and the class
-    attributes ``rhs_kernel`` and ``outputs_kernel``."""
+    attribute ``rhs_kernel`` (``outputs_kernel``, the loop's own outputs kernel with its
+    right-hand side compiled in, is there for direct use; the driver does not call it)."""
 
     rhs_kernel = None
     outputs_kernel = None
@@ -34,11 +48,11 @@ class LoopDriver:
         self.P = np.ascontiguousarray(controller.guidance.path.pack(), dtype=np.float64)
         # the loop of this path kind only: a run compiles no other kind's projection
         self._rhs = for_kind(type(self).rhs_kernel, self.P[KIND])
-        self._outputs = for_kind(type(self).outputs_kernel, self.P[KIND])
         self.work = make_work(plant.n_links)
         self.D = np.zeros(N_D)
         self.D[D_MAX_STATE] = max_state
         self.n_states = 2 * (plant.n_links + 2) + len(controller.state_names)
+        self._aside = compile_aside(self.aside_jobs())  # from an empty cache only
 
     def rhs_into(self, t, s, out) -> int:
         """``out = s'``; returns the status code (0 = fine).
@@ -127,7 +141,7 @@ class LoopDriver:
         y = s0.copy()
         f = np.empty_like(y)
         stats = np.zeros(N_STATS)
-        step = make_integrator(self._rhs)
+        step = make_native_integrator()
         rtol = max(float(rtol), 100 * np.finfo(float).eps)
         code, k = 0, 0
         status = message = None
@@ -137,11 +151,16 @@ class LoopDriver:
         )
         pp = self.pp
         try:
+            try:
+                fn = self._address(y)  # compiles (or loads) the right-hand side
+            finally:
+                if self._aside is not None:  # the stepper: compiled aside from an empty cache
+                    self._aside.wait()
             while True:
                 end = pending[0][0] if pending else float(t_final)
                 code, k = step(
                     pp, self.pc, self.C, self.P, self.work, self.D, y, f, stats, end, t_eval,
-                    samples, rtol, float(atol), float(max_step), int(max_steps),
+                    samples, rtol, float(atol), float(max_step), int(max_steps), fn,
                 )  # fmt: skip
                 if after_chunk is not None:
                     stop = after_chunk(stats[0], k, samples)
@@ -162,6 +181,41 @@ class LoopDriver:
             message = self._message(int(code), stats)
         info = {"nfev": int(stats[3]), "n_steps": int(stats[4]), "n_rejected": int(stats[5])}
         return t_eval[:k], samples[:k], status, message, info
+
+    def aside_jobs(self) -> list:
+        """What another core compiles from an empty cache while this process compiles the
+        rest of the run (:func:`compile_aside`, started when the loop is made): for the ground
+        loop the partial linearization and the linearizing torques its right-hand side calls
+        (this process compiles the control law and the path kernels meanwhile, which the
+        controller's initial state needs first, then the forward dynamics and the right-hand
+        side itself), then the outputs kernel and the stepper. The split is the fastest of
+        those measured (``benchmarks/cold_start.py``: the wall time of the first run).
+
+        Returns
+        -------
+        list of (Kernel, tuple)
+            Each kernel with example arguments (or Numba types) of its call.
+        """
+        arrays = (self.pp, self.pc, self.C, self.P, self.work)
+        y, t = np.empty(self.n_states), np.empty(2)
+        S, stats = np.empty((2, self.n_states)), np.zeros(N_STATS)
+        jobs = []
+        if type(self).rhs_kernel is closed_loop_rhs:  # its calls, as closed_loop_rhs makes them
+            zero = _jit._numba().types.literal(0)
+            jobs = [
+                (partial_linearization_rows, (y, zero, y, 0, 0, self.pc, self.work)),
+                (linearizing_torques_rows, (self.work, 0, self.pc)),
+            ]
+        return [
+            *jobs,
+            (_outputs(), (t, S, *arrays, S, S, S, t, t, t, t, 0)),  # before the stepper: Moreau's too
+            (make_native_integrator(), (*arrays, self.D, y, y, stats, 0.0, t, S, 0.0, 0.0, 0.0, 0, 0)),
+        ]
+
+    def _address(self, s) -> int:
+        """The address of the loop's compiled right-hand side for the stepper and the outputs
+        kernel, which call it through it (:func:`snakepath._jit.call_native`)."""
+        return native_address(self._rhs, 0.0, s, self.pp, self.pc, self.C, self.P, self.work, self.D, s)
 
     def _message(self, code, stats) -> str:
         return status_message(code, stats, self.D)
@@ -198,5 +252,7 @@ class LoopDriver:
         e, los, path_s, v_ref = np.empty(T), np.empty(T), np.empty(T), np.empty(T)
         t = np.ascontiguousarray(t, dtype=np.float64)
         arrays = (self.pp, self.pc, self.C, self.P, self.work, tau, y, ydot, e, los, path_s, v_ref)
-        self._outputs(t, np.ascontiguousarray(S), *arrays)
+        S = np.ascontiguousarray(S, dtype=np.float64)
+        fn = self._address(S[0] if len(S) else np.empty(self.n_states))
+        _outputs()(t, S, *arrays, fn)
         return tau, y, ydot, e, los, path_s, v_ref
