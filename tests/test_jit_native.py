@@ -75,7 +75,9 @@ def _aside(tmp_path, **env):
     )
     script = tmp_path / "aside.py"
     script.write_text(ASIDE.format(here=str(tmp_path)))
-    env = dict(os.environ, SNAKEPATH_CACHE_DIR=str(tmp_path / "cache"), **env)
+    env = dict(
+        os.environ, SNAKEPATH_CACHE_DIR=str(tmp_path / "cache"), **{"SNAKEPATH_COMPILE_ASIDE": "1", **env}
+    )
     env["PYTHONPATH"] = os.pathsep.join([str(SRC), env.get("PYTHONPATH", "")])
     out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, env=env)
     assert out.returncode == 0, out.stderr

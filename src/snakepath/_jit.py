@@ -75,6 +75,7 @@ import select
 import signal
 import time
 import types
+import warnings
 from pathlib import Path
 
 __all__ = [
@@ -412,6 +413,14 @@ def native_address(k: Kernel, *args) -> int:
 ASIDE_TIMEOUT = 60.0
 
 
+def _processors() -> int:
+    """Processors this process may run on (``os.sched_getaffinity`` where there is one)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
 def _cached(k: Kernel) -> bool:
     """``k`` has an entry in the disk cache (its index file exists): a cheap test, no loading."""
     try:
@@ -506,7 +515,7 @@ def compile_aside(jobs) -> Aside | None:
 
     if os.environ.get("SNAKEPATH_COMPILE_ASIDE", "1") == "0" or not hasattr(os, "fork"):
         return None
-    if multiprocessing.parent_process() is not None or len(os.sched_getaffinity(0)) < 2:
+    if multiprocessing.parent_process() is not None or _processors() < 2:
         return None
     numba = _numba()
     todo = [(k, tuple(a if isinstance(a, numba.types.Type) else numba.typeof(a) for a in args))
@@ -514,7 +523,9 @@ def compile_aside(jobs) -> Aside | None:
     if not todo:
         return None
     r, w = os.pipe()
-    pid = os.fork()
+    with warnings.catch_warnings():  # the child compiles only; it runs no thread of this process
+        warnings.filterwarnings("ignore", message=".*multi-threaded.*fork", category=DeprecationWarning)
+        pid = os.fork()
     if pid == 0:  # pragma: no cover - the child; coverage does not follow it
         code = 1
         try:
