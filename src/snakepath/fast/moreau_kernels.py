@@ -9,7 +9,8 @@ import math
 import numpy as np
 
 from .._jit import kernel
-from ..model.kernels import _C, _DTH, _S, _T1, _T2, _T3, _T4, _eliminate, _inverse2, _k, _kin
+from ..model.chain_steps import _back, _eliminate, _inverse2, _times2
+from ..model.kernels import _C, _DTH, _S, _T1, _T2, _T3, _T4, _k, _kin
 
 __all__ = ["N_L", "PGS_SWEEPS", "PGS_TOL", "POLISH_ROUNDS", "box_residual", "centre_velocities",
            "chain_accelerations", "ground_forces", "solve_box_lcp"]  # fmt: skip
@@ -103,10 +104,8 @@ def chain_accelerations(n, p, W, L, coriolis, out):
             B11 = -L[_Y11, k + 1] + b * ux1 * ux1
             B12 = -L[_Y12, k + 1] + b * ux1 * uy1
             B22 = -L[_Y22, k + 1] + b * uy1 * uy1
-            R1 -= B11 * L[_F1, k + 1] + B12 * L[_F2, k + 1]
-            R2 -= B12 * L[_F1, k + 1] + B22 * L[_F2, k + 1]
-        L[_F1, k] = L[_P11, k] * R1 + L[_P12, k] * R2
-        L[_F2, k] = L[_P12, k] * R1 + L[_P22, k] * R2
+            R1, R2 = _back(B11, B12, B22, L[_F1, k + 1], L[_F2, k + 1], R1, R2)
+        L[_F1, k], L[_F2, k] = _times2(L[_P11, k], L[_P12, k], L[_P22, k], R1, R2)
     ax = 0.0
     ay = 0.0
     for i in range(n):

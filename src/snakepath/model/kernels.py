@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from .._jit import kernel
+from .chain_steps import _back, _eliminate, _inverse2, _times2
 from .packing import pack_robot, same_model, supports
 
 __all__ = [
@@ -61,32 +62,6 @@ ROW_FREE = 24
 # ---------------------------------------------------------------------------------------
 _inline = kernel(inline="always")  # small leaves, inlined in Numba IR
 _jit = kernel()
-
-
-@_inline
-def _eliminate(B11, B12, B22, p11, p12, p22, D11, D12, D22, R1, R2, r1, r2):
-    """One forward-elimination step of the block-tridiagonal (2 x 2) joint-force system, shared
-    by the ground, water and Moreau chain solves: ``X = B P``; returns ``(D - X B, R - X r)`` as
-    ``(D11, D12, D22, R1, R2)``, with ``B`` the symmetric block coupling the previous joint, ``P``
-    its pivot's inverse and ``r`` its eliminated right-hand side."""
-    X11 = B11 * p11 + B12 * p12
-    X12 = B11 * p12 + B12 * p22
-    X21 = B12 * p11 + B22 * p12
-    X22 = B12 * p12 + B22 * p22
-    return (
-        D11 - (X11 * B11 + X12 * B12),
-        D12 - (X11 * B12 + X12 * B22),
-        D22 - (X21 * B12 + X22 * B22),
-        R1 - (X11 * r1 + X12 * r2),
-        R2 - (X21 * r1 + X22 * r2),
-    )
-
-
-@_inline
-def _inverse2(D11, D12, D22):
-    """The inverse ``(p11, p12, p22)`` of the symmetric 2 x 2 block ``(D11, D12, D22)``."""
-    det = D11 * D22 - D12 * D12
-    return D22 / det, -D12 / det, D11 / det
 
 
 @_inline
@@ -411,10 +386,8 @@ def _chain(n, p, W, out, oo):
             B11 = -ia + b * ux1 * ux1
             B12 = b * ux1 * uy1
             B22 = -ia + b * uy1 * uy1
-            R1 -= B11 * W[_F1, k + 1] + B12 * W[_F2, k + 1]
-            R2 -= B12 * W[_F1, k + 1] + B22 * W[_F2, k + 1]
-        W[_F1, k] = W[_T2, k] * R1 + W[_T3, k] * R2
-        W[_F2, k] = W[_T3, k] * R1 + W[_T4, k] * R2
+            R1, R2 = _back(B11, B12, B22, W[_F1, k + 1], W[_F2, k + 1], R1, R2)
+        W[_F1, k], W[_F2, k] = _times2(W[_T2, k], W[_T3, k], W[_T4, k], R1, R2)
     sx = 0.0
     sy = 0.0
     for i in range(n):

@@ -37,6 +37,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._jit import kernel
+from .chain_steps import _back, _eliminate, _inverse2, _times2
 from .compiled import FastModel
 from .kernels import (
     _C,
@@ -57,8 +58,6 @@ from .kernels import (
     _T6,
     _TV,
     _V,
-    _eliminate,
-    _inverse2,
     _k,
     _kin,
     _kt,
@@ -440,10 +439,8 @@ def water_fd_after_kin(xd, xdo, n, p, W, out, oo):
             B11 = -(it * c1 * c1 + inn * s1 * s1) + b * s1 * s1
             B12 = -dinv * c1 * s1 - b * s1 * c1
             B22 = -(it * s1 * s1 + inn * c1 * c1) + b * c1 * c1
-            R1 -= B11 * W[_F1, k + 1] + B12 * W[_F2, k + 1]
-            R2 -= B12 * W[_F1, k + 1] + B22 * W[_F2, k + 1]
-        W[_F1, k] = W[_T2, k] * R1 + W[_T3, k] * R2
-        W[_F2, k] = W[_T3, k] * R1 + W[_T4, k] * R2
+            R1, R2 = _back(B11, B12, B22, W[_F1, k + 1], W[_F2, k + 1], R1, R2)
+        W[_F1, k], W[_F2, k] = _times2(W[_T2, k], W[_T3, k], W[_T4, k], R1, R2)
     ax = 0.0
     ay = 0.0
     for i in range(n):
