@@ -75,6 +75,22 @@ print(json.dumps({{"wall": wall, "seconds": seconds}}))
 """
 
 
+#: Numba's own first use in a fresh process, each part timed (the floor of a worker's start-up)
+FIRST_USE_SCRIPT = """
+import json, time
+import numpy
+t0 = time.perf_counter()
+import numba
+t1 = time.perf_counter()
+import scipy.linalg  # what Numba's BLAS check imports when its registries load
+t2 = time.perf_counter()
+from numba.core.registry import cpu_target
+cpu_target.target_context.refresh()
+t3 = time.perf_counter()
+print(json.dumps({"numba": t1 - t0, "scipy.linalg": t2 - t1, "registries": t3 - t2}))
+"""
+
+
 def _env(cache: str, pycache: str) -> dict:
     """The environment of a measured process: the package from this checkout, the kernels'
     cache in ``cache``, and the bytecode of the package in ``pycache`` as an installed package
@@ -116,6 +132,33 @@ def startup_share(wall: float, seconds: list[float], workers: int = SWEEP_WORKER
     steady = statistics.median(seconds[workers:])
     busy = sum(seconds[workers:]) + workers * steady
     return max(0.0, wall - busy / workers) / wall
+
+
+#: the parts of Numba's first use in a fresh process and each worker's share of the sweep's
+#: runs, s (filled by :func:`measure` with the sweep row)
+FLOOR: dict[str, list[float]] = {"runs per worker": []}
+
+
+def floor_note() -> str:
+    """The sweep's start-up floor in words: what Numba's first use in a fresh process costs
+    against the runs each worker does ("" before the sweep row is measured).
+
+    Returns
+    -------
+    str
+    """
+    if not FLOOR["runs per worker"] or len(FLOOR) < 2:
+        return ""
+    med = {part: statistics.median(values) for part, values in FLOOR.items()}
+    runs = med.pop("runs per worker")
+    first = sum(med.values())
+    parts = ", ".join(f"{part} {value:.2f} s" for part, value in med.items())
+    return (
+        f"The sweep's floor: Numba's own first use in a fresh process (medians of {len(FLOOR['numba'])}) "
+        f"is {first:.2f} s ({parts}), against {runs:.2f} s of runs per worker; a worker that "
+        f"starts from nothing spends at least {100 * first / (first + runs):.1f} % of the sweep starting, "
+        "before any kernel of the package is loaded."
+    )
 
 
 def measure(repeat: int, cold_repeat: int, sweep_repeat: int, only=None) -> list[tuple[str, list[float]]]:
@@ -176,8 +219,16 @@ def measure(repeat: int, cold_repeat: int, sweep_repeat: int, only=None) -> list
             )
             sweep = json.loads(out.stdout.strip().splitlines()[-1])
             shares.append(startup_share(sweep["wall"], sweep["seconds"]))
+            FLOOR["runs per worker"].append(sum(sweep["seconds"][SWEEP_WORKERS:]) / SWEEP_WORKERS)
         if shares:
             rows.append((SWEEP, shares))
+            for _ in range(repeat):
+                out = subprocess.run(
+                    [sys.executable, "-c", FIRST_USE_SCRIPT], env=env, cwd=tmp, check=True,
+                    capture_output=True, text=True,
+                )  # fmt: skip
+                for part, value in json.loads(out.stdout.strip().splitlines()[-1]).items():
+                    FLOOR.setdefault(part, []).append(value)
     return rows
 
 
@@ -243,6 +294,9 @@ def main() -> int:
         f"Load average (1 min) {before[0]:.1f} at the start, {after[0]:.1f} at the end{measured}, on "
         f"{os.cpu_count()} cores; Python {sys.version.split()[0]}, {day}."
     )
+    floor = floor_note()
+    if floor:
+        note = f"{floor}\n\n{note}"
     print(table(rows) + "\n\n" + note)
     if args.write:
         results = ROOT / "benchmarks" / "RESULTS.md"
@@ -258,7 +312,11 @@ def main() -> int:
                 for name in TARGETS
                 if name in done or name in by_name
             ]
-            notes = [line for line in body.strip().splitlines() if line and not line.startswith("|")]
+            notes = [
+                line
+                for line in body.strip().splitlines()
+                if line and not line.startswith("|") and not (floor and line.startswith("The sweep's floor"))
+            ]
             note = "\n\n".join([*notes, note])
         new = f"{head.rstrip()}\n\n{SECTION}\n\n{table(rows)}\n\n{note}\n"
         results.write_text(new + (f"\n## {tail}" if sep else ""), encoding="utf-8")
