@@ -97,31 +97,10 @@ def test_compile_aside_is_off_with_the_environment_variable(tmp_path):
     assert got["forked"] is False and got["misses"] == 1 and got["value"] == 4.0
 
 
-def _rhs_calls(loop):
-    """``py_func -> argument types`` of the kernels the loop's right-hand side calls (its type
-    inference only: what a compile of it would ask of them)."""
-    from numba.core import compiler, ir, typed_passes, types
-    from numba.core.registry import cpu_target
-
-    y = np.zeros(loop.n_states)
-    argtypes = [typeof(a) for a in (0.0, y, loop.pp, loop.pc, loop.C, loop.P, loop.work, loop.D, y)]
-    interp = compiler.run_frontend(loop._rhs.py_func)
-    typed = typed_passes.type_inference_stage(
-        cpu_target.typing_context, cpu_target.target_context, interp, argtypes, None
-    )
-    calls = {}
-    for expr, sig in typed.calltypes.items():
-        if isinstance(expr, ir.Expr) and expr.op == "call":
-            fnty = typed.typemap[expr.func.name]
-            if isinstance(fnty, types.Dispatcher):
-                calls[fnty.dispatcher.py_func] = tuple(sig.args)
-    return calls
-
-
 def test_the_loop_compiles_aside_what_its_run_calls(monkeypatch):
-    """Every kernel of ``aside_jobs`` is asked for exactly the types the job gives, by the
-    right-hand side's typing or the run's calls (else the process aside compiles a version the
-    run does not use)."""
+    """Every kernel of ``aside_jobs`` is compiled for exactly the types the job gives by the run
+    itself (else the process aside compiles a version the run does not use): the three plant
+    kernels the right-hand side calls by address and the outputs kernel."""
     from numba import types
 
     from snakepath import Scenario, simulate
@@ -132,9 +111,33 @@ def test_the_loop_compiles_aside_what_its_run_calls(monkeypatch):
     monkeypatch.setattr(LoopDriver, "aside_jobs", lambda self: loops.append(self) or original(self))
     data = Scenario.paper().to_dict()
     simulate(Scenario.from_dict({**data, "simulation": {**data["simulation"], "t_final": 0.5}}))
-    calls = _rhs_calls(loops[0])
     jobs = original(loops[0])
-    assert len(jobs) == 4 and sum(k.py_func in calls for k, _ in jobs) == 2  # plant kernels: typed
+    assert len(jobs) == 4
     for k, args in jobs:
         sig = tuple(a if isinstance(a, types.Type) else typeof(a) for a in args)
-        assert sig == calls[k.py_func] if k.py_func in calls else sig in k.signatures, k
+        assert sig in k.signatures, k
+
+
+def test_the_right_hand_side_by_address_is_the_linked_one_to_the_bit(monkeypatch):
+    """The loop's right-hand side calls the partial linearization, the control law, the torques
+    and the plant by address (``fast.loop.native_rhs``); ``closed_loop_rhs``, the one the sampled
+    and stepped loops link into themselves, calls them directly: the same numbers to the bit."""
+    from snakepath import Scenario, simulate
+    from snakepath.fast.driver import LoopDriver
+    from snakepath.fast.loop import closed_loop_rhs
+    from snakepath.paths.kernels import KIND, for_kind
+
+    loops = []
+    original = LoopDriver.aside_jobs
+    monkeypatch.setattr(LoopDriver, "aside_jobs", lambda self: loops.append(self) or original(self))
+    data = Scenario.paper().to_dict()
+    result = simulate(Scenario.from_dict({**data, "simulation": {**data["simulation"], "t_final": 0.5}}))
+    loop = loops[0]
+    linked = for_kind(closed_loop_rhs, loop.P[KIND])
+    for k in (0, len(result.t) - 1):
+        s = np.concatenate([result.x[k], result.xdot[k], result.z[k]])
+        native = loop.rhs(result.t[k], s)
+        direct = np.empty_like(native)
+        arrays = (loop.pp, loop.pc, loop.C, loop.P, loop.work.copy(), loop.D.copy())
+        assert linked(float(result.t[k]), s, *arrays, direct) == 0
+        assert np.array_equal(native, direct) and np.isfinite(native).all()

@@ -80,9 +80,11 @@ from pathlib import Path
 
 __all__ = [
     "Aside",
+    "Direct",
     "Kernel",
     "cache_dir",
     "call_native",
+    "compiled",
     "compile_aside",
     "interpreted",
     "kernel",
@@ -157,8 +159,10 @@ def __getattr__(name: str):
 
 @functools.cache
 def _numba():
-    """Import Numba once and teach it to type a :class:`Kernel` as its dispatcher."""
+    """Import Numba once and teach it to type a :class:`Kernel` as its dispatcher and a
+    :class:`Direct` as its intrinsic."""
     import numba
+    from numba.core.registry import cpu_target
     from numba.extending import typeof_impl
 
     @typeof_impl.register(Kernel)
@@ -166,6 +170,14 @@ def _numba():
         if id(value) in _WAITING:  # compiled aside: load it from the cache once it is there
             _WAITING[id(value)].wait_for(value)
         return typeof_impl(value.dispatcher, context)
+
+    @typeof_impl.register(Direct)
+    def _typeof_direct(value, context):
+        if value._type is None:
+            call = _direct_call(value.kernel)
+            cpu_target.typing_context.refresh()  # registers the new intrinsic
+            value._type = cpu_target.typing_context.resolve_value_type(call)
+        return value._type
 
     return numba
 
@@ -222,6 +234,52 @@ class Kernel:
     def __repr__(self) -> str:
         state = "created" if self._dispatcher is not None else "not yet created"
         return f"<kernel {self.py_func.__module__}.{self.py_func.__qualname__} ({state})>"
+
+
+class Direct:
+    """``call(address, *args)``: the kernel ``k`` called with ``args``, the address unused.
+
+    A call site written for :func:`call_native` (``call(address, *args)``) calls ``k`` itself
+    when ``Direct(k)`` stands where the intrinsic would: code written once compiles either way,
+    linked to ``k`` (this) or calling the compiled code at an address (:func:`call_native`).
+    In compiled code the call is a plain call of ``k``, no Numba-IR inlining.
+
+    Parameters
+    ----------
+    k : Kernel
+        The kernel to call.
+    """
+
+    def __init__(self, k: Kernel):
+        self.kernel = k
+        self._type = None
+
+    def __call__(self, address, *args):
+        return self.kernel(*args)
+
+    def __repr__(self) -> str:
+        return f"Direct({self.kernel!r})"
+
+
+def _direct_call(k: Kernel):
+    """The intrinsic of :class:`Direct` ``(k)``: ``call(address, *args) -> k(*args)``."""
+    from numba.core import cgutils, types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def call(typingctx, address, *args):
+        fnty = typingctx.resolve_value_type(k)
+        sig = typingctx.resolve_function_type(fnty, tuple(args), {})
+        if sig is None:
+            return None
+
+        def codegen(context, builder, signature, llargs):
+            values = cgutils.unpack_tuple(builder, llargs[1], len(args))
+            return context.get_function(fnty, sig)(builder, values)
+
+        return sig.return_type(address, types.StarArgTuple(args)), codegen
+
+    return call
 
 
 def kernel(func=None, **options):
@@ -285,7 +343,8 @@ def _reaches(k: Kernel, names, seen: set) -> bool:
     seen.add(id(k))
     callees = _callees(k)
     return any(n in callees for n in names) or any(
-        isinstance(v, Kernel) and _reaches(v, names, seen) for v in callees.values()
+        isinstance(v, (Kernel, Direct)) and _reaches(v.kernel if isinstance(v, Direct) else v, names, seen)
+        for v in callees.values()
     )
 
 
@@ -324,6 +383,9 @@ def specialize(k: Kernel, replace: dict[str, Kernel], suffix: str) -> Kernel:
             swapped[name] = specialize(replace[name], replace, suffix)
         elif isinstance(value, Kernel):
             swapped[name] = specialize(value, replace, suffix)
+        elif isinstance(value, Direct):
+            copy = specialize(value.kernel, replace, suffix)
+            swapped[name] = value if copy is value.kernel else Direct(copy)
     f = k.py_func
     glob = {**f.__globals__, **{n: v for n, v in swapped.items() if v is not f.__globals__.get(n)}}
     copy = types.FunctionType(f.__code__, glob, f"{f.__name__}__{suffix}", f.__defaults__, f.__closure__)
@@ -335,44 +397,56 @@ def specialize(k: Kernel, replace: dict[str, Kernel], suffix: str) -> Kernel:
     return _SPECIALIZED[key]
 
 
+def _numba_type(spec: str):
+    """The Numba type named by ``spec`` (``"int64"``, ``"none"``, ``"UniTuple(float64, 3)"``)."""
+    numba = _numba()
+    return eval(spec, {"__builtins__": {}}, vars(numba.types))  # noqa: S307 - type names only
+
+
 @functools.cache
-def call_native():
-    """The intrinsic ``call(address, *args) -> int64``: a call of the compiled function at
+def call_native(restype: str = "int64"):
+    """The intrinsic ``call(address, *args) -> restype``: a call of the compiled function at
     ``address`` (:func:`native_address`) with Numba's own calling convention, from compiled code.
 
     A kernel that calls another through an address taken at run time does not link the
     callee's code into its own: it compiles (and is cached on disk) without it, and the callee
     is compiled once however many kernels call it. The callee must have been compiled for
-    exactly the types of ``args`` and return an int64 (:func:`native_address` checks the
+    exactly the types of ``args`` and return ``restype`` (:func:`native_address` checks the
     latter); an exception it raises passes to the caller as from a direct call.
+
+    Parameters
+    ----------
+    restype : str
+        The callee's return type, a Numba type spelled as in ``numba.types``: ``"int64"``,
+        ``"none"``, ``"UniTuple(float64, 3)"``.
 
     Returns
     -------
     numba.extending.intrinsic
     """
-    numba = _numba()
     from numba.core import cgutils, types
     from numba.extending import intrinsic
+
+    result = _numba_type(restype)
 
     @intrinsic
     def call(typingctx, address, *args):
         if not isinstance(address, types.Integer):
             return None
-        sig = types.int64(address, types.StarArgTuple(args))
+        sig = result(address, types.StarArgTuple(args))
 
         def codegen(context, builder, signature, llargs):
             argtypes = tuple(signature.args[1])
-            fnty = context.call_conv.get_function_type(types.int64, argtypes)
+            fnty = context.call_conv.get_function_type(result, argtypes)
             fn = builder.inttoptr(llargs[0], fnty.as_pointer())
             values = cgutils.unpack_tuple(builder, llargs[1], len(argtypes))
-            status, res = context.call_conv.call_function(builder, fn, types.int64, argtypes, values)
+            status, res = context.call_conv.call_function(builder, fn, result, argtypes, values)
             with cgutils.if_unlikely(builder, status.is_error):
                 context.call_conv.return_status_propagate(builder, status)
             return res
 
         return sig, codegen
 
-    del numba
     return call
 
 
@@ -380,16 +454,44 @@ def call_native():
 _ADDRESSES: dict = {}
 
 
-def native_address(k: Kernel, *args) -> int:
+def compiled(k: Kernel, *args):
+    """``k`` compiled (or loaded from the disk cache) for the types of ``args``, now; after the
+    process aside when that one compiles it (:func:`compile_aside`).
+
+    Parameters
+    ----------
+    k : Kernel
+        The kernel.
+    *args
+        Example arguments (only their Numba types matter; a Numba type stands for itself,
+        e.g. ``numba.types.literal(0)``).
+
+    Returns
+    -------
+    numba.core.compiler.CompileResult
+    """
+    numba = _numba()
+    argtypes = tuple(a if isinstance(a, numba.types.Type) else numba.typeof(a) for a in args)
+    if _WAITING and id(k) in _WAITING:
+        _WAITING[id(k)].wait_for(k)
+    dispatcher = k.dispatcher
+    dispatcher.compile(argtypes)
+    return dispatcher.overloads[argtypes]
+
+
+def native_address(k: Kernel, *args, restype: str = "int64") -> int:
     """The address of ``k`` compiled (or loaded from the disk cache) for the types of
     ``args``, for :func:`call_native`.
 
     Parameters
     ----------
     k : Kernel
-        A kernel returning an int64.
+        A kernel returning ``restype``.
     *args
-        Example arguments (only their Numba types matter).
+        Example arguments (only their Numba types matter; a Numba type stands for itself,
+        e.g. ``numba.types.literal(0)``).
+    restype : str
+        Its return type (as :func:`call_native`'s).
 
     Returns
     -------
@@ -397,14 +499,12 @@ def native_address(k: Kernel, *args) -> int:
         The address of the compiled function (Numba's calling convention).
     """
     numba = _numba()
-    argtypes = tuple(numba.typeof(a) for a in args)
+    argtypes = tuple(a if isinstance(a, numba.types.Type) else numba.typeof(a) for a in args)
     key = (id(k), argtypes)
     if key not in _ADDRESSES:
-        dispatcher = k.dispatcher
-        dispatcher.compile(argtypes)
-        cres = dispatcher.overloads[argtypes]
-        if cres.signature.return_type != numba.types.int64:
-            raise TypeError(f"{k!r} returns {cres.signature.return_type}, not int64")
+        cres = compiled(k, *argtypes)
+        if cres.signature.return_type != _numba_type(restype):
+            raise TypeError(f"{k!r} returns {cres.signature.return_type}, not {restype}")
         _ADDRESSES[key] = (k, cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name))
     return _ADDRESSES[key][1]
 

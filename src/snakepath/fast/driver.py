@@ -16,12 +16,19 @@ import math
 
 import numpy as np
 
-from .. import _jit
-from .._jit import compile_aside, native_address
-from ..model.kernels import linearizing_torques_rows, partial_linearization_rows
+from .._jit import compile_aside, compiled, native_address
 from ..ode.dop853 import N_STATS, make_native_integrator
 from ..paths.kernels import KIND, for_kind
-from .loop import D_MAX_STATE, N_D, closed_loop_rhs, make_outputs_kernel
+from .loop import (
+    D_FN,
+    D_MAX_STATE,
+    FN_LAW,
+    N_D,
+    closed_loop_rhs,
+    make_outputs_kernel,
+    native_calls,
+    native_rhs,
+)
 from .status import STATUS_NAMES, status_message
 
 
@@ -46,12 +53,18 @@ class LoopDriver:
         self.pc = pack(controller.model)
         self.C = np.array(controller.packed)
         self.P = np.ascontiguousarray(controller.guidance.path.pack(), dtype=np.float64)
-        # the loop of this path kind only: a run compiles no other kind's projection
-        self._rhs = for_kind(type(self).rhs_kernel, self.P[KIND])
         self.work = make_work(plant.n_links)
         self.D = np.zeros(N_D)
         self.D[D_MAX_STATE] = max_state
         self.n_states = 2 * (plant.n_links + 2) + len(controller.state_names)
+        rhs, self._native, self._linked = type(self).rhs_kernel, [], True
+        if rhs is closed_loop_rhs:  # its heavy kernels by address, each compiled on its own
+            y = np.empty(self.n_states)
+            calls = native_calls(y, self.pp, self.pc, self.C, self.P, self.work, self.D)
+            rhs, self._linked = native_rhs(), False
+            self._native = [(for_kind(k, self.P[KIND]), args, restype) for k, args, restype in calls]
+        # the loop of this path kind only: a run compiles no other kind's projection
+        self._rhs = for_kind(rhs, self.P[KIND])
         self._aside = compile_aside(self.aside_jobs())  # from an empty cache only
 
     def rhs_into(self, t, s, out) -> int:
@@ -71,6 +84,8 @@ class LoopDriver:
         int
             A status code of :mod:`.loop` (``STATUS_NAMES`` maps it to a status).
         """
+        if not self._linked:
+            self._link()
         return self._rhs(float(t), s, self.pp, self.pc, self.C, self.P, self.work, self.D, out)
 
     def rhs(self, t, s) -> np.ndarray:
@@ -151,11 +166,15 @@ class LoopDriver:
         )
         pp = self.pp
         try:
-            try:
-                fn = self._address(y)  # compiles (or loads) the right-hand side
-            finally:
-                if self._aside is not None:  # the stepper: compiled aside from an empty cache
+            try:  # this process's compiles first, then the kernels compiled aside (from an empty cache)
+                fn = self._rhs_address(y)
+                compiled(step, pp, self.pc, self.C, self.P, self.work, self.D, y, f, stats, 0.0, t_eval,
+                         samples, rtol, 0.0, 0.0, 0, fn)  # fmt: skip
+                self._link()
+            except BaseException:
+                if self._aside is not None:
                     self._aside.wait()
+                raise
             while True:
                 end = pending[0][0] if pending else float(t_final)
                 code, k = step(
@@ -184,12 +203,13 @@ class LoopDriver:
 
     def aside_jobs(self) -> list:
         """What another core compiles from an empty cache while this process compiles the
-        rest of the run (:func:`compile_aside`, started when the loop is made): for the ground
-        loop the partial linearization and the linearizing torques its right-hand side calls
-        (this process compiles the control law and the path kernels meanwhile, which the
-        controller's initial state needs first, then the forward dynamics and the right-hand
-        side itself), then the outputs kernel and the stepper. The split is the fastest of
-        those measured (``benchmarks/cold_start.py``: the wall time of the first run).
+        rest of the run (:func:`compile_aside`, started when the loop is made). The ground
+        loop: the partial linearization, the linearizing torques and the plant, which its
+        right-hand side calls by address, then the outputs kernel; this process compiles the
+        control law and the path kernels meanwhile (the controller's initial state needs them
+        first), then the right-hand side and the stepper. Another loop: the outputs kernel and
+        the stepper. The split is the fastest of those measured (``benchmarks/cold_start.py``:
+        the wall time of the first run).
 
         Returns
         -------
@@ -199,22 +219,32 @@ class LoopDriver:
         arrays = (self.pp, self.pc, self.C, self.P, self.work)
         y, t = np.empty(self.n_states), np.empty(2)
         S, stats = np.empty((2, self.n_states)), np.zeros(N_STATS)
-        jobs = []
-        if type(self).rhs_kernel is closed_loop_rhs:  # its calls, as closed_loop_rhs makes them
-            zero = _jit._numba().types.literal(0)
-            jobs = [
-                (partial_linearization_rows, (y, zero, y, 0, 0, self.pc, self.work)),
-                (linearizing_torques_rows, (self.work, 0, self.pc)),
+        outputs = (_outputs(), (t, S, *arrays, S, S, S, t, t, t, t, 0, self.D))
+        if self._native:  # the control law: this process's (the initial state calls it)
+            return [
+                *((k, args) for i, (k, args, _) in enumerate(self._native) if i != FN_LAW),
+                outputs,
             ]
-        return [
-            *jobs,
-            (_outputs(), (t, S, *arrays, S, S, S, t, t, t, t, 0)),  # before the stepper: Moreau's too
-            (make_native_integrator(), (*arrays, self.D, y, y, stats, 0.0, t, S, 0.0, 0.0, 0.0, 0, 0)),
-        ]
+        step = (make_native_integrator(), (*arrays, self.D, y, y, stats, 0.0, t, S, 0.0, 0.0, 0.0, 0, 0))
+        return [outputs, step]
+
+    def _link(self) -> None:
+        """Write the addresses of the kernels the right-hand side calls by address into
+        ``D[D_FN:]`` (:func:`snakepath.fast.loop.native_rhs`; compiling or loading them), once."""
+        if not self._linked:
+            for i, (k, args, restype) in enumerate(self._native):
+                self.D[D_FN + i] = native_address(k, *args, restype=restype)
+            self._linked = True
 
     def _address(self, s) -> int:
         """The address of the loop's compiled right-hand side for the stepper and the outputs
-        kernel, which call it through it (:func:`snakepath._jit.call_native`)."""
+        kernel, which call it through it (:func:`snakepath._jit.call_native`), with the
+        addresses it calls through in ``D``."""
+        fn = self._rhs_address(s)
+        self._link()
+        return fn
+
+    def _rhs_address(self, s) -> int:
         return native_address(self._rhs, 0.0, s, self.pp, self.pc, self.C, self.P, self.work, self.D, s)
 
     def _message(self, code, stats) -> str:
@@ -254,5 +284,7 @@ class LoopDriver:
         arrays = (self.pp, self.pc, self.C, self.P, self.work, tau, y, ydot, e, los, path_s, v_ref)
         S = np.ascontiguousarray(S, dtype=np.float64)
         fn = self._address(S[0] if len(S) else np.empty(self.n_states))
-        _outputs()(t, S, *arrays, fn)
+        _outputs()(t, S, *arrays, fn, self.D.copy())
+        if self._aside is not None:  # every kernel of the run is there: let the process aside go
+            self._aside.wait()
         return tau, y, ydot, e, los, path_s, v_ref

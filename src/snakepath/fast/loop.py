@@ -27,10 +27,11 @@ never counted (they grow or wrap legitimately).
 from __future__ import annotations
 
 import math
+import types
 
 import numpy as np
 
-from .._jit import kernel
+from .._jit import Direct, kernel
 from ..control import kernels as K
 from ..control.kernels import guidance_projection
 from ..model.kernels import (
@@ -44,7 +45,18 @@ from ..ode.dop853 import bind_rhs
 #: status codes of the closed loop (0 = fine; the control law's codes pass through)
 OK, NOT_FINITE, TOO_LARGE, BETA_VANISHED, STEP_TOO_SMALL, OFFSET_SINGULAR = 0, 1, 2, 3, 4, 5
 D_MAX_STATE = K.N_DIAG
-N_D = K.N_DIAG + 4
+#: ``D[D_FN + FN_*]``: the addresses of the kernels :func:`native_rhs` calls by address
+D_FN = K.N_DIAG + 4
+FN_LINEARIZE, FN_LAW, FN_TORQUES, FN_PLANT = range(4)
+N_D = D_FN + 4
+
+
+# The calls of closed_loop_rhs, each given an address first: closed_loop_rhs calls the kernels
+# themselves (Direct: the address unused), native_rhs the compiled code at the address.
+_linearize = Direct(partial_linearization_rows)
+_law = Direct(K.control_law)
+_torques = Direct(linearizing_torques_rows)
+_plant = Direct(plant_after_model_rows)
 
 
 @kernel
@@ -120,24 +132,76 @@ def closed_loop_rhs(t, s, pp, pc, C, P, W, D, out):
     z0 = 2 * nq
     tracked = hint >= 0  # a run-time flag: one compiled projection for both cases
     proj = guidance_projection(P, C, s[n], s[n + 1], s[z0 + hint] if tracked else 0.0, tracked)
-    f_theta, f_x, f_y = partial_linearization_rows(s, 0, s, nq, n, pc, W)
-    st = K.control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, z0)
+    f_theta, f_x, f_y = _linearize(int(D[D_FN + FN_LINEARIZE]), s, 0, s, nq, n, pc, W)
+    st = _law(int(D[D_FN + FN_LAW]), t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, z0)
     if st != OK:
         out[:] = np.nan
         return st
-    linearizing_torques_rows(W, n, pc)  # torques of eq. (24) of the controller's model into W[ROW_TAU]
+    _torques(
+        int(D[D_FN + FN_TORQUES]), W, n, pc
+    )  # torques of eq. (24) of the controller's model into W[ROW_TAU]
     for i in range(nq):
         out[i] = s[nq + i]
     # the plant, eq. (11), on the kinematics (and, when the plant is the model, the friction) of the
     # partial linearization above: to the bit what forward_dynamics_rows(s, 0, s, nq, n, pp, ...) gives
-    plant_after_model_rows(s, nq, n, pp, pc, W, out, nq)
+    _plant(int(D[D_FN + FN_PLANT]), s, nq, n, pp, pc, W, out, nq)
     return OK
+
+
+#: return types of the kernels native_rhs calls by address
+_RESTYPES = {"_linearize": "UniTuple(float64, 3)", "_law": "int64", "_torques": "none", "_plant": "none"}
+_NATIVE: list = []
+
+
+def native_rhs():
+    """:func:`closed_loop_rhs` calling the partial linearization, the control law, the
+    linearizing torques and the plant through the addresses in ``D[D_FN:]``
+    (:func:`snakepath._jit.call_native`, :func:`native_addresses`): it compiles without their
+    code, and they compile once each, on their own.
+
+    Returns
+    -------
+    Kernel
+        ``rhs(t, s, pp, pc, C, P, W, D, out) -> status``, as :func:`closed_loop_rhs`.
+    """
+    if not _NATIVE:
+        from .._jit import call_native
+
+        f = closed_loop_rhs.py_func
+        glob = {**f.__globals__, **{name: call_native(r) for name, r in _RESTYPES.items()}}
+        copy = types.FunctionType(f.__code__, glob, "closed_loop_rhs_native", f.__defaults__)
+        copy.__qualname__ = "closed_loop_rhs_native"
+        copy.__doc__ = f.__doc__
+        _NATIVE.append(kernel(copy))
+    return _NATIVE[0]
+
+
+def native_calls(s, pp, pc, C, P, W, D) -> list:
+    """The kernels :func:`native_rhs` calls by address, each with example arguments of its call
+    and its return type, in the order of the ``FN_*`` indices.
+
+    Returns
+    -------
+    list of (Kernel, tuple, str)
+    """
+    from .._jit import _numba
+
+    zero, i = _numba().types.literal(0), 0
+    proj = (0.0,) * 7
+    return [
+        (partial_linearization_rows, (s, zero, s, i, i, pc, W), _RESTYPES["_linearize"]),
+        (K.control_law, (0.0, s, i, C, proj, 0.0, 0.0, 0.0, W, D, s, i), "int64"),
+        (linearizing_torques_rows, (W, i, pc), "none"),
+        (plant_after_model_rows, (s, i, i, pp, pc, W, s, i), "none"),
+    ]
 
 
 _OUTPUTS: dict = {}
 
 
-def _outputs_template(t, S, pp, pc, C, P, W, tau, y, ydot, e, los, path_s, v_ref, fn=0):  # pragma: no cover
+def _outputs_template(
+    t, S, pp, pc, C, P, W, tau, y, ydot, e, los, path_s, v_ref, fn=0, D0=None
+):  # pragma: no cover
     """Controller outputs at every sample ``S[k]`` (the arrays of :class:`snakepath.sim.Result`),
     NaN where the controller is undefined or the state not finite.
 
@@ -175,6 +239,9 @@ def _outputs_template(t, S, pp, pc, C, P, W, tau, y, ydot, e, los, path_s, v_ref
     n = nq - 2
     out = np.empty(nc)
     D = np.zeros(N_D)
+    if D0 is not None:  # the addresses of the kernels the right-hand side calls (native_rhs)
+        for i in range(D_FN, N_D):
+            D[i] = D0[i]
     D[D_MAX_STATE] = np.inf
     for k in range(T):
         st = rhs(fn, t[k], S[k], pp, pc, C, P, W, D, out)  # noqa: F821 - bound by make_outputs_kernel
