@@ -175,13 +175,13 @@ def _reached(k, seen=None):
 def test_the_loop_of_one_path_kind_calls_no_other_kind(kind):
     """The fused loop for one path kind reaches that kind's kernels and no other kind's, nor
     the dispatch on ``P[KIND]`` (checked on the call graph: nothing is compiled)."""
-    from snakepath.fast.loop import closed_loop_rhs, outputs_kernel
+    from snakepath.fast.loop import closed_loop_rhs, native_rhs, outputs_kernel
     from snakepath.paths import kernels as K
 
     own = _own_kernels()
     others = set().union(*(v for k, v in own.items() if k != kind)) - own[kind]
     dispatch = {K._core.py_func.__code__, K._project.py_func.__code__}
-    for k in (closed_loop_rhs, outputs_kernel, K.path_call, K.path_eval_many):
+    for k in (closed_loop_rhs, native_rhs(), outputs_kernel, K.path_call, K.path_eval_many):
         reached = _reached(K.for_kind(k, kind))
         assert reached & own[kind], k
         assert not reached & (others | dispatch), k
@@ -210,7 +210,7 @@ def test_a_line_run_compiles_no_other_path_kind():
     assert out.returncode == 0, out.stderr
     compiled = set(json.loads(out.stdout.strip().splitlines()[-1]))
     # the line kind's loop ran (the stepper and the outputs kernel call its rhs by address)
-    assert {"_dop853_native", "outputs_native", "closed_loop_rhs__line"} <= compiled
+    assert {"_dop853_native", "outputs_native", "closed_loop_rhs_native__line"} <= compiled
     other = {"_circle", "_polyline", "_spline", "_circle_project", "_finite_project", "_core", "_project"}
     assert not compiled & other
     assert not any(name.endswith(("__circle", "__polyline", "__spline")) for name in compiled)

@@ -42,18 +42,35 @@ times. :func:`call_native` calls compiled code through its address instead
 (:func:`native_address`, taken at run time and passed as an integer argument): the caller
 compiles without the callee and stays disk-cacheable (the address is no constant of it), and
 the callee is compiled once. The call is the one Numba makes between its functions (the same
-calling convention and exception passing), minus inlining.
+calling convention and exception passing), minus inlining. The compiled loop uses it twice:
+the stepper and the outputs kernel call the right-hand side by address, and the right-hand
+side (:func:`snakepath.fast.loop.native_rhs`) calls the partial linearization, the control law,
+the linearizing torques and the plant through addresses the loop keeps in its diagnostics
+array, so none of the four is compiled into it again and they compile independently of each
+other. :class:`Direct` is the other binding of the same call sites, ``call(address, *args)``
+calling one kernel itself with the address unused: :func:`snakepath.fast.loop.closed_loop_rhs`,
+the same body, links the four into itself for the sampled and stepped loops. Either way the
+numbers are the same to the bit.
 
-**Compiled aside.** :func:`compile_aside` compiles kernels into the disk cache in a forked
-process, on the second core, while this process compiles others; this process waits for it
-before calling them and then loads them from the cache (Numba looks there before compiling).
+**No loop vectorizer.** Kernels compile with LLVM's loop vectorizer off (Numba's
+``LOOP_VECTORIZE``, set back after each compile, so other Numba code is not affected): their loops
+run over a few links, where vector code gains nothing measurable, and optimising it took about
+a tenth of the LLVM time of a first run. Floating-point results do not change (without
+fast-math LLVM vectorizes no floating-point sum).
+
+**Compiled aside.** :func:`~snakepath._aside.compile_aside` compiles kernels into the disk
+cache in a forked process, on the second core, while this process compiles others; this process
+waits for it
+before it calls one of them (from Python, from a compile, or through :func:`compiled` and
+:func:`native_address`) and then loads it from the cache (Numba looks there before compiling).
 A compiled loop made from an empty cache starts one (:meth:`snakepath.fast.driver.LoopDriver.aside_jobs`):
-two plant kernels of its right-hand side, its outputs kernel and its stepper are compiled
-aside while the run compiles the control law, the path kernels and the rest of the
-right-hand side. It does nothing when the kernels are cached already (their cache index file exists),
-in a worker process, on one core, or with ``SNAKEPATH_COMPILE_ASIDE=0``; each kernel has one
-writer, and a helper that fails or hangs (killed after ``ASIDE_TIMEOUT`` seconds) only means
-that this process compiles the kernel itself.
+for the ground loop the partial linearization, the linearizing torques and the plant its
+right-hand side calls by address, then its outputs kernel, are compiled aside while the run
+compiles the path kernels and the control law (the controller's initial state needs them
+first), the right-hand side and the stepper. It does nothing when the kernels are cached
+already (their cache index file exists), in a worker process, on one core, or with
+``SNAKEPATH_COMPILE_ASIDE=0``; each kernel has one writer, and a helper that fails or hangs
+(killed after ``ASIDE_TIMEOUT`` seconds) only means that this process compiles the kernel itself.
 
 **Interpreted.** Inside ``with interpreted():`` every kernel runs its plain Python function
 (NumPy and ``math``), kernels it calls included: nothing is compiled and Numba is not imported.
@@ -61,7 +78,9 @@ Validation uses it for its few evaluations (the start point's projection onto th
 controller's initial state), so that checking a scenario answers at once; the numbers are the
 compiled kernels' to round-off (tests/test_startup.py compares them).
 
-This module imports nothing else of the package, so every layer may use it.
+This module imports nothing else of the package (the compile aside lives in
+:mod:`snakepath._aside`, which imports this one; ``_jit.compile_aside`` is its), so every layer
+may use it.
 """
 
 from __future__ import annotations
@@ -71,21 +90,15 @@ import contextvars
 import functools
 import hashlib
 import os
-import select
-import signal
-import time
 import types
-import warnings
 from pathlib import Path
 
 __all__ = [
-    "Aside",
     "Direct",
     "Kernel",
     "cache_dir",
     "call_native",
     "compiled",
-    "compile_aside",
     "interpreted",
     "kernel",
     "native_address",
@@ -154,6 +167,10 @@ def cache_dir() -> str | None:
 def __getattr__(name: str):
     if name == "CACHE_DIR":  # the folder, read once Numba is wanted (it is part of the digest)
         return cache_dir()
+    if name in ("ASIDE_TIMEOUT", "Aside", "compile_aside"):  # kept in _aside (imports this module)
+        from . import _aside
+
+        return getattr(_aside, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
@@ -180,6 +197,22 @@ def _numba():
         return value._type
 
     return numba
+
+
+def _without_loop_vectorizer(compile_):
+    """``compile_`` (a dispatcher's ``compile``) with LLVM's loop vectorizer off meanwhile."""
+
+    @functools.wraps(compile_)
+    def compile(sig):
+        config = _numba().config
+        previous = config.LOOP_VECTORIZE
+        config.LOOP_VECTORIZE = 0
+        try:
+            return compile_(sig)
+        finally:
+            config.LOOP_VECTORIZE = previous
+
+    return compile
 
 
 class Kernel:
@@ -214,9 +247,11 @@ class Kernel:
                 numba.config.CACHE_DIR = folder
             try:
                 options = {"error_model": "numpy", **self.options}
-                self._dispatcher = numba.njit(cache=True, **options)(self.py_func)
+                dispatcher = numba.njit(cache=True, **options)(self.py_func)
             finally:
                 numba.config.CACHE_DIR = previous
+            dispatcher.compile = _without_loop_vectorizer(dispatcher.compile)
+            self._dispatcher = dispatcher
         return self._dispatcher
 
     def __call__(self, *args, **kwargs):
@@ -456,7 +491,7 @@ _ADDRESSES: dict = {}
 
 def compiled(k: Kernel, *args):
     """``k`` compiled (or loaded from the disk cache) for the types of ``args``, now; after the
-    process aside when that one compiles it (:func:`compile_aside`).
+    process aside when that one compiles it (:func:`snakepath._aside.compile_aside`).
 
     Parameters
     ----------
@@ -509,135 +544,6 @@ def native_address(k: Kernel, *args, restype: str = "int64") -> int:
     return _ADDRESSES[key][1]
 
 
-#: seconds the main process waits for :func:`compile_aside`'s process before compiling itself
-ASIDE_TIMEOUT = 60.0
-
-
-def _processors() -> int:
-    """Processors this process may run on (``os.sched_getaffinity`` where there is one)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
-
-
-def _cached(k: Kernel) -> bool:
-    """``k`` has an entry in the disk cache (its index file exists): a cheap test, no loading."""
-    try:
-        return os.path.exists(k.dispatcher._cache._cache_file._index_path)
-    except AttributeError:  # another Numba: count it as cached (nothing is compiled aside)
-        return True
-
-
-class Aside:
-    """The process :func:`compile_aside` forked, compiling ``kernels`` in that order: it writes
-    one byte to a pipe after each. :meth:`wait_for` one of them, :meth:`wait` for all."""
-
-    def __init__(self, pid: int, fd: int, kernels: list):
-        self.pid = pid
-        self.fd = fd
-        self.kernels = kernels
-        self.done = 0  # kernels compiled (bytes read)
-        self.ok: bool | None = None
-        self.deadline = time.monotonic() + ASIDE_TIMEOUT
-
-    def wait_for(self, k: Kernel) -> None:
-        """Return once the process compiled ``k`` into the cache, or ended, or is killed at
-        the deadline (``ASIDE_TIMEOUT`` seconds after it started).
-
-        Parameters
-        ----------
-        k : Kernel
-            One of its kernels (any other: return at once).
-        """
-        if k not in self.kernels:
-            return
-        index = self.kernels.index(k)
-        while self.done <= index and self.ok is None:
-            ready, _, _ = select.select([self.fd], [], [], max(0.0, self.deadline - time.monotonic()))
-            got = os.read(self.fd, 64) if ready else b""
-            self.done += len(got)
-            if not got:  # ended (EOF) or too late
-                self.wait()
-
-    def wait(self) -> bool:
-        """Wait for the process to exit (killed at the deadline); once, idempotent.
-
-        Returns
-        -------
-        bool
-            It compiled all its kernels into the disk cache.
-        """
-        while self.ok is None:
-            pid, status = os.waitpid(self.pid, os.WNOHANG)
-            if pid:
-                self.ok = os.waitstatus_to_exitcode(status) == 0
-            elif time.monotonic() > self.deadline:
-                os.kill(self.pid, signal.SIGKILL)
-                os.waitpid(self.pid, 0)
-                self.ok = False
-            else:
-                time.sleep(0.005)
-        for k in self.kernels:
-            _WAITING.pop(id(k), None)
-        os.close(self.fd)
-        self.fd = -1
-        return self.ok
-
-
-#: id(kernel) -> the Aside compiling it (a compile of it here waits for that one)
+#: id(kernel) -> the Aside compiling it (a compile of it here waits for that one;
+#: :func:`snakepath._aside.compile_aside`)
 _WAITING: dict = {}
-
-
-def compile_aside(jobs) -> Aside | None:
-    """Compile kernels into the disk cache in a forked process, on another core, while this
-    process compiles others; this process then loads them from the cache.
-
-    A kernel of ``jobs`` that this process is about to compile (called from Python, or
-    reached while compiling another kernel) waits until the process aside has compiled it;
-    wait for the returned :class:`Aside` before the process ends. Nothing is done (None) when
-    every kernel of ``jobs`` is in the disk cache already, when ``SNAKEPATH_COMPILE_ASIDE=0``,
-    in a worker process (of a sweep: the other workers use the cores), with one usable core,
-    or without ``os.fork``. Each kernel of ``jobs`` has one writer: the process aside, or this
-    one if that failed or was too slow (Numba replaces a cache file by renaming a complete one).
-
-    Parameters
-    ----------
-    jobs : iterable of (Kernel, tuple)
-        Each kernel with example arguments of its call (only their Numba types matter; a Numba
-        type stands for itself, e.g. ``numba.types.literal(0)``), in the order to compile them.
-
-    Returns
-    -------
-    Aside or None
-    """
-    import multiprocessing
-
-    if os.environ.get("SNAKEPATH_COMPILE_ASIDE", "1") == "0" or not hasattr(os, "fork"):
-        return None
-    if multiprocessing.parent_process() is not None or _processors() < 2:
-        return None
-    numba = _numba()
-    todo = [(k, tuple(a if isinstance(a, numba.types.Type) else numba.typeof(a) for a in args))
-            for k, args in jobs if id(k) not in _WAITING and not _cached(k)]  # fmt: skip
-    if not todo:
-        return None
-    r, w = os.pipe()
-    with warnings.catch_warnings():  # the child compiles only; it runs no thread of this process
-        warnings.filterwarnings("ignore", message=".*multi-threaded.*fork", category=DeprecationWarning)
-        pid = os.fork()
-    if pid == 0:  # pragma: no cover - the child; coverage does not follow it
-        code = 1
-        try:
-            os.close(r)
-            for k, argtypes in todo:
-                k.dispatcher.compile(argtypes)
-                os.write(w, b"+")
-            code = 0
-        finally:
-            os._exit(code)
-    os.close(w)
-    aside = Aside(pid, r, [k for k, _ in todo])
-    for k in aside.kernels:
-        _WAITING[id(k)] = aside
-    return aside

@@ -16,7 +16,8 @@ import math
 
 import numpy as np
 
-from .._jit import compile_aside, compiled, native_address
+from .._aside import compile_aside
+from .._jit import compiled, native_address
 from ..ode.dop853 import N_STATS, make_native_integrator
 from ..paths.kernels import KIND, for_kind
 from .loop import (
