@@ -12,7 +12,8 @@ a work array, a diagnostics array, the derivative written to ``out``; a non-zero
 stops the run). Numba caches a function that *receives* another compiled function as an
 argument only in memory, so the factory binds ``rhs`` as a global of a fresh copy of the
 stepping code, named after it, which the disk cache keeps per right-hand side; Numba then
-compiles the right-hand side's whole call tree again into that copy.
+compiles the right-hand side's whole call tree again into that copy (a plain call,
+:class:`snakepath._jit.Direct`, not inlined in Numba's IR).
 :func:`make_native_integrator` is the other way: one stepper for every right-hand side, given
 the address of the compiled right-hand side as an integer argument and calling it through it
 (:func:`snakepath._jit.call_native`), disk-cached like any kernel and without the right-hand
@@ -31,7 +32,7 @@ import types
 
 import numpy as np
 
-from .._jit import kernel
+from .._jit import Direct, kernel
 from . import dop853_tableau as _dop
 
 _NS = _dop.N_STAGES  # 12
@@ -76,10 +77,6 @@ def rhs(fn, t, y, p1, p2, p3, p4, work, D, out):  # pragma: no cover - replaced 
         Receives ``y'``.
     """
     raise NotImplementedError("bind a right-hand side with make_integrator(rhs)")
-
-
-def _bound_template(fn, t, y, p1, p2, p3, p4, work, D, out):  # pragma: no cover - compiled inline
-    return bound(t, y, p1, p2, p3, p4, work, D, out)  # noqa: F821 - bound by make_integrator
 
 
 _stages = None  # the stages of the bound right-hand side (_stepper)
@@ -303,8 +300,8 @@ def _copy(template, glob: dict, name: str):
 
 def bind_rhs(template, glob: dict, rhs, name: str):
     """A copy of ``template`` named ``name``, with the globals ``glob`` and ``rhs(fn, t, y, ...)``
-    bound: ``rhs`` itself (a kernel; ``fn`` unused) or, for ``rhs=None``, the compiled function
-    at the address ``fn`` (:func:`snakepath._jit.call_native`).
+    bound: ``rhs`` itself (a kernel, :class:`snakepath._jit.Direct`: ``fn`` unused) or, for
+    ``rhs=None``, the compiled function at the address ``fn`` (:func:`snakepath._jit.call_native`).
 
     Parameters
     ----------
@@ -327,8 +324,7 @@ def bind_rhs(template, glob: dict, rhs, name: str):
 
         glob = {**glob, "rhs": call_native()}
     else:
-        glob = {**glob, "bound": rhs}
-        glob["rhs"] = kernel(inline="always")(_copy(_bound_template, glob, f"_rhs_{name}"))
+        glob = {**glob, "rhs": Direct(rhs)}
     return _copy(template, glob, name)
 
 
