@@ -11,7 +11,7 @@ with its signature count and its compile CPU time (Numba's ``numba:compile`` eve
 typing, lowering and LLVM work, which includes optimising and emitting again the code of every
 function linked into it), and the CPU time spent holding the LLVM lock (Numba is then imported
 before the clocks start). From an empty cache a forked process compiles some kernels aside
-(``snakepath._jit.compile_aside``): they are not listed, and ``children_cpu`` is its CPU time;
+(``snakepath._aside.compile_aside``): they are not listed, and ``children_cpu`` is its CPU time;
 ``SNAKEPATH_COMPILE_ASIDE=0`` compiles (and lists) every kernel in this process.
 """
 

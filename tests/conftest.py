@@ -33,7 +33,7 @@ import os  # noqa: E402
 from hypothesis import settings  # noqa: E402
 
 # The suite's workers (pytest -n 2) already use both cores: no kernel is compiled aside in a
-# forked process (snakepath._jit.compile_aside) unless a test asks for it.
+# forked process (snakepath._aside.compile_aside) unless a test asks for it.
 os.environ.setdefault("SNAKEPATH_COMPILE_ASIDE", "0")
 
 settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)

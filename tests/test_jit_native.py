@@ -1,5 +1,5 @@
 """Kernels calling a right-hand side by its address (``_jit.call_native``) and the compile aside
-(``_jit.compile_aside``): the stepper integrates a small right-hand side given by address, a
+(``_aside.compile_aside``): the stepper integrates a small right-hand side given by address, a
 status it returns stops the run, and the kernels compiled in a forked process are loaded from the
 disk cache (nothing is forked when they are there already)."""
 
@@ -56,13 +56,13 @@ def test_the_stepper_calls_a_right_hand_side_by_address():
 ASIDE = """
 import json, sys
 sys.path.insert(0, {here!r})
-from snakepath import _jit
+from snakepath import _aside
 from aside_kernels import twice
 
-first = _jit.compile_aside([(twice, (1.0,))])
+first = _aside.compile_aside([(twice, (1.0,))])
 ok = first.wait() if first is not None else None
 value = twice(2.0)
-again = _jit.compile_aside([(twice, (1.0,))])
+again = _aside.compile_aside([(twice, (1.0,))])
 print(json.dumps({{"forked": first is not None, "ok": ok, "value": value, "again": again is not None,
                   "hits": sum(twice.stats.cache_hits.values()),
                   "misses": sum(twice.stats.cache_misses.values())}}))

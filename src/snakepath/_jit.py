@@ -79,8 +79,7 @@ controller's initial state), so that checking a scenario answers at once; the nu
 compiled kernels' to round-off (tests/test_startup.py compares them).
 
 This module imports nothing else of the package (the compile aside lives in
-:mod:`snakepath._aside`, which imports this one; ``_jit.compile_aside`` is its), so every layer
-may use it.
+:mod:`snakepath._aside`, which imports this one), so every layer may use it.
 """
 
 from __future__ import annotations
@@ -167,10 +166,6 @@ def cache_dir() -> str | None:
 def __getattr__(name: str):
     if name == "CACHE_DIR":  # the folder, read once Numba is wanted (it is part of the digest)
         return cache_dir()
-    if name in ("ASIDE_TIMEOUT", "Aside", "compile_aside"):  # kept in _aside (imports this module)
-        from . import _aside
-
-        return getattr(_aside, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 

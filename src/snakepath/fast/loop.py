@@ -180,6 +180,15 @@ def native_calls(s, pp, pc, C, P, W, D) -> list:
     """The kernels :func:`native_rhs` calls by address, each with example arguments of its call
     and its return type, in the order of the ``FN_*`` indices.
 
+    Parameters
+    ----------
+    s : ndarray
+        A closed-loop state (its type only).
+    pp, pc, C, P : ndarray
+        The loop's packed plant, model, controller and path.
+    W, D : ndarray
+        Its work and diagnostics arrays.
+
     Returns
     -------
     list of (Kernel, tuple, str)
@@ -233,6 +242,9 @@ def _outputs_template(
         Receives the commanded speed, m/s.
     fn : int
         Address of the compiled right-hand side (:func:`make_outputs_kernel` with ``rhs=None``).
+    D0 : ndarray, optional
+        The loop's diagnostics array: its addresses ``D0[D_FN:]`` are passed on to the
+        right-hand side (:func:`native_rhs`).
     """
     T, nc = S.shape
     nq = (nc - K.n_states(C)) // 2
