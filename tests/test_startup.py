@@ -166,6 +166,8 @@ def _reached(k, seen=None):
     if id(k) not in seen:
         seen[id(k)] = k
         for value in _jit._callees(k).values():
+            if isinstance(value, _jit.Direct):  # a call site bound to one kernel
+                value = value.kernel
             if isinstance(value, _jit.Kernel):
                 _reached(value, seen)
     return {v.py_func.__code__ for v in seen.values()}
