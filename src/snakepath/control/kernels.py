@@ -105,6 +105,7 @@ from .layout import (
     OMEGA_TIME,
     OPEN_LOOP,
     PREVIEW,
+    ROW_AMP,
     ROW_DQ,
     ROW_S,
     ROW_Y,
@@ -181,6 +182,7 @@ __all__ = [
     "OMEGA_TIME",
     "OPEN_LOOP",
     "PREVIEW",
+    "ROW_AMP",
     "ROW_DQ",
     "ROW_S",
     "ROW_Y",
@@ -213,8 +215,11 @@ __all__ = [
     "speed_terms",
 ]
 
+#: small index arithmetic, inlined in Numba IR into its callers (no compiled function of its own)
+_inline = kernel(inline="always")
 
-@kernel
+
+@_inline
 def n_base_states(C):
     """Controller states before the optional ones: 5 (VHC) or 1 (baselines).
 
@@ -230,7 +235,7 @@ def n_base_states(C):
     return 5 if C[KIND] == VHC else 1
 
 
-@kernel
+@_inline
 def n_states(C):
     """Number of controller states ``len(z)`` for the packed controller ``C``.
 
@@ -257,7 +262,7 @@ def n_states(C):
     return n
 
 
-@kernel
+@_inline
 def hint_index(C):
     """Index in ``z`` of the tracked arc length ``s_hat`` (the projection's hint), or -1.
 
@@ -273,7 +278,7 @@ def hint_index(C):
     return n_base_states(C) if C[TRACKED] != 0.0 else -1
 
 
-@kernel
+@_inline
 def observer_index(C):
     """Index in ``z`` of the current observer's first state (GUIDE 2), or -1 without one.
 
@@ -291,15 +296,13 @@ def observer_index(C):
     return n_base_states(C) + (1 if C[TRACKED] != 0.0 else 0)
 
 
-@kernel
+@_inline
 def _branch(angle, anchor):
     """``angle + 2 pi k`` nearest ``anchor`` (``k = 0`` exactly when within pi)."""
     return angle + TWO_PI * math.floor((anchor - angle) / TWO_PI + 0.5)
 
 
-# One function on purpose (229 lines): Numba compiles it into the fused closed loop and the
-# sampled tick, and every controller kind shares its state layout and early returns.
-@kernel
+@_inline
 def gait_amplitude(C, j, n):
     """Joint ``j``'s (0-based, from the tail) gait amplitude: ``alpha`` (lateral undulation, eq. 43)
     or ``alpha (N - 1 - j)/(N + 1)`` (eel-like motion, ``C[GAIT_PROFILE] = 1``), rad.
@@ -322,6 +325,8 @@ def gait_amplitude(C, j, n):
     return C[ALPHA]
 
 
+# One function on purpose: Numba compiles it into the fused closed loop and the sampled tick,
+# and every controller kind shares its state layout and early returns.
 @kernel
 def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
     """One evaluation of the packed controller ``C`` (see the module docstring).
@@ -409,7 +414,9 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
 
     # Joint constraints (43); eel-like motion scales joint j's amplitude.
     for j in range(n - 1):
-        W[ROW_S, j] = gait_amplitude(C, j, n) * math.sin(eta + j * delta)
+        amp = gait_amplitude(C, j, n)
+        W[ROW_AMP, j] = amp
+        W[ROW_S, j] = amp * math.sin(eta + j * delta)
 
     if vhc:
         phi0, dphi0, om1, om2 = s[z0], s[z0 + 1], s[z0 + 3], s[z0 + 4]
@@ -418,7 +425,7 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
         D[D_LOS_ANGLE] = phi_n
         for j in range(n - 1):
             W[ROW_Y, j] = s[j] - (W[ROW_S, j] + phi0)
-            W[ROW_YD, j] = s[nq + j] - (omega * gait_amplitude(C, j, n) * math.cos(eta + j * delta) + dphi0)
+            W[ROW_YD, j] = s[nq + j] - (omega * W[ROW_AMP, j] * math.cos(eta + j * delta) + dphi0)
         sb = 0.0
         for j in range(n - 1):
             sb += W[ROW_BETA, j]
@@ -449,7 +456,7 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
         for j in range(n - 1):
             g = w2 * W[ROW_S, j]
             if speed:
-                g -= domega * gait_amplitude(C, j, n) * math.cos(eta + j * delta)
+                g -= domega * W[ROW_AMP, j] * math.cos(eta + j * delta)
             W[ROW_S, j] = g  # the gait term from here on
             total += W[ROW_BETA, j] * (g + kp * W[ROW_Y, j] + kd * W[ROW_YD, j])
         if dob:
@@ -516,7 +523,7 @@ def control_law(t, s, nq, C, proj, f_theta, f_x, f_y, W, D, out, zo):
         w2 = omega * omega
         cb = 0.0
         for j in range(n - 1):
-            dS = gait_amplitude(C, j, n) * math.cos(eta + j * delta)
+            dS = W[ROW_AMP, j] * math.cos(eta + j * delta)
             y = s[j] - (W[ROW_S, j] + phi0)
             yd = s[nq + j] - (omega * dS + dphi0)
             W[ROW_Y, j] = y

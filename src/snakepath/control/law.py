@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from .._jit import interpreted
 from ..model.kernels import ROW_BETA, ROW_VARTHETA, make_work
 from . import kernels as K
 from .base import Controller, ControllerError, ControlOutput, UnsupportedByKernels, check_packed
@@ -119,6 +120,13 @@ def pack_parts(kind, gait, kp, kd, guidance, speed, path_tracking_gain, *, kp_he
     if not np.isfinite(out).all():
         raise ValueError("controller parameters must be finite")
     return out
+
+
+def _z_index(index, C) -> int:
+    """``index(C)`` (:func:`~.kernels.hint_index`, :func:`~.kernels.observer_index`) run as
+    Python: integer arithmetic on ``C``, the same answer without compiling a kernel for it."""
+    with interpreted():
+        return int(index(C))
 
 
 class KernelController(Controller):
@@ -233,7 +241,7 @@ class KernelController(Controller):
         z = np.zeros(len(self.state_names))
         proj = self.guidance.path.project(x0[n : n + 2])  # global: the start picks the branch
         if C[K.TRACKED]:
-            z[K.hint_index(C)] = proj.s
+            z[_z_index(K.hint_index, C)] = proj.s
         if C[K.SPEED]:  # filters at rest, no integral, omega at its command (the observer follows)
             z[self.state_names.index("omega")] = K.speed_command(0.0, C, 0.0, 0.0)[3]
         if C[K.KIND] == K.VHC:
@@ -243,7 +251,7 @@ class KernelController(Controller):
         if C[K.KIND] == K.VHC:
             z[3] = D[K.D_LOS_ANGLE]
             z[4] = 0.0
-        io = K.observer_index(C)
+        io = _z_index(K.observer_index, C)
         if io >= 0:
             z[io : io + K.N_OBSERVER] = observer_initial_state(self.guidance, xdot0, n)
         n_dob = int(C[K.N_DOB])
@@ -266,7 +274,7 @@ class KernelController(Controller):
         Projection
         """
         n = self.model.n_links
-        i = K.hint_index(self._kernel_C)
+        i = _z_index(K.hint_index, self._kernel_C)
         return self.guidance.path.project(
             np.asarray(x, dtype=float)[n : n + 2], None if i < 0 else float(z[i])
         )

@@ -36,8 +36,12 @@ from .layout import (
     V_KP,
 )
 
+#: the pieces with one compiled caller (:func:`speed_terms`, :func:`guidance_projection`), inlined
+#: in Numba IR into it; called from Python they compile as any kernel
+_inline = kernel(inline="always")
 
-@kernel
+
+@_inline
 def speed_reference(t, C):
     """``v_ref(t)`` of the speed loop's steps (each value holds from its time on), m/s.
 
@@ -64,7 +68,7 @@ def speed_reference(t, C):
     return v
 
 
-@kernel
+@_inline
 def speed_command(t, C, lp2, integral):
     """``(v_ref, error, raw, omega_cmd)`` of the speed loop's PI law with feed-forward.
 
@@ -97,7 +101,7 @@ def speed_command(t, C, lp2, integral):
     return v_ref, error, raw, cmd
 
 
-@kernel
+@_inline
 def previewed_curvature(P, C, s_star, kappa, dkappa):
     """The curvature the integral-LOS lead multiplies: ``kappa(s*)`` and its slope, or with a
     preview window ``p = C[PREVIEW] > 0`` the mean curvature over ``[s*, s* + p]``,

@@ -72,6 +72,8 @@ GUIDES = {"los": 0.0, "integral_los": 1.0, "current_observer": 2.0}
 
 # -- rows of W used here (beyond the plant kernels' rows) -----------------------------------
 ROW_S, ROW_Y, ROW_YD, ROW_DQ = ROW_FREE, ROW_FREE + 1, ROW_FREE + 2, ROW_FREE + 3
+#: each joint's gait amplitude (:func:`snakepath.control.kernels.gait_amplitude`), rad
+ROW_AMP = ROW_FREE + 4
 
 # -- diagnostics in D -------------------------------------------------------------------------
 D_CROSS_TRACK, D_LOS_ANGLE, D_PATH_S, D_PHI0_DDOT, D_BETA_SUM, D_HEAD_REF = 0, 1, 2, 3, 4, 5

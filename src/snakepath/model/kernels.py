@@ -90,23 +90,51 @@ def _k(W, a, o, n):
 
 
 @_inline
-def _kt(W, a, o, n):
-    """``W[o] = K^T W[a]``: ``f_j + 2 sum_{i>j} f_i - c_j sum f``."""
-    tot = 0.0
+def _k2(W, a, b, o, r, n):
+    """``W[o] = K W[a]`` and ``W[r] = K W[b]``, ``K`` the centre offsets of eq. (2)-(8):
+    ``(L w)_i - c . w``; two vectors in the same loops, each in its own order."""
+    ca = 0.0
+    cb = 0.0
+    for j in range(n):
+        ca += (2 * n - 2 * j - 1) * W[a, j]
+        cb += (2 * n - 2 * j - 1) * W[b, j]
+    ca /= n
+    cb /= n
+    run_a = 0.0
+    run_b = 0.0
     for i in range(n):
-        tot += W[a, i]
-    run = 0.0
-    for j in range(n - 1, -1, -1):
-        fj = W[a, j]
-        W[o, j] = fj + 2.0 * run - (2 * n - 2 * j - 1) / n * tot
-        run += fj
+        wa = W[a, i]
+        wb = W[b, i]
+        W[o, i] = wa + 2.0 * run_a - ca
+        W[r, i] = wb + 2.0 * run_b - cb
+        run_a += wa
+        run_b += wb
 
 
 @_inline
-def _v(W, a, tmp, o, n):
-    """``W[o] = V W[a] = K^T K W[a]``."""
-    _k(W, a, tmp, n)
-    _kt(W, tmp, o, n)
+def _kt2(W, a, b, o, r, n):
+    """``W[o] = K^T W[a]`` and ``W[r] = K^T W[b]``: ``f_j + 2 sum_{i>j} f_i - c_j sum f``."""
+    tot_a = 0.0
+    tot_b = 0.0
+    for i in range(n):
+        tot_a += W[a, i]
+        tot_b += W[b, i]
+    run_a = 0.0
+    run_b = 0.0
+    for j in range(n - 1, -1, -1):
+        fa = W[a, j]
+        fb = W[b, j]
+        W[o, j] = fa + 2.0 * run_a - (2 * n - 2 * j - 1) / n * tot_a
+        W[r, j] = fb + 2.0 * run_b - (2 * n - 2 * j - 1) / n * tot_b
+        run_a += fa
+        run_b += fb
+
+
+@_inline
+def _v2(W, a, b, o, r, n):
+    """``W[o] = V W[a]`` and ``W[r] = V W[b]``, ``V = K^T K`` (rows T5, T6 scratch)."""
+    _k2(W, a, b, _T5, _T6, n)
+    _kt2(W, _T5, _T6, o, r, n)
 
 
 @_inline
@@ -136,8 +164,7 @@ def _fric(xd, xdo, n, p, W):
     for i in range(n):
         W[_T1, i] = W[_S, i] * W[_DTH, i]
         W[_T2, i] = W[_C, i] * W[_DTH, i]
-    _k(W, _T1, _T3, n)
-    _k(W, _T2, _T4, n)
+    _k2(W, _T1, _T2, _T3, _T4, n)
     pxd, pyd = xd[xdo + n], xd[xdo + n + 1]
     for i in range(n):
         c, s = W[_C, i], W[_S, i]
@@ -168,11 +195,9 @@ def _bias(x, xo, xd, xdo, n, p, W):
         w = W[_DTH, i] * W[_DTH, i]
         W[_T1, i] = W[_C, i] * w
         W[_T2, i] = W[_S, i] * w
-    _v(W, _T1, _T5, _T3, n)
-    _v(W, _T2, _T5, _T4, n)
+    _v2(W, _T1, _T2, _T3, _T4, n)
     # Friction, angular part: l (-s o K^T f_x + c o K^T f_y) (eq. 18).
-    _kt(W, _FX, _T1, n)
-    _kt(W, _FY, _T2, n)
+    _kt2(W, _FX, _FY, _T1, _T2, n)
     acc = 0.0
     sx = 0.0
     sy = 0.0
@@ -186,44 +211,32 @@ def _bias(x, xo, xd, xdo, n, p, W):
     W[_H, n + 1] = sy
 
 
-@_jit
+@_inline
 def _a_apply(W, a, o, n, p):
     """``W[o] = A W[a]``, ``A = J I + m l^2 V o cos(theta_i - theta_j)`` (after _kin)."""
     m, l, J = p[0], p[1], p[2]
     for i in range(n):
         W[_T1, i] = W[_C, i] * W[a, i]
         W[_T2, i] = W[_S, i] * W[a, i]
-    _v(W, _T1, _T5, _T3, n)
-    _v(W, _T2, _T5, _T4, n)
+    _v2(W, _T1, _T2, _T3, _T4, n)
     ml2 = m * l * l
     for i in range(n):
         W[o, i] = J * W[a, i] + ml2 * (W[_C, i] * W[_T3, i] + W[_S, i] * W[_T4, i])
 
 
 @_jit
-def _ma_apply(W, a, o, n, p):
-    """``W[o] = M_a W[a] = T^T A T W[a]``, the angular block of eq. (11)."""
+def _ma_apply(W, n, p):
+    """``W[MV] = M_a W[V] = T^T A T W[V]``, the angular block of eq. (11) (fixed rows: one
+    compiled function for every caller)."""
     acc = 0.0
     for i in range(n - 1, -1, -1):
-        acc += W[a, i]
+        acc += W[_V, i]
         W[_TV, i] = acc
     _a_apply(W, _TV, _AV, n, p)
     acc = 0.0
     for i in range(n):
         acc += W[_AV, i]
-        W[o, i] = acc
-
-
-@_jit
-def _last_row(W, n, p):
-    """``W[ROW] =`` row N-1 of ``M_a`` (= its last column): the cumulative sum of ``A 1``."""
-    for i in range(n):
-        W[_TV, i] = 1.0
-    _a_apply(W, _TV, _AV, n, p)
-    acc = 0.0
-    for i in range(n):
-        acc += W[_AV, i]
-        W[_ROW, i] = acc
+        W[_MV, i] = acc
 
 
 @_jit
@@ -254,7 +267,13 @@ def partial_linearization_rows(x, xo, xd, xdo, n, p, W):
     """
     m = p[0]
     _bias(x, xo, xd, xdo, n, p, W)
-    _last_row(W, n, p)
+    # row N-1 of M_a (= its last column): M_a e_{N-1}, whose T e_{N-1} is exactly 1 everywhere
+    for i in range(n - 1):
+        W[_V, i] = 0.0
+    W[_V, n - 1] = 1.0
+    _ma_apply(W, n, p)
+    for i in range(n):
+        W[_ROW, i] = W[_MV, i]
     mnn = W[_ROW, n - 1]
     for i in range(n - 1):
         W[ROW_BETA, i] = -W[_ROW, i] / mnn
@@ -281,7 +300,7 @@ def linearizing_torques_rows(W, n, p):
     for i in range(n - 1):
         W[_V, i] = W[ROW_VARTHETA, i]
     W[_V, n - 1] = 0.0
-    _ma_apply(W, _V, _MV, n, p)
+    _ma_apply(W, n, p)
     coupling = W[_H, n - 1]
     for i in range(n - 1):
         coupling += W[_ROW, i] * W[ROW_VARTHETA, i]

@@ -58,9 +58,9 @@ from .kernels import (
     _T6,
     _TV,
     _V,
-    _k,
+    _k2,
     _kin,
-    _kt,
+    _kt2,
 )
 from .kernels import ROW_BETA as _BETA
 from .kernels import ROW_TAU as _TAU
@@ -124,13 +124,11 @@ def _wbias(xd, xdo, n, p, W):
         W[_T2, i] = W[_S, i] * w
         W[_T3, i] = W[_S, i] * W[_DTH, i]
         W[_T4, i] = W[_C, i] * W[_DTH, i]
-    _k(W, _T1, _FX, n)  # scratch: K (c w), K (s w)
-    _k(W, _T2, _FY, n)
+    _k2(W, _T1, _T2, _FX, _FY, n)  # scratch: K (c w), K (s w)
     for i in range(n):
         W[_T1, i] = -l * W[_FX, i]  # centripetal c_i
         W[_T2, i] = -l * W[_FY, i]
-    _k(W, _T3, _FX, n)
-    _k(W, _T4, _FY, n)
+    _k2(W, _T3, _T4, _FX, _FY, n)
     pxd, pyd = xd[xdo + n], xd[xdo + n + 1]
     vx_c, vy_c = p[_VX], p[_VY]
     for i in range(n):
@@ -146,8 +144,7 @@ def _wbias(xd, xdo, n, p, W):
         W[_T3, i] = c * ft - s * fn
         W[_T4, i] = s * ft + c * fn
         W[_T1, i] = tq
-    _kt(W, _T3, _FX, n)
-    _kt(W, _T4, _FY, n)
+    _kt2(W, _T3, _T4, _FX, _FY, n)
     acc = 0.0
     sx = 0.0
     sy = 0.0
@@ -193,8 +190,7 @@ def _wmv(W, n, p):
         W[_TV, i] = acc
         W[_F1, i] = W[_S, i] * acc
         W[_F2, i] = W[_C, i] * acc
-    _k(W, _F1, _T5, n)
-    _k(W, _F2, _T6, n)
+    _k2(W, _F1, _F2, _T5, _T6, n)
     vx, vy = W[_V, n], W[_V, n + 1]
     sx = 0.0
     sy = 0.0
@@ -210,8 +206,7 @@ def _wmv(W, n, p):
         W[_F2, i] = fy
         sx += fx
         sy += fy
-    _kt(W, _F1, _T5, n)
-    _kt(W, _F2, _T6, n)
+    _kt2(W, _F1, _F2, _T5, _T6, n)
     acc = 0.0
     for i in range(n):
         acc += l * (-W[_S, i] * W[_T5, i] + W[_C, i] * W[_T6, i]) + jw * W[_TV, i]
@@ -316,8 +311,7 @@ def _loads(xd, xdo, n, p, W):
     for i in range(n):
         W[_T1, i] = W[_S, i] * W[_DTH, i]
         W[_T2, i] = W[_C, i] * W[_DTH, i]
-    _k(W, _T1, _T3, n)
-    _k(W, _T2, _T4, n)
+    _k2(W, _T1, _T2, _T3, _T4, n)
     pxd, pyd = xd[xdo + n] - p[_VX], xd[xdo + n + 1] - p[_VY]
     for i in range(n):
         c, s = W[_C, i], W[_S, i]

@@ -24,9 +24,9 @@ line compiles no other kind's projection.
 
 Numba compiles a function once per combination of argument types, and a literal (``True``,
 ``1``) is a type of its own. The public functions therefore only convert their arguments
-(``float(s)``, ``use_hint != 0``) and call the implementation, which is compiled once for
-``(P, float, ...)`` and shared by every caller, compiled or not; give them a C-contiguous
-float64 array ``P`` (``pack()`` returns one) so that the array type is shared too.
+(``float(s)``, ``use_hint != 0``) and call the implementation, compiled once for ``(P, float,
+...)`` and shared by every caller (a compiled caller inlines the public function itself); give
+them a C-contiguous float64 array ``P`` (``pack()`` returns one) so that its type is shared too.
 
 Layout of ``P`` (indices are the module constants):
 
@@ -69,6 +69,7 @@ import numpy as np
 
 from .._jit import kernel, specialize
 
+_inline = kernel(inline="always")  # the public functions: inlined into compiled callers
 # -- header --------------------------------------------------------------------------------
 KIND, CLOSED, LENGTH, TURNING, SEARCH_WINDOW, TRACKED = 0, 1, 2, 3, 4, 5
 #: first index of the kind-specific data
@@ -289,9 +290,8 @@ def _eval(P, s):
     return _core(P, s)
 
 
-# The public functions only normalize their argument types (a literal ``True`` or an integer
-# ``s`` would otherwise compile every function below once more) and call the ones above.
-@kernel
+# The public functions: argument types normalized (module docstring), then the ones above.
+@_inline
 def path_core(P, s):
     """``(x, y, gamma, kappa, dkappa)`` of one pass, ``0 <= s <= P[LENGTH]``.
 
@@ -316,7 +316,7 @@ def path_core(P, s):
     return _core(P, float(s))
 
 
-@kernel
+@_inline
 def path_eval(P, s):
     """``(x, y, gamma, kappa, dkappa)`` at any arc length ``s`` (m): laps on a closed path,
     the end tangent past the ends of an open one, the whole line.
@@ -504,7 +504,7 @@ def _project(P, px, py, s_hint, use_hint):
     return _finite_project(P, px, py, s_hint, use_hint)
 
 
-@kernel
+@_inline
 def path_project(P, px, py, s_hint, use_hint):
     """Closest point of the path to ``(px, py)``: ``(s, e, gamma, kappa, dkappa)`` with the
     signed cross-track error ``e = n(s) . (p - c(s))``; ``use_hint`` (true or false) keeps the
