@@ -131,13 +131,6 @@ def _kt2(W, a, b, o, r, n):
 
 
 @_inline
-def _v2(W, a, b, o, r, n):
-    """``W[o] = V W[a]`` and ``W[r] = V W[b]``, ``V = K^T K`` (rows T5, T6 scratch)."""
-    _k2(W, a, b, _T5, _T6, n)
-    _kt2(W, _T5, _T6, o, r, n)
-
-
-@_inline
 def _kin(x, xo, xd, xdo, n, W):
     """Angles ``theta = T x[:N]`` (eq. 1), their rates, cosines and sines into rows of W."""
     acc = 0.0
@@ -183,7 +176,7 @@ def _fric(xd, xdo, n, p, W):
         W[_FY, i] = s * ft + c * fn
 
 
-@_jit
+@_inline
 def _bias(x, xo, xd, xdo, n, p, W):
     """``W[H, :N+2] = h = C(x, xdot) xdot + tau_f`` (eq. 11, 18)."""
     m, l = p[0], p[1]
@@ -195,7 +188,8 @@ def _bias(x, xo, xd, xdo, n, p, W):
         w = W[_DTH, i] * W[_DTH, i]
         W[_T1, i] = W[_C, i] * w
         W[_T2, i] = W[_S, i] * w
-    _v2(W, _T1, _T2, _T3, _T4, n)
+    _k2(W, _T1, _T2, _T5, _T6, n)  # V = K^T K
+    _kt2(W, _T5, _T6, _T3, _T4, n)
     # Friction, angular part: l (-s o K^T f_x + c o K^T f_y) (eq. 18).
     _kt2(W, _FX, _FY, _T1, _T2, n)
     acc = 0.0
@@ -211,28 +205,23 @@ def _bias(x, xo, xd, xdo, n, p, W):
     W[_H, n + 1] = sy
 
 
-@_inline
-def _a_apply(W, a, o, n, p):
-    """``W[o] = A W[a]``, ``A = J I + m l^2 V o cos(theta_i - theta_j)`` (after _kin)."""
-    m, l, J = p[0], p[1], p[2]
-    for i in range(n):
-        W[_T1, i] = W[_C, i] * W[a, i]
-        W[_T2, i] = W[_S, i] * W[a, i]
-    _v2(W, _T1, _T2, _T3, _T4, n)
-    ml2 = m * l * l
-    for i in range(n):
-        W[o, i] = J * W[a, i] + ml2 * (W[_C, i] * W[_T3, i] + W[_S, i] * W[_T4, i])
-
-
 @_jit
 def _ma_apply(W, n, p):
     """``W[MV] = M_a W[V] = T^T A T W[V]``, the angular block of eq. (11) (fixed rows: one
-    compiled function for every caller)."""
+    compiled function for every caller), with ``A = J I + m l^2 V o cos(theta_i - theta_j)``
+    (after _kin)."""
+    m, l, J = p[0], p[1], p[2]
     acc = 0.0
     for i in range(n - 1, -1, -1):
         acc += W[_V, i]
         W[_TV, i] = acc
-    _a_apply(W, _TV, _AV, n, p)
+        W[_T1, i] = W[_C, i] * acc
+        W[_T2, i] = W[_S, i] * acc
+    _k2(W, _T1, _T2, _T5, _T6, n)  # V = K^T K
+    _kt2(W, _T5, _T6, _T3, _T4, n)
+    ml2 = m * l * l
+    for i in range(n):
+        W[_AV, i] = J * W[_TV, i] + ml2 * (W[_C, i] * W[_T3, i] + W[_S, i] * W[_T4, i])
     acc = 0.0
     for i in range(n):
         acc += W[_AV, i]
@@ -339,7 +328,7 @@ def forward_dynamics_rows(x, xo, xd, xdo, n, p, W, out, oo):
     _chain(n, p, W, out, oo)
 
 
-@_jit
+@_inline
 def plant_after_model_rows(xd, xdo, n, pp, pc, W, out, oo):
     """:func:`forward_dynamics_rows` of the plant ``pp`` right after
     :func:`partial_linearization_rows` of the model ``pc`` at the same state (then any kernel

@@ -81,7 +81,7 @@ def pack_robot(robot) -> np.ndarray:
     return np.array(head + [v for term in coulomb for v in term], dtype=np.float64)
 
 
-@kernel
+@kernel(inline="always")
 def same_model(pp, pc):
     """True when the packed models ``pp`` and ``pc`` are equal entry for entry (sign of zero
     included; a NaN never equals), so that a kernel of ``pc`` gives what the same kernel of
