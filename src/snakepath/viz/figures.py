@@ -505,7 +505,10 @@ def write_figure(make, out, dpi: float = 130) -> FilePath:
     with matplotlib.rc_context({"figure.dpi": dpi}):
         fig = make()
     if FilePath(out).suffix.lower() == ".png" and fig.dpi == dpi:
-        fig.set_layout_engine("none")  # the positions stay as the constrained layout left them
+        # the positions stay as the constrained layout left them; no engine at all (not "none",
+        # whose placeholder has savefig draw the figure once more before drawing it to the file)
+        with matplotlib.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
+            fig.set_layout_engine(None)
     return save_figure(fig, out, dpi=dpi)
 
 
