@@ -342,10 +342,12 @@ class Result:
         pathlib.Path
         """
         path = FilePath(path)
+        rows = self.table(half_length).tolist()
         with path.open("w", newline="") as fh:
-            writer = csv.writer(fh)
-            writer.writerow(self.column_names(half_length))
-            writer.writerows(self.table(half_length).tolist())
+            csv.writer(fh).writerow(self.column_names(half_length))
+            # a row of floats as the csv module writes it (each number's repr, comma-separated,
+            # CRLF): its list's repr without the brackets, a fifth faster for a long run
+            fh.writelines(repr(row)[1:-1].replace(", ", ",") + "\r\n" for row in rows)
         return path
 
     def to_pandas(self, half_length: float | None = None):
