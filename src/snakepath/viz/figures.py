@@ -408,13 +408,8 @@ def summary(result, path=None, robot=None) -> Figure:
     ax.set_title(f"{result.controller}: {result.status}")
     ax = axes[0, 1]
     ax.plot(result.t, result.cross_track, label="cross-track error $e$")
-    ax.axhline(
-        CONVERGENCE_BAND_M,
-        color="k",
-        lw=0.6,
-        ls=":",
-        label=f"±{CONVERGENCE_BAND_M * 100:g} cm (convergence band)",
-    )
+    band = f"±{CONVERGENCE_BAND_M * 100:g} cm (convergence band)"
+    ax.axhline(CONVERGENCE_BAND_M, color="k", lw=0.6, ls=":", label=band)
     ax.axhline(-CONVERGENCE_BAND_M, color="k", lw=0.6, ls=":")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("cross-track error [m]")
