@@ -70,12 +70,10 @@ def _has_path_figures(scenario) -> bool:
     return scenario.path.type != "line" or scenario.speed is not None
 
 
-#: the paper's figures in two shares of about equal drawing time, one per figure worker (CPU s
-#: of the paper run at 130 dpi: torque_power 0.44, fig3_joints 0.44; fig5_path 0.26,
-#: phase_portrait 0.27, fig2_compensator 0.28, fig4_head_angle 0.12)
+#: the paper's figures in two shares of about equal drawing time, one per figure worker
 PAPER_SHARES = (
-    ("torque_power", "fig3_joints"),
-    ("fig5_path", "phase_portrait", "fig2_compensator", "fig4_head_angle"),
+    ("torque_power", "fig3_joints", "fig4_head_angle"),
+    ("fig5_path", "phase_portrait", "fig2_compensator"),
 )
 _FIGURES = "snakepath.viz.figures"
 
@@ -305,13 +303,12 @@ def exit_code(result, out) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    # the workers first: Matplotlib imported on the other core while the scenario loads and runs
-    with _figure_workers(0 if args.check else 2) as workers:
-        scenario = with_t_final(load_scenario(args.scenario), args.t_final)
-        folder, code = _folder_or_check(args, "reproduce", scenario)
-        if folder is None:
-            return code
-        start = time.perf_counter()
+    scenario = with_t_final(load_scenario(args.scenario), args.t_final)
+    folder, code = _folder_or_check(args, "reproduce", scenario)
+    if folder is None:
+        return code
+    start = time.perf_counter()
+    with _figure_workers() as workers:  # Matplotlib imported on the other core meanwhile
         result = _simulate(scenario, args.quiet)
         sim_seconds = time.perf_counter() - start
         if _no_samples(result, "reproduce"):

@@ -193,7 +193,6 @@ class Workers:
     def __init__(self, count: int):
         self._pipes: list[tuple[int, int]] = []  # the caller's ends: (jobs to write, answers to read)
         self._pid: int | None = None
-        self._submitted = False
         if count > 0:
             self._start(min(count, 2))
 
@@ -263,7 +262,6 @@ class Workers:
         -------
         Pending
         """
-        self._submitted = True
         sent = []
         for k, share in enumerate(shares):
             ok = False
@@ -293,14 +291,7 @@ class Workers:
             return []
 
     def close(self) -> None:
-        """Close the pipes and reap the first worker (which reaps the second); workers never
-        handed a call (the caller stopped before) are ended at once, not left to finish their
-        import. Idempotent."""
-        if self._pid is not None and not self._submitted:
-            try:
-                os.kill(self._pid, signal.SIGKILL)  # the second, forked from it, follows it
-            except ProcessLookupError:
-                pass
+        """Close the pipes and reap the first worker (which reaps the second). Idempotent."""
         for k, (jobs_fd, answers_fd) in enumerate(self._pipes):
             for fd in (jobs_fd, answers_fd):
                 if fd >= 0:
