@@ -44,6 +44,16 @@ def test_pandas_is_indexed_by_time(paper_run):
     assert df.attrs["units"]["tau_2"] == "N m" and df.attrs["units"]["p_y"] == "m"
 
 
+def test_the_csv_is_what_the_csv_module_writes(paper_run, tmp_path):
+    import io
+
+    expected = io.StringIO(newline="")
+    writer = csv.writer(expected)
+    writer.writerow(paper_run.column_names())
+    writer.writerows(paper_run.table().tolist())  # nan (v_ref), negative zeros, exponents
+    assert paper_run.to_csv(tmp_path / "t.csv").read_bytes() == expected.getvalue().encode()
+
+
 def test_new_csv_columns(paper_run, speed_run, tmp_path):
     with paper_run.to_csv(tmp_path / "t.csv").open() as fh:
         rows = list(csv.DictReader(fh))

@@ -42,3 +42,17 @@ def test_first_free_matches_the_box_by_box_test():
     )  # fmt: skip
     assert dc._first_free(corners, size, pts, obstacle) == expected
     assert dc._first_free(corners, size, np.zeros((0, 2)), []) == 0
+
+
+def test_a_png_is_drawn_once(tmp_path, monkeypatch):
+    """``write_figure`` leaves no layout engine, not even the "none" placeholder, for which
+    savefig draws the whole figure once more before drawing it into the file."""
+    from matplotlib.figure import Figure
+
+    from snakepath.viz.figures import write_figure
+
+    draws = []
+    draw = Figure.draw
+    monkeypatch.setattr(Figure, "draw", lambda self, renderer: draws.append(1) or draw(self, renderer))
+    write_figure(lambda: dc.declutter(_legend_figure()[0]), tmp_path / "f.png", dpi=60)
+    assert len(draws) == 1 and (tmp_path / "f.png").stat().st_size > 0
