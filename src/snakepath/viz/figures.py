@@ -408,13 +408,8 @@ def summary(result, path=None, robot=None) -> Figure:
     ax.set_title(f"{result.controller}: {result.status}")
     ax = axes[0, 1]
     ax.plot(result.t, result.cross_track, label="cross-track error $e$")
-    ax.axhline(
-        CONVERGENCE_BAND_M,
-        color="k",
-        lw=0.6,
-        ls=":",
-        label=f"±{CONVERGENCE_BAND_M * 100:g} cm (convergence band)",
-    )
+    band = f"±{CONVERGENCE_BAND_M * 100:g} cm (convergence band)"
+    ax.axhline(CONVERGENCE_BAND_M, color="k", lw=0.6, ls=":", label=band)
     ax.axhline(-CONVERGENCE_BAND_M, color="k", lw=0.6, ls=":")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("cross-track error [m]")
@@ -505,7 +500,10 @@ def write_figure(make, out, dpi: float = 130) -> FilePath:
     with matplotlib.rc_context({"figure.dpi": dpi}):
         fig = make()
     if FilePath(out).suffix.lower() == ".png" and fig.dpi == dpi:
-        fig.set_layout_engine("none")  # the positions stay as the constrained layout left them
+        # the positions stay as the constrained layout left them; no engine at all (not "none",
+        # whose placeholder has savefig draw the figure once more before drawing it to the file)
+        with matplotlib.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
+            fig.set_layout_engine(None)
     return save_figure(fig, out, dpi=dpi)
 
 
