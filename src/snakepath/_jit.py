@@ -98,6 +98,7 @@ __all__ = [
     "cache_dir",
     "call_native",
     "compiled",
+    "copy_function",
     "interpreted",
     "kernel",
     "native_address",
@@ -179,8 +180,8 @@ def _numba():
 
     @typeof_impl.register(Kernel)
     def _typeof_kernel(value, context):
-        if id(value) in _WAITING:  # compiled aside: load it from the cache once it is there
-            _WAITING[id(value)].wait_for(value)
+        if _WAITING:  # compiled aside: load it from the cache once it is there
+            _wait_aside(value)
         return typeof_impl(value.dispatcher, context)
 
     @typeof_impl.register(Direct)
@@ -252,8 +253,8 @@ class Kernel:
     def __call__(self, *args, **kwargs):
         if _INTERPRETED.get():
             return self.py_func(*args, **kwargs)
-        if _WAITING and id(self) in _WAITING:  # compiled aside: load it once it is there
-            _WAITING[id(self)].wait_for(self)
+        if _WAITING:  # compiled aside: load it once it is there
+            _wait_aside(self)
         return (self._dispatcher or self.dispatcher)(*args, **kwargs)
 
     def __getattr__(self, name):
@@ -378,6 +379,32 @@ def _reaches(k: Kernel, names, seen: set) -> bool:
     )
 
 
+def copy_function(f, glob: dict, name: str, qualname: str | None = None):
+    """``f`` with the globals ``glob``, named ``name``: the same code, defaults, closure,
+    module and docstring (a kernel made from it is cached under its own name).
+
+    Parameters
+    ----------
+    f : function
+        The function to copy.
+    glob : dict
+        The copy's globals.
+    name : str
+        Its name.
+    qualname : str, optional
+        Its qualified name (default: ``name``).
+
+    Returns
+    -------
+    function
+    """
+    copy = types.FunctionType(f.__code__, glob, name, f.__defaults__, f.__closure__)
+    copy.__qualname__ = qualname or name
+    copy.__module__ = f.__module__
+    copy.__doc__ = f.__doc__
+    return copy
+
+
 def specialize(k: Kernel, replace: dict[str, Kernel], suffix: str) -> Kernel:
     """``k`` with the kernels named in ``replace`` (global names) swapped, down the calls.
 
@@ -418,10 +445,7 @@ def specialize(k: Kernel, replace: dict[str, Kernel], suffix: str) -> Kernel:
             swapped[name] = value if copy is value.kernel else Direct(copy)
     f = k.py_func
     glob = {**f.__globals__, **{n: v for n, v in swapped.items() if v is not f.__globals__.get(n)}}
-    copy = types.FunctionType(f.__code__, glob, f"{f.__name__}__{suffix}", f.__defaults__, f.__closure__)
-    copy.__qualname__ = f"{f.__qualname__}__{suffix}"
-    copy.__module__ = f.__module__
-    copy.__doc__ = f.__doc__
+    copy = copy_function(f, glob, f"{f.__name__}__{suffix}", f"{f.__qualname__}__{suffix}")
     _SPECIALIZED[key] = Kernel(copy, k.options)
     _KERNELS.append(_SPECIALIZED[key])
     return _SPECIALIZED[key]
@@ -502,8 +526,8 @@ def compiled(k: Kernel, *args):
     """
     numba = _numba()
     argtypes = tuple(a if isinstance(a, numba.types.Type) else numba.typeof(a) for a in args)
-    if _WAITING and id(k) in _WAITING:
-        _WAITING[id(k)].wait_for(k)
+    if _WAITING:
+        _wait_aside(k)
     dispatcher = k.dispatcher
     dispatcher.compile(argtypes)
     return dispatcher.overloads[argtypes]
@@ -542,3 +566,10 @@ def native_address(k: Kernel, *args, restype: str = "int64") -> int:
 #: id(kernel) -> the Aside compiling it (a compile of it here waits for that one;
 #: :func:`snakepath._aside.compile_aside`)
 _WAITING: dict = {}
+
+
+def _wait_aside(k) -> None:
+    """Return once the process aside compiling ``k`` (if one is) has it in the disk cache."""
+    aside = _WAITING.get(id(k))
+    if aside is not None:
+        aside.wait_for(k)

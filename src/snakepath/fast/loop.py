@@ -27,11 +27,10 @@ never counted (they grow or wrap legitimately).
 from __future__ import annotations
 
 import math
-import types
 
 import numpy as np
 
-from .._jit import Direct, kernel
+from .._jit import Direct, copy_function, kernel
 from ..control import kernels as K
 from ..control.kernels import guidance_projection
 from ..model.kernels import (
@@ -156,7 +155,7 @@ _NATIVE: list = []
 def native_rhs():
     """:func:`closed_loop_rhs` calling the partial linearization, the control law, the
     linearizing torques and the plant through the addresses in ``D[D_FN:]``
-    (:func:`snakepath._jit.call_native`, :func:`native_addresses`): it compiles without their
+    (:func:`snakepath._jit.call_native`, :func:`native_calls`): it compiles without their
     code, and they compile once each, on their own.
 
     Returns
@@ -169,10 +168,7 @@ def native_rhs():
 
         f = closed_loop_rhs.py_func
         glob = {**f.__globals__, **{name: call_native(r) for name, r in _RESTYPES.items()}}
-        copy = types.FunctionType(f.__code__, glob, "closed_loop_rhs_native", f.__defaults__)
-        copy.__qualname__ = "closed_loop_rhs_native"
-        copy.__doc__ = f.__doc__
-        _NATIVE.append(kernel(copy))
+        _NATIVE.append(kernel(copy_function(f, glob, "closed_loop_rhs_native")))
     return _NATIVE[0]
 
 
@@ -199,9 +195,9 @@ def native_calls(s, pp, pc, C, P, W, D) -> list:
     proj = (0.0,) * 7
     return [
         (partial_linearization_rows, (s, zero, s, i, i, pc, W), _RESTYPES["_linearize"]),
-        (K.control_law, (0.0, s, i, C, proj, 0.0, 0.0, 0.0, W, D, s, i), "int64"),
-        (linearizing_torques_rows, (W, i, pc), "none"),
-        (plant_after_model_rows, (s, i, i, pp, pc, W, s, i), "none"),
+        (K.control_law, (0.0, s, i, C, proj, 0.0, 0.0, 0.0, W, D, s, i), _RESTYPES["_law"]),
+        (linearizing_torques_rows, (W, i, pc), _RESTYPES["_torques"]),
+        (plant_after_model_rows, (s, i, i, pp, pc, W, s, i), _RESTYPES["_plant"]),
     ]
 
 

@@ -28,11 +28,10 @@ continue with exactly the steps one uninterrupted call would take.
 from __future__ import annotations
 
 import math
-import types
 
 import numpy as np
 
-from .._jit import Direct, kernel
+from .._jit import Direct, copy_function, kernel
 from . import dop853_tableau as _dop
 
 _NS = _dop.N_STAGES  # 12
@@ -292,12 +291,6 @@ def _chunk_template(p1, p2, p3, p4, work, D, y, f, stats, t_final, t_eval, sampl
 _INTEGRATORS: dict = {}
 
 
-def _copy(template, glob: dict, name: str):
-    fn = types.FunctionType(template.__code__, glob, name, template.__defaults__)
-    fn.__qualname__ = name
-    return fn
-
-
 def bind_rhs(template, glob: dict, rhs, name: str):
     """A copy of ``template`` named ``name``, with the globals ``glob`` and ``rhs(fn, t, y, ...)``
     bound: ``rhs`` itself (a kernel, :class:`snakepath._jit.Direct`: ``fn`` unused) or, for
@@ -325,7 +318,7 @@ def bind_rhs(template, glob: dict, rhs, name: str):
         glob = {**glob, "rhs": call_native()}
     else:
         glob = {**glob, "rhs": Direct(rhs)}
-    return _copy(template, glob, name)
+    return copy_function(template, glob, name)
 
 
 def _stepper(rhs, key: str):
