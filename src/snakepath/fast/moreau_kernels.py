@@ -10,7 +10,7 @@ import numpy as np
 
 from .._jit import kernel
 from ..model.chain_steps import _back, _eliminate, _inverse2, _times2
-from ..model.kernels import _C, _DTH, _S, _T1, _T2, _T3, _T4, _k, _kin
+from ..model.kernels import _C, _DTH, _S, _T1, _T2, _T3, _T4, _k2, _kin
 
 __all__ = ["N_L", "PGS_SWEEPS", "PGS_TOL", "POLISH_ROUNDS", "box_residual", "centre_velocities",
            "chain_accelerations", "ground_forces", "solve_box_lcp"]  # fmt: skip
@@ -149,8 +149,7 @@ def centre_velocities(x, v, n, p, W, L):
     for i in range(n):
         W[_T1, i] = W[_S, i] * W[_DTH, i]
         W[_T2, i] = W[_C, i] * W[_DTH, i]
-    _k(W, _T1, _T3, n)
-    _k(W, _T2, _T4, n)
+    _k2(W, _T1, _T2, _T3, _T4, n)
     for i in range(n):
         L[_VX, i] = v[n] - l * W[_T3, i]
         L[_VY, i] = v[n + 1] + l * W[_T4, i]

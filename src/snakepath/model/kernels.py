@@ -76,20 +76,6 @@ def _sgn(v, eps):
 
 
 @_inline
-def _k(W, a, o, n):
-    """``W[o] = K W[a]``, ``K`` the centre offsets of eq. (2)-(8): ``(L w)_i - c . w``."""
-    cw = 0.0
-    for j in range(n):
-        cw += (2 * n - 2 * j - 1) * W[a, j]
-    cw /= n
-    run = 0.0
-    for i in range(n):
-        wi = W[a, i]
-        W[o, i] = wi + 2.0 * run - cw
-        run += wi
-
-
-@_inline
 def _k2(W, a, b, o, r, n):
     """``W[o] = K W[a]`` and ``W[r] = K W[b]``, ``K`` the centre offsets of eq. (2)-(8):
     ``(L w)_i - c . w``; two vectors in the same loops, each in its own order."""
