@@ -10,19 +10,12 @@ import time
 import warnings
 
 from ._jit import _WAITING, Kernel, _numba
+from ._workers import processors
 
 __all__ = ["ASIDE_TIMEOUT", "Aside", "compile_aside"]
 
 #: seconds the main process waits for :func:`compile_aside`'s process before compiling itself
 ASIDE_TIMEOUT = 60.0
-
-
-def _processors() -> int:
-    """Processors this process may run on (``os.sched_getaffinity`` where there is one)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
 
 
 def _cached(k: Kernel) -> bool:
@@ -115,7 +108,7 @@ def compile_aside(jobs) -> Aside | None:
 
     if os.environ.get("SNAKEPATH_COMPILE_ASIDE", "1") == "0" or not hasattr(os, "fork"):
         return None
-    if multiprocessing.parent_process() is not None or _processors() < 2:
+    if multiprocessing.parent_process() is not None or processors() < 2:
         return None
     numba = _numba()
     todo = [(k, tuple(a if isinstance(a, numba.types.Type) else numba.typeof(a) for a in args))

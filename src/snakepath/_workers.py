@@ -17,12 +17,25 @@ import sys
 import threading
 import time
 
-__all__ = ["Worker", "exit_reason", "kept_workers", "retire", "reuse_workers"]
+__all__ = ["Worker", "exit_reason", "kept_workers", "processors", "retire", "reuse_workers"]
 
 _PARENT_POLL_S = 0.5
 
 #: the idle worker processes kept by :func:`reuse_workers` (None outside it)
 _KEPT: contextvars.ContextVar[list | None] = contextvars.ContextVar("snakepath_kept_workers", default=None)
+
+
+def processors() -> int:
+    """Processors this process may run on (its CPU affinity where the platform has one).
+
+    Returns
+    -------
+    int
+    """
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
 
 
 @contextlib.contextmanager

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import json
 import multiprocessing
-import os
 import re
 import time
 import traceback
@@ -23,7 +22,7 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from multiprocessing.connection import wait
 
-from ._workers import Worker, exit_reason, kept_workers, retire, reuse_workers
+from ._workers import Worker, exit_reason, kept_workers, processors, retire, reuse_workers
 from .metrics import METRIC_KEYS
 from .runner import simulate
 from .scenario import Scenario
@@ -292,10 +291,7 @@ def default_workers() -> int:
     -------
     int
     """
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not Linux
-        return max(1, os.cpu_count() or 1)
+    return max(1, processors())
 
 
 def simulate_many(

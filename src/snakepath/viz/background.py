@@ -27,21 +27,10 @@ import signal
 import sys
 import warnings
 
+from .._workers import processors
+
 #: what a worker imports while the caller simulates
 PRELOAD = "snakepath.viz.figures"
-
-
-def processors() -> int:
-    """Processors this process may run on.
-
-    Returns
-    -------
-    int
-    """
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
 
 
 def _fork() -> int:
